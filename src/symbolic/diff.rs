@@ -1,0 +1,144 @@
+//! Partial derivatives with respect to a symbol leaf, and total time derivatives.
+//!
+//! Both are memoized over shared nodes (one derivative per distinct node), and skip subexpressions that
+//! cannot contain the variable (a per-node bloom filter of the leaves below it).
+
+use super::construct::{ProductBuilder, SumBuilder};
+use super::expr::{Expr, Func, IdMap, Node};
+use super::number::Number;
+use super::symbol::Symbol;
+use super::traverse::map_dag;
+use crate::Error;
+
+impl Expr {
+    /// The partial derivative with respect to `var`, which must be a symbol or a symbol's time derivative
+    /// (`x`, `x'`, `m_A`, ...).
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let theta = Symbol::coordinate("theta");
+    /// let l = Symbol::constant("L").expr();
+    /// let e = &l * theta.expr().sin() * theta.dt_n(1);
+    /// assert_eq!(e.diff(&theta.expr()).unwrap().to_string(), "L*cos(theta)*theta'");
+    /// assert_eq!(e.diff(&theta.dt_n(1)).unwrap().to_string(), "L*sin(theta)");
+    /// assert!(e.diff(&(&l + 1)).is_err());
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::NotASymbol`] when `var` is not a symbol leaf.
+    pub fn diff(&self, var: &Expr) -> Result<Expr, Error> {
+        match var.as_symbol() {
+            Some((s, k)) => Ok(self.diff_symbol(s, k)),
+            None => Err(Error::NotASymbol { expr: var.to_string() }),
+        }
+    }
+
+    /// The partial derivative with respect to the `order`-th time derivative of `s`.
+    pub fn diff_symbol(&self, s: &Symbol, order: u32) -> Expr {
+        diff_many(std::slice::from_ref(self), s, order).pop().expect("one result")
+    }
+
+    /// The total time derivative: coordinates, speeds and inputs gain one order (`x -> x'`), constants give
+    /// zero, time gives one, and the chain rule goes through every function.
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let x = Symbol::coordinate("x");
+    /// let e = x.expr().sin();
+    /// assert_eq!(e.dt().to_string(), "cos(x)*x'");
+    /// assert_eq!(e.dt().dt().to_string(), "-sin(x)*x'^2 + cos(x)*x''");
+    /// ```
+    pub fn dt(&self) -> Expr {
+        dt_many(std::slice::from_ref(self)).pop().expect("one result")
+    }
+}
+
+/// Partial derivatives of several expressions with respect to one leaf, sharing one memo.
+pub fn diff_many(exprs: &[Expr], s: &Symbol, order: u32) -> Vec<Expr> {
+    let roots: Vec<&Expr> = exprs.iter().collect();
+    let memo = map_dag(
+        &roots,
+        |e| match e.node() {
+            Node::Undefined(_) => Some(e.clone()),
+            _ if !e.may_contain(s, order) => Some(Expr::zero()),
+            Node::Sym(t, k) => Some(if t == s && *k == order { Expr::one() } else { Expr::zero() }),
+            Node::Num(_) => Some(Expr::zero()),
+            _ => None,
+        },
+        chain_rule,
+    );
+    exprs.iter().map(|e| memo[&e.id()].clone()).collect()
+}
+
+/// Total time derivatives of several expressions, sharing one memo.
+pub fn dt_many(exprs: &[Expr]) -> Vec<Expr> {
+    let roots: Vec<&Expr> = exprs.iter().collect();
+    let memo = map_dag(
+        &roots,
+        |e| match e.node() {
+            Node::Undefined(_) => Some(e.clone()),
+            _ if !e.is_time_dependent() => Some(Expr::zero()),
+            Node::Sym(s, k) => Some(Expr::symbol_derivative(s, k + 1)),
+            Node::Num(_) => Some(Expr::zero()),
+            _ => None,
+        },
+        chain_rule,
+    );
+    exprs.iter().map(|e| memo[&e.id()].clone()).collect()
+}
+
+/// The derivative of a composite node from the derivatives of its children (in `memo`).
+fn chain_rule(e: &Expr, memo: &IdMap<Expr>) -> Expr {
+    let d = |c: &Expr| memo[&c.id()].clone();
+    match e.node() {
+        Node::Add(_, ts) => {
+            let mut acc = SumBuilder::default();
+            for (t, k) in ts.iter() {
+                acc.add(&d(t), k);
+            }
+            acc.finish()
+        }
+        Node::Mul(c, fs) => {
+            let mut acc = SumBuilder::default();
+            for (i, (b, k)) in fs.iter().enumerate() {
+                let db = d(b);
+                if db.is_zero() {
+                    continue;
+                }
+                let mut p = ProductBuilder::with_coeff(c.mul(k));
+                for (j, (bj, kj)) in fs.iter().enumerate() {
+                    if j != i {
+                        p.push(bj, kj);
+                    }
+                }
+                p.push(b, &k.add(&Number::MINUS_ONE));
+                p.mul(&db);
+                acc.add(&p.finish(), &Number::ONE);
+            }
+            acc.finish()
+        }
+        Node::Fun(f, args) => {
+            let a = &args[0];
+            let da = d(a);
+            let outer = match f {
+                Func::Sin => a.cos(),
+                Func::Cos => a.sin().neg(),
+                Func::Tan => Expr::one().add_expr(&a.tan().powi(2)),
+                Func::Exp => e.clone(),
+                Func::Ln => a.powi(-1),
+                Func::Abs => a.sign(),
+                Func::Sign => Expr::zero(),
+                Func::Atan2 => {
+                    // d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
+                    let (y, x) = (&args[0], &args[1]);
+                    let (dy, dx) = (d(y), d(x));
+                    let num = x.mul_expr(&dy).sub_expr(&y.mul_expr(&dx));
+                    let den = x.powi(2).add_expr(&y.powi(2));
+                    return num.div_expr(&den);
+                }
+            };
+            if da.is_zero() { Expr::zero() } else { outer.mul_expr(&da) }
+        }
+        _ => Expr::zero(),
+    }
+}

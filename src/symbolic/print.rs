@@ -1,0 +1,299 @@
+//! Printing in the chapter's notation: plain text through `Display` (`x'`, `theta''`, `m_A + m_B`,
+//! `L*m_B*cos(theta)`) and LaTeX through [`Expr::latex`] (`\dot{x}`, `\ddot{\theta}`, `m^{A}`).
+//!
+//! Terms print in the canonical order, so output is the same from run to run.
+
+use super::expr::{Expr, Func, Node};
+use super::number::Number;
+use std::fmt::{self, Write};
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Style {
+    Plain,
+    Latex,
+}
+
+const PREC_ADD: u8 = 1;
+const PREC_MUL: u8 = 2;
+const PREC_POW: u8 = 3;
+const PREC_ATOM: u8 = 4;
+
+impl Expr {
+    /// The expression in LaTeX.
+    ///
+    /// ```
+    /// use symdyn::symbolic::{Symbol, SymbolKind};
+    /// let theta = Symbol::coordinate("theta");
+    /// let m = Symbol::with_latex("m_B", "m^B", SymbolKind::Constant);
+    /// let e = m.expr() * theta.dt_n(2) + theta.dt_n(1).powi(2) / 2;
+    /// assert_eq!(e.latex(), "\\frac{\\dot{\\theta}^{2}}{2} + m^B \\ddot{\\theta}");
+    /// ```
+    pub fn latex(&self) -> String {
+        let mut s = String::new();
+        write_expr(&mut s, self, Style::Latex, 0).expect("writing to a String cannot fail");
+        s
+    }
+}
+
+impl fmt::Display for Expr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut s = String::new();
+        write_expr(&mut s, self, Style::Plain, 0)?;
+        f.write_str(&s)
+    }
+}
+
+fn precedence(e: &Expr) -> u8 {
+    match e.node() {
+        Node::Add(..) => PREC_ADD,
+        Node::Mul(c, fs) => {
+            if fs.len() == 1 && c.is_one() && fs[0].1.as_i64().is_some_and(|k| k > 0) {
+                PREC_POW
+            } else {
+                PREC_MUL
+            }
+        }
+        Node::Num(n) if n.is_negative() || !n.is_integer() => PREC_MUL,
+        _ => PREC_ATOM,
+    }
+}
+
+fn write_expr(out: &mut String, e: &Expr, st: Style, min_prec: u8) -> fmt::Result {
+    let p = precedence(e);
+    let paren = p < min_prec || (p == PREC_MUL && min_prec == PREC_MUL && reads_negative(e));
+    if paren {
+        out.push_str(if st == Style::Latex { "\\left(" } else { "(" });
+    }
+    match e.node() {
+        Node::Num(n) => write_number(out, n, st)?,
+        Node::Sym(s, k) => write_symbol(out, s, *k, st)?,
+        Node::Undefined(r) => write!(out, "undefined({r})")?,
+        Node::Fun(f, args) => write_fun(out, *f, args, st)?,
+        Node::Add(c, ts) => {
+            let mut first = true;
+            let mut parts: Vec<(Number, Expr)> = ts.iter().map(|(t, k)| (k.clone(), t.clone())).collect();
+            if !c.is_zero() {
+                parts.push((c.clone(), Expr::one()));
+            }
+            for (k, t) in parts {
+                let neg = k.is_negative();
+                let mag = if neg { k.neg() } else { k };
+                match (first, neg) {
+                    (true, true) => out.push('-'),
+                    (true, false) => {}
+                    (false, true) => out.push_str(" - "),
+                    (false, false) => out.push_str(" + "),
+                }
+                first = false;
+                write_monomial(out, &mag, &t, st)?;
+            }
+        }
+        Node::Mul(c, fs) => {
+            let mag = if c.is_negative() { c.neg() } else { c.clone() };
+            if c.is_negative() {
+                out.push('-');
+            }
+            write_product(out, &mag, fs, st)?;
+        }
+    }
+    if paren {
+        out.push_str(if st == Style::Latex { "\\right)" } else { ")" });
+    }
+    Ok(())
+}
+
+fn reads_negative(e: &Expr) -> bool {
+    match e.node() {
+        Node::Mul(c, _) => c.is_negative(),
+        Node::Num(n) => n.is_negative(),
+        _ => false,
+    }
+}
+
+/// Writes `k * t` for a non-negative `k` and a monic `t` (a product without coefficient, or an atom).
+fn write_monomial(out: &mut String, k: &Number, t: &Expr, st: Style) -> fmt::Result {
+    match t.node() {
+        Node::Mul(_, fs) => write_product(out, k, fs, st),
+        Node::Num(_) => write_number(out, k, st),
+        _ => write_product(out, k, &[(t.clone(), Number::ONE)], st),
+    }
+}
+
+/// Writes `k * prod(b^e)` for a non-negative `k`, with negative powers as a denominator.
+fn write_product(out: &mut String, k: &Number, fs: &[(Expr, Number)], st: Style) -> fmt::Result {
+    let sep = if st == Style::Latex { " " } else { "*" };
+    let mut num: Vec<String> = Vec::new();
+    let mut den: Vec<String> = Vec::new();
+    let (kn, kd) = match k.as_small_rational() {
+        Some((p, q)) => (Number::int(p), Number::int(q)),
+        None => (k.clone(), Number::ONE),
+    };
+    if !kn.is_one() {
+        let mut s = String::new();
+        write_number(&mut s, &kn, st)?;
+        num.push(s);
+    }
+    if !kd.is_one() {
+        let mut s = String::new();
+        write_number(&mut s, &kd, st)?;
+        den.push(s);
+    }
+    for (b, e) in fs {
+        let mut s = String::new();
+        if e.is_negative() {
+            write_power(&mut s, b, &e.neg(), st)?;
+            den.push(s);
+        } else {
+            write_power(&mut s, b, e, st)?;
+            num.push(s);
+        }
+    }
+    let n = if num.is_empty() { "1".to_string() } else { num.join(sep) };
+    if den.is_empty() {
+        out.push_str(&n);
+    } else if st == Style::Latex {
+        write!(out, "\\frac{{{}}}{{{}}}", n, den.join(" "))?;
+    } else {
+        if den.len() == 1 {
+            write!(out, "{n}/{}", den[0])?;
+        } else {
+            write!(out, "{n}/({})", den.join("*"))?;
+        }
+    }
+    Ok(())
+}
+
+fn write_power(out: &mut String, b: &Expr, e: &Number, st: Style) -> fmt::Result {
+    if e.is_one() {
+        return write_expr(out, b, st, PREC_MUL + 1);
+    }
+    if e.as_small_rational() == Some((1, 2)) {
+        out.push_str(if st == Style::Latex { "\\sqrt{" } else { "sqrt(" });
+        write_expr(out, b, st, 0)?;
+        out.push(if st == Style::Latex { '}' } else { ')' });
+        return Ok(());
+    }
+    write_expr(out, b, st, PREC_ATOM)?;
+    match st {
+        Style::Latex => {
+            out.push_str("^{");
+            write_number(out, e, st)?;
+            out.push('}');
+        }
+        Style::Plain => {
+            out.push('^');
+            if e.is_integer() && !e.is_negative() {
+                write_number(out, e, st)?;
+            } else {
+                out.push('(');
+                write_number(out, e, st)?;
+                out.push(')');
+            }
+        }
+    }
+    Ok(())
+}
+
+fn write_number(out: &mut String, n: &Number, st: Style) -> fmt::Result {
+    match (st, n.as_small_rational()) {
+        (Style::Latex, Some((p, q))) if q != 1 => {
+            if p < 0 {
+                out.push('-');
+            }
+            write!(out, "\\frac{{{}}}{{{q}}}", p.unsigned_abs())
+        }
+        _ => write!(out, "{n}"),
+    }
+}
+
+fn write_symbol(out: &mut String, s: &super::Symbol, k: u32, st: Style) -> fmt::Result {
+    match st {
+        Style::Plain => {
+            out.push_str(s.name());
+            for _ in 0..k {
+                out.push('\'');
+            }
+            Ok(())
+        }
+        Style::Latex => {
+            let l = s.latex();
+            match k {
+                0 => out.push_str(&l),
+                1 => write!(out, "\\dot{{{l}}}")?,
+                2 => write!(out, "\\ddot{{{l}}}")?,
+                3 => write!(out, "\\dddot{{{l}}}")?,
+                _ => write!(out, "{l}^{{({k})}}")?,
+            }
+            Ok(())
+        }
+    }
+}
+
+fn write_fun(out: &mut String, f: Func, args: &[Expr], st: Style) -> fmt::Result {
+    if st == Style::Latex && f == Func::Abs {
+        out.push_str("\\left|");
+        write_expr(out, &args[0], st, 0)?;
+        out.push_str("\\right|");
+        return Ok(());
+    }
+    let name = match (st, f) {
+        (Style::Plain, _) => f.name().to_string(),
+        (Style::Latex, Func::Sin | Func::Cos | Func::Tan | Func::Exp | Func::Ln) => format!("\\{}", f.name()),
+        (Style::Latex, _) => format!("\\operatorname{{{}}}", f.name()),
+    };
+    out.push_str(&name);
+    out.push_str(if st == Style::Latex { "\\left(" } else { "(" });
+    for (i, a) in args.iter().enumerate() {
+        if i > 0 {
+            out.push_str(", ");
+        }
+        write_expr(out, a, st, 0)?;
+    }
+    out.push_str(if st == Style::Latex { "\\right)" } else { ")" });
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::symbolic::{Expr, Symbol, SymbolKind};
+
+    #[test]
+    fn chapter_style_plain_text() {
+        let x = Symbol::coordinate("x");
+        let theta = Symbol::coordinate("theta");
+        let m_a = Symbol::constant("m_A").expr();
+        let m_b = Symbol::constant("m_B").expr();
+        let l = Symbol::constant("L").expr();
+        assert_eq!(x.dt_n(1).to_string(), "x'");
+        assert_eq!(theta.dt_n(2).to_string(), "theta''");
+        assert_eq!((&m_a + &m_b).to_string(), "m_A + m_B");
+        assert_eq!((&l * &m_b * theta.expr().cos()).to_string(), "L*m_B*cos(theta)");
+        let f = (&m_a + &m_b) * x.dt_n(2);
+        assert_eq!(f.to_string(), "(m_A + m_B)*x''");
+        assert_eq!((-&l * theta.dt_n(1).powi(2)).to_string(), "-L*theta'^2");
+        assert_eq!((&l - &m_a).to_string(), "L - m_A");
+        assert_eq!((&l / (&m_a * &m_b)).to_string(), "L/(m_A*m_B)");
+        assert_eq!((&l * Expr::rational(1, 2)).to_string(), "L/2");
+        assert_eq!(l.sqrt().to_string(), "sqrt(L)");
+        assert_eq!(l.powr(3, 2).to_string(), "L^(3/2)");
+        assert_eq!((&l + &m_a).powi(-1).to_string(), "1/(L + m_A)");
+        assert_eq!((-(&l + &m_a).sin()).to_string(), "-sin(L + m_A)");
+        assert_eq!(Expr::float(9.8).to_string(), "9.8");
+        assert_eq!(Expr::float(2.0).to_string(), "2.0");
+        assert_eq!(l.atan2(&m_a).to_string(), "atan2(L, m_A)");
+    }
+
+    #[test]
+    fn chapter_style_latex() {
+        let theta = Symbol::coordinate("theta");
+        let x = Symbol::coordinate("x");
+        let m_a = Symbol::with_latex("m_A", "m^A", SymbolKind::Constant);
+        let izz = Symbol::constant("I_zz");
+        assert_eq!(x.dt_n(1).latex(), "\\dot{x}");
+        assert_eq!(theta.dt_n(2).latex(), "\\ddot{\\theta}");
+        assert_eq!(m_a.expr().latex(), "m^A");
+        assert_eq!(izz.expr().latex(), "I_{zz}");
+        assert_eq!(theta.expr().sin().latex(), "\\sin\\left(\\theta\\right)");
+        assert_eq!((izz.expr() / m_a.expr()).latex(), "\\frac{I_{zz}}{m^A}");
+    }
+}

@@ -1,0 +1,343 @@
+//! Simplification on request: expansion, the trigonometric normal form, numerator/denominator splitting and
+//! linear-coefficient extraction.
+//!
+//! Every pass is deterministic (it works on canonical forms in canonical order) and bounded: it stops with
+//! [`Error::LimitExceeded`] instead of building more than [`Limits::max_terms`] terms at any one node.
+
+use super::construct::ProductBuilder;
+use super::expr::{Expr, Func, IdMap, Node};
+use super::number::Number;
+use super::traverse::map_dag;
+use crate::Error;
+
+/// Bounds on the work a simplification pass may do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// The most terms any single expanded node may have.
+    pub max_terms: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Limits {
+        Limits { max_terms: 200_000 }
+    }
+}
+
+/// The parts `constant, k_1 t_1, ...` of a sum (or the expression itself), each as an expression.
+fn addends(e: &Expr) -> Vec<Expr> {
+    match e.node() {
+        Node::Add(c, ts) => {
+            let mut v: Vec<Expr> = ts.iter().map(|(t, k)| t.scale(k)).collect();
+            if !c.is_zero() {
+                v.push(Expr::number(c.clone()));
+            }
+            v
+        }
+        _ => vec![e.clone()],
+    }
+}
+
+/// Multiplies out `c * prod(b_i ^ e_i)` where sum bases with positive integer exponents are distributed.
+fn distribute(c: &Number, factors: &[(Expr, Number)], limits: &Limits) -> Result<Expr, Error> {
+    let mut plain = ProductBuilder::with_coeff(c.clone());
+    let mut sums: Vec<&Expr> = Vec::new();
+    for (b, k) in factors {
+        match (b.node(), k.as_i64()) {
+            (Node::Add(..), Some(n)) if n > 0 => sums.extend(std::iter::repeat_n(b, n as usize)),
+            _ => plain.push(b, k),
+        }
+    }
+    let mut terms = vec![plain.finish()];
+    for s in sums {
+        let parts = addends(s);
+        if terms.len().saturating_mul(parts.len()) > limits.max_terms {
+            return Err(Error::LimitExceeded { pass: "expand", limit: limits.max_terms });
+        }
+        let mut next = Vec::with_capacity(terms.len() * parts.len());
+        for t in &terms {
+            for p in &parts {
+                next.push(t.mul_expr(p));
+            }
+        }
+        terms = next;
+    }
+    Ok(Expr::sum(&terms))
+}
+
+/// Runs a bottom-up pass whose node rule may fail; the first error wins.
+fn fallible_pass(
+    e: &Expr,
+    mut rule: impl FnMut(&Expr, &IdMap<Expr>) -> Result<Expr, Error>,
+) -> Result<Expr, Error> {
+    let mut err: Option<Error> = None;
+    let memo = map_dag(
+        &[e],
+        |x| matches!(x.node(), Node::Num(_) | Node::Sym(..) | Node::Undefined(_)).then(|| x.clone()),
+        |x, memo| {
+            if err.is_some() {
+                return Expr::zero();
+            }
+            match rule(x, memo) {
+                Ok(v) => v,
+                Err(e) => {
+                    err = Some(e);
+                    Expr::zero()
+                }
+            }
+        },
+    );
+    match err {
+        Some(e) => Err(e),
+        None => Ok(memo[&e.id()].clone()),
+    }
+}
+
+fn mapped_factors(fs: &[(Expr, Number)], memo: &IdMap<Expr>) -> Vec<(Expr, Number)> {
+    fs.iter().map(|(b, k)| (memo[&b.id()].clone(), k.clone())).collect()
+}
+
+/// The number of top-level terms (a size measure for choosing between equivalent forms).
+fn term_count(e: &Expr) -> usize {
+    match e.node() {
+        Node::Add(c, ts) => ts.len() + usize::from(!c.is_zero()),
+        _ => 1,
+    }
+}
+
+/// Replaces `f(a)^p` (p >= 2) by `f(a)^(p mod 2) * (1 - g(a)^2)^(p div 2)` in one monomial, where `(f, g)`
+/// is `(sin, cos)` or `(cos, sin)`. Returns `None` when the monomial has no such power.
+fn reduce_monomial(m: &Expr, from: Func, limits: &Limits) -> Result<Option<Expr>, Error> {
+    let Node::Mul(c, fs) = m.node() else { return Ok(None) };
+    let to = if from == Func::Sin { Func::Cos } else { Func::Sin };
+    let mut changed = false;
+    let mut out: Vec<(Expr, Number)> = Vec::with_capacity(fs.len());
+    for (b, k) in fs.iter() {
+        match (b.node(), k.as_i64()) {
+            (Node::Fun(f, args), Some(p)) if *f == from && p >= 2 => {
+                changed = true;
+                if p % 2 == 1 {
+                    out.push((b.clone(), Number::ONE));
+                }
+                let other = Expr::apply(to, &args[..1]).powi(2);
+                out.push((Expr::one().sub_expr(&other), Number::int(p / 2)));
+            }
+            _ => out.push((b.clone(), k.clone())),
+        }
+    }
+    if !changed {
+        return Ok(None);
+    }
+    Ok(Some(distribute(c, &out, limits)?))
+}
+
+/// Applies [`reduce_monomial`] to every term of an expanded sum, to a fixed point.
+fn reduce_sum(e: &Expr, from: Func, limits: &Limits) -> Result<Expr, Error> {
+    let mut cur = e.clone();
+    loop {
+        let mut changed = false;
+        let mut parts = Vec::new();
+        for t in addends(&cur) {
+            match reduce_monomial(&t, from, limits)? {
+                Some(r) => {
+                    changed = true;
+                    parts.push(r);
+                }
+                None => parts.push(t),
+            }
+        }
+        if parts.len() > limits.max_terms {
+            return Err(Error::LimitExceeded { pass: "trig_reduce", limit: limits.max_terms });
+        }
+        cur = Expr::sum(&parts);
+        if !changed {
+            return Ok(cur);
+        }
+    }
+}
+
+impl Expr {
+    /// Multiplies out products of sums and positive integer powers of sums, everywhere (inside function
+    /// arguments and denominators too), within the default [`Limits`].
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let (a, b) = (Symbol::constant("a").expr(), Symbol::constant("b").expr());
+    /// let e = (&a + &b).powi(2);
+    /// assert_eq!(e.expand().unwrap().to_string(), "a^2 + 2*a*b + b^2");
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::LimitExceeded`] when a node would expand to more terms than the limit.
+    pub fn expand(&self) -> Result<Expr, Error> {
+        self.expand_with(&Limits::default())
+    }
+
+    /// [`Expr::expand`] with explicit limits.
+    ///
+    /// # Errors
+    /// [`Error::LimitExceeded`] when a node would expand to more terms than the limit.
+    pub fn expand_with(&self, limits: &Limits) -> Result<Expr, Error> {
+        fallible_pass(self, |x, memo| match x.node() {
+            Node::Mul(c, fs) => distribute(c, &mapped_factors(fs, memo), limits),
+            _ => Ok(x.rebuild(|ch| memo[&ch.id()].clone())),
+        })
+    }
+
+    /// The trigonometric normal form: expands, then reduces every polynomial in `sin(a)` and `cos(a)` of
+    /// the same argument with `sin(a)^2 + cos(a)^2 = 1`, so that no `sin(a)` appears squared (arguments and
+    /// denominators are reduced first). Of that form and the one with no `cos(a)` squared, the one with
+    /// fewer terms is returned (the first on a tie): both are canonical, so equal inputs still give equal
+    /// outputs. Different arguments (`q1`, `q1 + q2`) are treated as independent.
+    ///
+    /// ```
+    /// use symdyn::symbolic::{Expr, Symbol};
+    /// let t = Symbol::coordinate("theta").expr();
+    /// let one = t.sin().powi(2) + t.cos().powi(2);
+    /// assert_eq!(one.trig_reduce().unwrap(), Expr::one());
+    /// let l = Symbol::constant("L").expr();
+    /// let e = (&l * t.cos()).powi(2) + (&l * t.sin()).powi(2);
+    /// assert_eq!(e.trig_reduce().unwrap().to_string(), "L^2");
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::LimitExceeded`] when a node would grow past the limits.
+    pub fn trig_reduce(&self) -> Result<Expr, Error> {
+        self.trig_reduce_with(&Limits::default())
+    }
+
+    /// [`Expr::trig_reduce`] with explicit limits.
+    ///
+    /// # Errors
+    /// [`Error::LimitExceeded`] when a node would grow past the limits.
+    pub fn trig_reduce_with(&self, limits: &Limits) -> Result<Expr, Error> {
+        let sin_free = fallible_pass(self, |x, memo| match x.node() {
+            Node::Mul(c, fs) => reduce_sum(&distribute(c, &mapped_factors(fs, memo), limits)?, Func::Sin, limits),
+            _ => Ok(x.rebuild(|ch| memo[&ch.id()].clone())),
+        })?;
+        let cos_free = reduce_sum(&sin_free, Func::Cos, limits)?;
+        Ok(if term_count(&cos_free) < term_count(&sin_free) { cos_free } else { sin_free })
+    }
+
+    /// Splits into `(numerator, denominator)` over a common denominator, without expanding.
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let (a, b) = (Symbol::constant("a").expr(), Symbol::constant("b").expr());
+    /// let (n, d) = (&a / &b + 1).numer_denom();
+    /// assert_eq!((n.to_string(), d.to_string()), ("a + b".to_string(), "b".to_string()));
+    /// ```
+    pub fn numer_denom(&self) -> (Expr, Expr) {
+        let memo = map_dag(
+            &[self],
+            |x| match x.node() {
+                Node::Num(n) => Some(match n.as_small_rational() {
+                    Some((p, q)) => (Expr::int(p), Expr::int(q)),
+                    None => (x.clone(), Expr::one()),
+                }),
+                Node::Sym(..) | Node::Undefined(_) | Node::Fun(..) => Some((x.clone(), Expr::one())),
+                _ => None,
+            },
+            |x, memo: &IdMap<(Expr, Expr)>| match x.node() {
+                Node::Mul(c, fs) => {
+                    let (cn, cd) = memo_number(c);
+                    let mut num = ProductBuilder::default();
+                    let mut den = ProductBuilder::default();
+                    num.mul(&cn);
+                    den.mul(&cd);
+                    for (b, k) in fs.iter() {
+                        let (nb, db) = &memo[&b.id()];
+                        if k.is_negative() {
+                            let pk = k.neg();
+                            num.push(db, &pk);
+                            den.push(nb, &pk);
+                        } else {
+                            num.push(nb, k);
+                            den.push(db, k);
+                        }
+                    }
+                    (num.finish(), den.finish())
+                }
+                Node::Add(c, ts) => {
+                    // Group terms by denominator, then combine the groups.
+                    let mut groups: Vec<(Expr, Vec<Expr>)> = Vec::new();
+                    let (cn, cd) = memo_number(c);
+                    let mut push = |n: Expr, d: Expr| match groups.iter_mut().find(|(g, _)| *g == d) {
+                        Some((_, ns)) => ns.push(n),
+                        None => groups.push((d, vec![n])),
+                    };
+                    if !c.is_zero() {
+                        push(cn, cd);
+                    }
+                    for (t, k) in ts.iter() {
+                        let (nt, dt) = &memo[&t.id()];
+                        let (kn, kd) = memo_number(k);
+                        push(nt.mul_expr(&kn), dt.mul_expr(&kd));
+                    }
+                    let den = Expr::product(groups.iter().map(|(d, _)| d));
+                    let parts: Vec<Expr> = (0..groups.len())
+                        .map(|i| {
+                            let others = groups.iter().enumerate().filter(|(j, _)| *j != i).map(|(_, (d, _))| d);
+                            Expr::sum(&groups[i].1).mul_expr(&Expr::product(others))
+                        })
+                        .collect();
+                    (Expr::sum(&parts), den)
+                }
+                _ => (x.clone(), Expr::one()),
+            },
+        );
+        memo[&self.id()].clone()
+    }
+
+    /// A simplified form: over a common denominator, numerator and denominator in trigonometric normal
+    /// form. Zero when the expression is identically zero in the sense of [`Expr::trig_reduce`].
+    ///
+    /// # Errors
+    /// [`Error::LimitExceeded`] when a pass would grow past the default limits.
+    pub fn simplify(&self) -> Result<Expr, Error> {
+        let (n, d) = self.numer_denom();
+        let n = n.trig_reduce()?;
+        if n.is_zero() {
+            return Ok(n);
+        }
+        Ok(n.div_expr(&d.trig_reduce()?))
+    }
+
+    /// True when `self - other` simplifies to zero (a sufficient test of equality: rational functions of
+    /// symbols and of sines and cosines with `sin^2 + cos^2 = 1`).
+    ///
+    /// # Errors
+    /// [`Error::LimitExceeded`] when a pass would grow past the default limits.
+    pub fn is_equivalent(&self, other: &Expr) -> Result<bool, Error> {
+        let (n, _) = self.sub_expr(other).numer_denom();
+        Ok(n.trig_reduce()?.is_zero())
+    }
+
+    /// Splits an expression linear in `var` as `(a, b)` with `self = a * var + b`, exactly and without
+    /// expansion (`a` is the partial derivative, `b` is `self` at `var = 0`). Used for mass matrices, where
+    /// `var` is a speed derivative.
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let (m, x) = (Symbol::constant("m").expr(), Symbol::coordinate("x"));
+    /// let e = &m * x.dt_n(2) + x.expr().sin();
+    /// let (a, b) = e.linear_coefficients(&x.dt_n(2)).unwrap();
+    /// assert_eq!((a, b), (m, x.expr().sin()));
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::NotASymbol`] when `var` is not a leaf; [`Error::NotLinear`] when `a` still contains `var`.
+    pub fn linear_coefficients(&self, var: &Expr) -> Result<(Expr, Expr), Error> {
+        let a = self.diff(var)?;
+        if a.contains(var) {
+            return Err(Error::NotLinear { var: var.to_string() });
+        }
+        Ok((a, self.subs(&[(var.clone(), Expr::zero())])))
+    }
+}
+
+fn memo_number(c: &Number) -> (Expr, Expr) {
+    match c.as_small_rational() {
+        Some((p, q)) => (Expr::int(p), Expr::int(q)),
+        None => (Expr::number(c.clone()), Expr::one()),
+    }
+}
