@@ -62,4 +62,53 @@ pub enum Error {
         /// The length given.
         got: usize,
     },
+    /// Two frames share no chain of orientations.
+    #[error("frames `{a}` and `{b}` are not connected: orient one from the other (or both from a common frame)")]
+    FramesNotConnected {
+        /// One frame.
+        a: String,
+        /// The other.
+        b: String,
+    },
+    /// Two points share no chain of positions.
+    #[error("points `{a}` and `{b}` are not connected: locate one from the other (or both from a common point)")]
+    PointsNotConnected {
+        /// One point.
+        a: String,
+        /// The other.
+        b: String,
+    },
+    /// A point's velocity in a frame cannot be found from what was defined.
+    #[error(
+        "the velocity of point `{point}` in frame `{frame}` cannot be found: set it, fix the point (or one it is \
+         located from) in `{frame}`, or locate it from a point whose velocity in `{frame}` is known"
+    )]
+    VelocityUnknown {
+        /// The point.
+        point: String,
+        /// The frame.
+        frame: String,
+    },
+    /// A rotation sequence was not one of the twelve valid ones.
+    #[error("`{given}` is not a rotation sequence: give three axes 1, 2, 3 (or x, y, z), no two consecutive alike")]
+    InvalidRotationSequence {
+        /// What was given.
+        given: String,
+    },
+    /// A point said to be fixed in a frame moves in it.
+    #[error("point `{point}` is not fixed in frame `{frame}` relative to `{other}`, as the two-point theorem needs")]
+    NotFixedInFrame {
+        /// The point.
+        point: String,
+        /// The other point.
+        other: String,
+        /// The frame.
+        frame: String,
+    },
+    /// A zero vector was normalized (or had no direction where one was needed).
+    #[error("{what} is the zero vector")]
+    ZeroVector {
+        /// What it was.
+        what: String,
+    },
 }

@@ -8,6 +8,7 @@
 #![deny(missing_docs)]
 
 pub mod error;
+pub mod kinematics;
 pub mod symbolic;
 
 pub use error::Error;

@@ -365,6 +365,12 @@ impl Expr {
         }
     }
 
+    /// `-self` when `self` reads as negative (a negative number, a product with a negative coefficient,
+    /// or a sum whose first term has one); exactly one of `e` and `-e` reads as negative, unless zero.
+    pub fn negated_if_negative(&self) -> Option<Expr> {
+        negated_if_negative(self)
+    }
+
     /// `(coefficient, rest)` with `self = coefficient * rest` and `rest` free of a numeric coefficient.
     pub fn split_coefficient(&self) -> (Number, Expr) {
         match self.node() {

@@ -1,0 +1,488 @@
+//! Reference frames: orientation relative to a parent, direction cosine matrices between any two frames
+//! that share a path, angular velocity and angular acceleration.
+//!
+//! A frame is immutable once made: it knows its parent, how it is oriented relative to it, and its angular
+//! velocity in it. Paths between frames go through parents. Direction cosine matrices follow the chapter's
+//! convention: `dcm(b, n)` is `^bR^n`, whose row `i` holds `b_i` expressed in `n_x, n_y, n_z`.
+//! Consecutive simple rotations about one shared axis compose into one rotation by the sum of the angles,
+//! so a planar chain gives `cos(q1 + q2)`, never products of products.
+
+use super::vector::Vector;
+use crate::Error;
+use crate::symbolic::{Expr, dt_many};
+use nalgebra::Matrix3;
+use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// A 3x3 matrix of expressions.
+pub type Mat3 = Matrix3<Expr>;
+
+/// How a child frame is oriented relative to its parent.
+#[derive(Clone, Debug)]
+pub enum Orientation {
+    /// A simple rotation by `angle` about `axis`, a unit vector fixed in both frames (either sense:
+    /// the chapter's theta about `-n_z` is `axis = -n.z()`, `angle = theta`).
+    Axis {
+        /// The axis (expressible in the parent frame).
+        axis: Vector,
+        /// The rotation angle, right-handed about `axis`.
+        angle: Expr,
+    },
+    /// Three successive rotations about axes fixed in the rotating frame (`sequence` holds axis indices
+    /// 0, 1, 2 for x, y, z; e.g. `[2, 1, 0]` is the 3-2-1 sequence).
+    BodyFixed {
+        /// Axis indices.
+        sequence: [usize; 3],
+        /// The three angles, in order.
+        angles: [Expr; 3],
+    },
+    /// Three successive rotations about axes fixed in the parent frame.
+    SpaceFixed {
+        /// Axis indices.
+        sequence: [usize; 3],
+        /// The three angles, in order.
+        angles: [Expr; 3],
+    },
+    /// A given direction cosine matrix `^childR^parent` (row `i`: the child's `i`-th unit vector in the
+    /// parent's).
+    Dcm(Mat3),
+    /// Euler parameters `(q0, q1, q2, q3)` (a unit quaternion, scalar first) of the rotation taking the
+    /// parent's unit vectors to the child's.
+    Quaternion([Expr; 4]),
+}
+
+#[derive(Clone, Debug)]
+enum Rotation {
+    /// About an axis with these components (the same in parent and child), by an angle.
+    Axis([Expr; 3], Expr),
+    General,
+}
+
+struct Link {
+    parent: Frame,
+    rotation: Rotation,
+    /// `^childR^parent`.
+    dcm: Mat3,
+    /// The angular velocity of the child in the parent.
+    ang_vel: AngularVelocity,
+}
+
+/// An angular velocity given for a new frame instead of the one derived from its orientation.
+#[derive(Clone, Debug)]
+pub enum AngularVelocity {
+    /// Measure numbers along the new frame's own unit vectors (e.g. generalized speeds `u1, u2, u3`).
+    InChild([Expr; 3]),
+    /// A vector in frames that already exist.
+    Vector(Vector),
+}
+
+impl Link {
+    fn ang_vel(&self, child: &Frame) -> Vector {
+        match &self.ang_vel {
+            AngularVelocity::InChild(w) => Vector::new(child, w.clone()),
+            AngularVelocity::Vector(v) => v.clone(),
+        }
+    }
+}
+
+struct FrameData {
+    id: u64,
+    name: String,
+    units: [String; 3],
+    latex_units: [String; 3],
+    link: Option<Link>,
+    /// DCMs to other frames already computed (matrices only: a cache holding frames would be a cycle).
+    dcm_cache: Mutex<Vec<(u64, Mat3)>>,
+}
+
+/// A reference frame with right-handed orthogonal unit vectors `x`, `y`, `z` fixed in it.
+///
+/// ```
+/// use symdyn::kinematics::Frame;
+/// use symdyn::symbolic::Symbol;
+/// let theta = Symbol::coordinate("theta");
+/// let n = Frame::newtonian("N");
+/// let b = n.orient_axis("B", &-n.z(), &theta.expr()).unwrap();
+/// assert_eq!(b.ang_vel_in(&n).unwrap().to_string(), "-theta' b_z");
+/// assert_eq!(b.x().dot(&n.y()).unwrap().to_string(), "-sin(theta)");
+/// ```
+#[derive(Clone)]
+pub struct Frame(Arc<FrameData>);
+
+static NEXT_FRAME_ID: AtomicU64 = AtomicU64::new(1);
+
+fn unit_names(name: &str) -> ([String; 3], [String; 3]) {
+    let lower = name.to_lowercase();
+    let plain = ["x", "y", "z"].map(|a| format!("{lower}_{a}"));
+    let latex = ["x", "y", "z"].map(|a| match lower.split_once('_') {
+        Some((base, sub)) => format!("\\hat{{{base}}}_{{{sub},{a}}}"),
+        None => format!("\\hat{{{lower}}}_{a}"),
+    });
+    (plain, latex)
+}
+
+/// `^childR^parent` for a right-handed rotation by `angle` about the unit axis `l` (components fixed in
+/// both frames): `cos(a) I + (1 - cos(a)) l l^T - sin(a) [l]x`.
+pub(crate) fn axis_dcm(l: &[Expr; 3], angle: &Expr) -> Mat3 {
+    let (c, s) = (angle.cos(), angle.sin());
+    let one_c = Expr::one() - &c;
+    Mat3::from_fn(|i, j| {
+        let diag = if i == j { c.clone() } else { Expr::zero() };
+        // [l]x has (i, j) entry eps_{i k j} l_k.
+        let skew = match (i, j) {
+            (0, 1) => -&l[2],
+            (0, 2) => l[1].clone(),
+            (1, 0) => l[2].clone(),
+            (1, 2) => -&l[0],
+            (2, 0) => -&l[1],
+            (2, 1) => l[0].clone(),
+            _ => Expr::zero(),
+        };
+        diag + &one_c * &l[i] * &l[j] - &s * skew
+    })
+}
+
+fn unit(i: usize) -> [Expr; 3] {
+    std::array::from_fn(|k| if k == i { Expr::one() } else { Expr::zero() })
+}
+
+fn mat_vec(m: &Mat3, v: &[Expr; 3]) -> [Expr; 3] {
+    std::array::from_fn(|i| Expr::sum(&[&m[(i, 0)] * &v[0], &m[(i, 1)] * &v[1], &m[(i, 2)] * &v[2]]))
+}
+
+fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
+    Mat3::from_fn(|i, j| Expr::sum(&[&a[(i, 0)] * &b[(0, j)], &a[(i, 1)] * &b[(1, j)], &a[(i, 2)] * &b[(2, j)]]))
+}
+
+/// Parses a rotation sequence such as `"321"`, `"3-2-1"`, `"zyx"` or `"XYZ"` into axis indices.
+///
+/// # Errors
+/// [`Error::InvalidRotationSequence`] unless it names three axes with no two consecutive alike.
+pub fn parse_sequence(s: &str) -> Result<[usize; 3], Error> {
+    let axes: Vec<usize> = s
+        .chars()
+        .filter(|c| *c != '-' && !c.is_whitespace())
+        .map(|c| match c.to_ascii_lowercase() {
+            '1' | 'x' => Some(0),
+            '2' | 'y' => Some(1),
+            '3' | 'z' => Some(2),
+            _ => None,
+        })
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| Error::InvalidRotationSequence { given: s.to_string() })?;
+    match axes[..] {
+        [a, b, c] if a != b && b != c => Ok([a, b, c]),
+        _ => Err(Error::InvalidRotationSequence { given: s.to_string() }),
+    }
+}
+
+impl Frame {
+    /// A root frame (a Newtonian frame, or any frame not yet related to another).
+    pub fn newtonian(name: impl Into<String>) -> Frame {
+        Frame::make(name.into(), None)
+    }
+
+    fn make(name: String, link: Option<Link>) -> Frame {
+        let (units, latex_units) = unit_names(&name);
+        Frame(Arc::new(FrameData {
+            id: NEXT_FRAME_ID.fetch_add(1, Ordering::Relaxed),
+            name,
+            units,
+            latex_units,
+            link,
+            dcm_cache: Mutex::new(Vec::new()),
+        }))
+    }
+
+    /// A new frame oriented relative to `self`, with its angular velocity in `self` derived from the
+    /// orientation.
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] when an axis vector cannot be expressed in `self`.
+    pub fn orient(&self, name: impl Into<String>, orientation: Orientation) -> Result<Frame, Error> {
+        self.orient_impl(name.into(), orientation, None)
+    }
+
+    /// A new frame oriented relative to `self` whose angular velocity in `self` is given (e.g. in terms of
+    /// generalized speeds) instead of derived.
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] when an axis vector cannot be expressed in `self`.
+    pub fn orient_with_ang_vel(
+        &self,
+        name: impl Into<String>,
+        orientation: Orientation,
+        ang_vel: AngularVelocity,
+    ) -> Result<Frame, Error> {
+        self.orient_impl(name.into(), orientation, Some(ang_vel))
+    }
+
+    /// A simple rotation by `angle` about `axis` (a unit vector fixed in both frames).
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] when `axis` cannot be expressed in `self`.
+    pub fn orient_axis(&self, name: impl Into<String>, axis: &Vector, angle: &Expr) -> Result<Frame, Error> {
+        self.orient(name, Orientation::Axis { axis: axis.clone(), angle: angle.clone() })
+    }
+
+    /// A body-fixed three-angle sequence such as `"3-2-1"` or `"313"`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidRotationSequence`] for a bad sequence.
+    pub fn orient_body_fixed(&self, name: impl Into<String>, seq: &str, angles: [Expr; 3]) -> Result<Frame, Error> {
+        self.orient(name, Orientation::BodyFixed { sequence: parse_sequence(seq)?, angles })
+    }
+
+    /// A space-fixed three-angle sequence.
+    ///
+    /// # Errors
+    /// [`Error::InvalidRotationSequence`] for a bad sequence.
+    pub fn orient_space_fixed(&self, name: impl Into<String>, seq: &str, angles: [Expr; 3]) -> Result<Frame, Error> {
+        self.orient(name, Orientation::SpaceFixed { sequence: parse_sequence(seq)?, angles })
+    }
+
+    fn orient_impl(
+        &self,
+        name: String,
+        orientation: Orientation,
+        given: Option<AngularVelocity>,
+    ) -> Result<Frame, Error> {
+        let (rotation, dcm, w): (Rotation, Mat3, [Expr; 3]) = match &orientation {
+            Orientation::Axis { axis, angle } => {
+                let l = axis.components_in(self)?;
+                let w = std::array::from_fn(|i| &l[i] * angle.dt());
+                (Rotation::Axis(l.clone(), angle.clone()), axis_dcm(&l, angle), w)
+            }
+            Orientation::BodyFixed { sequence, angles } => body_fixed(sequence, angles),
+            Orientation::SpaceFixed { sequence, angles } => {
+                let seq = [sequence[2], sequence[1], sequence[0]];
+                let a = [angles[2].clone(), angles[1].clone(), angles[0].clone()];
+                body_fixed(&seq, &a)
+            }
+            Orientation::Dcm(m) => {
+                let w = ang_vel_from_dcm(m);
+                (Rotation::General, m.clone(), w)
+            }
+            Orientation::Quaternion(q) => quaternion(q),
+        };
+        let ang_vel = given.unwrap_or(AngularVelocity::InChild(w));
+        Ok(Frame::make(name, Some(Link { parent: self.clone(), rotation, dcm, ang_vel })))
+    }
+
+    /// The frame's name.
+    pub fn name(&self) -> &str {
+        &self.0.name
+    }
+
+    /// A unique id (creation order).
+    pub fn id(&self) -> u64 {
+        self.0.id
+    }
+
+    /// The parent frame, if any.
+    pub fn parent(&self) -> Option<&Frame> {
+        self.0.link.as_ref().map(|l| &l.parent)
+    }
+
+    /// The plain-text name of unit vector `i` (`n_x`).
+    pub fn unit_name(&self, i: usize) -> &str {
+        &self.0.units[i]
+    }
+
+    /// The LaTeX name of unit vector `i` (`\hat{n}_x`).
+    pub fn unit_latex(&self, i: usize) -> &str {
+        &self.0.latex_units[i]
+    }
+
+    /// The unit vector `x` fixed in this frame.
+    pub fn x(&self) -> Vector {
+        Vector::new(self, unit(0))
+    }
+    /// The unit vector `y` fixed in this frame.
+    pub fn y(&self) -> Vector {
+        Vector::new(self, unit(1))
+    }
+    /// The unit vector `z` fixed in this frame.
+    pub fn z(&self) -> Vector {
+        Vector::new(self, unit(2))
+    }
+    /// Unit vector `i` (0, 1, 2 for x, y, z).
+    pub fn unit(&self, i: usize) -> Vector {
+        Vector::new(self, unit(i % 3))
+    }
+
+    fn ancestors(&self) -> Vec<Frame> {
+        let mut v = vec![self.clone()];
+        let mut cur = self.clone();
+        while let Some(p) = cur.parent().cloned() {
+            v.push(p.clone());
+            cur = p;
+        }
+        v
+    }
+
+    /// The links from `self` up to (not including) the first common ancestor with `other`, and those
+    /// from `other` up to it.
+    fn paths(&self, other: &Frame) -> Result<(Vec<Frame>, Vec<Frame>), Error> {
+        let mine = self.ancestors();
+        let theirs = other.ancestors();
+        for (j, f) in theirs.iter().enumerate() {
+            if let Some(i) = mine.iter().position(|g| g == f) {
+                return Ok((mine[..i].to_vec(), theirs[..j].to_vec()));
+            }
+        }
+        Err(Error::FramesNotConnected { a: self.name().to_string(), b: other.name().to_string() })
+    }
+
+    /// The direction cosine matrix `^selfR^other` (row `i`: this frame's unit vector `i` in `other`'s).
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] when the frames share no path.
+    pub fn dcm(&self, other: &Frame) -> Result<Mat3, Error> {
+        if self == other {
+            return Ok(Mat3::identity());
+        }
+        if let Some((_, m)) = lock(&self.0.dcm_cache).iter().find(|(id, _)| *id == other.id()) {
+            return Ok(m.clone());
+        }
+        let (down, up) = self.paths(other)?;
+        // Elementary rotations in the order they map `other`'s components to `self`'s: up from `other`
+        // (transposed links, i.e. negated axis angles), then down to `self`.
+        let mut steps: Vec<(Rotation, Mat3)> = Vec::new();
+        for f in &up {
+            let l = f.0.link.as_ref().expect("below the common ancestor");
+            let r = match &l.rotation {
+                Rotation::Axis(ax, a) => Rotation::Axis(ax.clone(), -a),
+                Rotation::General => Rotation::General,
+            };
+            steps.push((r, l.dcm.transpose()));
+        }
+        for f in down.iter().rev() {
+            let l = f.0.link.as_ref().expect("below the common ancestor");
+            steps.push((l.rotation.clone(), l.dcm.clone()));
+        }
+        // Merge consecutive rotations about the same axis.
+        let mut merged: Vec<(Rotation, Mat3)> = Vec::new();
+        for (r, m) in steps {
+            if let (Some((Rotation::Axis(ax0, a0), m0)), Rotation::Axis(ax1, a1)) = (merged.last_mut(), &r)
+                && ax0 == ax1
+            {
+                *a0 = &*a0 + a1;
+                *m0 = axis_dcm(ax0, a0);
+                continue;
+            }
+            merged.push((r, m));
+        }
+        let mut m = Mat3::identity();
+        for (_, s) in &merged {
+            m = mat_mul(s, &m);
+        }
+        lock(&self.0.dcm_cache).push((other.id(), m.clone()));
+        lock(&other.0.dcm_cache).push((self.id(), m.transpose()));
+        Ok(m)
+    }
+
+    /// The angular velocity of this frame in `other`, by the addition theorem along the path.
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] when the frames share no path.
+    pub fn ang_vel_in(&self, other: &Frame) -> Result<Vector, Error> {
+        if self == other {
+            return Ok(Vector::zero());
+        }
+        let (down, up) = self.paths(other)?;
+        let mut w = Vector::zero();
+        for f in &down {
+            w = &w + &f.0.link.as_ref().expect("below the common ancestor").ang_vel(f);
+        }
+        for f in &up {
+            w = &w - &f.0.link.as_ref().expect("below the common ancestor").ang_vel(f);
+        }
+        Ok(w)
+    }
+
+    /// The angular acceleration of this frame in `other`: the time derivative in `other` of the angular
+    /// velocity (equal to the derivative in `self`).
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] when the frames share no path.
+    pub fn ang_acc_in(&self, other: &Frame) -> Result<Vector, Error> {
+        self.ang_vel_in(other)?.dt(other)
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn body_fixed(seq: &[usize; 3], q: &[Expr; 3]) -> (Rotation, Mat3, [Expr; 3]) {
+    let c: Vec<Mat3> = (0..3).map(|k| axis_dcm(&unit(seq[k]), &q[k])).collect();
+    let dcm = mat_mul(&c[2], &mat_mul(&c[1], &c[0]));
+    // w = q3' e3 + C3 (q2' e2) + C3 C2 (q1' e1), in the child.
+    let scaled = |k: usize| unit(seq[k]).map(|e| e * q[k].dt());
+    let t2 = mat_vec(&c[2], &scaled(1));
+    let t1 = mat_vec(&c[2], &mat_vec(&c[1], &scaled(0)));
+    let t3 = scaled(2);
+    let w = std::array::from_fn(|i| Expr::sum(&[t1[i].clone(), t2[i].clone(), t3[i].clone()]));
+    (Rotation::General, dcm, w)
+}
+
+fn quaternion(q: &[Expr; 4]) -> (Rotation, Mat3, [Expr; 3]) {
+    let [q0, q1, q2, q3] = q;
+    let two = Expr::int(2);
+    // R = (q0^2 - v.v) I + 2 v v^T + 2 q0 [v]x takes parent unit vectors to the child's; ^cR^p = R^T.
+    let v = [q1, q2, q3];
+    let s = q0.powi(2) - q1.powi(2) - q2.powi(2) - q3.powi(2);
+    let r = Mat3::from_fn(|i, j| {
+        let diag = if i == j { s.clone() } else { Expr::zero() };
+        let skew = match (i, j) {
+            (0, 1) => -v[2],
+            (0, 2) => v[1].clone(),
+            (1, 0) => v[2].clone(),
+            (1, 2) => -v[0],
+            (2, 0) => -v[1],
+            (2, 1) => v[0].clone(),
+            _ => Expr::zero(),
+        };
+        diag + &two * v[i] * v[j] + &two * q0 * skew
+    });
+    // Body-frame angular velocity: w = 2 (q0 v' - q0' v - v x v').
+    let d = dt_many(&[q0.clone(), q1.clone(), q2.clone(), q3.clone()]);
+    let (dq0, dv) = (&d[0], [&d[1], &d[2], &d[3]]);
+    let cross = [v[1] * dv[2] - v[2] * dv[1], v[2] * dv[0] - v[0] * dv[2], v[0] * dv[1] - v[1] * dv[0]];
+    let w = std::array::from_fn(|i| &two * (q0 * dv[i] - dq0 * v[i] - &cross[i]));
+    (Rotation::General, r.transpose(), w)
+}
+
+/// The angular velocity (components in the child) from `^cR^p` and its time derivative:
+/// with `W = R' R^T`, `w = (W_yz, W_zx, W_xy)`.
+pub(crate) fn ang_vel_from_dcm(m: &Mat3) -> [Expr; 3] {
+    let entries: Vec<Expr> = m.iter().cloned().collect();
+    let d = dt_many(&entries);
+    let dm = Mat3::from_column_slice(&d);
+    let w = mat_mul(&dm, &m.transpose());
+    [w[(1, 2)].clone(), w[(2, 0)].clone(), w[(0, 1)].clone()]
+}
+
+impl PartialEq for Frame {
+    fn eq(&self, other: &Frame) -> bool {
+        self.0.id == other.0.id
+    }
+}
+impl Eq for Frame {}
+impl std::hash::Hash for Frame {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.0.id.hash(h)
+    }
+}
+impl fmt::Debug for Frame {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Frame({})", self.0.name)
+    }
+}
+impl fmt::Display for Frame {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0.name)
+    }
+}
