@@ -76,7 +76,11 @@ fn rotation_table_30_2() {
     let c = chapter();
     let (s, co) = (e(&c.theta).sin(), e(&c.theta).cos());
     let r = c.b.dcm(&c.n).unwrap();
-    let want = [[co.clone(), -&s, Expr::zero()], [s.clone(), co.clone(), Expr::zero()], [Expr::zero(), Expr::zero(), Expr::one()]];
+    let want = [
+        [co.clone(), -&s, Expr::zero()],
+        [s.clone(), co.clone(), Expr::zero()],
+        [Expr::zero(), Expr::zero(), Expr::one()],
+    ];
     for i in 0..3 {
         for j in 0..3 {
             assert_eq!(r[(i, j)], want[i][j], "entry ({i}, {j})");
@@ -173,4 +177,27 @@ fn partial_velocities_30_8() {
 fn latex_in_the_chapters_notation() {
     let c = chapter();
     assert_eq!(c.bcm.vel(&c.n).unwrap().latex(), "\\dot{x} \\hat{n}_x + L \\dot{\\theta} \\hat{b}_x");
+}
+
+#[test]
+fn angular_momentum_with_products_of_inertia_30_6_3() {
+    use symdyn::kinematics::Dyadic;
+    let c = chapter();
+    let i: Vec<Expr> =
+        ["I_xx", "I_yy", "I_zz", "I_xy", "I_yz", "I_xz"].iter().map(|n| Symbol::constant(*n).expr()).collect();
+    let (ixx, iyy, izz, ixy, iyz, ixz) = (&i[0], &i[1], &i[2], &i[3], &i[4], &i[5]);
+    let inertia = Dyadic::inertia(&c.b, [ixx.clone(), iyy.clone(), izz.clone(), ixy.clone(), iyz.clone(), ixz.clone()]);
+    let w = c.b.ang_vel_in(&c.n).unwrap();
+    let h = inertia.dot(&w).unwrap();
+    let (td, tdd) = (c.theta.dt_n(1), c.theta.dt_n(2));
+    assert_in_frame(&h, &c.b, [-ixz * &td, -iyz * &td, -izz * &td]);
+    let dh = h.dt(&c.n).unwrap();
+    let want = [-(iyz * td.powi(2) + ixz * &tdd), ixz * td.powi(2) - iyz * &tdd, -izz * &tdd];
+    let got = dh.components_in(&c.b).unwrap();
+    for k in 0..3 {
+        assert_eq!(got[k].expand().unwrap(), want[k].expand().unwrap(), "b component {k}: {}", got[k]);
+    }
+    // Euler's form gives the same: I.alpha + w x I.w.
+    let euler = &inertia.dot(&c.b.ang_acc_in(&c.n).unwrap()).unwrap() + &w.cross(&h).unwrap();
+    assert!(euler.is_equivalent(&dh, &c.b).unwrap());
 }

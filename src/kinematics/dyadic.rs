@@ -1,7 +1,7 @@
 //! Dyadics: sums of outer products of unit vectors, per pair of frames; inertia dyadics and the
 //! parallel-axis theorem.
 
-use super::frame::{Frame, Mat3};
+use super::frame::{Frame, Mat3, mat_mul};
 use super::vector::{Vector, mat_vec};
 use crate::Error;
 use crate::symbolic::Expr;
@@ -28,16 +28,6 @@ fn skew(w: &[Expr; 3]) -> Mat3 {
     Mat3::new(z.clone(), -&w[2], w[1].clone(), w[2].clone(), z.clone(), -&w[0], -&w[1], w[0].clone(), z)
 }
 
-fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    Mat3::from_fn(|i, j| {
-        let parts: Vec<Expr> = (0..3)
-            .filter(|k| !a[(i, *k)].is_zero() && !b[(*k, j)].is_zero())
-            .map(|k| &a[(i, k)] * &b[(k, j)])
-            .collect();
-        Expr::sum(&parts)
-    })
-}
-
 impl Dyadic {
     /// The zero dyadic.
     pub fn zero() -> Dyadic {
@@ -46,11 +36,7 @@ impl Dyadic {
 
     /// `sum M_ij a_i b_j` with `a_i` fixed in `fa` and `b_j` in `fb`.
     pub fn new(fa: &Frame, fb: &Frame, m: Mat3) -> Dyadic {
-        if m.iter().all(Expr::is_zero) {
-            Dyadic::zero()
-        } else {
-            Dyadic { terms: vec![(fa.clone(), fb.clone(), m)] }
-        }
+        if m.iter().all(Expr::is_zero) { Dyadic::zero() } else { Dyadic { terms: vec![(fa.clone(), fb.clone(), m)] } }
     }
 
     /// The unit dyadic `x x + y y + z z` of a frame.
@@ -73,17 +59,7 @@ impl Dyadic {
     /// (the products of inertia enter as `Ixy x y + Ixy y x + ...`).
     pub fn inertia(frame: &Frame, i: [Expr; 6]) -> Dyadic {
         let [ixx, iyy, izz, ixy, iyz, izx] = i;
-        let m = Mat3::new(
-            ixx,
-            ixy.clone(),
-            izx.clone(),
-            ixy,
-            iyy,
-            iyz.clone(),
-            izx,
-            iyz,
-            izz,
-        );
+        let m = Mat3::new(ixx, ixy.clone(), izx.clone(), ixy, iyy, iyz.clone(), izx, iyz, izz);
         Dyadic::new(frame, frame, m)
     }
 

@@ -7,7 +7,7 @@
 //! Consecutive simple rotations about one shared axis compose into one rotation by the sum of the angles,
 //! so a planar chain gives `cos(q1 + q2)`, never products of products.
 
-use super::vector::Vector;
+use super::vector::{Vector, mat_vec};
 use crate::Error;
 use crate::symbolic::{Expr, dt_many};
 use nalgebra::Matrix3;
@@ -147,12 +147,15 @@ fn unit(i: usize) -> [Expr; 3] {
     std::array::from_fn(|k| if k == i { Expr::one() } else { Expr::zero() })
 }
 
-fn mat_vec(m: &Mat3, v: &[Expr; 3]) -> [Expr; 3] {
-    std::array::from_fn(|i| Expr::sum(&[&m[(i, 0)] * &v[0], &m[(i, 1)] * &v[1], &m[(i, 2)] * &v[2]]))
-}
-
-fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    Mat3::from_fn(|i, j| Expr::sum(&[&a[(i, 0)] * &b[(0, j)], &a[(i, 1)] * &b[(1, j)], &a[(i, 2)] * &b[(2, j)]]))
+/// `a * b`, skipping products with a zero factor.
+pub(crate) fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
+    Mat3::from_fn(|i, j| {
+        let parts: Vec<Expr> = (0..3)
+            .filter(|k| !a[(i, *k)].is_zero() && !b[(*k, j)].is_zero())
+            .map(|k| &a[(i, k)] * &b[(k, j)])
+            .collect();
+        Expr::sum(&parts)
+    })
 }
 
 /// Parses a rotation sequence such as `"321"`, `"3-2-1"`, `"zyx"` or `"XYZ"` into axis indices.

@@ -301,13 +301,14 @@ impl Expr {
     /// Two-argument arctangent `atan2(self, x)` (self is `y`).
     pub fn atan2(&self, x: &Expr) -> Expr {
         if let (Some(y), Some(xn)) = (self.as_number(), x.as_number()) {
-            if !(y.is_exact() && x.is_zero() && y.is_zero()) && (!y.is_exact() || !xn.is_exact() || y.is_zero()) {
-                let v = y.to_f64().atan2(xn.to_f64());
-                return if y.is_zero() && !xn.is_negative() && y.is_exact() && xn.is_exact() {
-                    Expr::zero()
-                } else {
-                    Expr::float(v)
-                };
+            if !y.is_exact() || !xn.is_exact() {
+                return Expr::float(y.to_f64().atan2(xn.to_f64()));
+            }
+            if y.is_zero() && xn.is_zero() {
+                return Expr::undefined("atan2(0, 0)");
+            }
+            if y.is_zero() && !xn.is_negative() {
+                return Expr::zero();
             }
         }
         fun(Func::Atan2, vec![self.clone(), x.clone()])
@@ -628,7 +629,10 @@ mod tests {
         assert_eq!(a.sqrt().powi(2), a);
         assert_eq!(Expr::int(4).sqrt(), Expr::int(2));
         assert_eq!(Expr::int(2).sqrt().powi(2), Expr::int(2));
-        assert_eq!(Expr::int(2).mul_expr(&a.add_expr(&b)), a.scale(&Number::int(2)).add_expr(&b.scale(&Number::int(2))));
+        assert_eq!(
+            Expr::int(2).mul_expr(&a.add_expr(&b)),
+            a.scale(&Number::int(2)).add_expr(&b.scale(&Number::int(2)))
+        );
     }
 
     #[test]

@@ -170,7 +170,11 @@ impl Evaluator {
     /// [`Error::LengthMismatch`] for wrong slice lengths, and the errors of [`Evaluator::eval`].
     pub fn eval_leaves(&self, leaf_values: &[f64], out: &mut [f64]) -> Result<(), Error> {
         if leaf_values.len() != self.leaves.len() {
-            return Err(Error::LengthMismatch { what: "leaf values", expected: self.leaves.len(), got: leaf_values.len() });
+            return Err(Error::LengthMismatch {
+                what: "leaf values",
+                expected: self.leaves.len(),
+                got: leaf_values.len(),
+            });
         }
         if out.len() != self.outputs.len() {
             return Err(Error::LengthMismatch { what: "outputs", expected: self.outputs.len(), got: out.len() });

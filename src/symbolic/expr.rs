@@ -276,7 +276,9 @@ fn shallow_eq(a: &Node, b: &Node) -> bool {
         (Node::Add(c, ts), Node::Add(d, us)) | (Node::Mul(c, ts), Node::Mul(d, us)) => {
             c == d && ts.len() == us.len() && ts.iter().zip(us.iter()).all(|((e, k), (f, l))| e == f && k == l)
         }
-        (Node::Fun(f, xs), Node::Fun(g, ys)) => f == g && xs.len() == ys.len() && xs.iter().zip(ys.iter()).all(|(x, y)| x == y),
+        (Node::Fun(f, xs), Node::Fun(g, ys)) => {
+            f == g && xs.len() == ys.len() && xs.iter().zip(ys.iter()).all(|(x, y)| x == y)
+        }
         (Node::Undefined(r), Node::Undefined(s)) => r == s,
         _ => false,
     }

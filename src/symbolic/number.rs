@@ -247,7 +247,9 @@ impl Number {
     /// Total order by value (exact before float on ties), used for canonical ordering.
     pub fn cmp_value(&self, other: &Number) -> Ordering {
         match (self, other) {
-            (Number::Small(a, b), Number::Small(c, d)) => ((*a as i128) * (*d as i128)).cmp(&((*c as i128) * (*b as i128))),
+            (Number::Small(a, b), Number::Small(c, d)) => {
+                ((*a as i128) * (*d as i128)).cmp(&((*c as i128) * (*b as i128)))
+            }
             (Number::Float(x), Number::Float(y)) => x.total_cmp(y),
             (Number::Float(x), o) => x.total_cmp(&o.to_f64()).then(Ordering::Greater),
             (s, Number::Float(y)) => s.to_f64().total_cmp(y).then(Ordering::Less),

@@ -65,10 +65,7 @@ fn distribute(c: &Number, factors: &[(Expr, Number)], limits: &Limits) -> Result
 }
 
 /// Runs a bottom-up pass whose node rule may fail; the first error wins.
-fn fallible_pass(
-    e: &Expr,
-    mut rule: impl FnMut(&Expr, &IdMap<Expr>) -> Result<Expr, Error>,
-) -> Result<Expr, Error> {
+fn fallible_pass(e: &Expr, mut rule: impl FnMut(&Expr, &IdMap<Expr>) -> Result<Expr, Error>) -> Result<Expr, Error> {
     let mut err: Option<Error> = None;
     let memo = map_dag(
         &[e],
