@@ -111,4 +111,79 @@ pub enum Error {
         /// What it was.
         what: String,
     },
+    /// A model item was defined twice.
+    #[error("{what} `{name}` is defined twice")]
+    DefinedTwice {
+        /// What kind of item.
+        what: &'static str,
+        /// Its name.
+        name: String,
+    },
+    /// A symbol used as a generalized coordinate is not of the coordinate kind.
+    #[error("`{name}` is used as a generalized coordinate but is not one: make it with `Symbol::coordinate`")]
+    NotACoordinate {
+        /// The symbol.
+        name: String,
+    },
+    /// A coordinate has no kinematic differential equation.
+    #[error(
+        "coordinate `{coordinate}` has no kinematic differential equation: no speed definition involves `{coordinate}'`"
+    )]
+    MissingKinematicEquation {
+        /// The coordinate.
+        coordinate: String,
+    },
+    /// The number of speeds differs from the number of coordinates.
+    #[error("{speeds} generalized speeds were defined for {coordinates} coordinates")]
+    SpeedCountMismatch {
+        /// Speeds given.
+        speeds: usize,
+        /// Coordinates given.
+        coordinates: usize,
+    },
+    /// The kinematic differential equations cannot be solved for the coordinate rates.
+    #[error("the speed definitions cannot be solved for the coordinate rates (singular at `{coordinate}'`)")]
+    KinematicEquationsSingular {
+        /// The coordinate whose rate has no pivot.
+        coordinate: String,
+    },
+    /// The mass matrix (or another linear system) is singular at the state given.
+    #[error("the {what} is singular at this state")]
+    Singular {
+        /// Which matrix.
+        what: &'static str,
+    },
+    /// A state, parameter or input value is NaN or infinite.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFiniteValue {
+        /// Which slice.
+        what: &'static str,
+        /// The index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The potential energy was asked for without an origin point fixed in the Newtonian frame.
+    #[error("the potential energy needs an origin: give the model a point fixed in the Newtonian frame")]
+    NoOrigin,
+    /// A Newton-Euler load could not be assigned to a body.
+    #[error("the load at point `{point}` acts on no body of the model: apply it with an explicit body")]
+    UnassignedLoad {
+        /// The point.
+        point: String,
+    },
+    /// A named body does not exist in the model.
+    #[error("the model has no body named `{name}`")]
+    UnknownBody {
+        /// The name.
+        name: String,
+    },
+    /// A linear system has more or fewer independent equations than unknowns.
+    #[error("{equations} non-trivial equations for {unknowns} unknowns")]
+    NotSquare {
+        /// Equations.
+        equations: usize,
+        /// Unknowns.
+        unknowns: usize,
+    },
 }

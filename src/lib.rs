@@ -7,8 +7,10 @@
 //! [`symbolic`] (scalar expressions) -> `kinematics` -> `dynamics` -> numeric evaluation.
 #![deny(missing_docs)]
 
+pub mod dynamics;
 pub mod error;
 pub mod kinematics;
+pub mod models;
 pub mod symbolic;
 
 pub use error::Error;

@@ -1,0 +1,62 @@
+//! The chapter's inverted pendulum on a cart, end to end: derived by Kane's method and by Lagrange's,
+//! printed as the chapter writes it, and checked against Newton-Euler at the chapter's parameter values.
+//!
+//! `cargo run --release --example cart_pole`
+
+use symdyn::dynamics::{Gravity, generalized_active_forces, generalized_effective_forces, kane, lagrange};
+use symdyn::models::cart_pole;
+
+fn main() -> Result<(), symdyn::Error> {
+    let t0 = std::time::Instant::now();
+    let cp = cart_pole();
+    let n = &cp.n;
+    println!("== Kinematics (30.2, 30.3)");
+    println!("^N w^B     = {}", cp.b.ang_vel_in(n)?);
+    println!("^N alpha^B = {}", cp.b.ang_acc_in(n)?);
+    println!("r^Bcm/No   = {}", cp.bcm.pos_from(&cp.no)?);
+    println!("^N v^Bcm   = {}", cp.bcm.vel(n)?);
+    println!("^N a^Bcm   = {}", cp.bcm.acc(n)?);
+
+    println!("\n== Generalized forces (30.8) and generalized effective forces (30.10)");
+    let fr = generalized_active_forces(&cp.model)?;
+    let frs = generalized_effective_forces(&cp.model)?;
+    for (r, u) in cp.model.speeds().iter().enumerate() {
+        println!("F_{u}  = {}", fr[r]);
+        println!("F*_{u} = {}", frs[r].expand()?);
+    }
+    println!("\n== Kinetic energy (30.9)\nK = {}", cp.model.kinetic_energy()?.expand()?);
+
+    let k = kane(&cp.model)?;
+    let l = lagrange(&cp.model, Gravity::Potential)?;
+    let derive = t0.elapsed();
+    println!("\n== Kane's equations, M u' = f (30.10, 30.11)\n{k}");
+    println!("== Lagrange's equations (30.9)\n{l}");
+    println!("M = {}", k.mass_matrix().map(|e| e.to_string()));
+    println!("f = {}", k.forcing().map(|e| e.to_string()));
+    println!("LaTeX:\n{}", k.latex());
+
+    println!("== The three methods at the chapter's values (m_A = 10, m_B = 1, L = 0.5, I_zz = 0.08333, g = 9.8)");
+    let p = cp.parameter_values();
+    let (kn, ln) = (k.numeric()?, l.numeric()?);
+    let ne = cp.newton_euler().prepare()?;
+    let mut worst = 0.0f64;
+    for (q, u, f_c) in [([0.0, 0.1], [0.0, 0.0], 0.0), ([0.3, -1.2], [0.5, 2.0], 3.0), ([-1.0, 2.5], [-0.7, 0.4], -5.0)]
+    {
+        let ak = kn.accelerations(0.0, &q, &u, &[f_c], &p)?;
+        let al = ln.accelerations(0.0, &q, &u, &[f_c], &p)?;
+        let mut b = cp.parameters();
+        b.set(&cp.x, q[0]).set(&cp.theta, q[1]).set_derivative(&cp.x, 1, u[0]).set_derivative(&cp.theta, 1, u[1]);
+        b.set(&cp.f_c, f_c);
+        let an = ne.solve(&b)?;
+        println!(
+            "q = {q:?}, u = {u:?}, F_c = {f_c}:\n  Kane     x'' = {:+.12}, theta'' = {:+.12}\n  Lagrange x'' = {:+.12}, theta'' = {:+.12}\n  Newton-Euler x'' = {:+.12}, theta'' = {:+.12}, R_x = {:.6}, R_y = {:.6}, N = {:.6}",
+            ak[0], ak[1], al[0], al[1], an[0], an[1], an[2], an[3], an[4]
+        );
+        for i in 0..2 {
+            worst = worst.max((ak[i] - al[i]).abs()).max((ak[i] - an[i]).abs());
+        }
+    }
+    println!("largest disagreement: {worst:.1e}");
+    println!("derivation (model, Kane and Lagrange): {:.3} ms", derive.as_secs_f64() * 1e3);
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! Generalized active forces `F_r` and generalized effective forces `F_r*`.
+//!
+//! Sign convention: the chapter's. `F_r*` is built from the effective forces `m a` (not `-m a`) and
+//! Kane's equations read `F_r = F_r*`; sympy's `Fr + Fr* = 0` has the opposite sign of `F_r*`.
+
+use super::body::Body;
+use super::load::Load;
+use super::model::Model;
+use crate::Error;
+use crate::symbolic::Expr;
+
+/// The generalized active forces: for each speed `u_r`, the sum over forces of the partial velocity of
+/// the point dotted with the force, over torques of the partial angular velocity dotted with the torque,
+/// and over bodies of the mass center's partial velocity dotted with `m g` (gravity).
+///
+/// # Errors
+/// Kinematics errors for frames met that are not connected.
+pub fn generalized_active_forces(model: &Model) -> Result<Vec<Expr>, Error> {
+    active_forces(model, false, true)
+}
+
+/// The generalized active forces with respect to the coordinate rates `q'` (Lagrange's `F_r`), with or
+/// without gravity.
+pub(crate) fn active_forces(model: &Model, in_rates: bool, with_gravity: bool) -> Result<Vec<Expr>, Error> {
+    let n = model.speeds().len();
+    let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
+    for l in model.loads() {
+        let v = match &l.load {
+            Load::Force { force, .. } => force,
+            Load::Torque { torque, .. } => torque,
+        };
+        let partials = if in_rates { &l.partials_qdot } else { &l.partials };
+        for (r, p) in partials.iter().enumerate() {
+            out[r].push(p.dot(v)?);
+        }
+    }
+    if let (Some(g), true) = (model.gravity(), with_gravity) {
+        for b in model.bodies() {
+            let w = g.scale(b.body.mass());
+            let partials = if in_rates {
+                crate::kinematics::partial_velocities(&b.velocity_qdot, model.coordinate_rates(), model.newtonian())?
+            } else {
+                b.partial_velocities.clone()
+            };
+            for (r, p) in partials.iter().enumerate() {
+                out[r].push(p.dot(&w)?);
+            }
+        }
+    }
+    Ok(out.iter().map(|parts| Expr::sum(parts)).collect())
+}
+
+/// The generalized effective forces `F_r*`: for particles the partial velocity dotted with `m a`; for
+/// rigid bodies that of the mass center with `m a_cm`, plus the partial angular velocity dotted with
+/// `I . alpha + w x I . w`.
+///
+/// # Errors
+/// Kinematics errors for frames met that are not connected.
+pub fn generalized_effective_forces(model: &Model) -> Result<Vec<Expr>, Error> {
+    let n = model.speeds().len();
+    let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
+    for b in model.bodies() {
+        let ma = b.acceleration.scale(b.body.mass());
+        for (r, p) in b.partial_velocities.iter().enumerate() {
+            out[r].push(p.dot(&ma)?);
+        }
+        if let (Body::Rigid(rb), Some(w), Some(alpha)) = (&b.body, &b.ang_vel, &b.ang_acc) {
+            let iw = rb.inertia.dot(w)?;
+            let t = &rb.inertia.dot(alpha)? + &w.cross(&iw)?;
+            for (r, p) in b.partial_ang_vels.iter().enumerate() {
+                out[r].push(p.dot(&t)?);
+            }
+        }
+    }
+    Ok(out.iter().map(|parts| Expr::sum(parts)).collect())
+}

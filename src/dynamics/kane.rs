@@ -1,0 +1,57 @@
+//! Kane's method.
+//!
+//! The equations are the chapter's `F_r = F_r*` (effective forces `m a`, positive); sympy's
+//! `KanesMethod` writes `Fr + Fr* = 0` with `Fr* = -(M u' + ...)`, the same equations with the opposite
+//! sign on `F_r*`. The mass matrix is the derivative of `F_r*` with respect to the speed derivatives
+//! (exact, since `F_r*` is linear in them), and the forcing is `F_r - F_r*` with every `u'` set to zero:
+//! `M u' = f`.
+
+use super::eom::{Eom, Method};
+use super::generalized::{generalized_active_forces, generalized_effective_forces};
+use super::model::Model;
+use crate::Error;
+use crate::symbolic::{Expr, diff_many, subs_many};
+use nalgebra::{DMatrix, DVector};
+
+/// Kane's equations of motion of `model`.
+///
+/// # Errors
+/// Kinematics errors for frames met that are not connected.
+pub fn kane(model: &Model) -> Result<Eom, Error> {
+    let fr = generalized_active_forces(model)?;
+    let frs = generalized_effective_forces(model)?;
+    Ok(assemble(Method::Kane, model, model.speeds().to_vec(), model.kinematic_equations().to_vec(), &fr, &frs))
+}
+
+/// `M_rs = d lhs_r / d u_s'`, `f_r = rhs_r - lhs_r(u' = 0)`.
+pub(crate) fn assemble(
+    method: Method,
+    model: &Model,
+    speeds: Vec<Expr>,
+    kinematic: Vec<Expr>,
+    rhs: &[Expr],
+    lhs: &[Expr],
+) -> Eom {
+    let n = speeds.len();
+    let ud: Vec<Expr> = speeds.iter().map(Expr::dt).collect();
+    let mut m = DMatrix::from_element(n, n, Expr::zero());
+    for (s, v) in ud.iter().enumerate() {
+        let (sym, k) = v.as_symbol().expect("speed derivatives are leaves");
+        for (r, d) in diff_many(lhs, sym, k).into_iter().enumerate() {
+            m[(r, s)] = d;
+        }
+    }
+    let zero: Vec<(Expr, Expr)> = ud.iter().map(|v| (v.clone(), Expr::zero())).collect();
+    let rest = subs_many(lhs, &zero);
+    let f = DVector::from_iterator(n, rhs.iter().zip(&rest).map(|(a, b)| a - b));
+    Eom::new(
+        method,
+        model.coordinates().to_vec(),
+        speeds,
+        kinematic,
+        m,
+        f,
+        model.declared_constants(),
+        model.declared_inputs(),
+    )
+}

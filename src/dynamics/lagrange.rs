@@ -1,0 +1,57 @@
+//! Lagrange's method: `d/dt (dK/dq'_r) - dK/dq_r = F_r`, in the coordinate rates.
+//!
+//! Whatever speeds the model defines, Lagrange's equations are in `q'` and `q''`: the [`Eom`] it returns
+//! has the coordinate rates as its speeds (`u = q'`). Gravity enters either through the potential energy
+//! (`-dV/dq_r` on the right) or as applied forces; the two give the same equations.
+
+use super::eom::{Eom, Method};
+use super::generalized::active_forces;
+use super::kane::assemble;
+use super::model::Model;
+use crate::Error;
+use crate::symbolic::{Expr, diff_many, dt_many};
+
+/// How gravity enters Lagrange's equations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Gravity {
+    /// Through the potential energy `V` (needs the model's origin).
+    #[default]
+    Potential,
+    /// As applied forces `m g` at the mass centers.
+    Load,
+}
+
+/// Lagrange's equations of motion of `model`.
+///
+/// # Errors
+/// [`Error::NoOrigin`] for gravity as a potential without an origin; kinematics errors.
+pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
+    let q = model.coordinates();
+    let qd = model.coordinate_rates();
+    let k = model.kinetic_energy_of(true)?;
+    let mut rhs = active_forces(model, true, gravity == Gravity::Load)?;
+    if gravity == Gravity::Potential && model.gravity().is_some() {
+        let v = model.potential_energy()?;
+        for (r, qr) in q.iter().enumerate() {
+            let (s, o) = qr.as_symbol().expect("coordinates are leaves");
+            rhs[r] = &rhs[r] - v.diff_symbol(s, o);
+        }
+    }
+    let dk_dqd: Vec<Expr> = qd
+        .iter()
+        .map(|v| {
+            let (s, o) = v.as_symbol().expect("rates are leaves");
+            k.diff_symbol(s, o)
+        })
+        .collect();
+    let ddt = dt_many(&dk_dqd);
+    let lhs: Vec<Expr> = q
+        .iter()
+        .zip(&ddt)
+        .map(|(qr, d)| {
+            let (s, o) = qr.as_symbol().expect("coordinates are leaves");
+            d - diff_many(std::slice::from_ref(&k), s, o).pop().expect("one")
+        })
+        .collect();
+    Ok(assemble(Method::Lagrange, model, qd.to_vec(), qd.to_vec(), &rhs, &lhs))
+}

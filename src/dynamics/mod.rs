@@ -1,0 +1,20 @@
+//! Bodies, loads, models, and the formulations that turn a model into equations of motion: Kane's
+//! method, Lagrange's method, and Newton-Euler free-body equations as the independent check.
+
+mod body;
+mod eom;
+mod generalized;
+mod kane;
+mod lagrange;
+mod load;
+mod model;
+mod newton_euler;
+
+pub use body::{Body, Particle, RigidBody};
+pub use eom::{Eom, Method, NumericEom};
+pub use generalized::{generalized_active_forces, generalized_effective_forces};
+pub use kane::kane;
+pub use lagrange::{Gravity, lagrange};
+pub use load::Load;
+pub use model::{BodyKinematics, LoadKinematics, Model, ModelBuilder};
+pub use newton_euler::{FreeBodyEquation, FreeBodySystem, NewtonEuler, PreparedFreeBody};

@@ -1,0 +1,15 @@
+//! Models built on the layers: the chapter's cart-pole, the anchors' n-link pendulum on a cart, a double
+//! pendulum, and two 3D rigid bodies (a spinning top, and a body in free rotation with speeds that are
+//! not coordinate rates).
+
+mod cart_pole;
+mod double_pendulum;
+mod free_body;
+mod n_pendulum_cart;
+mod spinning_top;
+
+pub use cart_pole::{CartPole, cart_pole};
+pub use double_pendulum::{DoublePendulum, double_pendulum};
+pub use free_body::{FreeBody, free_body};
+pub use n_pendulum_cart::{NPendulumCart, n_pendulum_cart};
+pub use spinning_top::{SpinningTop, spinning_top};
