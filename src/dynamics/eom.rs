@@ -192,6 +192,9 @@ impl fmt::Display for Eom {
     }
 }
 
+/// A numeric evaluation of an [`Eom`]: the mass matrix, the forcing vector and the coordinate rates.
+pub type Evaluated = (DMatrix<f64>, DVector<f64>, DVector<f64>);
+
 #[derive(Clone, Copy, Debug)]
 enum Slot {
     Q(usize),
@@ -259,14 +262,7 @@ impl NumericEom {
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] and [`Error::NonFiniteValue`] for bad slices; evaluation errors.
-    pub fn evaluate(
-        &self,
-        t: f64,
-        q: &[f64],
-        u: &[f64],
-        r: &[f64],
-        p: &[f64],
-    ) -> Result<(DMatrix<f64>, DVector<f64>, DVector<f64>), Error> {
+    pub fn evaluate(&self, t: f64, q: &[f64], u: &[f64], r: &[f64], p: &[f64]) -> Result<Evaluated, Error> {
         Self::check("q", q, self.n)?;
         Self::check("u", u, self.n)?;
         Self::check("inputs", r, self.nr)?;

@@ -47,7 +47,7 @@ pub(crate) fn active_forces(model: &Model, in_rates: bool, with_gravity: bool) -
             }
         }
     }
-    Ok(out.iter().map(|parts| Expr::sum(parts)).collect())
+    Ok(out.iter().map(Expr::sum).collect())
 }
 
 /// The generalized effective forces `F_r*`: for particles the partial velocity dotted with `m a`; for
@@ -72,5 +72,5 @@ pub fn generalized_effective_forces(model: &Model) -> Result<Vec<Expr>, Error> {
             }
         }
     }
-    Ok(out.iter().map(|parts| Expr::sum(parts)).collect())
+    Ok(out.iter().map(Expr::sum).collect())
 }

@@ -193,7 +193,15 @@ impl ModelBuilder {
         // q' -> its expression in the speeds, for velocities and accelerations.
         let to_u: Vec<(Expr, Expr)> =
             if rates { Vec::new() } else { qdot.iter().cloned().zip(kinematic.iter().cloned()).collect() };
-        let in_u = |v: &Vector| if to_u.is_empty() { v.clone() } else { v.subs(&to_u) };
+        // After the substitution, each measure number is simplified: w = W(q) W(q)^-1 u must come out as u.
+        let in_u = |v: &Vector| {
+            if to_u.is_empty() {
+                v.clone()
+            } else {
+                let s = v.subs(&to_u);
+                s.map(|e| e.simplify().unwrap_or_else(|_| e.clone()))
+            }
+        };
 
         let mut bodies = Vec::with_capacity(self.bodies.len());
         for b in &self.bodies {

@@ -80,7 +80,7 @@ pub fn cart_pole() -> CartPole {
         .load(Load::force(&a, n.x() * f_c.expr()))
         .gravity(n.y() * -g.expr())
         .constants(&[m_a.clone(), m_b.clone(), l.clone(), i_zz.clone(), g.clone()])
-        .inputs(&[f_c.clone()])
+        .inputs(std::slice::from_ref(&f_c))
         .build()
         .expect("the cart-pole is a well-formed model");
     CartPole {

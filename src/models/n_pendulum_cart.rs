@@ -80,7 +80,7 @@ pub fn n_pendulum_cart(n: usize) -> NPendulumCart {
         .load(Load::force(&a, nf.x() * f.expr()))
         .gravity(nf.y() * -g.expr())
         .constants(&constants)
-        .inputs(&[f.clone()])
+        .inputs(std::slice::from_ref(&f))
         .build()
         .expect("the n-link pendulum on a cart is a well-formed model");
     let pin_unknowns =

@@ -207,12 +207,8 @@ impl Expr {
     /// # Errors
     /// [`Error::LimitExceeded`] when a node would grow past the limits.
     pub fn trig_reduce_with(&self, limits: &Limits) -> Result<Expr, Error> {
-        let sin_free = fallible_pass(self, |x, memo| match x.node() {
-            Node::Mul(c, fs) => reduce_sum(&distribute(c, &mapped_factors(fs, memo), limits)?, Func::Sin, limits),
-            _ => Ok(x.rebuild(|ch| memo[&ch.id()].clone())),
-        })?;
-        let cos_free = reduce_sum(&sin_free, Func::Cos, limits)?;
-        Ok(if term_count(&cos_free) < term_count(&sin_free) { cos_free } else { sin_free })
+        let sin_free = trig_normal(self, limits)?;
+        smaller_form(&sin_free, limits)
     }
 
     /// Splits into `(numerator, denominator)` over a common denominator, without expanding.
@@ -286,17 +282,34 @@ impl Expr {
     }
 
     /// A simplified form: over a common denominator, numerator and denominator in trigonometric normal
-    /// form. Zero when the expression is identically zero in the sense of [`Expr::trig_reduce`].
+    /// form, with their common monomial factors cancelled, and the quotient reduced to a polynomial when
+    /// the numerator is that monomial times the denominator (`u A / A = u`). Zero when the expression is
+    /// identically zero in the sense of [`Expr::trig_reduce`].
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let (q, u) = (Symbol::coordinate("q").expr(), Symbol::speed("u").expr());
+    /// let a = q.cos().powi(2) + q.sin() * 3;
+    /// let e = (&u * &a) / (a.clone() * q.cos());
+    /// assert_eq!(e.simplify().unwrap(), &u / q.cos());
+    /// ```
     ///
     /// # Errors
     /// [`Error::LimitExceeded`] when a pass would grow past the default limits.
     pub fn simplify(&self) -> Result<Expr, Error> {
+        let limits = Limits::default();
         let (n, d) = self.numer_denom();
-        let n = n.trig_reduce()?;
+        let n = trig_normal(&n, &limits)?;
         if n.is_zero() {
             return Ok(n);
         }
-        Ok(n.div_expr(&d.trig_reduce()?))
+        let d = trig_normal(&d, &limits)?;
+        let (n, d) = cancel(&n, &d);
+        // A factor such as sin(q)^4 is a monomial only in the form without cos(q)^2: cancel there too.
+        let (nc, dc) = (reduce_sum(&n, Func::Cos, &limits)?, reduce_sum(&d, Func::Cos, &limits)?);
+        let (nc, dc) = cancel(&nc, &dc);
+        let (n, d) = (trig_normal(&nc, &limits)?, trig_normal(&dc, &limits)?);
+        Ok(smaller_form(&n, &limits)?.div_expr(&smaller_form(&d, &limits)?))
     }
 
     /// True when `self - other` simplifies to zero (a sufficient test of equality: rational functions of
@@ -330,6 +343,88 @@ impl Expr {
         }
         Ok((a, self.subs(&[(var.clone(), Expr::zero())])))
     }
+}
+
+/// The form with no `sin(a)^2` (the canonical trigonometric normal form), after expansion.
+fn trig_normal(e: &Expr, limits: &Limits) -> Result<Expr, Error> {
+    fallible_pass(e, |x, memo| match x.node() {
+        Node::Mul(c, fs) => reduce_sum(&distribute(c, &mapped_factors(fs, memo), limits)?, Func::Sin, limits),
+        _ => Ok(x.rebuild(|ch| memo[&ch.id()].clone())),
+    })
+}
+
+/// Of a sin-free normal form and the corresponding cos-free form, the one with fewer terms.
+fn smaller_form(sin_free: &Expr, limits: &Limits) -> Result<Expr, Error> {
+    let cos_free = reduce_sum(sin_free, Func::Cos, limits)?;
+    Ok(if term_count(&cos_free) < term_count(sin_free) { cos_free } else { sin_free.clone() })
+}
+
+/// The common monomial factor of the terms of `e` (integer powers with the smallest exponent that every
+/// term has), without numeric coefficient.
+fn monomial_content(e: &Expr) -> Vec<(Expr, i64)> {
+    let factors_of = |t: &Expr| -> Vec<(Expr, i64)> {
+        match t.node() {
+            Node::Mul(_, fs) => {
+                fs.iter().filter_map(|(b, k)| k.as_i64().filter(|k| *k > 0).map(|k| (b.clone(), k))).collect()
+            }
+            Node::Num(_) => Vec::new(),
+            _ => vec![(t.clone(), 1)],
+        }
+    };
+    let terms = addends(e);
+    let mut content = match terms.first() {
+        Some(t) => factors_of(t),
+        None => return Vec::new(),
+    };
+    for t in &terms[1..] {
+        let f = factors_of(t);
+        content.retain_mut(|(b, k)| match f.iter().find(|(c, _)| c == b) {
+            Some((_, j)) => {
+                *k = (*k).min(*j);
+                true
+            }
+            None => false,
+        });
+        if content.is_empty() {
+            break;
+        }
+    }
+    content
+}
+
+fn divide_by(e: &Expr, content: &[(Expr, i64)]) -> Expr {
+    if content.is_empty() {
+        return e.clone();
+    }
+    let inv = Expr::product(&content.iter().map(|(b, k)| b.powi(-k)).collect::<Vec<_>>());
+    Expr::sum(&addends(e).iter().map(|t| t.mul_expr(&inv)).collect::<Vec<_>>())
+}
+
+/// Cancels the common monomial factors of `n / d` (both expanded), and the whole quotient when the
+/// remaining polynomials are proportional.
+fn cancel(n: &Expr, d: &Expr) -> (Expr, Expr) {
+    let (cn, cd) = (monomial_content(n), monomial_content(d));
+    let (n1, d1) = (divide_by(n, &cn), divide_by(d, &cd));
+    let mono = |c: &[(Expr, i64)]| Expr::product(&c.iter().map(|(b, k)| b.powi(*k)).collect::<Vec<_>>());
+    let (mn, md) = (mono(&cn), mono(&cd));
+    // Proportional remainders: n1 = k d1 with k their ratio of leading coefficients.
+    let lead = |e: &Expr| match e.node() {
+        Node::Add(c, ts) => ts.first().map(|(_, k)| k.clone()).unwrap_or(c.clone()),
+        _ => e.split_coefficient().0,
+    };
+    let (ln, ld) = (lead(&n1), lead(&d1));
+    if let Some(inv) = ld.recip()
+        && !ln.is_zero()
+        && n1.scale(&ln.recip().unwrap_or(Number::ONE)) == d1.scale(&inv)
+    {
+        return (mn.scale(&ln.mul(&inv)), md);
+    }
+    // Otherwise cancel only the shared monomial part.
+    let shared: Vec<(Expr, i64)> = cn
+        .iter()
+        .filter_map(|(b, k)| cd.iter().find(|(c, _)| c == b).map(|(_, j)| (b.clone(), (*k).min(*j))))
+        .collect();
+    (divide_by(n, &shared), divide_by(d, &shared))
 }
 
 fn memo_number(c: &Number) -> (Expr, Expr) {
