@@ -150,6 +150,13 @@ impl Number {
     /// Sum.
     pub fn add(&self, other: &Number) -> Number {
         match (self, other) {
+            (Number::Small(a, 1), Number::Small(c, 1)) => match a.checked_add(*c) {
+                Some(s) => Number::Small(s, 1),
+                None => Number::from_i128(*a as i128 + *c as i128, 1),
+            },
+            (Number::Small(a, b), Number::Small(c, d)) if b == d => {
+                Number::from_i128(*a as i128 + *c as i128, *b as i128)
+            }
             (Number::Small(a, b), Number::Small(c, d)) => {
                 let (a, b, c, d) = (*a as i128, *b as i128, *c as i128, *d as i128);
                 // a/b + c/d with i128: every product of two i64 fits.
@@ -176,6 +183,11 @@ impl Number {
     /// Product.
     pub fn mul(&self, other: &Number) -> Number {
         match (self, other) {
+            (Number::Small(1, 1), o) | (o, Number::Small(1, 1)) => o.clone(),
+            (Number::Small(a, 1), Number::Small(c, 1)) => match a.checked_mul(*c) {
+                Some(p) => Number::Small(p, 1),
+                None => Number::from_i128(*a as i128 * *c as i128, 1),
+            },
             (Number::Small(a, b), Number::Small(c, d)) => {
                 let num = (*a as i128) * (*c as i128);
                 let den = (*b as i128) * (*d as i128);

@@ -63,17 +63,18 @@ fn cmp_at(a: &Expr, b: &Expr, depth: u32) -> Ordering {
         (Node::Num(x), Node::Num(y)) => x.cmp_value(y),
         (Node::Sym(s, k), Node::Sym(t, l)) => {
             let (n, m) = (s.name(), t.name());
-            cmp_ci(n, m).then_with(|| n.cmp(m)).then(k.cmp(l)).then(s.kind().cmp(&t.kind())).then(s.id().cmp(&t.id()))
+            s.folded_name()
+                .cmp(t.folded_name())
+                .then_with(|| n.cmp(m))
+                .then(k.cmp(l))
+                .then(s.kind().cmp(&t.kind()))
+                .then(s.id().cmp(&t.id()))
         }
         (Node::Add(c, ts), Node::Add(d, us)) => cmp_pairs_rev(ts, us, depth).then_with(|| c.cmp_value(d)),
         (Node::Fun(f, xs), Node::Fun(g, ys)) => f.cmp(g).then_with(|| cmp_lex(xs, ys, depth)),
         (Node::Undefined(r), Node::Undefined(s)) => r.cmp(s),
         _ => Ordering::Equal,
     }
-}
-
-fn cmp_ci(a: &str, b: &str) -> Ordering {
-    a.bytes().map(|c| c.to_ascii_lowercase()).cmp(b.bytes().map(|c| c.to_ascii_lowercase()))
 }
 
 fn cmp_lex(xs: &[Expr], ys: &[Expr], depth: u32) -> Ordering {

@@ -38,6 +38,8 @@ impl SymbolKind {
 struct SymbolData {
     id: u64,
     name: String,
+    /// The name in lower case: the first key of the canonical order.
+    folded: String,
     latex: Option<String>,
     kind: SymbolKind,
 }
@@ -61,9 +63,11 @@ static NEXT_SYMBOL_ID: AtomicU64 = AtomicU64::new(1);
 impl Symbol {
     /// A new symbol of the given kind.
     pub fn new(name: impl Into<String>, kind: SymbolKind) -> Symbol {
+        let name = name.into();
         Symbol(Arc::new(SymbolData {
             id: NEXT_SYMBOL_ID.fetch_add(1, Ordering::Relaxed),
-            name: name.into(),
+            folded: name.to_lowercase(),
+            name,
             latex: None,
             kind,
         }))
@@ -71,9 +75,11 @@ impl Symbol {
 
     /// A new symbol with an explicit LaTeX spelling (e.g. `m^A` for `m_A`).
     pub fn with_latex(name: impl Into<String>, latex: impl Into<String>, kind: SymbolKind) -> Symbol {
+        let name = name.into();
         Symbol(Arc::new(SymbolData {
             id: NEXT_SYMBOL_ID.fetch_add(1, Ordering::Relaxed),
-            name: name.into(),
+            folded: name.to_lowercase(),
+            name,
             latex: Some(latex.into()),
             kind,
         }))
@@ -108,6 +114,11 @@ impl Symbol {
     pub fn id(&self) -> u64 {
         self.0.id
     }
+    /// The name in lower case (the first key of the canonical order).
+    pub(crate) fn folded_name(&self) -> &str {
+        &self.0.folded
+    }
+
     /// The display name.
     pub fn name(&self) -> &str {
         &self.0.name

@@ -1,0 +1,39 @@
+//! Derivation time, model building included (the anchors' "total"): the cart-pole and the n-link
+//! pendulum on a cart by Kane's and Lagrange's methods. Every iteration makes fresh symbols, so nothing
+//! is reused from an earlier iteration through the interning table.
+//!
+//! `cargo bench --bench derivation`; figures recorded in BENCHMARKS.md beside sympy's, measured in the
+//! same session with `../shared/anchors/p1_cartpole_derive.py` and `p2_nlink_derive.py`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use symdyn::dynamics::{Gravity, kane, lagrange};
+use symdyn::models::{cart_pole, n_pendulum_cart};
+
+fn bench_cart_pole(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cart_pole");
+    g.bench_function("kane", |b| b.iter(|| kane(&black_box(cart_pole()).model).expect("derives")));
+    g.bench_function("lagrange", |b| {
+        b.iter(|| lagrange(&black_box(cart_pole()).model, Gravity::Potential).expect("derives"))
+    });
+    g.finish();
+}
+
+fn bench_n_pendulum(c: &mut Criterion) {
+    let mut g = c.benchmark_group("n_pendulum_cart");
+    for n in [1usize, 2, 4, 6, 8, 10] {
+        if n >= 8 {
+            g.sample_size(20);
+        }
+        g.bench_with_input(BenchmarkId::new("kane", n), &n, |b, &n| {
+            b.iter(|| kane(&n_pendulum_cart(black_box(n)).model).expect("derives"))
+        });
+        g.bench_with_input(BenchmarkId::new("lagrange", n), &n, |b, &n| {
+            b.iter(|| lagrange(&n_pendulum_cart(black_box(n)).model, Gravity::Potential).expect("derives"))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_cart_pole, bench_n_pendulum);
+criterion_main!(benches);

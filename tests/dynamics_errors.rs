@@ -1,0 +1,166 @@
+//! Bad model input gives a typed error that names the offending item, never a panic.
+
+use symdyn::Error;
+use symdyn::dynamics::{Body, Gravity, Load, ModelBuilder, kane, lagrange};
+use symdyn::kinematics::{Dyadic, Frame, Point};
+use symdyn::models::cart_pole;
+use symdyn::symbolic::{Expr, Symbol};
+
+fn setup() -> (Frame, Point, Symbol, Symbol) {
+    let n = Frame::newtonian("N");
+    (n.clone(), Point::fixed_in("O", &n), Symbol::coordinate("x"), Symbol::constant("m"))
+}
+
+#[test]
+fn a_coordinate_that_is_not_one() {
+    let (n, o, _, m) = setup();
+    let c = Symbol::constant("c");
+    let p = o.locate("P", n.x() * c.expr());
+    let err = ModelBuilder::new(&n).coordinates(&[c]).body(Body::particle("P", &p, m.expr())).build().unwrap_err();
+    assert_eq!(err, Error::NotACoordinate { name: "c".into() });
+}
+
+#[test]
+fn things_defined_twice() {
+    let (n, o, x, m) = setup();
+    let p = o.locate("P", n.x() * x.expr());
+    let twice = ModelBuilder::new(&n).coordinates(&[x.clone(), x.clone()]).build().unwrap_err();
+    assert_eq!(twice, Error::DefinedTwice { what: "coordinate", name: "x".into() });
+    let bodies = ModelBuilder::new(&n)
+        .coordinates(&[x.clone()])
+        .body(Body::particle("P", &p, m.expr()))
+        .body(Body::particle("P", &p, m.expr()))
+        .build()
+        .unwrap_err();
+    assert_eq!(bodies, Error::DefinedTwice { what: "body", name: "P".into() });
+    let u = Symbol::speed("u");
+    let speeds =
+        ModelBuilder::new(&n).coordinates(&[x.clone()]).speeds(&[(u.clone(), x.dt_n(1)), (u, x.dt_n(1))]).build();
+    assert_eq!(speeds.unwrap_err(), Error::SpeedCountMismatch { speeds: 2, coordinates: 1 });
+}
+
+#[test]
+fn a_coordinate_without_a_kinematic_equation() {
+    let (n, _, x, _) = setup();
+    let y = Symbol::coordinate("y");
+    let u = [Symbol::speed("u1"), Symbol::speed("u2")];
+    let err = ModelBuilder::new(&n)
+        .coordinates(&[x.clone(), y])
+        .speeds(&[(u[0].clone(), x.dt_n(1)), (u[1].clone(), 2 * x.dt_n(1))])
+        .build()
+        .unwrap_err();
+    assert_eq!(err, Error::MissingKinematicEquation { coordinate: "y".into() });
+}
+
+#[test]
+fn speed_definitions_that_are_not_linear_or_not_solvable() {
+    let (n, _, x, _) = setup();
+    let y = Symbol::coordinate("y");
+    let u = [Symbol::speed("u1"), Symbol::speed("u2")];
+    let nonlinear =
+        ModelBuilder::new(&n).coordinates(&[x.clone()]).speeds(&[(u[0].clone(), x.dt_n(1).powi(2))]).build();
+    assert_eq!(nonlinear.unwrap_err(), Error::NotLinear { var: "x'".into() });
+    // u1 = x' + y', u2 = 2x' + 2y': singular.
+    let singular = ModelBuilder::new(&n)
+        .coordinates(&[x.clone(), y.clone()])
+        .speeds(&[(u[0].clone(), x.dt_n(1) + y.dt_n(1)), (u[1].clone(), 2 * x.dt_n(1) + 2 * y.dt_n(1))])
+        .build();
+    assert_eq!(singular.unwrap_err(), Error::KinematicEquationsSingular { coordinate: "y".into() });
+}
+
+#[test]
+fn a_body_whose_velocity_cannot_be_found() {
+    let (n, _, x, m) = setup();
+    let loose = Point::new("Q").locate("P", n.x() * x.expr());
+    let err = ModelBuilder::new(&n).coordinates(&[x]).body(Body::particle("P", &loose, m.expr())).build().unwrap_err();
+    assert_eq!(err, Error::VelocityUnknown { point: "P".into(), frame: "N".into() });
+}
+
+#[test]
+fn a_body_frame_not_connected_to_n() {
+    let (n, o, x, m) = setup();
+    let other = Frame::newtonian("M");
+    let p = o.locate("P", n.x() * x.expr());
+    let err = ModelBuilder::new(&n)
+        .coordinates(&[x])
+        .body(Body::rigid("B", &other, &p, m.expr(), Dyadic::unit(&other)))
+        .build()
+        .unwrap_err();
+    assert_eq!(err, Error::FramesNotConnected { a: "M".into(), b: "N".into() });
+}
+
+#[test]
+fn potential_energy_without_an_origin() {
+    let (n, o, x, m) = setup();
+    let p = o.locate("P", n.y() * x.expr());
+    let model = ModelBuilder::new(&n)
+        .coordinates(&[x])
+        .body(Body::particle("P", &p, m.expr()))
+        .gravity(n.y() * Expr::int(-10))
+        .build()
+        .unwrap();
+    assert_eq!(model.potential_energy().unwrap_err(), Error::NoOrigin);
+    assert_eq!(lagrange(&model, Gravity::Potential).unwrap_err(), Error::NoOrigin);
+    assert!(lagrange(&model, Gravity::Load).is_ok());
+}
+
+#[test]
+fn a_singular_mass_matrix() {
+    let (n, o, x, m) = setup();
+    let p = o.locate("P", n.x() * x.expr());
+    let model = ModelBuilder::new(&n).coordinates(&[x]).body(Body::particle("P", &p, m.expr())).build().unwrap();
+    let eom = kane(&model).unwrap().numeric().unwrap();
+    assert_eq!(
+        eom.accelerations(0.0, &[0.0], &[0.0], &[], &[0.0]).unwrap_err(),
+        Error::Singular { what: "mass matrix" }
+    );
+}
+
+#[test]
+fn wrong_lengths_and_non_finite_states() {
+    let cp = cart_pole();
+    let eom = kane(&cp.model).unwrap().numeric().unwrap();
+    let p = cp.parameter_values();
+    assert_eq!(
+        eom.accelerations(0.0, &[0.0], &[0.0, 0.0], &[0.0], &p).unwrap_err(),
+        Error::LengthMismatch { what: "q", expected: 2, got: 1 }
+    );
+    assert_eq!(
+        eom.accelerations(0.0, &[0.0, 0.0], &[0.0, 0.0], &[], &p).unwrap_err(),
+        Error::LengthMismatch { what: "inputs", expected: 1, got: 0 }
+    );
+    assert!(matches!(
+        eom.accelerations(0.0, &[0.0, f64::NAN], &[0.0, 0.0], &[0.0], &p),
+        Err(Error::NonFiniteValue { what: "q", index: 1, .. })
+    ));
+    assert!(matches!(
+        eom.accelerations(f64::INFINITY, &[0.0, 0.0], &[0.0, 0.0], &[0.0], &p),
+        Err(Error::NonFiniteValue { what: "t", .. })
+    ));
+}
+
+#[test]
+fn newton_euler_loads_on_no_body() {
+    let cp = cart_pole();
+    let stray = Point::new("S");
+    let ne = cp.newton_euler();
+    assert_eq!(
+        ne.clone().load_on("Z", Load::force(&stray, cp.n.x())).unwrap_err(),
+        Error::UnknownBody { name: "Z".into() }
+    );
+    // A model load at a point that is no body's mass center cannot be assigned automatically.
+    let (n, o, x, m) = setup();
+    let p = o.locate("P", n.x() * x.expr());
+    let q = p.locate("Q", n.y() * Expr::one());
+    let model = ModelBuilder::new(&n)
+        .coordinates(&[x])
+        .body(Body::particle("P", &p, m.expr()))
+        .load(Load::force(&q, n.x()))
+        .build()
+        .unwrap();
+    let err = symdyn::dynamics::NewtonEuler::new(&model).equations().unwrap_err();
+    assert_eq!(err, Error::UnassignedLoad { point: "Q".into() });
+    // Too few unknowns: the system is not square.
+    let bad = symdyn::dynamics::NewtonEuler::new(&cp.model);
+    assert!(matches!(bad.prepare(), Err(Error::NotSquare { .. })));
+}
