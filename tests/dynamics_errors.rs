@@ -27,15 +27,17 @@ fn things_defined_twice() {
     let twice = ModelBuilder::new(&n).coordinates(&[x.clone(), x.clone()]).build().unwrap_err();
     assert_eq!(twice, Error::DefinedTwice { what: "coordinate", name: "x".into() });
     let bodies = ModelBuilder::new(&n)
-        .coordinates(&[x.clone()])
+        .coordinates(std::slice::from_ref(&x))
         .body(Body::particle("P", &p, m.expr()))
         .body(Body::particle("P", &p, m.expr()))
         .build()
         .unwrap_err();
     assert_eq!(bodies, Error::DefinedTwice { what: "body", name: "P".into() });
     let u = Symbol::speed("u");
-    let speeds =
-        ModelBuilder::new(&n).coordinates(&[x.clone()]).speeds(&[(u.clone(), x.dt_n(1)), (u, x.dt_n(1))]).build();
+    let speeds = ModelBuilder::new(&n)
+        .coordinates(std::slice::from_ref(&x))
+        .speeds(&[(u.clone(), x.dt_n(1)), (u, x.dt_n(1))])
+        .build();
     assert_eq!(speeds.unwrap_err(), Error::SpeedCountMismatch { speeds: 2, coordinates: 1 });
 }
 
@@ -57,8 +59,10 @@ fn speed_definitions_that_are_not_linear_or_not_solvable() {
     let (n, _, x, _) = setup();
     let y = Symbol::coordinate("y");
     let u = [Symbol::speed("u1"), Symbol::speed("u2")];
-    let nonlinear =
-        ModelBuilder::new(&n).coordinates(&[x.clone()]).speeds(&[(u[0].clone(), x.dt_n(1).powi(2))]).build();
+    let nonlinear = ModelBuilder::new(&n)
+        .coordinates(std::slice::from_ref(&x))
+        .speeds(&[(u[0].clone(), x.dt_n(1).powi(2))])
+        .build();
     assert_eq!(nonlinear.unwrap_err(), Error::NotLinear { var: "x'".into() });
     // u1 = x' + y', u2 = 2x' + 2y': singular.
     let singular = ModelBuilder::new(&n)
