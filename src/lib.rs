@@ -1,10 +1,72 @@
 //! # symdyn
 //!
 //! Symbolic multibody dynamics: describe reference frames, points, particles, rigid bodies, forces and
-//! torques; derive equations of motion by Kane's and Lagrange's methods; check them against Newton-Euler.
+//! torques; derive the equations of motion by Kane's method and by Lagrange's; check them against
+//! Newton-Euler free-body equations; evaluate them numerically.
 //!
 //! The crate is built in layers, each knowing only the ones before it:
-//! [`symbolic`] (scalar expressions) -> `kinematics` -> `dynamics` -> numeric evaluation.
+//! [`symbolic`] (canonical shared scalar expressions) -> [`kinematics`] (frames, vectors, dyadics,
+//! points) -> [`dynamics`] (bodies, loads, models, Kane, Lagrange, Newton-Euler) -> numeric evaluation
+//! of the equations ([`dynamics::NumericEom`]). [`models`] holds ready-made systems.
+//!
+//! ## The cart-pole of the textbook chapter, end to end
+//!
+//! ```
+//! use symdyn::dynamics::{Body, Gravity, Load, ModelBuilder, kane, lagrange};
+//! use symdyn::kinematics::{Dyadic, Frame, Point};
+//! use symdyn::symbolic::{Expr, Symbol};
+//!
+//! # fn main() -> Result<(), symdyn::Error> {
+//! let (x, theta) = (Symbol::coordinate("x"), Symbol::coordinate("theta"));
+//! let (m_a, m_b, l, i_zz, g) =
+//!     (Symbol::constant("m_A"), Symbol::constant("m_B"), Symbol::constant("L"), Symbol::constant("I_zz"), Symbol::constant("g"));
+//! let f_c = Symbol::input("F_c");
+//!
+//! // Frames: B is N rotated by theta about -n_z (theta from n_y to b_y, -n_z sense).
+//! let n = Frame::newtonian("N");
+//! let b = n.orient_axis("B", &-n.z(), &theta.expr())?;
+//! assert_eq!(b.ang_vel_in(&n)?.to_string(), "-theta' b_z");
+//!
+//! // Points: the cart A at x n_x from No, the pole's mass center at L b_y from A.
+//! let no = Point::fixed_in("No", &n);
+//! let a = no.locate("A", n.x() * x.expr());
+//! let bcm = a.locate("Bcm", b.y() * l.expr());
+//! assert_eq!(bcm.vel(&n)?.to_string(), "x' n_x + L*theta' b_x");
+//!
+//! // The model: a particle, a rigid body, the control force and gravity.
+//! let z = Expr::zero;
+//! let model = ModelBuilder::new(&n)
+//!     .origin(&no)
+//!     .coordinates(&[x.clone(), theta.clone()])
+//!     .body(Body::particle("A", &a, m_a.expr()))
+//!     .body(Body::rigid("B", &b, &bcm, m_b.expr(), Dyadic::inertia(&b, [z(), z(), i_zz.expr(), z(), z(), z()])))
+//!     .load(Load::force(&a, n.x() * f_c.expr()))
+//!     .gravity(n.y() * -g.expr())
+//!     .build()?;
+//!
+//! // Kane's and Lagrange's equations, M u' = f (section 30.11).
+//! let kane_eom = kane(&model)?;
+//! let lagrange_eom = lagrange(&model, Gravity::Potential)?;
+//! assert_eq!(kane_eom.mass_matrix()[(0, 1)].to_string(), "L*m_B*cos(theta)");
+//! assert_eq!(kane_eom.forcing()[0].to_string(), "F_c + L*m_B*sin(theta)*theta'^2");
+//! assert_eq!(lagrange_eom.forcing()[1].to_string(), "g*L*m_B*sin(theta)");
+//!
+//! // Numbers: the accelerations at a state, with the chapter's parameter values.
+//! let numeric = kane_eom.numeric()?;
+//! let p: Vec<f64> = kane_eom.constants().iter().map(|c| match c.name() {
+//!     "m_A" => 10.0, "m_B" => 1.0, "L" => 0.5, "I_zz" => 0.08333, _ => 9.8,
+//! }).collect();
+//! let udot = numeric.accelerations(0.0, &[0.0, 0.1], &[0.0, 0.0], &[0.0], &p)?;
+//! assert!(udot[1] > 0.0); // the pole falls away from upright
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! ## Conventions
+//! - Direction cosine matrices: `b.dcm(&n)` is the chapter's `^bR^n`, row `i` holding `b_i` in `n`.
+//! - Kane's equations are written as the chapter writes them, `F_r = F_r*` with `F_r*` built from the
+//!   effective forces `m a`; sympy's `Fr + Fr* = 0` has the opposite sign on `F_r*`.
+//! - User input never panics: every failure is an [`Error`] naming what is wrong.
 #![deny(missing_docs)]
 
 pub mod dynamics;

@@ -10,7 +10,7 @@ use super::eom::{Eom, Method};
 use super::generalized::{generalized_active_forces, generalized_effective_forces};
 use super::model::Model;
 use crate::Error;
-use crate::symbolic::{Expr, diff_many, subs_many};
+use crate::symbolic::{Expr, linear_decompose};
 use nalgebra::{DMatrix, DVector};
 
 /// Kane's equations of motion of `model`.
@@ -20,10 +20,10 @@ use nalgebra::{DMatrix, DVector};
 pub fn kane(model: &Model) -> Result<Eom, Error> {
     let fr = generalized_active_forces(model)?;
     let frs = generalized_effective_forces(model)?;
-    Ok(assemble(Method::Kane, model, model.speeds().to_vec(), model.kinematic_equations().to_vec(), &fr, &frs))
+    assemble(Method::Kane, model, model.speeds().to_vec(), model.kinematic_equations().to_vec(), &fr, &frs)
 }
 
-/// `M_rs = d lhs_r / d u_s'`, `f_r = rhs_r - lhs_r(u' = 0)`.
+/// `lhs = M u' + rest` split in one pass (exact, since `lhs` is linear in `u'`); `f = rhs - rest`.
 pub(crate) fn assemble(
     method: Method,
     model: &Model,
@@ -31,20 +31,13 @@ pub(crate) fn assemble(
     kinematic: Vec<Expr>,
     rhs: &[Expr],
     lhs: &[Expr],
-) -> Eom {
+) -> Result<Eom, Error> {
     let n = speeds.len();
     let ud: Vec<Expr> = speeds.iter().map(Expr::dt).collect();
-    let mut m = DMatrix::from_element(n, n, Expr::zero());
-    for (s, v) in ud.iter().enumerate() {
-        let (sym, k) = v.as_symbol().expect("speed derivatives are leaves");
-        for (r, d) in diff_many(lhs, sym, k).into_iter().enumerate() {
-            m[(r, s)] = d;
-        }
-    }
-    let zero: Vec<(Expr, Expr)> = ud.iter().map(|v| (v.clone(), Expr::zero())).collect();
-    let rest = subs_many(lhs, &zero);
+    let (rest, coeffs) = linear_decompose(lhs, &ud)?;
+    let m = DMatrix::from_fn(n, n, |r, s| coeffs[r][s].clone());
     let f = DVector::from_iterator(n, rhs.iter().zip(&rest).map(|(a, b)| a - b));
-    Eom::new(
+    Ok(Eom::new(
         method,
         model.coordinates().to_vec(),
         speeds,
@@ -53,5 +46,5 @@ pub(crate) fn assemble(
         f,
         model.declared_constants(),
         model.declared_inputs(),
-    )
+    ))
 }

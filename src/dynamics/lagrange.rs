@@ -53,5 +53,5 @@ pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
             d - diff_many(std::slice::from_ref(&k), s, o).pop().expect("one")
         })
         .collect();
-    Ok(assemble(Method::Lagrange, model, qd.to_vec(), qd.to_vec(), &rhs, &lhs))
+    assemble(Method::Lagrange, model, qd.to_vec(), qd.to_vec(), &rhs, &lhs)
 }

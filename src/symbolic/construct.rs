@@ -338,7 +338,7 @@ impl Expr {
                 if new.iter().zip(ts.iter()).all(|(n, (t, _))| n == t) {
                     return self.clone();
                 }
-                let mut acc = SumBuilder { constant: c.clone(), ..Default::default() };
+                let mut acc = SumBuilder::with_constant(c.clone());
                 for (n, (_, k)) in new.iter().zip(ts.iter()) {
                     acc.add(n, k);
                 }
@@ -447,6 +447,11 @@ pub(crate) struct SumBuilder {
 }
 
 impl SumBuilder {
+    /// A builder starting from the constant `c`.
+    pub(crate) fn with_constant(c: Number) -> SumBuilder {
+        SumBuilder { constant: c, ..Default::default() }
+    }
+
     /// Adds `k * e`.
     pub(crate) fn add(&mut self, e: &Expr, k: &Number) {
         match e.node() {

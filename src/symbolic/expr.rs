@@ -310,13 +310,15 @@ pub(crate) type IdMap<V> = HashMap<u64, V, BuildHasherDefault<IdHasher>>;
 const SHARDS: usize = 64;
 
 struct Shard {
-    map: HashMap<u64, Vec<Weak<Inner>>, BuildHasherDefault<IdHasher>>,
-    entries: usize,
+    /// One node per hash (the common case: no allocation beyond the map's own).
+    map: HashMap<u64, Weak<Inner>, BuildHasherDefault<IdHasher>>,
+    /// Live nodes whose hash collides with a different live node in `map` (64-bit collisions: rare).
+    collisions: Vec<Weak<Inner>>,
     sweep_at: usize,
 }
 
 static TABLE: LazyLock<Vec<Mutex<Shard>>> = LazyLock::new(|| {
-    (0..SHARDS).map(|_| Mutex::new(Shard { map: HashMap::default(), entries: 0, sweep_at: 1024 })).collect()
+    (0..SHARDS).map(|_| Mutex::new(Shard { map: HashMap::default(), collisions: Vec::new(), sweep_at: 4096 })).collect()
 });
 
 static NEXT_NODE_ID: AtomicU64 = AtomicU64::new(1);
@@ -326,8 +328,18 @@ pub(crate) fn intern(node: Node) -> Expr {
     let hash = shallow_hash(&node);
     let shard = &TABLE[(hash >> 58) as usize % SHARDS];
     let mut s = shard.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some(bucket) = s.map.get(&hash) {
-        for w in bucket {
+    let mut collided = false;
+    if let Some(w) = s.map.get(&hash) {
+        if let Some(a) = w.upgrade() {
+            if shallow_eq(&a.node, &node) {
+                return Expr(a);
+            }
+            collided = true;
+        }
+    }
+    // A node that once collided lives in `collisions` even after the map's entry for its hash died.
+    if !s.collisions.is_empty() {
+        for w in &s.collisions {
             if let Some(a) = w.upgrade()
                 && shallow_eq(&a.node, &node)
             {
@@ -338,15 +350,15 @@ pub(crate) fn intern(node: Node) -> Expr {
     let (bloom, time_dep) = summarize(&node);
     let shash = structural_hash(&node);
     let inner = Arc::new(Inner { node, id: NEXT_NODE_ID.fetch_add(1, Ordering::Relaxed), shash, bloom, time_dep });
-    s.map.entry(hash).or_default().push(Arc::downgrade(&inner));
-    s.entries += 1;
-    if s.entries > s.sweep_at {
-        s.map.retain(|_, bucket| {
-            bucket.retain(|w| w.strong_count() > 0);
-            !bucket.is_empty()
-        });
-        s.entries = s.map.values().map(Vec::len).sum();
-        s.sweep_at = (2 * s.entries).max(1024);
+    if collided {
+        s.collisions.push(Arc::downgrade(&inner));
+    } else {
+        s.map.insert(hash, Arc::downgrade(&inner));
+    }
+    if s.map.len() > s.sweep_at {
+        s.map.retain(|_, w| w.strong_count() > 0);
+        s.collisions.retain(|w| w.strong_count() > 0);
+        s.sweep_at = (2 * s.map.len()).max(4096);
     }
     Expr(inner)
 }
@@ -388,7 +400,7 @@ pub fn interned_count() -> usize {
         .iter()
         .map(|s| {
             let s = s.lock().unwrap_or_else(|e| e.into_inner());
-            s.map.values().flatten().filter(|w| w.strong_count() > 0).count()
+            s.map.values().chain(&s.collisions).filter(|w| w.strong_count() > 0).count()
         })
         .sum()
 }

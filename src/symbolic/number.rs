@@ -259,6 +259,7 @@ impl Number {
     /// Total order by value (exact before float on ties), used for canonical ordering.
     pub fn cmp_value(&self, other: &Number) -> Ordering {
         match (self, other) {
+            (Number::Small(a, 1), Number::Small(c, 1)) => a.cmp(c),
             (Number::Small(a, b), Number::Small(c, d)) => {
                 ((*a as i128) * (*d as i128)).cmp(&((*c as i128) * (*b as i128)))
             }

@@ -98,16 +98,44 @@ fn cmp_pairs_rev(xs: &[(Expr, Number)], ys: &[(Expr, Number)], depth: u32) -> Or
     xs.len().cmp(&ys.len())
 }
 
+static ONE: Number = Number::ONE;
+
+/// A product's `(base, exponent)` list, or a lone factor seen as the list `[(a, 1)]`, without cloning.
+enum Factors<'a> {
+    List(&'a [(Expr, Number)]),
+    Single(&'a Expr),
+}
+
+impl<'a> Factors<'a> {
+    fn len(&self) -> usize {
+        match self {
+            Factors::List(l) => l.len(),
+            Factors::Single(_) => 1,
+        }
+    }
+    fn get(&self, i: usize) -> (&'a Expr, &'a Number) {
+        match self {
+            Factors::List(l) => (&l[i].0, &l[i].1),
+            Factors::Single(e) => (e, &ONE),
+        }
+    }
+}
+
 fn cmp_monomials(a: &Expr, b: &Expr, depth: u32) -> Ordering {
-    let one = [(a.clone(), Number::ONE)];
-    let other = [(b.clone(), Number::ONE)];
-    let (fa, ca): (&[(Expr, Number)], Number) = match a.node() {
-        Node::Mul(c, fs) => (fs, c.clone()),
-        _ => (&one, Number::ONE),
-    };
-    let (fb, cb): (&[(Expr, Number)], Number) = match b.node() {
-        Node::Mul(c, fs) => (fs, c.clone()),
-        _ => (&other, Number::ONE),
-    };
-    cmp_pairs_rev(fa, fb, depth).then_with(|| ca.cmp_value(&cb))
+    fn split(e: &Expr) -> (Factors<'_>, &Number) {
+        match e.node() {
+            Node::Mul(c, fs) => (Factors::List(fs), c),
+            _ => (Factors::Single(e), &ONE),
+        }
+    }
+    let ((fa, ca), (fb, cb)) = (split(a), split(b));
+    let (la, lb) = (fa.len(), fb.len());
+    for k in 1..=la.min(lb) {
+        let ((x, kx), (y, ky)) = (fa.get(la - k), fb.get(lb - k));
+        let o = cmp_at(x, y, depth).then_with(|| kx.cmp_value(ky));
+        if o != Ordering::Equal {
+            return o;
+        }
+    }
+    la.cmp(&lb).then_with(|| ca.cmp_value(cb))
 }
