@@ -329,13 +329,11 @@ pub(crate) fn intern(node: Node) -> Expr {
     let shard = &TABLE[(hash >> 58) as usize % SHARDS];
     let mut s = shard.lock().unwrap_or_else(|e| e.into_inner());
     let mut collided = false;
-    if let Some(w) = s.map.get(&hash) {
-        if let Some(a) = w.upgrade() {
-            if shallow_eq(&a.node, &node) {
-                return Expr(a);
-            }
-            collided = true;
+    if let Some(a) = s.map.get(&hash).and_then(Weak::upgrade) {
+        if shallow_eq(&a.node, &node) {
+            return Expr(a);
         }
+        collided = true;
     }
     // A node that once collided lives in `collisions` even after the map's entry for its hash died.
     if !s.collisions.is_empty() {
