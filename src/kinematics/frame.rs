@@ -93,7 +93,7 @@ struct FrameData {
     latex_units: [String; 3],
     link: Option<Link>,
     /// DCMs to other frames already computed (matrices only: a cache holding frames would be a cycle).
-    dcm_cache: Mutex<Vec<(u64, Mat3)>>,
+    dcm_cache: Mutex<Vec<(u64, Arc<Mat3>)>>,
 }
 
 /// A reference frame with right-handed orthogonal unit vectors `x`, `y`, `z` fixed in it.
@@ -343,8 +343,13 @@ impl Frame {
     /// # Errors
     /// [`Error::FramesNotConnected`] when the frames share no path.
     pub fn dcm(&self, other: &Frame) -> Result<Mat3, Error> {
+        Ok((*self.dcm_shared(other)?).clone())
+    }
+
+    /// [`Frame::dcm`] without copying the matrix (the cached value itself).
+    pub(crate) fn dcm_shared(&self, other: &Frame) -> Result<Arc<Mat3>, Error> {
         if self == other {
-            return Ok(Mat3::identity());
+            return Ok(Arc::new(Mat3::identity()));
         }
         if let Some((_, m)) = lock(&self.0.dcm_cache).iter().find(|(id, _)| *id == other.id()) {
             return Ok(m.clone());
@@ -381,8 +386,9 @@ impl Frame {
         for (_, s) in &merged {
             m = mat_mul(s, &m);
         }
+        let m = Arc::new(m);
         lock(&self.0.dcm_cache).push((other.id(), m.clone()));
-        lock(&other.0.dcm_cache).push((self.id(), m.transpose()));
+        lock(&other.0.dcm_cache).push((self.id(), Arc::new(m.transpose())));
         Ok(m)
     }
 

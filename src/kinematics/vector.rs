@@ -105,7 +105,7 @@ impl Vector {
     pub fn components_in(&self, frame: &Frame) -> Result<[Expr; 3], Error> {
         let mut parts: [Vec<Expr>; 3] = Default::default();
         for (f, c) in &self.terms {
-            let cf = if f == frame { c.clone() } else { mat_vec(&frame.dcm(f)?, c) };
+            let cf = if f == frame { c.clone() } else { mat_vec(&*frame.dcm_shared(f)?, c) };
             for i in 0..3 {
                 parts[i].push(cf[i].clone());
             }
@@ -132,7 +132,7 @@ impl Vector {
                 if fa == fb {
                     parts.push(dot3(a, b));
                 } else {
-                    let m = fa.dcm(fb)?;
+                    let m = fa.dcm_shared(fb)?;
                     for i in (0..3).filter(|i| !a[*i].is_zero()) {
                         for j in (0..3).filter(|j| !b[*j].is_zero()) {
                             parts.push(&a[i] * &b[j] * &m[(i, j)]);
@@ -152,7 +152,7 @@ impl Vector {
         let mut v = Vector::zero();
         for (fa, a) in &self.terms {
             for (fb, b) in &other.terms {
-                let bf = if fa == fb { b.clone() } else { mat_vec(&fa.dcm(fb)?, b) };
+                let bf = if fa == fb { b.clone() } else { mat_vec(&*fa.dcm_shared(fb)?, b) };
                 v.push(fa, &cross3(a, &bf), None);
             }
         }
@@ -208,8 +208,8 @@ impl Vector {
         let (s, k) = var.as_symbol().ok_or_else(|| Error::NotASymbol { expr: var.to_string() })?;
         let mut v = Vector::zero();
         for (g, c) in &self.terms {
-            let moves = g != frame && g.dcm(frame)?.iter().any(|e| e.contains(var));
-            let (f, c) = if moves { (frame, mat_vec(&frame.dcm(g)?, c)) } else { (g, c.clone()) };
+            let moves = g != frame && g.dcm_shared(frame)?.iter().any(|e| e.contains(var));
+            let (f, c) = if moves { (frame, mat_vec(&*frame.dcm_shared(g)?, c)) } else { (g, c.clone()) };
             let d = diff_many(&c, s, k);
             v.push(f, &[d[0].clone(), d[1].clone(), d[2].clone()], None);
         }
