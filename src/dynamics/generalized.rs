@@ -30,8 +30,8 @@ pub(crate) fn active_forces(model: &Model, in_rates: bool, with_gravity: bool) -
             Load::Torque { torque, .. } => torque,
         };
         let partials = if in_rates { &l.partials_qdot } else { &l.partials };
-        for (r, p) in partials.iter().enumerate() {
-            out[r].push(p.dot(v)?);
+        for (r, d) in v.dot_many(partials)?.into_iter().enumerate() {
+            out[r].push(d);
         }
     }
     if let (Some(g), true) = (model.gravity(), with_gravity) {
@@ -42,8 +42,8 @@ pub(crate) fn active_forces(model: &Model, in_rates: bool, with_gravity: bool) -
             } else {
                 b.partial_velocities.clone()
             };
-            for (r, p) in partials.iter().enumerate() {
-                out[r].push(p.dot(&w)?);
+            for (r, d) in w.dot_many(&partials)?.into_iter().enumerate() {
+                out[r].push(d);
             }
         }
     }
@@ -61,14 +61,14 @@ pub fn generalized_effective_forces(model: &Model) -> Result<Vec<Expr>, Error> {
     let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
     for b in model.bodies() {
         let ma = b.acceleration.scale(b.body.mass());
-        for (r, p) in b.partial_velocities.iter().enumerate() {
-            out[r].push(p.dot(&ma)?);
+        for (r, d) in ma.dot_many(&b.partial_velocities)?.into_iter().enumerate() {
+            out[r].push(d);
         }
         if let (Body::Rigid(rb), Some(w), Some(alpha)) = (&b.body, &b.ang_vel, &b.ang_acc) {
             let iw = rb.inertia.dot(w)?;
             let t = &rb.inertia.dot(alpha)? + &w.cross(&iw)?;
-            for (r, p) in b.partial_ang_vels.iter().enumerate() {
-                out[r].push(p.dot(&t)?);
+            for (r, d) in t.dot_many(&b.partial_ang_vels)?.into_iter().enumerate() {
+                out[r].push(d);
             }
         }
     }

@@ -370,21 +370,27 @@ impl Frame {
             let l = f.0.link.as_ref().expect("below the common ancestor");
             steps.push((l.rotation.clone(), l.dcm.clone()));
         }
-        // Merge consecutive rotations about the same axis.
-        let mut merged: Vec<(Rotation, Mat3)> = Vec::new();
+        // Merge consecutive rotations about the same axis; a merged step's matrix is formed once, at the
+        // end, from the summed angle (`None` marks one still to form).
+        let mut merged: Vec<(Rotation, Option<Mat3>)> = Vec::new();
         for (r, m) in steps {
             if let (Some((Rotation::Axis(ax0, a0), m0)), Rotation::Axis(ax1, a1)) = (merged.last_mut(), &r)
                 && ax0 == ax1
             {
                 *a0 = &*a0 + a1;
-                *m0 = axis_dcm(ax0, a0);
+                *m0 = None;
                 continue;
             }
-            merged.push((r, m));
+            merged.push((r, Some(m)));
         }
         let mut m = Mat3::identity();
-        for (_, s) in &merged {
-            m = mat_mul(s, &m);
+        for (r, s) in merged {
+            let s = match (s, r) {
+                (Some(s), _) => s,
+                (None, Rotation::Axis(ax, a)) => axis_dcm(&ax, &a),
+                (None, Rotation::General) => unreachable!("only axis steps merge"),
+            };
+            m = mat_mul(&s, &m);
         }
         let m = Arc::new(m);
         lock(&self.0.dcm_cache).push((other.id(), m.clone()));

@@ -3,10 +3,13 @@
 use super::frame::Frame;
 use super::vector::Vector;
 use crate::Error;
-use crate::symbolic::Expr;
+use crate::symbolic::{Expr, linear_decompose};
 
 /// The partial velocities `d v / d u_r` in `frame` of `v` (a velocity or an angular velocity) for each
 /// generalized speed `u_r` (a speed symbol, or a coordinate's derivative `q'` when `u = q'`).
+///
+/// Velocities are linear in the speeds, so all partials come from one linear decomposition of the
+/// measure numbers (exact); a vector that is not linear in them is differentiated speed by speed.
 ///
 /// ```
 /// use symdyn::kinematics::{Frame, Point, partial_velocities};
@@ -24,5 +27,25 @@ use crate::symbolic::Expr;
 /// # Errors
 /// [`Error::NotASymbol`] when a speed is not a leaf; [`Error::FramesNotConnected`].
 pub fn partial_velocities(v: &Vector, speeds: &[Expr], frame: &Frame) -> Result<Vec<Vector>, Error> {
-    speeds.iter().map(|u| v.diff(u, frame)).collect()
+    let mut out = vec![Vector::zero(); speeds.len()];
+    for (g, c) in v.terms() {
+        // A frame whose orientation involves a speed would move with it: differentiate instead.
+        let moves = g != frame && g.dcm(frame)?.iter().any(|e| speeds.iter().any(|u| e.contains(u)));
+        match (moves, linear_decompose(c, speeds)) {
+            (false, Ok((_, coeffs))) => {
+                for (r, o) in out.iter_mut().enumerate() {
+                    let comps = [coeffs[0][r].clone(), coeffs[1][r].clone(), coeffs[2][r].clone()];
+                    *o = &*o + &Vector::new(g, comps);
+                }
+            }
+            (_, Err(Error::NotASymbol { expr })) => return Err(Error::NotASymbol { expr }),
+            _ => {
+                let term = Vector::new(g, c.clone());
+                for (o, u) in out.iter_mut().zip(speeds) {
+                    *o = &*o + &term.diff(u, frame)?;
+                }
+            }
+        }
+    }
+    Ok(out)
 }

@@ -144,6 +144,35 @@ impl Vector {
         Ok(Expr::sum(&parts))
     }
 
+    /// `self . others[r]` for every `r`, expressing `self` once in each frame the others are written in
+    /// (instead of once per pair of terms): the cost of dotting one force or momentum rate with many
+    /// partial velocities.
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] when two frames met share no path.
+    pub fn dot_many(&self, others: &[Vector]) -> Result<Vec<Expr>, Error> {
+        let mut expressed: Vec<(Frame, [Expr; 3])> = Vec::new();
+        let mut out = Vec::with_capacity(others.len());
+        for o in others {
+            let mut parts = Vec::new();
+            for (f, c) in &o.terms {
+                let mine = match expressed.iter().find(|(g, _)| g == f) {
+                    Some((_, m)) => m.clone(),
+                    None => {
+                        let m = self.components_in(f)?;
+                        expressed.push((f.clone(), m.clone()));
+                        m
+                    }
+                };
+                for i in (0..3).filter(|i| !c[*i].is_zero() && !mine[*i].is_zero()) {
+                    parts.push(&c[i] * &mine[i]);
+                }
+            }
+            out.push(Expr::sum(&parts));
+        }
+        Ok(out)
+    }
+
     /// The cross product; each pair of terms is crossed in the frame of the left operand's term.
     ///
     /// # Errors
