@@ -438,6 +438,21 @@ fn pow_number(n: &Number, e: &Number) -> Expr {
     intern(Node::Mul(Number::ONE, vec![(Expr::number(n.clone()), e.clone())].into_boxed_slice()))
 }
 
+/// Merges adjacent equal expressions of a sorted list in place, adding their numbers.
+fn merge_sorted(v: &mut Vec<(Expr, Number)>) {
+    let mut w = 0;
+    for i in 0..v.len() {
+        if w > 0 && v[w - 1].0 == v[i].0 {
+            let k = v[i].1.clone();
+            v[w - 1].1 = v[w - 1].1.add(&k);
+        } else {
+            v.swap(w, i);
+            w += 1;
+        }
+    }
+    v.truncate(w);
+}
+
 /// Accumulates `constant + sum(k * term)` with terms kept monic, then canonicalizes once.
 #[derive(Default)]
 pub(crate) struct SumBuilder {
@@ -479,14 +494,9 @@ impl SumBuilder {
         if terms.len() > 1 {
             terms.sort_by(|a, b| cmp_expr(&a.0, &b.0));
         }
-        let mut merged: Vec<(Expr, Number)> = Vec::with_capacity(terms.len());
-        for (t, k) in terms {
-            match merged.last_mut() {
-                Some((u, j)) if *u == t => *j = j.add(&k),
-                _ => merged.push((t, k)),
-            }
-        }
-        merged.retain(|(_, k)| !k.is_zero());
+        merge_sorted(&mut terms);
+        terms.retain(|(_, k)| !k.is_zero());
+        let mut merged = terms;
         let c = self.constant;
         match (merged.len(), c.is_zero()) {
             (0, _) => Expr::number(c),
@@ -569,29 +579,33 @@ impl ProductBuilder {
         if fs.len() > 1 {
             fs.sort_by(|a, b| cmp_expr(&a.0, &b.0));
         }
-        let mut merged: Vec<(Expr, Number)> = Vec::with_capacity(fs.len());
-        for (b, k) in fs {
-            match merged.last_mut() {
-                Some((c, j)) if *c == b => *j = j.add(&k),
-                _ => merged.push((b, k)),
-            }
-        }
+        merge_sorted(&mut fs);
         let mut coeff = self.coeff;
-        let mut out: Vec<(Expr, Number)> = Vec::with_capacity(merged.len());
-        for (b, k) in merged {
+        let mut undefined = false;
+        fs.retain(|(b, k)| {
             if k.is_zero() && k.is_exact() {
-                continue;
+                return false;
             }
             match b.node() {
                 // A number to a power folds into the coefficient when the result is exact.
-                Node::Num(n) => match pow_number(n, &k).node() {
-                    Node::Num(v) => coeff = coeff.mul(v),
-                    Node::Undefined(_) => return Expr::undefined(DIV_ZERO),
-                    _ => out.push((b, k)),
+                Node::Num(n) => match pow_number(n, k).node() {
+                    Node::Num(v) => {
+                        coeff = coeff.mul(v);
+                        false
+                    }
+                    Node::Undefined(_) => {
+                        undefined = true;
+                        false
+                    }
+                    _ => true,
                 },
-                _ => out.push((b, k)),
+                _ => true,
             }
+        });
+        if undefined {
+            return Expr::undefined(DIV_ZERO);
         }
+        let out = fs;
         if coeff.is_zero() {
             return Expr::number(coeff);
         }
