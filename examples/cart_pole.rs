@@ -26,6 +26,12 @@ fn main() -> Result<(), symdyn::Error> {
     }
     println!("\n== Kinetic energy (30.9)\nK = {}", cp.model.kinetic_energy()?.expand()?);
 
+    println!("\n== Newton-Euler, A and B separately (30.6): five equations, five unknowns");
+    let ne = cp.newton_euler();
+    for eq in ne.equations()? {
+        println!("{:<36} 0 = {}", eq.label, eq.residual.expand()?);
+    }
+
     let k = kane(&cp.model)?;
     let l = lagrange(&cp.model, Gravity::Potential)?;
     let derive = t0.elapsed();
