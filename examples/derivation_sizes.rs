@@ -2,9 +2,9 @@
 //! (the shared DAG, i.e. what compiled evaluation would execute) for Kane and Lagrange, and one
 //! derivation time each. `cargo run --release --example derivation_sizes`
 
+use std::collections::HashSet;
 use symdyn::dynamics::{Eom, Gravity, kane, lagrange};
 use symdyn::models::n_pendulum_cart;
-use std::collections::HashSet;
 use symdyn::symbolic::{Evaluator, Expr, Node};
 
 fn ops(e: &Eom) -> usize {
@@ -48,7 +48,9 @@ fn arithmetic(e: &Eom) -> usize {
 }
 
 fn main() {
-    println!("| n | Kane ms | Kane distinct nodes | Kane operations | Lagrange ms | Lagrange distinct nodes | Lagrange operations |");
+    println!(
+        "| n | Kane ms | Kane distinct nodes | Kane operations | Lagrange ms | Lagrange distinct nodes | Lagrange operations |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for n in [1, 2, 4, 6, 8, 10, 12, 15, 20] {
         let t = std::time::Instant::now();

@@ -125,6 +125,12 @@ pub enum Error {
         /// The symbol.
         name: String,
     },
+    /// A symbol defined as a generalized speed is not a function of time.
+    #[error("`{name}` is defined as a generalized speed but is not one: make it with `Symbol::speed`")]
+    NotASpeed {
+        /// The symbol.
+        name: String,
+    },
     /// A coordinate has no kinematic differential equation.
     #[error(
         "coordinate `{coordinate}` has no kinematic differential equation: no speed definition involves `{coordinate}'`"

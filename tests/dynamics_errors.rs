@@ -21,6 +21,14 @@ fn a_coordinate_that_is_not_one() {
 }
 
 #[test]
+fn a_speed_that_is_not_one() {
+    let (n, _, x, _) = setup();
+    let c = Symbol::constant("c");
+    let err = ModelBuilder::new(&n).coordinates(std::slice::from_ref(&x)).speeds(&[(c, x.dt_n(1))]).build();
+    assert_eq!(err.unwrap_err(), Error::NotASpeed { name: "c".into() });
+}
+
+#[test]
 fn things_defined_twice() {
     let (n, o, x, m) = setup();
     let p = o.locate("P", n.x() * x.expr());

@@ -159,7 +159,7 @@ impl ModelBuilder {
     /// Validates and builds the model.
     ///
     /// # Errors
-    /// [`Error::NotACoordinate`], [`Error::DefinedTwice`] (coordinates, speeds, bodies),
+    /// [`Error::NotACoordinate`], [`Error::NotASpeed`], [`Error::DefinedTwice`] (coordinates, speeds, bodies),
     /// [`Error::SpeedCountMismatch`], [`Error::MissingKinematicEquation`], [`Error::NotLinear`],
     /// [`Error::KinematicEquationsSingular`], and the kinematics errors of any body or load whose velocity
     /// or angular velocity in N cannot be found.
@@ -272,6 +272,9 @@ fn solve_speed_definitions(
     }
     let mut seen = HashSet::new();
     for (u, _) in defs {
+        if !u.kind().is_function_of_time() {
+            return Err(Error::NotASpeed { name: u.name().into() });
+        }
         if !seen.insert(u.id()) {
             return Err(Error::DefinedTwice { what: "speed", name: u.name().into() });
         }
