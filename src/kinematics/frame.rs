@@ -288,14 +288,14 @@ impl Frame {
         self.0.link.as_ref().map(|l| &l.parent)
     }
 
-    /// The plain-text name of unit vector `i` (`n_x`).
+    /// The plain-text name of unit vector `i` (`n_x`; `i` is taken modulo 3, as in [`Frame::unit`]).
     pub fn unit_name(&self, i: usize) -> &str {
-        &self.0.units[i]
+        &self.0.units[i % 3]
     }
 
-    /// The LaTeX name of unit vector `i` (`\hat{n}_x`).
+    /// The LaTeX name of unit vector `i` (`\hat{n}_x`; `i` modulo 3).
     pub fn unit_latex(&self, i: usize) -> &str {
-        &self.0.latex_units[i]
+        &self.0.latex_units[i % 3]
     }
 
     /// The unit vector `x` fixed in this frame.
