@@ -1,7 +1,7 @@
 //! Points: located from a parent point by a position vector; velocity and acceleration in any frame, by
 //! definition, by the two-point and one-point theorems, or as set explicitly.
 
-use super::frame::Frame;
+use super::frame::{Frame, lock};
 use super::vector::Vector;
 use crate::Error;
 use std::fmt;
@@ -81,10 +81,6 @@ impl PointBuilder {
             vel_cache: Mutex::new(Vec::new()),
         }))
     }
-}
-
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
 }
 
 impl Point {
