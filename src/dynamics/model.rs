@@ -5,7 +5,7 @@ use super::body::Body;
 use super::load::Load;
 use crate::Error;
 use crate::kinematics::{Frame, Point, Vector, partial_velocities};
-use crate::symbolic::{Expr, Symbol, SymbolKind, diff_many, solve_linear, subs_many};
+use crate::symbolic::{Expr, Symbol, SymbolKind, diff_many, solve_linear_detailed, subs_many};
 use nalgebra::DMatrix;
 use std::collections::HashSet;
 
@@ -299,10 +299,9 @@ fn solve_speed_definitions(
     let g = subs_many(&exprs, &zero);
     let speeds: Vec<Expr> = defs.iter().map(|(u, _)| u.expr()).collect();
     let rhs: Vec<Expr> = speeds.iter().zip(&g).map(|(u, gi)| u - gi).collect();
-    let sol = solve_linear(&w, &rhs).map_err(|e| match e {
+    let sol = solve_linear_detailed(&w, &rhs).map_err(|(e, col)| match e {
         Error::Singular { .. } => {
-            let col = crate::symbolic::singular_column(&w, &rhs).unwrap_or(0);
-            Error::KinematicEquationsSingular { coordinate: coords[col].name().into() }
+            Error::KinematicEquationsSingular { coordinate: coords[col.unwrap_or(0)].name().into() }
         }
         other => other,
     })?;

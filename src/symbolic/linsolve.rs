@@ -28,18 +28,15 @@ fn is_identically_zero(e: &Expr) -> Result<bool, Error> {
 /// ```
 ///
 /// # Errors
-/// [`Error::NotSquare`] for mismatched shapes; [`Error::Singular`] when no pivot exists for some unknown
-/// (its index is in [`singular_column`]); simplification limits.
+/// [`Error::NotSquare`] for mismatched shapes; [`Error::Singular`] when no pivot exists for some unknown;
+/// simplification limits.
 pub fn solve_linear(a: &DMatrix<Expr>, b: &[Expr]) -> Result<Vec<Expr>, Error> {
     solve_linear_detailed(a, b).map_err(|(e, _)| e)
 }
 
-/// The column whose pivot was missing, for callers that want to name the unknown.
-pub fn singular_column(a: &DMatrix<Expr>, b: &[Expr]) -> Option<usize> {
-    solve_linear_detailed(a, b).err().and_then(|(_, c)| c)
-}
-
-fn solve_linear_detailed(a: &DMatrix<Expr>, b: &[Expr]) -> Result<Vec<Expr>, (Error, Option<usize>)> {
+/// [`solve_linear`], with the index of the unknown that has no pivot when the system is singular, for
+/// callers that name it.
+pub(crate) fn solve_linear_detailed(a: &DMatrix<Expr>, b: &[Expr]) -> Result<Vec<Expr>, (Error, Option<usize>)> {
     let n = a.ncols();
     if a.nrows() != n || b.len() != n {
         return Err((Error::NotSquare { equations: a.nrows(), unknowns: n }, None));
