@@ -5,6 +5,7 @@
 
 use symdyn::dynamics::{Gravity, generalized_active_forces, generalized_effective_forces, kane, lagrange};
 use symdyn::models::cart_pole;
+use symdyn::numeric::StateDerivative;
 
 fn main() -> Result<(), symdyn::Error> {
     let t0 = std::time::Instant::now();
@@ -42,14 +43,18 @@ fn main() -> Result<(), symdyn::Error> {
     println!("LaTeX:\n{}", k.latex());
 
     println!("== The three methods at the chapter's values (m_A = 10, m_B = 1, L = 0.5, I_zz = 0.08333, g = 9.8)");
-    let p = cp.parameter_values();
-    let (kn, ln) = (k.numeric()?, l.numeric()?);
+    let (kn, ln) = (StateDerivative::new(&k)?, StateDerivative::new(&l)?);
+    let p = kn.layout().parameters_from(&cp.parameters())?;
+    let (mut wk, mut wl) = (kn.workspace(), ln.workspace());
     let ne = cp.newton_euler().prepare()?;
     let mut worst = 0.0f64;
     for (q, u, f_c) in [([0.0, 0.1], [0.0, 0.0], 0.0), ([0.3, -1.2], [0.5, 2.0], 3.0), ([-1.0, 2.5], [-0.7, 0.4], -5.0)]
     {
-        let ak = kn.accelerations(0.0, &q, &u, &[f_c], &p)?;
-        let al = ln.accelerations(0.0, &q, &u, &[f_c], &p)?;
+        let x = [q[0], q[1], u[0], u[1]];
+        let (mut dk, mut dl) = ([0.0; 4], [0.0; 4]);
+        kn.eval(&mut wk, 0.0, &x, &[f_c], &p, &mut dk)?;
+        ln.eval(&mut wl, 0.0, &x, &[f_c], &p, &mut dl)?;
+        let (ak, al) = (&dk[2..], &dl[2..]);
         let mut b = cp.parameters();
         b.set(&cp.x, q[0]).set(&cp.theta, q[1]).set_derivative(&cp.x, 1, u[0]).set_derivative(&cp.theta, 1, u[1]);
         b.set(&cp.f_c, f_c);

@@ -192,4 +192,57 @@ pub enum Error {
         /// Unknowns.
         unknowns: usize,
     },
+    /// A parameter name or symbol that the layout does not have.
+    #[error("`{name}` is not a parameter of this layout (its parameters: {known})")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The layout's parameter names.
+        known: String,
+    },
+    /// A parameter of the layout was given no value.
+    #[error("parameter `{name}` has no value: bind it by name or symbol")]
+    MissingParameter {
+        /// The parameter.
+        name: String,
+    },
+    /// A name that two different symbols print as, so that binding by name cannot tell them apart.
+    #[error("`{name}` names two different symbols: bind by symbol, or give them distinct names")]
+    AmbiguousName {
+        /// The shared name.
+        name: String,
+    },
+    /// Values bound for one layout were passed to a function compiled with another.
+    #[error("the parameters were bound for a different layout: bind them with this function's layout")]
+    LayoutMismatch,
+    /// A state component is NaN or infinite.
+    #[error("state `{name}` is not finite ({value})")]
+    NonFiniteState {
+        /// The state's name from the layout.
+        name: String,
+        /// The value.
+        value: f64,
+    },
+    /// The mass matrix is singular (a zero or negative pivot) at a state.
+    #[error("the mass matrix is singular at {state}")]
+    SingularMassMatrix {
+        /// The state, as `name=value` pairs.
+        state: String,
+    },
+    /// The mass matrix is too badly conditioned for the accelerations to be trusted.
+    #[error("the mass matrix is badly conditioned (estimate {estimate:.3e} > limit {limit:.1e}) at {state}")]
+    IllConditioned {
+        /// The condition estimate from the factorization's pivots.
+        estimate: f64,
+        /// The limit in force.
+        limit: f64,
+        /// The state, as `name=value` pairs.
+        state: String,
+    },
+    /// The JIT (feature `jit`) failed to compile a tape.
+    #[error("JIT compilation failed: {reason}")]
+    Jit {
+        /// The code generator's message.
+        reason: String,
+    },
 }

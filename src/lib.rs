@@ -6,8 +6,9 @@
 //!
 //! The crate is built in layers, each knowing only the ones before it:
 //! [`symbolic`] (canonical shared scalar expressions) -> [`kinematics`] (frames, vectors, dyadics,
-//! points) -> [`dynamics`] (bodies, loads, models, Kane, Lagrange, Newton-Euler) -> numeric evaluation
-//! of the equations ([`dynamics::NumericEom`]). [`models`] holds ready-made systems.
+//! points) -> [`dynamics`] (bodies, loads, models, Kane, Lagrange, Newton-Euler) -> [`numeric`]
+//! (explicit layouts, compiled tapes, the state derivative, emitted Rust, a JIT). [`models`] holds
+//! ready-made systems.
 //!
 //! ## The cart-pole of the textbook chapter, end to end
 //!
@@ -51,13 +52,14 @@
 //! assert_eq!(kane_eom.forcing()[0].to_string(), "F_c + L*m_B*sin(theta)*theta'^2");
 //! assert_eq!(lagrange_eom.forcing()[1].to_string(), "g*L*m_B*sin(theta)");
 //!
-//! // Numbers: the accelerations at a state, with the chapter's parameter values.
-//! let numeric = kane_eom.numeric()?;
-//! let p: Vec<f64> = kane_eom.constants().iter().map(|c| match c.name() {
-//!     "m_A" => 10.0, "m_B" => 1.0, "L" => 0.5, "I_zz" => 0.08333, _ => 9.8,
-//! }).collect();
-//! let udot = numeric.accelerations(0.0, &[0.0, 0.1], &[0.0, 0.0], &[0.0], &p)?;
-//! assert!(udot[1] > 0.0); // the pole falls away from upright
+//! // Numbers: the state derivative x' = [q'; u'] compiled, parameters bound by name.
+//! let rhs = symdyn::numeric::StateDerivative::new(&kane_eom)?;
+//! assert_eq!(rhs.layout().state_names(), ["x", "theta", "x'", "theta'"]);
+//! let p = rhs.layout().bind().set("m_A", 10.0).set("m_B", 1.0).set("L", 0.5).set("I_zz", 0.08333).set("g", 9.8).finish()?;
+//! let mut ws = rhs.workspace();
+//! let mut xdot = [0.0; 4];
+//! rhs.eval(&mut ws, 0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut xdot)?;
+//! assert!(xdot[3] > 0.0); // the pole falls away from upright
 //! # Ok(())
 //! # }
 //! ```
@@ -73,6 +75,7 @@ pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod models;
+pub mod numeric;
 pub mod symbolic;
 
 pub use error::Error;

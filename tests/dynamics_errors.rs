@@ -1,7 +1,7 @@
 //! Bad model input gives a typed error that names the offending item, never a panic.
 
 use symdyn::Error;
-use symdyn::dynamics::{Body, Gravity, Load, ModelBuilder, kane, lagrange};
+use symdyn::dynamics::{Body, Gravity, Load, ModelBuilder, lagrange};
 use symdyn::kinematics::{Dyadic, Frame, Point};
 use symdyn::models::cart_pole;
 use symdyn::symbolic::{Expr, Symbol};
@@ -114,41 +114,6 @@ fn potential_energy_without_an_origin() {
     assert_eq!(model.potential_energy().unwrap_err(), Error::NoOrigin);
     assert_eq!(lagrange(&model, Gravity::Potential).unwrap_err(), Error::NoOrigin);
     assert!(lagrange(&model, Gravity::Load).is_ok());
-}
-
-#[test]
-fn a_singular_mass_matrix() {
-    let (n, o, x, m) = setup();
-    let p = o.locate("P", n.x() * x.expr());
-    let model = ModelBuilder::new(&n).coordinates(&[x]).body(Body::particle("P", &p, m.expr())).build().unwrap();
-    let eom = kane(&model).unwrap().numeric().unwrap();
-    assert_eq!(
-        eom.accelerations(0.0, &[0.0], &[0.0], &[], &[0.0]).unwrap_err(),
-        Error::Singular { what: "mass matrix" }
-    );
-}
-
-#[test]
-fn wrong_lengths_and_non_finite_states() {
-    let cp = cart_pole();
-    let eom = kane(&cp.model).unwrap().numeric().unwrap();
-    let p = cp.parameter_values();
-    assert_eq!(
-        eom.accelerations(0.0, &[0.0], &[0.0, 0.0], &[0.0], &p).unwrap_err(),
-        Error::LengthMismatch { what: "q", expected: 2, got: 1 }
-    );
-    assert_eq!(
-        eom.accelerations(0.0, &[0.0, 0.0], &[0.0, 0.0], &[], &p).unwrap_err(),
-        Error::LengthMismatch { what: "inputs", expected: 1, got: 0 }
-    );
-    assert!(matches!(
-        eom.accelerations(0.0, &[0.0, f64::NAN], &[0.0, 0.0], &[0.0], &p),
-        Err(Error::NonFiniteValue { what: "q", index: 1, .. })
-    ));
-    assert!(matches!(
-        eom.accelerations(f64::INFINITY, &[0.0, 0.0], &[0.0, 0.0], &[0.0], &p),
-        Err(Error::NonFiniteValue { what: "t", .. })
-    ));
 }
 
 #[test]

@@ -7,8 +7,9 @@ use nalgebra::DVector;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use std::sync::LazyLock;
-use symdyn::dynamics::{Gravity, Model, NewtonEuler, NumericEom, PreparedFreeBody, kane, lagrange};
+use symdyn::dynamics::{Gravity, Model, NewtonEuler, PreparedFreeBody, kane, lagrange};
 use symdyn::models;
+use symdyn::numeric::{Parameters, StateDerivative};
 use symdyn::symbolic::{Bindings, Evaluator, Expr, Symbol};
 
 /// A model derived once, ready for numeric checks.
@@ -16,8 +17,8 @@ struct Derived {
     coords: Vec<Symbol>,
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
-    kane: NumericEom,
-    lagrange: NumericEom,
+    kane: StateDerivative,
+    lagrange: StateDerivative,
     newton_euler: PreparedFreeBody,
     /// dE/dt as an expression in q, q', q'' and the constants.
     energy_rate: Evaluator,
@@ -36,8 +37,8 @@ fn derive(model: &Model, ne: NewtonEuler<'_>, q_range: Vec<(f64, f64)>) -> Deriv
         coords: model.coordinate_symbols().to_vec(),
         constants: k.constants().to_vec(),
         inputs: k.inputs().to_vec(),
-        kane: k.numeric().unwrap(),
-        lagrange: l.numeric().unwrap(),
+        kane: StateDerivative::new(&k).unwrap(),
+        lagrange: StateDerivative::new(&l).unwrap(),
         newton_euler: ne.prepare().unwrap(),
         energy_rate: Evaluator::new(&[e_dot]),
         energy,
@@ -134,6 +135,19 @@ fn state(d: &Derived, seed: &[f64], with_inputs: bool) -> State {
     State { q, u, r, bindings, p }
 }
 
+/// The accelerations `u'` from a compiled state derivative, parameters bound by symbol.
+fn accelerations(rhs: &StateDerivative, d: &Derived, s: &State) -> DVector<f64> {
+    let mut x = s.q.clone();
+    x.extend_from_slice(&s.u);
+    let mut dx = vec![0.0; x.len()];
+    rhs.eval(&mut rhs.workspace(), 0.0, &x, &s.r, &bound(rhs, d, s), &mut dx).unwrap();
+    DVector::from_column_slice(&dx[s.q.len()..])
+}
+
+fn bound(rhs: &StateDerivative, d: &Derived, s: &State) -> Parameters {
+    d.constants.iter().zip(&s.p).fold(rhs.layout().bind(), |b, (c, v)| b.set(c, *v)).finish().unwrap()
+}
+
 fn close(a: &DVector<f64>, b: &[f64]) -> bool {
     let scale = 1.0 + a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * scale)
@@ -141,8 +155,8 @@ fn close(a: &DVector<f64>, b: &[f64]) -> bool {
 
 fn check_agreement(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
     let s = state(d, seed, true);
-    let ak = d.kane.accelerations(0.0, &s.q, &s.u, &s.r, &s.p).unwrap();
-    let al = d.lagrange.accelerations(0.0, &s.q, &s.u, &s.r, &s.p).unwrap();
+    let ak = accelerations(&d.kane, d, &s);
+    let al = accelerations(&d.lagrange, d, &s);
     let ne = d.newton_euler.solve(&s.bindings).unwrap();
     prop_assert!(close(&ak, al.as_slice()), "Kane {ak} vs Lagrange {al}");
     prop_assert!(close(&ak, &ne[..ak.len()]), "Kane {ak} vs Newton-Euler {ne:?}");
@@ -152,7 +166,11 @@ fn check_agreement(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
 fn check_mass_matrix(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
     let s = state(d, seed, true);
     for eom in [&d.kane, &d.lagrange] {
-        let (m, _, _) = eom.evaluate(0.0, &s.q, &s.u, &s.r, &s.p).unwrap();
+        let mut x = s.q.clone();
+        x.extend_from_slice(&s.u);
+        let (m, _, _) = eom.mass_matrix_and_forcing(0.0, &x, &s.r, &bound(eom, d, &s)).unwrap();
+        let n = s.q.len();
+        let m = nalgebra::DMatrix::from_row_slice(n, n, &m);
         let asym = (&m - m.transpose()).abs().max();
         prop_assert!(asym <= 1e-12 * (1.0 + m.abs().max()), "not symmetric: {m}");
         prop_assert!(m.clone().cholesky().is_some(), "not positive definite: {m}");
@@ -162,7 +180,7 @@ fn check_mass_matrix(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
 
 fn check_energy(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
     let mut s = state(d, seed, false);
-    let a = d.kane.accelerations(0.0, &s.q, &s.u, &s.r, &s.p).unwrap();
+    let a = accelerations(&d.kane, d, &s);
     for (i, c) in d.coords.iter().enumerate() {
         s.bindings.set_derivative(c, 2, a[i]);
     }

@@ -3,7 +3,7 @@
 //! inputs and constants.
 
 use crate::Error;
-use crate::symbolic::{Evaluator, Expr, Symbol, SymbolKind, free_symbols_many};
+use crate::symbolic::{Expr, Symbol, SymbolKind, free_symbols_many};
 use nalgebra::{DMatrix, DVector};
 use std::fmt;
 
@@ -138,14 +138,6 @@ impl Eom {
         Ok(e)
     }
 
-    /// Prepares fast numeric evaluation with the explicit layout `(q, u, inputs, constants, t)`.
-    ///
-    /// # Errors
-    /// [`Error::UnboundSymbol`] when an expression depends on a symbol that is none of these.
-    pub fn numeric(&self) -> Result<NumericEom, Error> {
-        NumericEom::new(self)
-    }
-
     /// The equations in LaTeX, one row of `M u' = f` per line.
     pub fn latex(&self) -> String {
         self.render(true)
@@ -190,119 +182,4 @@ impl fmt::Display for Eom {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.render(false))
     }
-}
-
-/// A numeric evaluation of an [`Eom`]: the mass matrix, the forcing vector and the coordinate rates.
-pub type Evaluated = (DMatrix<f64>, DVector<f64>, DVector<f64>);
-
-#[derive(Clone, Copy, Debug)]
-enum Slot {
-    Q(usize),
-    U(usize),
-    Input(usize),
-    Constant(usize),
-    Time,
-}
-
-/// An [`Eom`] prepared for repeated numeric evaluation: `M`, `f` and `q'` from one shared evaluator, and
-/// `u'` by a Cholesky solve (LU when `M` is not positive definite).
-#[derive(Clone, Debug)]
-pub struct NumericEom {
-    n: usize,
-    nr: usize,
-    np: usize,
-    evaluator: Evaluator,
-    slots: Vec<Slot>,
-}
-
-impl NumericEom {
-    fn new(eom: &Eom) -> Result<NumericEom, Error> {
-        let n = eom.speeds.len();
-        let mut roots: Vec<Expr> = eom.mass_matrix.iter().cloned().collect();
-        roots.extend(eom.forcing.iter().cloned());
-        roots.extend(eom.kinematic.iter().cloned());
-        let evaluator = Evaluator::new(&roots);
-        let mut slots = Vec::new();
-        for leaf in evaluator.leaves() {
-            let (s, k) = leaf.as_symbol().expect("leaves are symbols");
-            let slot = if let Some(i) = eom.coordinates.iter().position(|q| q == leaf) {
-                Slot::Q(i)
-            } else if let Some(i) = eom.speeds.iter().position(|u| u == leaf) {
-                Slot::U(i)
-            } else if let (Some(i), 0) = (eom.inputs.iter().position(|r| r == s), k) {
-                Slot::Input(i)
-            } else if let (Some(i), 0) = (eom.constants.iter().position(|p| p == s), k) {
-                Slot::Constant(i)
-            } else if s.kind() == SymbolKind::Time {
-                Slot::Time
-            } else {
-                return Err(Error::UnboundSymbol { name: leaf.to_string() });
-            };
-            slots.push(slot);
-        }
-        Ok(NumericEom { n, nr: eom.inputs.len(), np: eom.constants.len(), evaluator, slots })
-    }
-
-    /// The number of coordinates (and speeds).
-    pub fn dof(&self) -> usize {
-        self.n
-    }
-
-    fn check(what: &'static str, v: &[f64], len: usize) -> Result<(), Error> {
-        if v.len() != len {
-            return Err(Error::LengthMismatch { what, expected: len, got: v.len() });
-        }
-        match v.iter().position(|x| !x.is_finite()) {
-            Some(index) => Err(Error::NonFiniteValue { what, index, value: v[index] }),
-            None => Ok(()),
-        }
-    }
-
-    /// `(M, f, q')` at a state.
-    ///
-    /// # Errors
-    /// [`Error::LengthMismatch`] and [`Error::NonFiniteValue`] for bad slices; evaluation errors.
-    pub fn evaluate(&self, t: f64, q: &[f64], u: &[f64], r: &[f64], p: &[f64]) -> Result<Evaluated, Error> {
-        Self::check("q", q, self.n)?;
-        Self::check("u", u, self.n)?;
-        Self::check("inputs", r, self.nr)?;
-        Self::check("constants", p, self.np)?;
-        Self::check("t", &[t], 1)?;
-        let leaves: Vec<f64> = self
-            .slots
-            .iter()
-            .map(|s| match s {
-                Slot::Q(i) => q[*i],
-                Slot::U(i) => u[*i],
-                Slot::Input(i) => r[*i],
-                Slot::Constant(i) => p[*i],
-                Slot::Time => t,
-            })
-            .collect();
-        let n = self.n;
-        let mut out = vec![0.0; n * n + 2 * n];
-        self.evaluator.eval_leaves(&leaves, &mut out)?;
-        let m = DMatrix::from_column_slice(n, n, &out[..n * n]);
-        let f = DVector::from_column_slice(&out[n * n..n * n + n]);
-        let k = DVector::from_column_slice(&out[n * n + n..]);
-        Ok((m, f, k))
-    }
-
-    /// `u'` at a state, solving `M u' = f`.
-    ///
-    /// # Errors
-    /// As for [`NumericEom::evaluate`]; [`Error::Singular`] when `M` is singular.
-    pub fn accelerations(&self, t: f64, q: &[f64], u: &[f64], r: &[f64], p: &[f64]) -> Result<DVector<f64>, Error> {
-        let (m, f, _) = self.evaluate(t, q, u, r, p)?;
-        solve_mass_matrix(m, f)
-    }
-}
-
-/// Solves `M x = f` by Cholesky, or LU when `M` is not positive definite.
-pub(crate) fn solve_mass_matrix(m: DMatrix<f64>, f: DVector<f64>) -> Result<DVector<f64>, Error> {
-    if let Some(ch) = m.clone().cholesky() {
-        return Ok(ch.solve(&f));
-    }
-    let x = m.lu().solve(&f).ok_or(Error::Singular { what: "mass matrix" })?;
-    if x.iter().all(|v| v.is_finite()) { Ok(x) } else { Err(Error::Singular { what: "mass matrix" }) }
 }

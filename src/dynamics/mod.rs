@@ -11,7 +11,7 @@ mod model;
 mod newton_euler;
 
 pub use body::{Body, Particle, RigidBody};
-pub use eom::{Eom, Evaluated, Method, NumericEom};
+pub use eom::{Eom, Method};
 pub use generalized::{generalized_active_forces, generalized_effective_forces};
 pub use kane::kane;
 pub use lagrange::{Gravity, lagrange};

@@ -1,0 +1,328 @@
+//! The explicit layout of a compiled function: which value sits where in the state, input and parameter
+//! vectors. Orders are those the user declared (or chose here); values reach a compiled function only
+//! through [`Parameters`] bound by name or symbol, so no order can be fed wrongly.
+
+use crate::Error;
+use crate::dynamics::Eom;
+use crate::symbolic::{Bindings, Expr, Symbol, SymbolKind};
+
+/// The layout `x = [q; u]`, inputs `r`, parameters `p` and time `t` of a compiled function.
+///
+/// The state follows the [`Eom`]'s coordinates then speeds; inputs and parameters follow the model's
+/// declared order (`ModelBuilder::inputs`, `ModelBuilder::constants`), with any undeclared ones after
+/// them in the order the equations first use them. [`Layout::with_parameter_order`] and
+/// [`Layout::with_input_order`] choose other orders.
+///
+/// ```
+/// use symdyn::dynamics::kane;
+/// use symdyn::numeric::Layout;
+/// let cp = symdyn::models::cart_pole();
+/// let layout = Layout::of(&kane(&cp.model)?);
+/// assert_eq!(layout.state_names(), ["x", "theta", "x'", "theta'"]);
+/// assert_eq!(layout.input_names(), ["F_c"]);
+/// let p = layout.bind().set("m_A", 10.0).set("m_B", 1.0).set("L", 0.5).set("I_zz", 0.08333).set("g", 9.81).finish()?;
+/// assert_eq!(p.get("g")?, 9.81);
+/// assert!(layout.bind().set("m_A", 10.0).finish().is_err()); // the others are missing
+/// # Ok::<(), symdyn::Error>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Layout {
+    coordinates: Vec<Expr>,
+    speeds: Vec<Expr>,
+    inputs: Vec<Symbol>,
+    parameters: Vec<Symbol>,
+}
+
+impl Layout {
+    /// The layout of an [`Eom`].
+    pub fn of(eom: &Eom) -> Layout {
+        Layout {
+            coordinates: eom.coordinates().to_vec(),
+            speeds: eom.speeds().to_vec(),
+            inputs: eom.inputs().to_vec(),
+            parameters: eom.constants().to_vec(),
+        }
+    }
+
+    fn reordered(list: &[Symbol], order: &[Symbol], what: &'static str) -> Result<Vec<Symbol>, Error> {
+        for s in order {
+            if !list.contains(s) {
+                return Err(Error::UnknownParameter { name: s.name().to_string(), known: names(list).join(", ") });
+            }
+        }
+        for s in list {
+            if !order.contains(s) {
+                return Err(Error::MissingParameter { name: s.name().to_string() });
+            }
+        }
+        if order.len() != list.len() {
+            return Err(Error::LengthMismatch { what, expected: list.len(), got: order.len() });
+        }
+        Ok(order.to_vec())
+    }
+
+    /// The same layout with the parameters in `order` (a permutation of them).
+    ///
+    /// # Errors
+    /// [`Error::UnknownParameter`], [`Error::MissingParameter`], or [`Error::LengthMismatch`] for a
+    /// repeated symbol.
+    pub fn with_parameter_order(mut self, order: &[Symbol]) -> Result<Layout, Error> {
+        self.parameters = Self::reordered(&self.parameters, order, "parameter order")?;
+        Ok(self)
+    }
+
+    /// The same layout with the inputs in `order` (a permutation of them).
+    ///
+    /// # Errors
+    /// As for [`Layout::with_parameter_order`].
+    pub fn with_input_order(mut self, order: &[Symbol]) -> Result<Layout, Error> {
+        self.inputs = Self::reordered(&self.inputs, order, "input order")?;
+        Ok(self)
+    }
+
+    /// Degrees of freedom `n` (the state has `2 n` entries).
+    pub fn dof(&self) -> usize {
+        self.coordinates.len()
+    }
+    /// Length of the state `x = [q; u]`.
+    pub fn n_states(&self) -> usize {
+        self.coordinates.len() + self.speeds.len()
+    }
+    /// Number of inputs.
+    pub fn n_inputs(&self) -> usize {
+        self.inputs.len()
+    }
+    /// Number of parameters.
+    pub fn n_parameters(&self) -> usize {
+        self.parameters.len()
+    }
+    /// The coordinates `q`.
+    pub fn coordinates(&self) -> &[Expr] {
+        &self.coordinates
+    }
+    /// The speeds `u`.
+    pub fn speeds(&self) -> &[Expr] {
+        &self.speeds
+    }
+    /// The inputs, in order.
+    pub fn inputs(&self) -> &[Symbol] {
+        &self.inputs
+    }
+    /// The parameters, in order.
+    pub fn parameter_symbols(&self) -> &[Symbol] {
+        &self.parameters
+    }
+    /// The state's names, as printed (`x`, `theta`, `x'`, `theta'` for the cart-pole by Lagrange).
+    pub fn state_names(&self) -> Vec<String> {
+        self.coordinates.iter().chain(&self.speeds).map(Expr::to_string).collect()
+    }
+    /// The inputs' names.
+    pub fn input_names(&self) -> Vec<String> {
+        names(&self.inputs)
+    }
+    /// The parameters' names.
+    pub fn parameter_names(&self) -> Vec<String> {
+        names(&self.parameters)
+    }
+    /// The index in the state of the entry printed `name`.
+    ///
+    /// # Errors
+    /// [`Error::UnboundSymbol`] when no state has that name, [`Error::AmbiguousName`] when two do.
+    pub fn state_index(&self, name: &str) -> Result<usize, Error> {
+        let hits: Vec<usize> = self.state_names().iter().enumerate().filter(|(_, n)| *n == name).map(|(i, _)| i).collect();
+        match hits.as_slice() {
+            [i] => Ok(*i),
+            [] => Err(Error::UnboundSymbol { name: name.to_string() }),
+            _ => Err(Error::AmbiguousName { name: name.to_string() }),
+        }
+    }
+
+    /// Starts binding parameter values by name or symbol.
+    pub fn bind(&self) -> ParameterBinder<'_> {
+        ParameterBinder { layout: self, values: vec![None; self.parameters.len()], error: None }
+    }
+
+    /// Binds every parameter from `bindings` (extra bindings are ignored).
+    ///
+    /// # Errors
+    /// [`Error::MissingParameter`] naming the first parameter without a value.
+    pub fn parameters_from(&self, bindings: &Bindings) -> Result<Parameters, Error> {
+        let mut b = self.bind();
+        for s in &self.parameters {
+            if let Some(v) = bindings.get(s, 0) {
+                b = b.set(s, v);
+            }
+        }
+        b.finish()
+    }
+
+    /// The slot of a symbol leaf in the compiled input vector `[x; r; p; t]`.
+    pub(crate) fn leaf_slot(&self, leaf: &Expr) -> Result<usize, Error> {
+        if let Some(i) = self.coordinates.iter().chain(&self.speeds).position(|e| e == leaf) {
+            return Ok(i);
+        }
+        let ns = self.n_states();
+        if let Some((s, 0)) = leaf.as_symbol() {
+            if let Some(i) = self.inputs.iter().position(|r| r == s) {
+                return Ok(ns + i);
+            }
+            if let Some(i) = self.parameters.iter().position(|p| p == s) {
+                return Ok(ns + self.inputs.len() + i);
+            }
+            if s.kind() == SymbolKind::Time {
+                return Ok(self.n_compiled_inputs() - 1);
+            }
+        }
+        Err(Error::UnboundSymbol { name: leaf.to_string() })
+    }
+
+    /// Length of the compiled input vector `[x; r; p; t]`.
+    pub(crate) fn n_compiled_inputs(&self) -> usize {
+        self.n_states() + self.inputs.len() + self.parameters.len() + 1
+    }
+
+    /// `name=value` pairs for a state, for error messages.
+    pub(crate) fn describe_state(&self, x: &[f64]) -> String {
+        let names = self.state_names();
+        let pairs: Vec<String> = names.iter().zip(x).map(|(n, v)| format!("{n}={v}")).collect();
+        format!("[{}]", pairs.join(", "))
+    }
+
+    /// Checks a state's length and finiteness.
+    pub(crate) fn check_state(&self, x: &[f64]) -> Result<(), Error> {
+        if x.len() != self.n_states() {
+            return Err(Error::LengthMismatch { what: "state", expected: self.n_states(), got: x.len() });
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteState { name: self.state_names()[i].clone(), value: x[i] });
+        }
+        Ok(())
+    }
+}
+
+fn names(list: &[Symbol]) -> Vec<String> {
+    list.iter().map(|s| s.name().to_string()).collect()
+}
+
+/// Something that names a parameter: a [`Symbol`] (exact) or its printed name.
+pub trait ParameterKey {
+    /// The parameter's index in `layout`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownParameter`] or [`Error::AmbiguousName`].
+    fn index_in(&self, symbols: &[Symbol]) -> Result<usize, Error>;
+}
+
+impl ParameterKey for Symbol {
+    fn index_in(&self, symbols: &[Symbol]) -> Result<usize, Error> {
+        symbols
+            .iter()
+            .position(|s| s == self)
+            .ok_or_else(|| Error::UnknownParameter { name: self.name().to_string(), known: names(symbols).join(", ") })
+    }
+}
+
+impl ParameterKey for &Symbol {
+    fn index_in(&self, symbols: &[Symbol]) -> Result<usize, Error> {
+        (*self).index_in(symbols)
+    }
+}
+
+impl ParameterKey for &str {
+    fn index_in(&self, symbols: &[Symbol]) -> Result<usize, Error> {
+        let hits: Vec<usize> = symbols.iter().enumerate().filter(|(_, s)| s.name() == *self).map(|(i, _)| i).collect();
+        match hits.as_slice() {
+            [i] => Ok(*i),
+            [] => Err(Error::UnknownParameter { name: self.to_string(), known: names(symbols).join(", ") }),
+            _ => Err(Error::AmbiguousName { name: self.to_string() }),
+        }
+    }
+}
+
+impl ParameterKey for String {
+    fn index_in(&self, symbols: &[Symbol]) -> Result<usize, Error> {
+        self.as_str().index_in(symbols)
+    }
+}
+
+/// Collects parameter values for a [`Layout`]; errors are reported by [`ParameterBinder::finish`].
+#[derive(Debug)]
+pub struct ParameterBinder<'a> {
+    layout: &'a Layout,
+    values: Vec<Option<f64>>,
+    error: Option<Error>,
+}
+
+impl ParameterBinder<'_> {
+    /// Binds the parameter named by `key` to `value`.
+    pub fn set(mut self, key: impl ParameterKey, value: f64) -> Self {
+        if self.error.is_some() {
+            return self;
+        }
+        match key.index_in(&self.layout.parameters) {
+            Ok(i) if value.is_finite() => self.values[i] = Some(value),
+            Ok(i) => self.error = Some(Error::NonFiniteValue { what: "parameter", index: i, value }),
+            Err(e) => self.error = Some(e),
+        }
+        self
+    }
+
+    /// The bound vector.
+    ///
+    /// # Errors
+    /// The first bad `set` ([`Error::UnknownParameter`], [`Error::AmbiguousName`],
+    /// [`Error::NonFiniteValue`]), else [`Error::MissingParameter`] for a parameter left unbound.
+    pub fn finish(self) -> Result<Parameters, Error> {
+        if let Some(e) = self.error {
+            return Err(e);
+        }
+        let mut values = Vec::with_capacity(self.values.len());
+        for (i, v) in self.values.iter().enumerate() {
+            match v {
+                Some(v) => values.push(*v),
+                None => return Err(Error::MissingParameter { name: self.layout.parameters[i].name().to_string() }),
+            }
+        }
+        Ok(Parameters { symbols: self.layout.parameters.clone(), values })
+    }
+}
+
+/// Parameter values bound for a [`Layout`], in its order; they fit every layout with the same
+/// parameters in the same order (the Kane and Lagrange equations of one model, say).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameters {
+    symbols: Vec<Symbol>,
+    values: Vec<f64>,
+}
+
+impl Parameters {
+    /// The values in the layout's parameter order.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+    /// The value of one parameter.
+    ///
+    /// # Errors
+    /// [`Error::UnknownParameter`] or [`Error::AmbiguousName`].
+    pub fn get(&self, key: impl ParameterKey) -> Result<f64, Error> {
+        Ok(self.values[key.index_in(&self.symbols)?])
+    }
+    /// Changes one value (for sweeps).
+    ///
+    /// # Errors
+    /// [`Error::UnknownParameter`], [`Error::AmbiguousName`] or [`Error::NonFiniteValue`].
+    pub fn set(&mut self, key: impl ParameterKey, value: f64) -> Result<(), Error> {
+        let i = key.index_in(&self.symbols)?;
+        if !value.is_finite() {
+            return Err(Error::NonFiniteValue { what: "parameter", index: i, value });
+        }
+        self.values[i] = value;
+        Ok(())
+    }
+    pub(crate) fn check(&self, layout: &Layout) -> Result<&[f64], Error> {
+        if self.symbols != layout.parameters {
+            return Err(Error::LayoutMismatch);
+        }
+        Ok(&self.values)
+    }
+}

@@ -1,0 +1,634 @@
+//! Lowering expressions to a [`Tape`]: the sharing pass that makes compiled equations short.
+//!
+//! The DAG of an `Eom` already shares equal subexpressions, but its sums are flattened: the mass matrix
+//! of an n-link chain repeats the same products in entry after entry. This pass
+//! 1. expands every root into a polynomial over *atoms* (symbol leaves, function calls, sums raised to a
+//!    power, real powers), with exact rational coefficients;
+//! 2. registers every polynomial once, normalized so that its first coefficient is one (so `2 p` and `p`
+//!    are one entry);
+//! 3. decomposes each polynomial, smallest first and round after round, in one of three ways:
+//!    - *contained sum*: the largest registered polynomial `Q` with `P ⊇ λ Q` term by term gives
+//!      `P = λ Q + R` (this is what shares the nested suffix sums of chain mass matrices);
+//!    - *Horner step*: the atom `a` found in most terms gives `P = a Q + R`;
+//!    - *common coefficient*: a coefficient shared by several terms gives `P = k Q + R`;
+//!
+//!    every new `Q` and `R` is registered in turn, so it can itself be found inside others;
+//! 4. emits the decompositions bottom-up into the tape builder, which shares equal instructions and
+//!    folds constants.
+//!
+//! Every traversal is iterative: a chain of 10^4 nested functions lowers without recursion.
+
+use super::tape::{Builder, Tape, Val};
+use crate::Error;
+use crate::symbolic::{Expr, Func, Node, Number};
+use std::collections::HashMap;
+
+/// Terms beyond which a product of sums is not expanded (its sums stay atoms).
+const EXPAND_LIMIT: usize = 4096;
+
+type Poly = Vec<(u32, Number)>;
+
+#[derive(Clone, Debug)]
+enum Atom {
+    Leaf(usize),
+    Fun(Func, Vec<u64>),
+    Opaque(u64),
+    RealPow(u64, Number),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum AtomKey {
+    Node(u64),
+    RealPow(u64, u64, i64),
+}
+
+#[derive(Clone, Debug)]
+enum Part {
+    Poly(u32),
+    AtomPoly(u32, u32),
+    Mono(u32),
+}
+
+struct PolyRec {
+    terms: Poly,
+    decomp: Option<Vec<(Number, Part)>>,
+}
+
+/// What an expression's value is made of: zero, or a scaled registered polynomial.
+#[derive(Clone, Debug)]
+enum ExprVal {
+    Zero,
+    Scaled(Number, u32),
+}
+
+#[derive(Default)]
+struct Lowerer {
+    atoms: Vec<Atom>,
+    atom_ids: HashMap<AtomKey, u32>,
+    monos: Vec<Box<[(u32, i32)]>>,
+    mono_ids: HashMap<Box<[(u32, i32)]>, u32>,
+    polys: Vec<PolyRec>,
+    poly_ids: HashMap<Poly, u32>,
+    index: HashMap<u32, Vec<(u32, Number)>>,
+    expansion: HashMap<u64, Poly>,
+    values: HashMap<u64, ExprVal>,
+}
+
+/// Compiles `roots` with the symbol leaves resolved to input slots by `leaf`.
+pub(crate) fn lower(
+    roots: &[Expr],
+    n_inputs: usize,
+    leaf: &dyn Fn(&Expr) -> Result<usize, Error>,
+) -> Result<Tape, Error> {
+    let mut lw = Lowerer::default();
+    let refs: Vec<&Expr> = roots.iter().collect();
+    let order = crate::symbolic::postorder(&refs, |_| true);
+    for e in &order {
+        let p = lw.expand(e, leaf)?;
+        lw.expansion.insert(e.id(), p);
+    }
+    // The expressions whose values the tape needs: the roots and every atom's inner expressions.
+    let mut needed: Vec<u64> = roots.iter().map(Expr::id).collect();
+    for a in &lw.atoms {
+        match a {
+            Atom::Leaf(_) => {}
+            Atom::Fun(_, args) => needed.extend(args.iter().copied()),
+            Atom::Opaque(e) | Atom::RealPow(e, _) => needed.push(*e),
+        }
+    }
+    for id in needed {
+        if lw.values.contains_key(&id) {
+            continue;
+        }
+        let p = lw.expansion[&id].clone();
+        let v = if p.is_empty() {
+            ExprVal::Zero
+        } else {
+            let (pid, s) = lw.register(p);
+            ExprVal::Scaled(s, pid)
+        };
+        lw.values.insert(id, v);
+    }
+    lw.expansion.clear();
+    lw.decompose_all();
+    let mut b = Builder::new(n_inputs);
+    let outs = lw.emit(&mut b, roots);
+    Ok(b.finish(&outs))
+}
+
+fn mono_mul(a: &[(u32, i32)], b: &[(u32, i32)]) -> Vec<(u32, i32)> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        if j == b.len() || (i < a.len() && a[i].0 < b[j].0) {
+            out.push(a[i]);
+            i += 1;
+        } else if i == a.len() || b[j].0 < a[i].0 {
+            out.push(b[j]);
+            j += 1;
+        } else {
+            let e = a[i].1 + b[j].1;
+            if e != 0 {
+                out.push((a[i].0, e));
+            }
+            i += 1;
+            j += 1;
+        }
+    }
+    out
+}
+
+impl Lowerer {
+    fn mono(&mut self, m: Vec<(u32, i32)>) -> u32 {
+        let m = m.into_boxed_slice();
+        if let Some(&i) = self.mono_ids.get(&m) {
+            return i;
+        }
+        let i = self.monos.len() as u32;
+        self.monos.push(m.clone());
+        self.mono_ids.insert(m, i);
+        i
+    }
+
+    fn atom(&mut self, key: AtomKey, make: impl FnOnce() -> Atom) -> u32 {
+        if let Some(&i) = self.atom_ids.get(&key) {
+            return i;
+        }
+        let i = self.atoms.len() as u32;
+        self.atoms.push(make());
+        self.atom_ids.insert(key, i);
+        i
+    }
+
+    fn atom_poly(&mut self, a: u32, e: i32) -> Poly {
+        let m = self.mono(vec![(a, e)]);
+        vec![(m, Number::ONE)]
+    }
+
+    fn opaque(&mut self, b: &Expr) -> u32 {
+        let id = b.id();
+        self.atom(AtomKey::Node(id), || Atom::Opaque(id))
+    }
+
+    fn expand(&mut self, e: &Expr, leaf: &dyn Fn(&Expr) -> Result<usize, Error>) -> Result<Poly, Error> {
+        Ok(match e.node() {
+            Node::Num(n) => {
+                if n.is_zero() {
+                    Vec::new()
+                } else {
+                    let m = self.mono(Vec::new());
+                    vec![(m, n.clone())]
+                }
+            }
+            Node::Sym(..) => {
+                let slot = leaf(e)?;
+                let a = self.atom(AtomKey::Node(e.id()), || Atom::Leaf(slot));
+                self.atom_poly(a, 1)
+            }
+            Node::Fun(f, args) => {
+                let ids: Vec<u64> = args.iter().map(Expr::id).collect();
+                let f = *f;
+                let a = self.atom(AtomKey::Node(e.id()), || Atom::Fun(f, ids));
+                self.atom_poly(a, 1)
+            }
+            Node::Undefined(reason) => return Err(Error::Undefined { reason }),
+            Node::Add(c, ts) => {
+                let mut acc: HashMap<u32, Number> = HashMap::new();
+                if !c.is_zero() {
+                    let m = self.mono(Vec::new());
+                    acc.insert(m, c.clone());
+                }
+                for (t, k) in ts.iter() {
+                    for (m, c) in &self.expansion[&t.id()] {
+                        add_term(&mut acc, *m, &k.mul(c));
+                    }
+                }
+                finish(acc)
+            }
+            Node::Mul(c, fs) => {
+                let one = self.mono(Vec::new());
+                let mut acc: Poly = vec![(one, c.clone())];
+                for (b, k) in fs.iter() {
+                    let int = k.as_i64().filter(|i| i.unsigned_abs() <= i32::MAX as u64).map(|i| i as i32);
+                    let factor: Poly = match (int, b.node()) {
+                        (Some(1), Node::Add(..)) => {
+                            let p = &self.expansion[&b.id()];
+                            if p.len() * acc.len() <= EXPAND_LIMIT {
+                                p.clone()
+                            } else {
+                                let a = self.opaque(b);
+                                self.atom_poly(a, 1)
+                            }
+                        }
+                        (Some(i), Node::Add(..)) => {
+                            let a = self.opaque(b);
+                            self.atom_poly(a, i)
+                        }
+                        (Some(i), Node::Sym(..) | Node::Fun(..)) => {
+                            let mut p = self.expansion[&b.id()].clone();
+                            if let [(m, _)] = p.as_slice() {
+                                let (a, _) = self.monos[*m as usize][0];
+                                p = self.atom_poly(a, i);
+                            }
+                            p
+                        }
+                        _ => {
+                            let (bid, kk) = (b.id(), k.clone());
+                            let key = match k.as_small_rational() {
+                                Some((p, q)) => AtomKey::RealPow(bid, p as u64, q),
+                                None => AtomKey::RealPow(bid, k.to_f64().to_bits(), 0),
+                            };
+                            let a = self.atom(key, || Atom::RealPow(bid, kk));
+                            self.atom_poly(a, 1)
+                        }
+                    };
+                    acc = self.poly_mul(&acc, &factor);
+                }
+                acc
+            }
+        })
+    }
+
+    fn poly_mul(&mut self, a: &Poly, b: &Poly) -> Poly {
+        let mut acc: HashMap<u32, Number> = HashMap::with_capacity(a.len() * b.len());
+        for (ma, ca) in a {
+            for (mb, cb) in b {
+                let m = mono_mul(&self.monos[*ma as usize], &self.monos[*mb as usize]);
+                let m = self.mono(m);
+                add_term(&mut acc, m, &ca.mul(cb));
+            }
+        }
+        finish(acc)
+    }
+
+    /// Registers `p` (non-empty) normalized; returns its id and the scale with `p = scale * entry`.
+    fn register(&mut self, p: Poly) -> (u32, Number) {
+        let scale = p[0].1.clone();
+        let inv = scale.recip().unwrap_or(Number::ONE);
+        let norm: Poly = p.into_iter().map(|(m, c)| (m, c.mul(&inv))).collect();
+        if let Some(&id) = self.poly_ids.get(&norm) {
+            return (id, scale);
+        }
+        let id = self.polys.len() as u32;
+        for (m, c) in &norm {
+            self.index.entry(*m).or_default().push((id, c.clone()));
+        }
+        self.poly_ids.insert(norm.clone(), id);
+        self.polys.push(PolyRec { terms: norm, decomp: None });
+        (id, scale)
+    }
+
+    fn decompose_all(&mut self) {
+        loop {
+            let mut pending: Vec<u32> =
+                (0..self.polys.len() as u32).filter(|&p| self.polys[p as usize].decomp.is_none()).collect();
+            if pending.is_empty() {
+                return;
+            }
+            pending.sort_by_key(|&p| (self.polys[p as usize].terms.len(), p));
+            for p in pending {
+                let d = self.decompose(p);
+                self.polys[p as usize].decomp = Some(d);
+            }
+        }
+    }
+
+    fn part_of(&mut self, terms: Poly) -> (Number, Part) {
+        if let [(m, c)] = terms.as_slice() {
+            return (c.clone(), Part::Mono(*m));
+        }
+        let (id, s) = self.register(terms);
+        (s, Part::Poly(id))
+    }
+
+    fn decompose(&mut self, p: u32) -> Vec<(Number, Part)> {
+        let terms = self.polys[p as usize].terms.clone();
+        if terms.len() == 1 {
+            return vec![(terms[0].1.clone(), Part::Mono(terms[0].0))];
+        }
+        // 1. The largest registered polynomial contained in this one, up to a common factor.
+        let mut seen: HashMap<u32, (usize, Number, bool)> = HashMap::new();
+        for (m, c) in &terms {
+            if let Some(list) = self.index.get(m) {
+                for (q, cq) in list {
+                    if *q == p {
+                        continue;
+                    }
+                    let ratio = c.mul(&cq.recip().unwrap_or(Number::ONE));
+                    match seen.get_mut(q) {
+                        None => {
+                            seen.insert(*q, (1, ratio, true));
+                        }
+                        Some(e) => {
+                            if e.2 && e.1 == ratio {
+                                e.0 += 1;
+                            } else {
+                                e.2 = false;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let best = seen
+            .iter()
+            .filter(|(q, (n, _, ok))| *ok && *n >= 2 && *n == self.polys[**q as usize].terms.len() && *n < terms.len())
+            .max_by_key(|(q, (n, _, _))| (*n, std::cmp::Reverse(**q)))
+            .map(|(q, (_, r, _))| (*q, r.clone()));
+        if let Some((q, ratio)) = best {
+            let sub: HashMap<u32, ()> = self.polys[q as usize].terms.iter().map(|(m, _)| (*m, ())).collect();
+            let rest: Poly = terms.iter().filter(|(m, _)| !sub.contains_key(m)).cloned().collect();
+            let r = self.part_of(rest);
+            return vec![(ratio, Part::Poly(q)), r];
+        }
+        // 2. A Horner step on the atom found in most terms.
+        let mut count: HashMap<u32, usize> = HashMap::new();
+        for (m, _) in &terms {
+            for (a, e) in self.monos[*m as usize].iter() {
+                if *e > 0 {
+                    *count.entry(*a).or_default() += 1;
+                }
+            }
+        }
+        if let Some((a, _)) =
+            count.iter().filter(|(_, n)| **n >= 2).max_by_key(|(a, n)| (**n, std::cmp::Reverse(**a))).map(|(a, n)| (*a, *n))
+        {
+            let mut quotient = Vec::new();
+            let mut rest = Vec::new();
+            for (m, c) in &terms {
+                let mono = &self.monos[*m as usize];
+                if let Some(pos) = mono.iter().position(|(b, e)| *b == a && *e > 0) {
+                    let mut q: Vec<(u32, i32)> = mono.to_vec();
+                    q[pos].1 -= 1;
+                    if q[pos].1 == 0 {
+                        q.remove(pos);
+                    }
+                    let qm = self.mono(q);
+                    quotient.push((qm, c.clone()));
+                } else {
+                    rest.push((*m, c.clone()));
+                }
+            }
+            quotient.sort_by_key(|(m, _)| *m);
+            let (qid, qs) = self.register(quotient);
+            let mut out = vec![(qs, Part::AtomPoly(a, qid))];
+            if !rest.is_empty() {
+                out.push(self.part_of(rest));
+            }
+            return out;
+        }
+        // 3. A coefficient shared by several terms.
+        let mut by_coef: HashMap<Number, usize> = HashMap::new();
+        for (_, c) in &terms {
+            let k = if c.is_negative() { c.neg() } else { c.clone() };
+            if !k.is_one() {
+                *by_coef.entry(k).or_default() += 1;
+            }
+        }
+        if let Some(k) = by_coef
+            .iter()
+            .filter(|(_, n)| **n >= 2)
+            .max_by(|x, y| x.1.cmp(y.1).then_with(|| y.0.cmp_value(x.0)))
+            .map(|(k, _)| k.clone())
+        {
+            let inv = k.recip().unwrap_or(Number::ONE);
+            let mut group = Vec::new();
+            let mut rest = Vec::new();
+            for (m, c) in &terms {
+                let a = if c.is_negative() { c.neg() } else { c.clone() };
+                if a == k {
+                    group.push((*m, c.mul(&inv)));
+                } else {
+                    rest.push((*m, c.clone()));
+                }
+            }
+            let (gid, gs) = self.register(group);
+            let mut out = vec![(k.mul(&gs), Part::Poly(gid))];
+            if !rest.is_empty() {
+                out.push(self.part_of(rest));
+            }
+            return out;
+        }
+        // 4. A plain sum of distinct monomials.
+        terms.iter().map(|(m, c)| (c.clone(), Part::Mono(*m))).collect()
+    }
+
+    /// Emits the roots, children before parents, without recursion.
+    fn emit(&mut self, b: &mut Builder, roots: &[Expr]) -> Vec<Val> {
+        #[derive(Clone, Copy, PartialEq, Eq, Hash)]
+        enum T {
+            Poly(u32),
+            Atom(u32),
+            Mono(u32),
+        }
+        let mut done: HashMap<T, Val> = HashMap::new();
+        let mut stack: Vec<(T, bool)> = Vec::new();
+        for r in roots {
+            if let ExprVal::Scaled(_, p) = self.values[&r.id()] {
+                stack.push((T::Poly(p), false));
+            }
+        }
+        let value_of = |values: &HashMap<u64, ExprVal>, id: u64| values[&id].clone();
+        while let Some((t, expanded)) = stack.pop() {
+            if done.contains_key(&t) {
+                continue;
+            }
+            if !expanded {
+                stack.push((t, true));
+                let mut kids = Vec::new();
+                match t {
+                    T::Poly(p) => {
+                        for (_, part) in self.polys[p as usize].decomp.as_ref().expect("decomposed") {
+                            match part {
+                                Part::Poly(q) => kids.push(T::Poly(*q)),
+                                Part::AtomPoly(a, q) => {
+                                    kids.push(T::Atom(*a));
+                                    kids.push(T::Poly(*q));
+                                }
+                                Part::Mono(m) => kids.push(T::Mono(*m)),
+                            }
+                        }
+                    }
+                    T::Mono(m) => kids.extend(self.monos[m as usize].iter().map(|(a, _)| T::Atom(*a))),
+                    T::Atom(a) => {
+                        let inner: Vec<u64> = match &self.atoms[a as usize] {
+                            Atom::Leaf(_) => Vec::new(),
+                            Atom::Fun(_, args) => args.clone(),
+                            Atom::Opaque(e) | Atom::RealPow(e, _) => vec![*e],
+                        };
+                        for id in inner {
+                            if let ExprVal::Scaled(_, p) = value_of(&self.values, id) {
+                                kids.push(T::Poly(p));
+                            }
+                        }
+                    }
+                }
+                for k in kids {
+                    if !done.contains_key(&k) {
+                        stack.push((k, false));
+                    }
+                }
+                continue;
+            }
+            let expr_val = |b: &mut Builder, done: &HashMap<T, Val>, v: ExprVal| match v {
+                ExprVal::Zero => b.constant(0.0),
+                ExprVal::Scaled(s, p) => scale(b, &s, done[&T::Poly(p)]),
+            };
+            let v = match t {
+                T::Atom(a) => match self.atoms[a as usize].clone() {
+                    Atom::Leaf(i) => b.input(i),
+                    Atom::Fun(Func::Atan2, args) => {
+                        let y = expr_val(b, &done, value_of(&self.values, args[0]));
+                        let x = expr_val(b, &done, value_of(&self.values, args[1]));
+                        b.atan2(y, x)
+                    }
+                    Atom::Fun(f, args) => {
+                        let x = expr_val(b, &done, value_of(&self.values, args[0]));
+                        b.call(f, x)
+                    }
+                    Atom::Opaque(e) => expr_val(b, &done, value_of(&self.values, e)),
+                    Atom::RealPow(e, k) => {
+                        let x = expr_val(b, &done, value_of(&self.values, e));
+                        match k.as_small_rational() {
+                            Some((1, 2)) => b.sqrt(x),
+                            Some((-1, 2)) => {
+                                let s = b.sqrt(x);
+                                let one = b.constant(1.0);
+                                b.div(one, s)
+                            }
+                            Some((3, 2)) => {
+                                let s = b.sqrt(x);
+                                b.mul(s, x)
+                            }
+                            _ => {
+                                let c = b.constant(k.to_f64());
+                                b.powf(x, c)
+                            }
+                        }
+                    }
+                },
+                T::Mono(m) => {
+                    let mono = self.monos[m as usize].clone();
+                    let mut num: Option<Val> = None;
+                    let mut den: Option<Val> = None;
+                    for (a, e) in mono.iter() {
+                        let base = done[&T::Atom(*a)];
+                        if *e > 0 {
+                            let f = b.powi(base, *e);
+                            num = Some(match num {
+                                None => f,
+                                Some(x) => b.mul(x, f),
+                            });
+                        } else {
+                            let f = b.powi(base, -*e);
+                            den = Some(match den {
+                                None => f,
+                                Some(x) => b.mul(x, f),
+                            });
+                        }
+                    }
+                    let num = num.unwrap_or_else(|| b.constant(1.0));
+                    match den {
+                        Some(d) => b.div(num, d),
+                        None => num,
+                    }
+                }
+                T::Poly(p) => {
+                    let parts = self.polys[p as usize].decomp.clone().expect("decomposed");
+                    let mut items: Vec<(Number, Val)> = Vec::new();
+                    for (k, part) in parts {
+                        let v = match part {
+                            Part::Poly(q) => done[&T::Poly(q)],
+                            Part::AtomPoly(a, q) => {
+                                let (x, y) = (done[&T::Atom(a)], done[&T::Poly(q)]);
+                                b.mul(x, y)
+                            }
+                            Part::Mono(m) => done[&T::Mono(m)],
+                        };
+                        items.push((k, v));
+                    }
+                    combine(b, items)
+                }
+            };
+            done.insert(t, v);
+        }
+        roots
+            .iter()
+            .map(|r| match self.values[&r.id()].clone() {
+                ExprVal::Zero => b.constant(0.0),
+                ExprVal::Scaled(s, p) => scale(b, &s, done[&T::Poly(p)]),
+            })
+            .collect()
+    }
+}
+
+fn add_term(acc: &mut HashMap<u32, Number>, m: u32, c: &Number) {
+    match acc.get_mut(&m) {
+        Some(x) => *x = x.add(c),
+        None => {
+            acc.insert(m, c.clone());
+        }
+    }
+}
+
+fn finish(acc: HashMap<u32, Number>) -> Poly {
+    let mut p: Poly = acc.into_iter().filter(|(_, c)| !(c.is_zero() && c.is_exact())).collect();
+    p.sort_by_key(|(m, _)| *m);
+    p
+}
+
+fn scale(b: &mut Builder, s: &Number, v: Val) -> Val {
+    if s.is_one() {
+        v
+    } else if s.is_minus_one() {
+        b.neg(v)
+    } else {
+        let c = b.constant(s.to_f64());
+        b.mul(c, v)
+    }
+}
+
+/// `sum k_i v_i`, with one multiplication per distinct non-unit |k| and subtraction for negative signs.
+fn combine(b: &mut Builder, items: Vec<(Number, Val)>) -> Val {
+    let mut groups: Vec<(Number, Vec<(bool, Val)>)> = Vec::new();
+    for (k, v) in items {
+        let neg = k.is_negative();
+        let a = if neg { k.neg() } else { k };
+        match groups.iter_mut().find(|(g, _)| *g == a) {
+            Some((_, list)) => list.push((neg, v)),
+            None => groups.push((a, vec![(neg, v)])),
+        }
+    }
+    let mut signed: Vec<(bool, Val)> = Vec::new();
+    for (k, list) in groups {
+        if k.is_one() {
+            signed.extend(list);
+            continue;
+        }
+        let (neg, s) = signed_sum(b, list);
+        let c = b.constant(k.to_f64());
+        signed.push((neg, b.mul(c, s)));
+    }
+    let (neg, s) = signed_sum(b, signed);
+    if neg { b.neg(s) } else { s }
+}
+
+/// A sum of signed values as (overall sign, value): positive terms first, then subtractions.
+fn signed_sum(b: &mut Builder, list: Vec<(bool, Val)>) -> (bool, Val) {
+    let all_neg = list.iter().all(|(n, _)| *n);
+    let mut acc: Option<Val> = None;
+    for (n, v) in list.iter().filter(|(n, _)| !*n || all_neg) {
+        let _ = n;
+        acc = Some(match acc {
+            None => *v,
+            Some(a) => b.add(a, *v),
+        });
+    }
+    if !all_neg {
+        for (_, v) in list.iter().filter(|(n, _)| *n) {
+            let a = acc.expect("a positive term comes first");
+            acc = Some(b.sub(a, *v));
+        }
+    }
+    (all_neg, acc.unwrap_or_else(|| b.constant(0.0)))
+}

@@ -1,0 +1,29 @@
+//! The numeric layer: equations compiled to flat straight-line programs and evaluated fast, with
+//! explicit layouts. It knows the symbolic and dynamics layers; nothing below it knows it.
+//!
+//! - [`Layout`]: where each state, input and parameter sits; [`Parameters`] are bound by name or symbol.
+//! - [`Tape`]: any list of expressions as one instruction list, every shared subexpression once, after a
+//!   sharing pass (contained sums, Horner steps, common coefficients) that keeps flattened sums cheap.
+//! - [`StateDerivative`]: `x' = [q'; u']` of an [`crate::dynamics::Eom`], `M u' = f` solved in place,
+//!   no allocation per call, generic over [`Scalar`] (`f64` and [`Dual`]).
+//! - [`emit_rust`]: the same program as Rust source to include in another crate.
+//! - `jit` (cargo feature `jit`): the same program compiled to machine code at run time by Cranelift.
+
+mod emit;
+#[cfg(feature = "jit")]
+mod jit;
+mod layout;
+mod lower;
+mod rhs;
+mod scalar;
+mod solve;
+mod tape;
+
+pub use emit::{EmitOptions, emit_rust};
+#[cfg(feature = "jit")]
+pub use jit::{JitFunction, JitStateDerivative};
+pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
+pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
+pub use scalar::{Dual, Scalar};
+pub use solve::{Factorization, SolveInfo};
+pub use tape::{Instr, Tape, Workspace};

@@ -1,0 +1,378 @@
+//! The compiled state derivative `x' = [q'; u']` of an [`Eom`], with `M u' = f` solved in place.
+
+use super::layout::{Layout, Parameters};
+use super::scalar::Scalar;
+use super::solve::{Factorization, SolveInfo, cholesky_in_place, lu_in_place};
+use super::tape::{Tape, Val, Workspace};
+use crate::Error;
+use crate::dynamics::Eom;
+use crate::symbolic::Expr;
+
+/// Condition estimates above this are [`Error::IllConditioned`] unless the limit is changed with
+/// [`StateDerivative::with_condition_limit`]: past it, fewer than four significant digits of `u'` can
+/// be trusted in `f64`.
+pub const DEFAULT_CONDITION_LIMIT: f64 = 1e12;
+
+/// The state derivative of an [`Eom`], compiled: one tape computes `M`, `f` and `q'` (every shared
+/// subexpression once), then `u'` comes from a Cholesky solve on preallocated storage (LU when `M` is
+/// not positive definite).
+///
+/// ```
+/// use symdyn::dynamics::kane;
+/// use symdyn::numeric::StateDerivative;
+/// let cp = symdyn::models::cart_pole();
+/// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+/// let p = rhs.layout().parameters_from(&cp.parameters())?;
+/// let mut ws = rhs.workspace();
+/// let mut dx = [0.0; 4];
+/// rhs.eval(&mut ws, 0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut dx)?;
+/// assert_eq!(dx[0], 0.0);   // x' = u
+/// assert!(dx[3] > 0.0);     // the pole falls away from upright
+/// # Ok::<(), symdyn::Error>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct StateDerivative {
+    layout: Layout,
+    n: usize,
+    /// Outputs: `M` row-major (n*n), `f` (n), `q'` (n).
+    tape: Tape,
+    condition_limit: f64,
+    mass_matrix: Vec<Expr>,
+    forcing: Vec<Expr>,
+    kinematic: Vec<Expr>,
+}
+
+/// `M` (row-major), `f` and `q'` as numbers.
+pub type Evaluated = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// Storage for evaluating a [`StateDerivative`] without allocating; one per thread.
+#[derive(Clone, Debug)]
+pub struct RhsWorkspace<S = f64> {
+    tape: Workspace<S>,
+    input: Vec<S>,
+    a: Vec<S>,
+    b: Vec<S>,
+    last: Option<SolveInfo>,
+}
+
+impl<S> RhsWorkspace<S> {
+    /// How the last solve went (factorization and condition estimate).
+    pub fn last_solve(&self) -> Option<SolveInfo> {
+        self.last
+    }
+}
+
+impl StateDerivative {
+    /// Compiles the state derivative of `eom` with its own [`Layout`].
+    ///
+    /// # Errors
+    /// [`Error::UnboundSymbol`] when the equations use a symbol outside the layout (a `q''`, an undeclared
+    /// function of time); [`Error::Undefined`] for an undefined expression.
+    pub fn new(eom: &Eom) -> Result<StateDerivative, Error> {
+        StateDerivative::with_layout(eom, Layout::of(eom))
+    }
+
+    /// Compiles with a chosen layout (for example [`Layout::with_parameter_order`]).
+    ///
+    /// # Errors
+    /// As for [`StateDerivative::new`]; [`Error::LengthMismatch`] when the layout is of another system.
+    pub fn with_layout(eom: &Eom, layout: Layout) -> Result<StateDerivative, Error> {
+        let n = eom.speeds().len();
+        if layout.coordinates() != eom.coordinates() || layout.speeds() != eom.speeds() {
+            return Err(Error::LengthMismatch { what: "layout states", expected: 2 * n, got: layout.n_states() });
+        }
+        let mass_matrix: Vec<Expr> =
+            (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| eom.mass_matrix()[(i, j)].clone()).collect();
+        let forcing: Vec<Expr> = eom.forcing().iter().cloned().collect();
+        let kinematic = eom.kinematic_equations().to_vec();
+        let mut roots = mass_matrix.clone();
+        roots.extend(forcing.iter().cloned());
+        roots.extend(kinematic.iter().cloned());
+        let tape = super::lower::lower(&roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e))?;
+        Ok(StateDerivative {
+            layout,
+            n,
+            tape,
+            condition_limit: DEFAULT_CONDITION_LIMIT,
+            mass_matrix,
+            forcing,
+            kinematic,
+        })
+    }
+
+    /// The same function with another condition limit (`f64::INFINITY` turns the check off; a singular
+    /// matrix is still an error).
+    pub fn with_condition_limit(mut self, limit: f64) -> StateDerivative {
+        self.condition_limit = limit;
+        self
+    }
+
+    /// The layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+    /// Degrees of freedom.
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+    /// The tape of `M` (row-major), `f` and `q'`.
+    pub fn tape(&self) -> &Tape {
+        &self.tape
+    }
+    /// The symbolic entries the tape computes: `M` row-major, `f`, `q'`.
+    pub fn expressions(&self) -> Vec<Expr> {
+        let mut v = self.mass_matrix.clone();
+        v.extend(self.forcing.iter().cloned());
+        v.extend(self.kinematic.iter().cloned());
+        v
+    }
+    /// The condition limit in force.
+    pub fn condition_limit(&self) -> f64 {
+        self.condition_limit
+    }
+
+    /// Fresh storage for evaluation on the scalar `S` (`f64`, or [`super::Dual`] for derivatives).
+    pub fn workspace_for<S: Scalar>(&self) -> RhsWorkspace<S> {
+        let n = self.n;
+        RhsWorkspace {
+            tape: self.tape.workspace(),
+            input: vec![S::from_f64(0.0); self.layout.n_compiled_inputs()],
+            a: vec![S::from_f64(0.0); n * n],
+            b: vec![S::from_f64(0.0); n],
+            last: None,
+        }
+    }
+
+    /// Fresh `f64` storage.
+    pub fn workspace(&self) -> RhsWorkspace<f64> {
+        self.workspace_for()
+    }
+
+    fn check_lengths(&self, x: usize, r: &[f64], dx: usize) -> Result<(), Error> {
+        let ns = self.layout.n_states();
+        if x != ns {
+            return Err(Error::LengthMismatch { what: "state", expected: ns, got: x });
+        }
+        if dx != ns {
+            return Err(Error::LengthMismatch { what: "state derivative", expected: ns, got: dx });
+        }
+        if r.len() != self.layout.n_inputs() {
+            return Err(Error::LengthMismatch { what: "inputs", expected: self.layout.n_inputs(), got: r.len() });
+        }
+        if let Some(i) = r.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteValue { what: "inputs", index: i, value: r[i] });
+        }
+        Ok(())
+    }
+
+    /// `x' = [q'; u']` at time `t`, state `x`, inputs `r` and parameters `p`, into `dx`; no allocation.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`]; [`Error::NonFiniteState`] naming a NaN or infinite state, and
+    /// [`Error::NonFiniteValue`] for inputs or time; [`Error::LayoutMismatch`] for parameters of another
+    /// layout; [`Error::SingularMassMatrix`] and [`Error::IllConditioned`] naming the state; and
+    /// [`Error::NonFinite`] when a result overflows.
+    pub fn eval(
+        &self,
+        ws: &mut RhsWorkspace<f64>,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+        dx: &mut [f64],
+    ) -> Result<(), Error> {
+        self.check_lengths(x.len(), r, dx.len())?;
+        self.layout.check_state(x)?;
+        if !t.is_finite() {
+            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
+        }
+        let pv = p.check(&self.layout)?;
+        let ns = x.len();
+        ws.input[..ns].copy_from_slice(x);
+        ws.input[ns..ns + r.len()].copy_from_slice(r);
+        ws.input[ns + r.len()..ns + r.len() + pv.len()].copy_from_slice(pv);
+        *ws.input.last_mut().expect("time slot") = t;
+        self.solve_into(ws, dx).map_err(|e| self.with_state(e, x))?;
+        if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                value: dx[i],
+                expr: format!("d/dt {} at {}", self.layout.state_names()[i], self.layout.describe_state(x)),
+            });
+        }
+        Ok(())
+    }
+
+    /// The same on any scalar, with the compiled inputs `[x; r; p; t]` already in place: for dual
+    /// numbers, seed the derivative parts of `input` and read them off `dx`.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`], and singular or ill-conditioned mass matrices as for
+    /// [`StateDerivative::eval`] (with the state as given).
+    pub fn eval_inputs<S: Scalar>(&self, ws: &mut RhsWorkspace<S>, input: &[S], dx: &mut [S]) -> Result<(), Error> {
+        let ni = self.layout.n_compiled_inputs();
+        if input.len() != ni {
+            return Err(Error::LengthMismatch { what: "compiled inputs", expected: ni, got: input.len() });
+        }
+        if dx.len() != 2 * self.n {
+            return Err(Error::LengthMismatch { what: "state derivative", expected: 2 * self.n, got: dx.len() });
+        }
+        ws.input.copy_from_slice(input);
+        self.solve_into(ws, dx).map_err(|e| {
+            let x: Vec<f64> = input[..2 * self.n].iter().map(|v| v.value()).collect();
+            self.with_state(e, &x)
+        })
+    }
+
+    fn with_state(&self, e: Error, x: &[f64]) -> Error {
+        match e {
+            Error::SingularMassMatrix { .. } => Error::SingularMassMatrix { state: self.layout.describe_state(x) },
+            Error::IllConditioned { estimate, limit, .. } => {
+                Error::IllConditioned { estimate, limit, state: self.layout.describe_state(x) }
+            }
+            other => other,
+        }
+    }
+
+    fn solve_into<S: Scalar>(&self, ws: &mut RhsWorkspace<S>, dx: &mut [S]) -> Result<(), Error> {
+        let n = self.n;
+        self.tape.run(&mut ws.tape, &ws.input);
+        for k in 0..n * n {
+            ws.a[k] = self.tape.output(&ws.tape, k);
+        }
+        for k in 0..n {
+            ws.b[k] = self.tape.output(&ws.tape, n * n + k);
+            dx[k] = self.tape.output(&ws.tape, n * n + n + k);
+        }
+        let info = match cholesky_in_place(&mut ws.a, n, &mut ws.b) {
+            Some(c) => SolveInfo { factorization: Factorization::Cholesky, condition: c },
+            None => {
+                for k in 0..n * n {
+                    ws.a[k] = self.tape.output(&ws.tape, k);
+                }
+                for k in 0..n {
+                    ws.b[k] = self.tape.output(&ws.tape, n * n + k);
+                }
+                match lu_in_place(&mut ws.a, n, &mut ws.b) {
+                    Some(c) => SolveInfo { factorization: Factorization::Lu, condition: c },
+                    None => return Err(Error::SingularMassMatrix { state: String::new() }),
+                }
+            }
+        };
+        ws.last = Some(info);
+        if info.condition.is_nan() || info.condition > self.condition_limit {
+            return Err(Error::IllConditioned {
+                estimate: info.condition,
+                limit: self.condition_limit,
+                state: String::new(),
+            });
+        }
+        dx[n..2 * n].copy_from_slice(&ws.b);
+        Ok(())
+    }
+
+    /// `M` (row-major), `f` and `q'` at a state, without solving.
+    ///
+    /// # Errors
+    /// As for [`StateDerivative::eval`], less the solve's.
+    pub fn mass_matrix_and_forcing(
+        &self,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+    ) -> Result<Evaluated, Error> {
+        self.check_lengths(x.len(), r, x.len())?;
+        self.layout.check_state(x)?;
+        let pv = p.check(&self.layout)?;
+        let mut input = x.to_vec();
+        input.extend_from_slice(r);
+        input.extend_from_slice(pv);
+        input.push(t);
+        let mut ws = self.tape.workspace::<f64>();
+        let mut out = vec![0.0; self.tape.n_outputs()];
+        self.tape.eval(&mut ws, &input, &mut out)?;
+        let n = self.n;
+        Ok((out[..n * n].to_vec(), out[n * n..n * n + n].to_vec(), out[n * n + n..].to_vec()))
+    }
+
+    /// One tape computing `[q'; u'; d]` from `[x; r; p; t]`, with `M u' = f` solved by an unrolled
+    /// `L D Lᵀ` factorization whose pivots `d` are the last `n` outputs: what the emitted Rust and the
+    /// JIT run. A caller checks the pivots (all positive, and their ratio below the condition limit); when
+    /// one is not positive, `M` is not positive definite and [`StateDerivative::eval`] (with its LU
+    /// fallback) is the way.
+    pub fn fused_tape(&self) -> Tape {
+        let n = self.n;
+        let (mut b, outs) = self.tape.to_builder();
+        let m = |i: usize, j: usize| outs[i * n + j];
+        let mut l = vec![vec![None::<Val>; n]; n];
+        let mut d: Vec<Val> = Vec::with_capacity(n);
+        let mut inv_d: Vec<Val> = Vec::with_capacity(n);
+        for j in 0..n {
+            let ld: Vec<Val> = (0..j).map(|k| b.mul(l[j][k].expect("set"), d[k])).collect();
+            let mut s = m(j, j);
+            for k in 0..j {
+                let t = b.mul(l[j][k].expect("set"), ld[k]);
+                s = b.sub(s, t);
+            }
+            d.push(s);
+            let one = b.constant(1.0);
+            inv_d.push(b.div(one, s));
+            for i in j + 1..n {
+                // M is symmetric: the lower triangle is all the factorization reads.
+                let mut s = m(i, j);
+                for k in 0..j {
+                    let t = b.mul(l[i][k].expect("set"), ld[k]);
+                    s = b.sub(s, t);
+                }
+                l[i][j] = Some(b.mul(s, inv_d[j]));
+            }
+        }
+        let mut y: Vec<Val> = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut s = outs[n * n + i];
+            for k in 0..i {
+                let t = b.mul(l[i][k].expect("set"), y[k]);
+                s = b.sub(s, t);
+            }
+            y.push(s);
+        }
+        let mut xs: Vec<Val> = y.iter().zip(&inv_d).map(|(y, i)| b.mul(*y, *i)).collect();
+        for i in (0..n).rev() {
+            let mut s = xs[i];
+            for k in i + 1..n {
+                let t = b.mul(l[k][i].expect("set"), xs[k]);
+                s = b.sub(s, t);
+            }
+            xs[i] = s;
+        }
+        let mut out: Vec<Val> = outs[n * n + n..].to_vec();
+        out.extend(xs);
+        out.extend(d);
+        b.finish(&out)
+    }
+
+    /// Checks the pivots of [`StateDerivative::fused_tape`]: the condition estimate `max d / min d`, or
+    /// the error for a non-positive pivot or an estimate over the limit.
+    ///
+    /// # Errors
+    /// [`Error::SingularMassMatrix`], [`Error::IllConditioned`].
+    pub fn check_pivots(&self, d: &[f64], x: &[f64]) -> Result<f64, Error> {
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for v in d {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+        if lo.is_nan() || lo <= 0.0 || !hi.is_finite() {
+            return Err(Error::SingularMassMatrix { state: self.layout.describe_state(x) });
+        }
+        let c = hi / lo;
+        if c.is_nan() || c > self.condition_limit {
+            return Err(Error::IllConditioned {
+                estimate: c,
+                limit: self.condition_limit,
+                state: self.layout.describe_state(x),
+            });
+        }
+        Ok(c)
+    }
+}
