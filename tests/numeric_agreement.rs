@@ -156,9 +156,20 @@ proptest! {
 
 #[test]
 fn op_counts_of_n_pendulum_cart_mass_matrix_and_forcing() {
-    // The target: M and f of the ten-link chain in at most 1,400 operations (sympy's cse: 2,835).
+    // The target: M and f (and q') of the ten-link chain in at most 1,400 operations, each
+    // function call one (sympy's cse: 2,835). With the trigonometric calls on angle sums kept as calls:
     let eom = kane(&models::n_pendulum_cart(10).model).unwrap();
-    let rhs = StateDerivative::new(&eom).unwrap();
+    let layout = symdyn::numeric::Layout::of(&eom);
+    let keep = symdyn::numeric::TapeOptions { expand_trig_sums: false };
+    let rhs = StateDerivative::with_options(&eom, layout, &keep).unwrap();
     let ops = rhs.tape().operation_count();
     assert!(ops <= 1400, "{ops} operations");
+    let calls = rhs.tape().instructions().iter().filter(|i| matches!(i, symdyn::numeric::Instr::Call(..))).count();
+    // The default expands sin/cos of sums by the addition formulas: 2 n = 20 calls instead of 110,
+    // for more (cheaper) operations.
+    let fast = StateDerivative::new(&eom).unwrap();
+    let fast_calls = fast.tape().instructions().iter().filter(|i| matches!(i, symdyn::numeric::Instr::Call(..))).count();
+    assert_eq!(fast_calls, 20);
+    assert!(calls > 100, "{calls} calls");
+    assert!(fast.tape().operation_count() < 1600, "{}", fast.tape().operation_count());
 }

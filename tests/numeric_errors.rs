@@ -266,3 +266,16 @@ fn layout_orders_are_chosen_explicitly() {
     assert_eq!(layout.state_index("q2'").unwrap(), 3);
     assert!(matches!(layout.state_index("nope"), Err(Error::UnboundSymbol { .. })));
 }
+
+#[test]
+fn a_workspace_of_another_function_is_refused() {
+    let (cp, rhs) = cart_pole_rhs();
+    let chain = symdyn::models::n_pendulum_cart(3);
+    let other = StateDerivative::new(&kane(&chain.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
+    let mut foreign = other.workspace();
+    assert!(matches!(
+        rhs.eval(&mut foreign, 0.0, &[0.0; 4], &[0.0], &p, &mut [0.0; 4]),
+        Err(Error::LengthMismatch { what: "workspace (made by another function)", .. })
+    ));
+}

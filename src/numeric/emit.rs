@@ -31,52 +31,90 @@ fn literal(c: f64) -> String {
     }
 }
 
-/// Writes the body: `let` bindings for every instruction, reading inputs from `input`.
-fn body(tape: &Tape, out: &mut String) {
+/// Instructions per block of emitted code.
+const BLOCK: usize = 256;
+
+/// Writes the body and returns the Rust expression of every output.
+///
+/// Values are `let` bindings inside blocks of [`BLOCK`] instructions; a value that a later block or an
+/// output needs is also stored in one array `s`. (Not one flat list of `let`s: every `let` opens a
+/// lexical scope, and rustc's debug info overflows its stack on the 10^4 nested scopes of a large
+/// system. Not one array for everything: LLVM then takes minutes to promote it back to registers.)
+fn body(tape: &Tape, out: &mut String) -> Vec<String> {
     let ni = tape.n_inputs();
     let nc = tape.constants().len();
-    let name = |s: u32| -> String {
-        let s = s as usize;
-        if s < ni {
-            format!("input[{s}]")
-        } else if s < ni + nc {
-            literal(tape.constants()[s - ni])
-        } else {
-            format!("v{}", s - ni - nc)
+    let code = tape.instructions();
+    let block_of = |k: usize| k / BLOCK;
+    // Which results outlive their block, and their index in `s`.
+    let mut stored = vec![usize::MAX; code.len()];
+    let mut n_stored = 0;
+    let mut keep = |k: usize, stored: &mut Vec<usize>| {
+        if stored[k] == usize::MAX {
+            stored[k] = n_stored;
+            n_stored += 1;
         }
     };
-    for (k, ins) in tape.instructions().iter().enumerate() {
-        let rhs = match *ins {
-            Instr::Add(a, b) => format!("{} + {}", name(a), name(b)),
-            Instr::Sub(a, b) => format!("{} - {}", name(a), name(b)),
-            Instr::Mul(a, b) => format!("{} * {}", name(a), name(b)),
-            Instr::Div(a, b) => format!("{} / {}", name(a), name(b)),
-            Instr::Neg(a) => format!("-{}", name(a)),
-            Instr::Sqrt(a) => format!("{}.sqrt()", name(a)),
-            Instr::Powi(a, n) => format!("{}.powi({n})", name(a)),
-            Instr::Powf(a, b) => format!("{}.powf({})", name(a), name(b)),
-            Instr::Atan2(a, b) => format!("{}.atan2({})", name(a), name(b)),
-            Instr::Call(Func::Sign, a) => {
-                let x = name(a);
-                format!("if {x} > 0.0 {{ 1.0 }} else if {x} < 0.0 {{ -1.0 }} else if {x} == 0.0 {{ 0.0 }} else {{ f64::NAN }}")
+    for (k, ins) in code.iter().enumerate() {
+        for a in ins.operands().into_iter().flatten() {
+            let a = a as usize;
+            if a >= ni + nc && block_of(a - ni - nc) != block_of(k) {
+                keep(a - ni - nc, &mut stored);
             }
-            Instr::Call(Func::Atan2, a) => format!("{}.atan2(1.0)", name(a)),
-            Instr::Call(f, a) => format!("{}.{}()", name(a), f.name()),
-        };
-        let _ = writeln!(out, "    let v{k}: f64 = {rhs};");
+        }
     }
-}
-
-fn output_name(tape: &Tape, s: u32) -> String {
-    let (ni, nc) = (tape.n_inputs(), tape.constants().len());
-    let s = s as usize;
-    if s < ni {
-        format!("input[{s}]")
-    } else if s < ni + nc {
-        literal(tape.constants()[s - ni])
-    } else {
-        format!("v{}", s - ni - nc)
+    for o in tape.output_slots() {
+        let o = *o as usize;
+        if o >= ni + nc {
+            keep(o - ni - nc, &mut stored);
+        }
     }
+    let name = |slot: u32, here: usize| -> String {
+        let slot = slot as usize;
+        if slot < ni {
+            format!("input[{slot}]")
+        } else if slot < ni + nc {
+            literal(tape.constants()[slot - ni])
+        } else {
+            let k = slot - ni - nc;
+            if block_of(k) == here { format!("v{k}") } else { format!("s[{}]", stored[k]) }
+        }
+    };
+    let _ = writeln!(out, "    let mut s = [0.0f64; {}];", n_stored.max(1));
+    for (b, chunk) in code.chunks(BLOCK).enumerate() {
+        out.push_str("    {\n");
+        for (i, ins) in chunk.iter().enumerate() {
+            let k = b * BLOCK + i;
+            let n = |x: u32| name(x, b);
+            let rhs = match *ins {
+                Instr::Add(a, c) => format!("{} + {}", n(a), n(c)),
+                Instr::Sub(a, c) => format!("{} - {}", n(a), n(c)),
+                Instr::Mul(a, c) => format!("{} * {}", n(a), n(c)),
+                Instr::Div(a, c) => format!("{} / {}", n(a), n(c)),
+                Instr::Neg(a) => format!("-{}", n(a)),
+                Instr::Sqrt(a) => format!("{}.sqrt()", n(a)),
+                Instr::Powi(a, p) => format!("{}.powi({p})", n(a)),
+                Instr::Powf(a, c) => format!("{}.powf({})", n(a), n(c)),
+                Instr::Atan2(a, c) => format!("{}.atan2({})", n(a), n(c)),
+                Instr::Call(Func::Sign, a) => {
+                    let x = n(a);
+                    format!(
+                        "if {x} > 0.0 {{ 1.0 }} else if {x} < 0.0 {{ -1.0 }} else if {x} == 0.0 {{ 0.0 }} else {{ f64::NAN }}"
+                    )
+                }
+                Instr::Call(Func::Atan2, a) => format!("{}.atan2(1.0)", n(a)),
+                Instr::Call(f, a) => format!("{}.{}()", n(a), f.name()),
+                Instr::MulAdd(a, c, d) => format!("{} * {} + {}", n(a), n(c), n(d)),
+                Instr::SubMul(a, c, d) => format!("{} - {} * {}", n(d), n(a), n(c)),
+                Instr::MulSub(a, c, d) => format!("{} * {} - {}", n(a), n(c), n(d)),
+            };
+            let _ = writeln!(out, "        let v{k}: f64 = {rhs};");
+            if stored[k] != usize::MAX {
+                let _ = writeln!(out, "        s[{}] = v{k};", stored[k]);
+            }
+        }
+        out.push_str("    }\n");
+    }
+    tape.output_slots().iter().map(|o| name(*o, usize::MAX)).collect()
 }
 
 /// Rust source of a function `fn name(input: &[f64; N_IN], out: &mut [f64; N_OUT])` computing `tape`.
@@ -93,7 +131,8 @@ fn output_name(tape: &Tape, s: u32) -> String {
 /// ```
 pub fn emit_rust(tape: &Tape, opts: &EmitOptions) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "/// Generated by symdyn {}: {} operations.", env!("CARGO_PKG_VERSION"), tape.operation_count());
+    let _ =
+        writeln!(s, "/// Generated by symdyn {}: {} operations.", env!("CARGO_PKG_VERSION"), tape.operation_count());
     let _ = writeln!(s, "///");
     let _ = writeln!(s, "/// Inputs:");
     for i in 0..tape.n_inputs() {
@@ -112,9 +151,9 @@ pub fn emit_rust(tape: &Tape, opts: &EmitOptions) -> String {
         tape.n_inputs(),
         tape.n_outputs()
     );
-    body(tape, &mut s);
-    for (k, o) in tape.output_slots().iter().enumerate() {
-        let _ = writeln!(s, "    out[{k}] = {};", output_name(tape, *o));
+    let outs = body(tape, &mut s);
+    for (k, o) in outs.iter().enumerate() {
+        let _ = writeln!(s, "    out[{k}] = {o};");
     }
     s.push_str("}\n");
     s
@@ -144,15 +183,22 @@ impl StateDerivative {
         let list = |v: Vec<String>| v.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", ");
         let mut s = String::new();
         let _ = writeln!(s, "// State derivative generated by symdyn {}.", env!("CARGO_PKG_VERSION"));
-        let _ = writeln!(s, "// {} operations, including the unrolled L D L^T solve of M u' = f.", tape.operation_count());
+        let _ =
+            writeln!(s, "// {} operations, including the unrolled L D L^T solve of M u' = f.", tape.operation_count());
         let _ = writeln!(s, "/// The state `x` of `{name}`, in order.");
         let _ = writeln!(s, "pub const {upper}_STATES: [&str; {nx}] = [{}];", list(l.state_names()));
         let _ = writeln!(s, "/// The inputs `r` of `{name}`, in order.");
         let _ = writeln!(s, "pub const {upper}_INPUTS: [&str; {nr}] = [{}];", list(l.input_names()));
         let _ = writeln!(s, "/// The parameters `p` of `{name}`, in order.");
         let _ = writeln!(s, "pub const {upper}_PARAMETERS: [&str; {np}] = [{}];", list(l.parameter_names()));
-        let _ = writeln!(s, "/// `dx = x'` at time `t`, state `x`, inputs `r` and parameters `p` (layout in the constants above).");
-        let _ = writeln!(s, "/// Returns the condition estimate of the mass matrix from its pivots; infinity when one is not");
+        let _ = writeln!(
+            s,
+            "/// `dx = x'` at time `t`, state `x`, inputs `r` and parameters `p` (layout in the constants above)."
+        );
+        let _ = writeln!(
+            s,
+            "/// Returns the condition estimate of the mass matrix from its pivots; infinity when one is not"
+        );
         let _ = writeln!(s, "/// positive (singular or indefinite), and then `dx` is not to be used.");
         let _ = writeln!(s, "#[allow(clippy::all, unused_variables, unused_parens, non_snake_case)]");
         let _ = writeln!(
@@ -164,12 +210,11 @@ impl StateDerivative {
         items.extend((0..np).map(|i| format!("p[{i}]")));
         items.push("t".into());
         let _ = writeln!(s, "    let input: [f64; {}] = [{}];", items.len(), items.join(", "));
-        body(&tape, &mut s);
-        let outs = tape.output_slots();
+        let outs = body(&tape, &mut s);
         for k in 0..nx {
-            let _ = writeln!(s, "    dx[{k}] = {};", output_name(&tape, outs[k]));
+            let _ = writeln!(s, "    dx[{k}] = {};", outs[k]);
         }
-        let pivots: Vec<String> = (0..n).map(|k| output_name(&tape, outs[nx + k])).collect();
+        let pivots: Vec<String> = outs[nx..nx + n].to_vec();
         let _ = writeln!(s, "    let d: [f64; {n}] = [{}];", pivots.join(", "));
         s.push_str("    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);\n");
         s.push_str("    for v in d {\n        lo = lo.min(v);\n        hi = hi.max(v);\n    }\n");

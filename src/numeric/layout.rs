@@ -129,7 +129,8 @@ impl Layout {
     /// # Errors
     /// [`Error::UnboundSymbol`] when no state has that name, [`Error::AmbiguousName`] when two do.
     pub fn state_index(&self, name: &str) -> Result<usize, Error> {
-        let hits: Vec<usize> = self.state_names().iter().enumerate().filter(|(_, n)| *n == name).map(|(i, _)| i).collect();
+        let hits: Vec<usize> =
+            self.state_names().iter().enumerate().filter(|(_, n)| *n == name).map(|(i, _)| i).collect();
         match hits.as_slice() {
             [i] => Ok(*i),
             [] => Err(Error::UnboundSymbol { name: name.to_string() }),

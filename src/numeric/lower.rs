@@ -31,7 +31,8 @@ type Poly = Vec<(u32, Number)>;
 #[derive(Clone, Debug)]
 enum Atom {
     Leaf(usize),
-    Fun(Func, Vec<u64>),
+    /// A function of its arguments' expressions; the last field is the node's own id.
+    Fun(Func, Vec<u64>, u64),
     Opaque(u64),
     RealPow(u64, Number),
 }
@@ -72,6 +73,82 @@ struct Lowerer {
     index: HashMap<u32, Vec<(u32, Number)>>,
     expansion: HashMap<u64, Poly>,
     values: HashMap<u64, ExprVal>,
+    /// `sin(A + B)` and `cos(A + B)` nodes computed from `[sin A, cos A, sin B, cos B]`.
+    trig: HashMap<u64, [Expr; 4]>,
+}
+
+/// Choices of the lowering.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TapeOptions {
+    /// Compute `sin` and `cos` of a sum `A + b` from those of `A` and `b` by the addition formulas
+    /// (4 multiplications and 2 additions for the pair) instead of two calls, recursively: a chain's
+    /// `n (n + 1) / 2` angle sums then cost `2 n` calls. Faster by far (a call costs as much as a dozen
+    /// multiplications), at a few more counted operations. On by default.
+    pub expand_trig_sums: bool,
+}
+
+impl Default for TapeOptions {
+    fn default() -> TapeOptions {
+        TapeOptions { expand_trig_sums: true }
+    }
+}
+
+/// The trigonometric calls on sums reachable from `roots`, each with the four values its addition
+/// formula needs (found iteratively: `A` may be a sum again).
+fn trig_splits(roots: &[Expr]) -> HashMap<u64, [Expr; 4]> {
+    let refs: Vec<&Expr> = roots.iter().collect();
+    let mut work: Vec<Expr> = crate::symbolic::postorder(&refs, |_| true)
+        .into_iter()
+        .filter(
+            |e| matches!(e.node(), Node::Fun(Func::Sin | Func::Cos, args) if matches!(args[0].node(), Node::Add(..))),
+        )
+        .collect();
+    let mut out: HashMap<u64, [Expr; 4]> = HashMap::new();
+    let mut by_arg: HashMap<u64, [Expr; 4]> = HashMap::new();
+    // Arguments already needed: splitting `A + b` so that `A` is one of them shares its sine and cosine.
+    let mut known: std::collections::HashSet<u64> = work
+        .iter()
+        .filter_map(|e| match e.node() {
+            Node::Fun(_, args) => Some(args[0].id()),
+            _ => None,
+        })
+        .collect();
+    while let Some(e) = work.pop() {
+        if out.contains_key(&e.id()) {
+            continue;
+        }
+        let Node::Fun(_, args) = e.node() else { continue };
+        let arg = &args[0];
+        let four = match by_arg.get(&arg.id()) {
+            Some(f) => f.clone(),
+            None => {
+                let Node::Add(_, ts) = arg.node() else { continue };
+                let split = |(t, k): &(Expr, Number)| {
+                    let b = t.scale(k);
+                    (arg.sub_expr(&b), b)
+                };
+                let (a, b) = ts
+                    .iter()
+                    .rev()
+                    .map(split)
+                    .find(|(a, _)| known.contains(&a.id()))
+                    .unwrap_or_else(|| split(&ts[ts.len() - 1]));
+                known.insert(a.id());
+                let f = [a.sin(), a.cos(), b.sin(), b.cos()];
+                for x in &f {
+                    if let Node::Fun(Func::Sin | Func::Cos, xs) = x.node()
+                        && matches!(xs[0].node(), Node::Add(..))
+                    {
+                        work.push(x.clone());
+                    }
+                }
+                by_arg.insert(arg.id(), f.clone());
+                f
+            }
+        };
+        out.insert(e.id(), four);
+    }
+    out
 }
 
 /// Compiles `roots` with the symbol leaves resolved to input slots by `leaf`.
@@ -79,20 +156,28 @@ pub(crate) fn lower(
     roots: &[Expr],
     n_inputs: usize,
     leaf: &dyn Fn(&Expr) -> Result<usize, Error>,
+    options: &TapeOptions,
 ) -> Result<Tape, Error> {
     let mut lw = Lowerer::default();
-    let refs: Vec<&Expr> = roots.iter().collect();
+    let mut all: Vec<Expr> = roots.to_vec();
+    if options.expand_trig_sums {
+        lw.trig = trig_splits(roots);
+        for four in lw.trig.values() {
+            all.extend(four.iter().cloned());
+        }
+    }
+    let refs: Vec<&Expr> = all.iter().collect();
     let order = crate::symbolic::postorder(&refs, |_| true);
     for e in &order {
         let p = lw.expand(e, leaf)?;
         lw.expansion.insert(e.id(), p);
     }
     // The expressions whose values the tape needs: the roots and every atom's inner expressions.
-    let mut needed: Vec<u64> = roots.iter().map(Expr::id).collect();
+    let mut needed: Vec<u64> = all.iter().map(Expr::id).collect();
     for a in &lw.atoms {
         match a {
             Atom::Leaf(_) => {}
-            Atom::Fun(_, args) => needed.extend(args.iter().copied()),
+            Atom::Fun(_, args, _) => needed.extend(args.iter().copied()),
             Atom::Opaque(e) | Atom::RealPow(e, _) => needed.push(*e),
         }
     }
@@ -113,6 +198,7 @@ pub(crate) fn lower(
     lw.decompose_all();
     let mut b = Builder::new(n_inputs);
     let outs = lw.emit(&mut b, roots);
+    drop(all);
     Ok(b.finish(&outs))
 }
 
@@ -187,8 +273,8 @@ impl Lowerer {
             }
             Node::Fun(f, args) => {
                 let ids: Vec<u64> = args.iter().map(Expr::id).collect();
-                let f = *f;
-                let a = self.atom(AtomKey::Node(e.id()), || Atom::Fun(f, ids));
+                let (f, id) = (*f, e.id());
+                let a = self.atom(AtomKey::Node(id), || Atom::Fun(f, ids, id));
                 self.atom_poly(a, 1)
             }
             Node::Undefined(reason) => return Err(Error::Undefined { reason }),
@@ -350,8 +436,11 @@ impl Lowerer {
                 }
             }
         }
-        if let Some((a, _)) =
-            count.iter().filter(|(_, n)| **n >= 2).max_by_key(|(a, n)| (**n, std::cmp::Reverse(**a))).map(|(a, n)| (*a, *n))
+        if let Some((a, _)) = count
+            .iter()
+            .filter(|(_, n)| **n >= 2)
+            .max_by_key(|(a, n)| (**n, std::cmp::Reverse(**a)))
+            .map(|(a, n)| (*a, *n))
         {
             let mut quotient = Vec::new();
             let mut rest = Vec::new();
@@ -453,7 +542,10 @@ impl Lowerer {
                     T::Atom(a) => {
                         let inner: Vec<u64> = match &self.atoms[a as usize] {
                             Atom::Leaf(_) => Vec::new(),
-                            Atom::Fun(_, args) => args.clone(),
+                            Atom::Fun(_, _, id) if self.trig.contains_key(id) => {
+                                self.trig[id].iter().map(Expr::id).collect()
+                            }
+                            Atom::Fun(_, args, _) => args.clone(),
                             Atom::Opaque(e) | Atom::RealPow(e, _) => vec![*e],
                         };
                         for id in inner {
@@ -477,12 +569,24 @@ impl Lowerer {
             let v = match t {
                 T::Atom(a) => match self.atoms[a as usize].clone() {
                     Atom::Leaf(i) => b.input(i),
-                    Atom::Fun(Func::Atan2, args) => {
+                    Atom::Fun(f, _, id) if self.trig.contains_key(&id) => {
+                        let four: Vec<Val> =
+                            self.trig[&id].iter().map(|e| expr_val(b, &done, value_of(&self.values, e.id()))).collect();
+                        let (sa, ca, sb, cb) = (four[0], four[1], four[2], four[3]);
+                        if f == Func::Sin {
+                            let (x, y) = (b.mul(sa, cb), b.mul(ca, sb));
+                            b.add(x, y)
+                        } else {
+                            let (x, y) = (b.mul(ca, cb), b.mul(sa, sb));
+                            b.sub(x, y)
+                        }
+                    }
+                    Atom::Fun(Func::Atan2, args, _) => {
                         let y = expr_val(b, &done, value_of(&self.values, args[0]));
                         let x = expr_val(b, &done, value_of(&self.values, args[1]));
                         b.atan2(y, x)
                     }
-                    Atom::Fun(f, args) => {
+                    Atom::Fun(f, args, _) => {
                         let x = expr_val(b, &done, value_of(&self.values, args[0]));
                         b.call(f, x)
                     }

@@ -23,6 +23,7 @@ pub use emit::{EmitOptions, emit_rust};
 #[cfg(feature = "jit")]
 pub use jit::{JitFunction, JitStateDerivative};
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
+pub use lower::TapeOptions;
 pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
 pub use scalar::{Dual, Scalar};
 pub use solve::{Factorization, SolveInfo};

@@ -1,8 +1,9 @@
 //! The compiled state derivative `x' = [q'; u']` of an [`Eom`], with `M u' = f` solved in place.
 
 use super::layout::{Layout, Parameters};
+use super::lower::TapeOptions;
 use super::scalar::Scalar;
-use super::solve::{Factorization, SolveInfo, cholesky_in_place, lu_in_place};
+use super::solve::{Factorization, SolveInfo, ldlt_in_place, lu_in_place};
 use super::tape::{Tape, Val, Workspace};
 use crate::Error;
 use crate::dynamics::Eom;
@@ -14,7 +15,7 @@ use crate::symbolic::Expr;
 pub const DEFAULT_CONDITION_LIMIT: f64 = 1e12;
 
 /// The state derivative of an [`Eom`], compiled: one tape computes `M`, `f` and `q'` (every shared
-/// subexpression once), then `u'` comes from a Cholesky solve on preallocated storage (LU when `M` is
+/// subexpression once), then `u'` comes from an `L D Lᵀ` solve on preallocated storage (LU when `M` is
 /// not positive definite).
 ///
 /// ```
@@ -36,6 +37,8 @@ pub struct StateDerivative {
     n: usize,
     /// Outputs: `M` row-major (n*n), `f` (n), `q'` (n).
     tape: Tape,
+    /// The same, scheduled for the interpreter.
+    interpreted: Tape,
     condition_limit: f64,
     mass_matrix: Vec<Expr>,
     forcing: Vec<Expr>,
@@ -49,9 +52,10 @@ pub type Evaluated = (Vec<f64>, Vec<f64>, Vec<f64>);
 #[derive(Clone, Debug)]
 pub struct RhsWorkspace<S = f64> {
     tape: Workspace<S>,
-    input: Vec<S>,
     a: Vec<S>,
     b: Vec<S>,
+    w: Vec<S>,
+    d: Vec<S>,
     last: Option<SolveInfo>,
 }
 
@@ -77,6 +81,14 @@ impl StateDerivative {
     /// # Errors
     /// As for [`StateDerivative::new`]; [`Error::LengthMismatch`] when the layout is of another system.
     pub fn with_layout(eom: &Eom, layout: Layout) -> Result<StateDerivative, Error> {
+        StateDerivative::with_options(eom, layout, &TapeOptions::default())
+    }
+
+    /// Compiles with a chosen layout and lowering options.
+    ///
+    /// # Errors
+    /// As for [`StateDerivative::with_layout`].
+    pub fn with_options(eom: &Eom, layout: Layout, options: &TapeOptions) -> Result<StateDerivative, Error> {
         let n = eom.speeds().len();
         if layout.coordinates() != eom.coordinates() || layout.speeds() != eom.speeds() {
             return Err(Error::LengthMismatch { what: "layout states", expected: 2 * n, got: layout.n_states() });
@@ -88,11 +100,13 @@ impl StateDerivative {
         let mut roots = mass_matrix.clone();
         roots.extend(forcing.iter().cloned());
         roots.extend(kinematic.iter().cloned());
-        let tape = super::lower::lower(&roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e))?;
+        let tape = super::lower::lower(&roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e), options)?;
+        let interpreted = tape.for_interpreter();
         Ok(StateDerivative {
             layout,
             n,
             tape,
+            interpreted,
             condition_limit: DEFAULT_CONDITION_LIMIT,
             mass_matrix,
             forcing,
@@ -135,10 +149,11 @@ impl StateDerivative {
     pub fn workspace_for<S: Scalar>(&self) -> RhsWorkspace<S> {
         let n = self.n;
         RhsWorkspace {
-            tape: self.tape.workspace(),
-            input: vec![S::from_f64(0.0); self.layout.n_compiled_inputs()],
+            tape: self.interpreted.workspace(),
             a: vec![S::from_f64(0.0); n * n],
             b: vec![S::from_f64(0.0); n],
+            w: vec![S::from_f64(0.0); n * n],
+            d: vec![S::from_f64(0.0); n],
             last: None,
         }
     }
@@ -182,16 +197,16 @@ impl StateDerivative {
         dx: &mut [f64],
     ) -> Result<(), Error> {
         self.check_lengths(x.len(), r, dx.len())?;
+        self.check_workspace(ws)?;
         self.layout.check_state(x)?;
         if !t.is_finite() {
             return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
         }
         let pv = p.check(&self.layout)?;
-        let ns = x.len();
-        ws.input[..ns].copy_from_slice(x);
-        ws.input[ns..ns + r.len()].copy_from_slice(r);
-        ws.input[ns + r.len()..ns + r.len() + pv.len()].copy_from_slice(pv);
-        *ws.input.last_mut().expect("time slot") = t;
+        let slots = ws.tape.inputs_mut(self.layout.n_compiled_inputs());
+        for (s, v) in slots.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
+            *s = *v;
+        }
         self.solve_into(ws, dx).map_err(|e| self.with_state(e, x))?;
         if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
@@ -216,7 +231,8 @@ impl StateDerivative {
         if dx.len() != 2 * self.n {
             return Err(Error::LengthMismatch { what: "state derivative", expected: 2 * self.n, got: dx.len() });
         }
-        ws.input.copy_from_slice(input);
+        self.check_workspace(ws)?;
+        ws.tape.inputs_mut(ni).copy_from_slice(input);
         self.solve_into(ws, dx).map_err(|e| {
             let x: Vec<f64> = input[..2 * self.n].iter().map(|v| v.value()).collect();
             self.with_state(e, &x)
@@ -233,24 +249,38 @@ impl StateDerivative {
         }
     }
 
+    fn check_workspace<S>(&self, ws: &RhsWorkspace<S>) -> Result<(), Error> {
+        let n = self.n;
+        let want = self.interpreted.n_slots();
+        if ws.tape.len() != want || ws.a.len() != n * n || ws.b.len() != n || ws.w.len() != n * n || ws.d.len() != n {
+            return Err(Error::LengthMismatch {
+                what: "workspace (made by another function)",
+                expected: want,
+                got: ws.tape.len(),
+            });
+        }
+        Ok(())
+    }
+
     fn solve_into<S: Scalar>(&self, ws: &mut RhsWorkspace<S>, dx: &mut [S]) -> Result<(), Error> {
         let n = self.n;
-        self.tape.run(&mut ws.tape, &ws.input);
+        let tape = &self.interpreted;
+        tape.run_in_place(&mut ws.tape);
         for k in 0..n * n {
-            ws.a[k] = self.tape.output(&ws.tape, k);
+            ws.a[k] = tape.output(&ws.tape, k);
         }
         for k in 0..n {
-            ws.b[k] = self.tape.output(&ws.tape, n * n + k);
-            dx[k] = self.tape.output(&ws.tape, n * n + n + k);
+            ws.b[k] = tape.output(&ws.tape, n * n + k);
+            dx[k] = tape.output(&ws.tape, n * n + n + k);
         }
-        let info = match cholesky_in_place(&mut ws.a, n, &mut ws.b) {
-            Some(c) => SolveInfo { factorization: Factorization::Cholesky, condition: c },
+        let info = match ldlt_in_place(&mut ws.a, n, &mut ws.b, &mut ws.w, &mut ws.d) {
+            Some(c) => SolveInfo { factorization: Factorization::Ldlt, condition: c },
             None => {
                 for k in 0..n * n {
-                    ws.a[k] = self.tape.output(&ws.tape, k);
+                    ws.a[k] = tape.output(&ws.tape, k);
                 }
                 for k in 0..n {
-                    ws.b[k] = self.tape.output(&ws.tape, n * n + k);
+                    ws.b[k] = tape.output(&ws.tape, n * n + k);
                 }
                 match lu_in_place(&mut ws.a, n, &mut ws.b) {
                     Some(c) => SolveInfo { factorization: Factorization::Lu, condition: c },
@@ -274,13 +304,7 @@ impl StateDerivative {
     ///
     /// # Errors
     /// As for [`StateDerivative::eval`], less the solve's.
-    pub fn mass_matrix_and_forcing(
-        &self,
-        t: f64,
-        x: &[f64],
-        r: &[f64],
-        p: &Parameters,
-    ) -> Result<Evaluated, Error> {
+    pub fn mass_matrix_and_forcing(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<Evaluated, Error> {
         self.check_lengths(x.len(), r, x.len())?;
         self.layout.check_state(x)?;
         let pv = p.check(&self.layout)?;
@@ -304,14 +328,15 @@ impl StateDerivative {
         let n = self.n;
         let (mut b, outs) = self.tape.to_builder();
         let m = |i: usize, j: usize| outs[i * n + j];
+        // W[i][j] = L[i][j] d[j], kept unscaled so that no product L d is formed twice.
+        let mut w = vec![vec![None::<Val>; n]; n];
         let mut l = vec![vec![None::<Val>; n]; n];
         let mut d: Vec<Val> = Vec::with_capacity(n);
         let mut inv_d: Vec<Val> = Vec::with_capacity(n);
         for j in 0..n {
-            let ld: Vec<Val> = (0..j).map(|k| b.mul(l[j][k].expect("set"), d[k])).collect();
             let mut s = m(j, j);
             for k in 0..j {
-                let t = b.mul(l[j][k].expect("set"), ld[k]);
+                let t = b.mul(w[j][k].expect("set"), l[j][k].expect("set"));
                 s = b.sub(s, t);
             }
             d.push(s);
@@ -321,9 +346,10 @@ impl StateDerivative {
                 // M is symmetric: the lower triangle is all the factorization reads.
                 let mut s = m(i, j);
                 for k in 0..j {
-                    let t = b.mul(l[i][k].expect("set"), ld[k]);
+                    let t = b.mul(w[i][k].expect("set"), l[j][k].expect("set"));
                     s = b.sub(s, t);
                 }
+                w[i][j] = Some(s);
                 l[i][j] = Some(b.mul(s, inv_d[j]));
             }
         }

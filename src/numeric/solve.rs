@@ -1,20 +1,21 @@
-//! Dense solves of `M x = b` in place on preallocated storage, generic over the scalar: Cholesky for
-//! the symmetric positive definite mass matrices every physical model gives, LU with partial pivoting
-//! as the fallback. Both report a cheap condition estimate from their pivots.
+//! Dense solves of `M x = b` in place on preallocated storage, generic over the scalar: `L D Lᵀ` (the
+//! square-root-free Cholesky) for the symmetric positive definite mass matrices every physical model
+//! gives, LU with partial pivoting as the fallback. Both report a cheap condition estimate from their
+//! pivots.
 
 use super::scalar::Scalar;
 
 /// How a solve went.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Factorization {
-    /// Cholesky `M = L Lᵀ`.
-    Cholesky,
+    /// `M = L D Lᵀ` (Cholesky without square roots).
+    Ldlt,
     /// LU with partial pivoting (M was not positive definite).
     Lu,
 }
 
 /// The outcome of a successful solve: which factorization and the pivot-ratio condition estimate
-/// (`(max L_jj / min L_jj)^2` for Cholesky, `max |U_jj| / min |U_jj|` for LU). It is a lower bound on
+/// (`max d_j / min d_j` for `L D Lᵀ`, `max |U_jj| / min |U_jj|` for LU). It is a lower bound on
 /// the 2-norm condition number, cheap and usually within a small factor of it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolveInfo {
@@ -24,48 +25,51 @@ pub struct SolveInfo {
     pub condition: f64,
 }
 
-/// Solves `a x = b` for a symmetric positive definite `a` (row-major `n x n`, overwritten by its
-/// factor); `b` becomes `x`. `None` when a pivot is not positive (not positive definite, or singular).
-pub(crate) fn cholesky_in_place<S: Scalar>(a: &mut [S], n: usize, b: &mut [S]) -> Option<f64> {
+/// Solves `a x = b` for a symmetric positive definite `a` by `L D Lᵀ` (row-major `n x n`; its lower
+/// triangle is read and overwritten by `L`, and `D` goes on the diagonal); `b` becomes `x`; `w`
+/// (`n x n`) and `inv_d` (`n`) are scratch. `None` when a pivot is not positive (not positive definite,
+/// or singular). No square roots, one division per pivot, and every inner loop a contiguous dot
+/// product or update.
+pub(crate) fn ldlt_in_place<S: Scalar>(
+    a: &mut [S],
+    n: usize,
+    b: &mut [S],
+    w: &mut [S],
+    inv_d: &mut [S],
+) -> Option<f64> {
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    let dot = |x: &[S], y: &[S]| x.iter().zip(y).fold(S::from_f64(0.0), |acc, (p, q)| acc + *p * *q);
     for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            let l = a[j * n + k];
-            d = d - l * l;
-        }
+        // W[j][k] = L[j][k] d[k] for k < j, kept in its own row-major buffer.
+        let d = a[j * n + j] - dot(&w[j * n..j * n + j], &a[j * n..j * n + j]);
         let dv = d.value();
         if dv.is_nan() || dv <= 0.0 || !dv.is_finite() {
             return None;
         }
-        let ljj = d.sqrt();
-        a[j * n + j] = ljj;
-        let lv = ljj.value();
-        lo = lo.min(lv);
-        hi = hi.max(lv);
+        lo = lo.min(dv);
+        hi = hi.max(dv);
+        a[j * n + j] = d;
+        let inv = S::from_f64(1.0) / d;
+        inv_d[j] = inv;
         for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s = s - a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / ljj;
+            let s = a[i * n + j] - dot(&w[i * n..i * n + j], &a[j * n..j * n + j]);
+            w[i * n + j] = s;
+            a[i * n + j] = s * inv;
         }
     }
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s = s - a[i * n + k] * b[k];
-        }
-        b[i] = s / a[i * n + i];
+        b[i] = b[i] - dot(&a[i * n..i * n + i], &b[..i]);
+    }
+    for i in 0..n {
+        b[i] = b[i] * inv_d[i];
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s = s - a[k * n + i] * b[k];
+        let xi = b[i];
+        for (bk, l) in b[..i].iter_mut().zip(&a[i * n..i * n + i]) {
+            *bk = *bk - *l * xi;
         }
-        b[i] = s / a[i * n + i];
     }
-    Some((hi / lo) * (hi / lo))
+    Some(hi / lo)
 }
 
 /// Solves `a x = b` by LU with partial pivoting (row-major `a`, overwritten); `b` becomes `x`.
@@ -120,15 +124,15 @@ mod tests {
     }
 
     #[test]
-    fn cholesky_solves_spd_and_refuses_indefinite() {
+    fn ldlt_solves_spd_and_refuses_indefinite() {
         let m = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0];
         let b = [1.0, -2.0, 0.5];
         let (mut a, mut x) = (m, b);
-        let cond = cholesky_in_place(&mut a, 3, &mut x).expect("SPD");
+        let cond = ldlt_in_place(&mut a, 3, &mut x, &mut [0.0; 9], &mut [0.0; 3]).expect("SPD");
         assert!(residual(&m, 3, &x, &b) < 1e-14);
         assert!((1.0..10.0).contains(&cond));
         let mut ind = [1.0, 2.0, 2.0, 1.0];
-        assert!(cholesky_in_place(&mut ind, 2, &mut [1.0, 1.0]).is_none());
+        assert!(ldlt_in_place(&mut ind, 2, &mut [1.0, 1.0], &mut [0.0; 4], &mut [0.0; 2]).is_none());
     }
 
     #[test]

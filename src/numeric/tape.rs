@@ -30,15 +30,22 @@ pub enum Instr {
     Call(Func, u32),
     /// `atan2(a, b)`.
     Atan2(u32, u32),
+    /// `a * b + c` (two roundings, as written: a dispatch saved, not a fused multiply-add).
+    MulAdd(u32, u32, u32),
+    /// `c - a * b`.
+    SubMul(u32, u32, u32),
+    /// `a * b - c`.
+    MulSub(u32, u32, u32),
 }
 
 impl Instr {
     /// The operand slots.
-    pub fn operands(&self) -> [Option<u32>; 2] {
+    pub fn operands(&self) -> [Option<u32>; 3] {
         match *self {
-            Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => [Some(a), Some(b)],
-            Instr::Powf(a, b) | Instr::Atan2(a, b) => [Some(a), Some(b)],
-            Instr::Neg(a) | Instr::Sqrt(a) | Instr::Powi(a, _) | Instr::Call(_, a) => [Some(a), None],
+            Instr::Add(a, b) | Instr::Sub(a, b) | Instr::Mul(a, b) | Instr::Div(a, b) => [Some(a), Some(b), None],
+            Instr::Powf(a, b) | Instr::Atan2(a, b) => [Some(a), Some(b), None],
+            Instr::Neg(a) | Instr::Sqrt(a) | Instr::Powi(a, _) | Instr::Call(_, a) => [Some(a), None, None],
+            Instr::MulAdd(a, b, c) | Instr::SubMul(a, b, c) | Instr::MulSub(a, b, c) => [Some(a), Some(b), Some(c)],
         }
     }
 
@@ -54,6 +61,9 @@ impl Instr {
             Instr::Powf(a, b) => Instr::Powf(f(a), f(b)),
             Instr::Call(g, a) => Instr::Call(g, f(a)),
             Instr::Atan2(a, b) => Instr::Atan2(f(a), f(b)),
+            Instr::MulAdd(a, b, c) => Instr::MulAdd(f(a), f(b), f(c)),
+            Instr::SubMul(a, b, c) => Instr::SubMul(f(a), f(b), f(c)),
+            Instr::MulSub(a, b, c) => Instr::MulSub(f(a), f(b), f(c)),
         }
     }
 }
@@ -79,12 +89,40 @@ pub struct Tape {
     pub(crate) constants: Vec<f64>,
     pub(crate) code: Vec<Instr>,
     pub(crate) outputs: Vec<u32>,
+    /// Maximal runs `(start, end)` of one kind of instruction: the interpreter dispatches once per run.
+    pub(crate) runs: Vec<(u32, u32)>,
+}
+
+fn runs_of(code: &[Instr]) -> Vec<(u32, u32)> {
+    let mut runs = Vec::new();
+    let mut start = 0;
+    for i in 1..=code.len() {
+        if i == code.len() || code[i].kind() != code[start].kind() {
+            if i > start {
+                runs.push((start as u32, i as u32));
+            }
+            start = i;
+        }
+    }
+    runs
 }
 
 /// Reusable storage for evaluating one [`Tape`]: the tape is the model, this is its data.
 #[derive(Clone, Debug)]
 pub struct Workspace<S> {
     slots: Vec<S>,
+}
+
+impl<S> Workspace<S> {
+    /// Number of slots.
+    pub(crate) fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// The first `n` slots, where a tape's inputs go.
+    pub(crate) fn inputs_mut(&mut self, n: usize) -> &mut [S] {
+        &mut self.slots[..n]
+    }
 }
 
 impl Tape {
@@ -116,6 +154,10 @@ impl Tape {
     /// (an integer power is one call).
     pub fn operation_count(&self) -> usize {
         self.code.len()
+    }
+    /// Number of slots a workspace of this tape has.
+    pub(crate) fn n_slots(&self) -> usize {
+        self.first_result_slot() + self.code.len()
     }
 
     /// Fresh storage for this tape, with the constants in place.
@@ -149,31 +191,99 @@ impl Tape {
         Ok(())
     }
 
-    /// Runs the program; lengths are checked by the caller.
+    /// Runs the program; lengths are checked by the caller. One dispatch per run of instructions of one
+    /// kind, then a tight loop (the per-instruction match inside it always takes the same arm).
     pub(crate) fn run<S: Scalar>(&self, ws: &mut Workspace<S>, inputs: &[S]) {
+        ws.slots[..self.n_inputs].copy_from_slice(inputs);
+        self.run_in_place(ws);
+    }
+
+    /// Runs the program on inputs already in the workspace's first slots.
+    ///
+    /// The loop reads operands without bounds checks: 1,100 instructions of the ten-link chain run in
+    /// 1.65 us instead of 2.4 us with checks (`BENCHMARKS.md`). What makes it sound: every tape is
+    /// checked at construction ([`Tape::validated`]) to read only slots below the one each instruction
+    /// writes, and the workspace is checked here to have exactly the tape's slots.
+    #[allow(unsafe_code)]
+    pub(crate) fn run_in_place<S: Scalar>(&self, ws: &mut Workspace<S>) {
+        let base = self.first_result_slot();
         let slots = &mut ws.slots[..];
-        slots[..self.n_inputs].copy_from_slice(inputs);
+        assert_eq!(slots.len(), base + self.code.len(), "a workspace of another tape (callers check this)");
+        let code = &self.code[..];
+        macro_rules! get {
+            ($a:expr) => {
+                // SAFETY: `validated` proved every operand below `base + i <= slots.len()`.
+                unsafe { *slots.get_unchecked($a as usize) }
+            };
+        }
+        macro_rules! run {
+            ($start:expr, $end:expr, $pat:pat => $val:expr) => {
+                for i in $start..$end {
+                    let v = match code[i] {
+                        $pat => $val,
+                        other => one(other, &slots[..base + i]),
+                    };
+                    // SAFETY: `base + i < base + code.len() == slots.len()`, asserted above.
+                    unsafe { *slots.get_unchecked_mut(base + i) = v };
+                }
+            };
+        }
+        for &(start, end) in &self.runs {
+            let (start, end) = (start as usize, end as usize);
+            match code[start] {
+                Instr::Add(..) => run!(start, end, Instr::Add(a, b) => get!(a) + get!(b)),
+                Instr::Sub(..) => run!(start, end, Instr::Sub(a, b) => get!(a) - get!(b)),
+                Instr::Mul(..) => run!(start, end, Instr::Mul(a, b) => get!(a) * get!(b)),
+                Instr::MulAdd(..) => run!(start, end, Instr::MulAdd(a, b, c) => get!(a) * get!(b) + get!(c)),
+                Instr::SubMul(..) => run!(start, end, Instr::SubMul(a, b, c) => get!(c) - get!(a) * get!(b)),
+                _ => {
+                    for i in start..end {
+                        slots[base + i] = one(code[i], &slots[..base + i]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Checks the invariant the interpreter relies on: instruction `i` reads only slots below
+    /// `first_result_slot() + i`, and outputs name existing slots. Every constructor ends here.
+    fn validated(self) -> Tape {
         let base = self.first_result_slot();
         for (i, ins) in self.code.iter().enumerate() {
-            let v = match *ins {
-                Instr::Add(a, b) => slots[a as usize] + slots[b as usize],
-                Instr::Sub(a, b) => slots[a as usize] - slots[b as usize],
-                Instr::Mul(a, b) => slots[a as usize] * slots[b as usize],
-                Instr::Div(a, b) => slots[a as usize] / slots[b as usize],
-                Instr::Neg(a) => -slots[a as usize],
-                Instr::Sqrt(a) => slots[a as usize].sqrt(),
-                Instr::Powi(a, n) => slots[a as usize].powi(n),
-                Instr::Powf(a, b) => slots[a as usize].powf(slots[b as usize]),
-                Instr::Call(f, a) => call(f, slots[a as usize]),
-                Instr::Atan2(a, b) => slots[a as usize].atan2(slots[b as usize]),
-            };
-            slots[base + i] = v;
+            for s in ins.operands().into_iter().flatten() {
+                assert!((s as usize) < base + i, "tape instruction {i} reads slot {s} before it is written");
+            }
         }
+        let n = base + self.code.len();
+        assert!(self.outputs.iter().all(|s| (*s as usize) < n), "tape output beyond its slots");
+        let covered: usize = self.runs.iter().map(|(a, b)| (b - a) as usize).sum();
+        assert_eq!(covered, self.code.len(), "runs cover the code");
+        self
     }
 
     /// The value of every output slot after [`Tape::run`].
     pub(crate) fn output<S: Scalar>(&self, ws: &Workspace<S>, k: usize) -> S {
         ws.slots[self.outputs[k] as usize]
+    }
+}
+
+/// One instruction's value.
+#[inline]
+fn one<S: Scalar>(ins: Instr, slots: &[S]) -> S {
+    match ins {
+        Instr::Add(a, b) => slots[a as usize] + slots[b as usize],
+        Instr::Sub(a, b) => slots[a as usize] - slots[b as usize],
+        Instr::Mul(a, b) => slots[a as usize] * slots[b as usize],
+        Instr::Div(a, b) => slots[a as usize] / slots[b as usize],
+        Instr::Neg(a) => -slots[a as usize],
+        Instr::Sqrt(a) => slots[a as usize].sqrt(),
+        Instr::Powi(a, n) => slots[a as usize].powi(n),
+        Instr::Powf(a, b) => slots[a as usize].powf(slots[b as usize]),
+        Instr::Call(f, a) => call(f, slots[a as usize]),
+        Instr::Atan2(a, b) => slots[a as usize].atan2(slots[b as usize]),
+        Instr::MulAdd(a, b, c) => slots[a as usize] * slots[b as usize] + slots[c as usize],
+        Instr::SubMul(a, b, c) => slots[c as usize] - slots[a as usize] * slots[b as usize],
+        Instr::MulSub(a, b, c) => slots[a as usize] * slots[b as usize] - slots[c as usize],
     }
 }
 
@@ -447,8 +557,15 @@ impl Builder {
                 BInstr::Call(f, a) => Instr::Call(f, slot(a)),
                 BInstr::Atan2(a, b) => Instr::Atan2(slot(a), slot(b)),
             })
-            .collect();
-        Tape { n_inputs: self.n_inputs, constants: self.constants, code, outputs: outputs.iter().map(|v| slot(*v)).collect() }
+            .collect::<Vec<Instr>>();
+        Tape {
+            n_inputs: self.n_inputs,
+            constants: self.constants,
+            runs: runs_of(&code),
+            code,
+            outputs: outputs.iter().map(|v| slot(*v)).collect(),
+        }
+        .validated()
     }
 }
 
@@ -490,6 +607,18 @@ impl Tape {
                 Instr::Powf(a, c) => b.powf(m(a), m(c)),
                 Instr::Call(f, a) => b.call(f, m(a)),
                 Instr::Atan2(a, c) => b.atan2(m(a), m(c)),
+                Instr::MulAdd(x, y, z) => {
+                    let p = b.mul(m(x), m(y));
+                    b.add(p, m(z))
+                }
+                Instr::SubMul(x, y, z) => {
+                    let p = b.mul(m(x), m(y));
+                    b.sub(m(z), p)
+                }
+                Instr::MulSub(x, y, z) => {
+                    let p = b.mul(m(x), m(y));
+                    b.sub(p, m(z))
+                }
             };
             map.push(v);
         }
@@ -505,12 +634,150 @@ impl Tape {
     /// [`Error::UnboundSymbol`] for a leaf of `roots` that is not in `leaves`; [`Error::NotASymbol`] when
     /// an entry of `leaves` is not a symbol leaf; [`Error::Undefined`] for an undefined expression.
     pub fn compile(roots: &[crate::symbolic::Expr], leaves: &[crate::symbolic::Expr]) -> Result<Tape, Error> {
+        Tape::compile_with(roots, leaves, &super::lower::TapeOptions::default())
+    }
+
+    /// [`Tape::compile`] with explicit [`super::TapeOptions`].
+    ///
+    /// # Errors
+    /// As for [`Tape::compile`].
+    pub fn compile_with(
+        roots: &[crate::symbolic::Expr],
+        leaves: &[crate::symbolic::Expr],
+        options: &super::lower::TapeOptions,
+    ) -> Result<Tape, Error> {
         if let Some(bad) = leaves.iter().find(|l| l.as_symbol().is_none()) {
             return Err(Error::NotASymbol { expr: bad.to_string() });
         }
         let resolve = |e: &crate::symbolic::Expr| {
             leaves.iter().position(|l| l == e).ok_or_else(|| Error::UnboundSymbol { name: e.to_string() })
         };
-        super::lower::lower(roots, leaves.len(), &resolve)
+        super::lower::lower(roots, leaves.len(), &resolve, options)
+    }
+}
+
+impl Instr {
+    /// A small number per kind of instruction (the interpreter's dispatch key).
+    fn kind(&self) -> u8 {
+        match self {
+            Instr::Add(..) => 0,
+            Instr::Sub(..) => 1,
+            Instr::Mul(..) => 2,
+            Instr::Div(..) => 3,
+            Instr::Neg(..) => 4,
+            Instr::Sqrt(..) => 5,
+            Instr::Powi(..) => 6,
+            Instr::Powf(..) => 7,
+            Instr::Call(f, _) => 8 + *f as u8,
+            Instr::Atan2(..) => 20,
+            Instr::MulAdd(..) => 21,
+            Instr::SubMul(..) => 22,
+            Instr::MulSub(..) => 23,
+        }
+    }
+}
+
+impl Tape {
+    /// The same program with its instructions reordered by depth, and within one depth by kind: every
+    /// operand is still computed before its use, and long runs of one kind of instruction let the
+    /// interpreter's dispatch branch predict (the measured difference is in `BENCHMARKS.md`).
+    pub fn level_scheduled(&self) -> Tape {
+        let base = self.first_result_slot();
+        let n = self.code.len();
+        let mut level = vec![0u32; n];
+        for (i, ins) in self.code.iter().enumerate() {
+            let mut l = 0;
+            for s in ins.operands().into_iter().flatten() {
+                if (s as usize) >= base {
+                    l = l.max(level[s as usize - base] + 1);
+                }
+            }
+            level[i] = l;
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&i| (level[i], self.code[i].kind(), i));
+        let mut new_pos = vec![0u32; n];
+        for (p, &i) in order.iter().enumerate() {
+            new_pos[i] = p as u32;
+        }
+        let remap = |s: u32| if (s as usize) < base { s } else { base as u32 + new_pos[s as usize - base] };
+        let code: Vec<Instr> = order.iter().map(|&i| self.code[i].map(remap)).collect();
+        Tape {
+            n_inputs: self.n_inputs,
+            constants: self.constants.clone(),
+            runs: runs_of(&code),
+            code,
+            outputs: self.outputs.iter().map(|&s| remap(s)).collect(),
+        }
+        .validated()
+    }
+}
+
+impl Tape {
+    /// The program the interpreter runs: a product used once, by a sum or difference, merged into it
+    /// ([`Instr::MulAdd`], [`Instr::SubMul`], [`Instr::MulSub`]: same roundings, one dispatch fewer),
+    /// then [`Tape::level_scheduled`]. Results are bit-for-bit those of `self`.
+    pub fn for_interpreter(&self) -> Tape {
+        let base = self.first_result_slot();
+        let n = self.code.len();
+        let mut uses = vec![0u32; n];
+        for ins in &self.code {
+            for s in ins.operands().into_iter().flatten() {
+                if s as usize >= base {
+                    uses[s as usize - base] += 1;
+                }
+            }
+        }
+        for s in &self.outputs {
+            if *s as usize >= base {
+                uses[*s as usize - base] += 2;
+            }
+        }
+        let single_mul = |s: u32| -> Option<(u32, u32)> {
+            let k = (s as usize).checked_sub(base)?;
+            match self.code[k] {
+                Instr::Mul(a, b) if uses[k] == 1 => Some((a, b)),
+                _ => None,
+            }
+        };
+        let mut dead = vec![false; n];
+        let mut code = self.code.clone();
+        for (i, ins) in self.code.iter().enumerate() {
+            let fused = match *ins {
+                Instr::Add(x, y) => match (single_mul(y), single_mul(x)) {
+                    (Some((a, b)), _) => Some((Instr::MulAdd(a, b, x), y)),
+                    (None, Some((a, b))) => Some((Instr::MulAdd(a, b, y), x)),
+                    _ => None,
+                },
+                Instr::Sub(x, y) => match (single_mul(y), single_mul(x)) {
+                    (Some((a, b)), _) => Some((Instr::SubMul(a, b, x), y)),
+                    (None, Some((a, b))) => Some((Instr::MulSub(a, b, y), x)),
+                    _ => None,
+                },
+                _ => None,
+            };
+            if let Some((f, m)) = fused {
+                code[i] = f;
+                dead[m as usize - base] = true;
+            }
+        }
+        let mut new_pos = vec![u32::MAX; n];
+        let mut kept = Vec::with_capacity(n);
+        for i in 0..n {
+            if !dead[i] {
+                new_pos[i] = (base + kept.len()) as u32;
+                kept.push(i);
+            }
+        }
+        let remap = |s: u32| if (s as usize) < base { s } else { new_pos[s as usize - base] };
+        let code: Vec<Instr> = kept.iter().map(|&i| code[i].map(remap)).collect();
+        let fused = Tape {
+            n_inputs: self.n_inputs,
+            constants: self.constants.clone(),
+            runs: runs_of(&code),
+            code,
+            outputs: self.outputs.iter().map(|&s| remap(s)).collect(),
+        };
+        fused.level_scheduled()
     }
 }

@@ -1,0 +1,158 @@
+//! Speed of the compiled state derivative `x' = [q'; u']` (the solve of `M u' = f` included) for the
+//! cart-pole and the n-link pendulum on a cart, per back-end: the tape interpreter, the emitted Rust of
+//! `examples/generated/` (compiled into this example by rustc) and, with `--features jit`, the
+//! Cranelift JIT. One line per model and back-end:
+//!
+//! `rhs_speed model=<cart_pole|n_pendulum_cart> n=<links> backend=<tape|rust|jit> ops=<operations> ns_per_call=<median>`
+//!
+//! `ops` counts the tape's instructions: for `tape`, `M`, `f` and `q'` (the loop solve is not a tape);
+//! for `rust` and `jit`, the fused program with the unrolled `L D Lᵀ` solve. The median is over 11
+//! batches at one fixed random state with the models' default parameters.
+//!
+//! `cargo run --release --example rhs_speed [--features jit]`
+
+use std::hint::black_box;
+use std::time::Instant;
+use symdyn::dynamics::kane;
+use symdyn::models;
+use symdyn::numeric::{Parameters, StateDerivative};
+
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[path = "generated/cart_pole.rs"]
+mod cart_pole_rs;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[path = "generated/n_pendulum_cart_1.rs"]
+mod npc1;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[path = "generated/n_pendulum_cart_10.rs"]
+mod npc10;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[path = "generated/n_pendulum_cart_20.rs"]
+mod npc20;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[path = "generated/n_pendulum_cart_3.rs"]
+mod npc3;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[path = "generated/n_pendulum_cart_5.rs"]
+mod npc5;
+
+const BATCHES: usize = 11;
+
+/// Median ns per call of `f` over [`BATCHES`] batches sized to about 20 ms each.
+/// The signature of an emitted state derivative.
+type Emitted<const NX: usize, const NR: usize, const NP: usize> =
+    fn(f64, &[f64; NX], &[f64; NR], &[f64; NP], &mut [f64; NX]) -> f64;
+
+fn median_ns(mut f: impl FnMut()) -> f64 {
+    let t = Instant::now();
+    let mut calls = 0usize;
+    while t.elapsed().as_secs_f64() < 0.02 {
+        f();
+        calls += 1;
+    }
+    let per_batch = calls.max(10);
+    let mut times: Vec<f64> = (0..BATCHES)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..per_batch {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e9 / per_batch as f64
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[BATCHES / 2]
+}
+
+/// A fixed pseudo-random state: coordinates in [-1, 1] rad/m, speeds in [-1, 1].
+fn state(ns: usize) -> Vec<f64> {
+    let mut s = 0x9e37_79b9_7f4a_7c15u64;
+    (0..ns)
+        .map(|_| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            2.0 * ((s >> 11) as f64 / (1u64 << 53) as f64) - 1.0
+        })
+        .collect()
+}
+
+struct Case {
+    model: &'static str,
+    n: usize,
+    rhs: StateDerivative,
+    p: Parameters,
+}
+
+fn cases() -> Vec<Case> {
+    let cp = models::cart_pole();
+    let rhs = StateDerivative::new(&kane(&cp.model).expect("derives")).expect("compiles");
+    let p = rhs.layout().parameters_from(&cp.parameters()).expect("binds");
+    let mut v = vec![Case { model: "cart_pole", n: 1, rhs, p }];
+    for n in [1, 3, 5, 10, 20] {
+        let m = models::n_pendulum_cart(n);
+        let rhs = StateDerivative::new(&kane(&m.model).expect("derives")).expect("compiles");
+        let p = rhs.layout().parameters_from(&m.parameters()).expect("binds");
+        v.push(Case { model: "n_pendulum_cart", n, rhs, p });
+    }
+    v
+}
+
+fn line(c: &Case, backend: &str, ops: usize, ns: f64) {
+    println!("rhs_speed model={} n={} backend={backend} ops={ops} ns_per_call={ns:.1}", c.model, c.n);
+}
+
+/// Times an emitted function at the case's state; checks it against the tape first.
+fn time_rust<const NX: usize, const NR: usize, const NP: usize>(c: &Case, f: Emitted<NX, NR, NP>) {
+    let x: [f64; NX] = state(NX).try_into().expect("length");
+    let r = [0.0; NR];
+    let p: [f64; NP] = c.p.values().try_into().expect("length");
+    let mut want = [0.0; NX];
+    c.rhs.eval(&mut c.rhs.workspace(), 0.0, &x, &r, &c.p, &mut want).expect("evaluates");
+    let mut dx = [0.0; NX];
+    assert!(f(0.0, &x, &r, &p, &mut dx).is_finite());
+    assert!(dx.iter().zip(&want).all(|(a, b)| (a - b).abs() <= 1e-10 * (1.0 + b.abs())), "emitted code disagrees");
+    let ns = median_ns(|| {
+        let cond = f(0.0, black_box(&x), black_box(&r), black_box(&p), &mut dx);
+        assert!(cond.is_finite());
+        black_box(&dx);
+    });
+    line(c, "rust", c.rhs.fused_tape().operation_count(), ns);
+}
+
+fn main() -> Result<(), symdyn::Error> {
+    for c in cases() {
+        let ns = c.rhs.layout().n_states();
+        let x = state(ns);
+        let r = vec![0.0; c.rhs.layout().n_inputs()];
+        let mut dx = vec![0.0; ns];
+        let mut ws = c.rhs.workspace();
+        let tape_ns = median_ns(|| {
+            c.rhs.eval(&mut ws, 0.0, black_box(&x), black_box(&r), &c.p, &mut dx).expect("evaluates");
+            black_box(&dx);
+        });
+        line(&c, "tape", c.rhs.tape().operation_count(), tape_ns);
+        match (c.model, c.n) {
+            ("cart_pole", _) => time_rust(&c, cart_pole_rs::rhs),
+            (_, 1) => time_rust(&c, npc1::rhs),
+            (_, 3) => time_rust(&c, npc3::rhs),
+            (_, 5) => time_rust(&c, npc5::rhs),
+            (_, 10) => time_rust(&c, npc10::rhs),
+            (_, 20) => time_rust(&c, npc20::rhs),
+            _ => unreachable!("the cases above"),
+        }
+        #[cfg(feature = "jit")]
+        {
+            let t = Instant::now();
+            let mut jit = symdyn::numeric::JitStateDerivative::compile(&c.rhs)?;
+            let compile_ms = t.elapsed().as_secs_f64() * 1e3;
+            let ns_jit = median_ns(|| {
+                jit.eval(0.0, black_box(&x), black_box(&r), &c.p, &mut dx).expect("evaluates");
+                black_box(&dx);
+            });
+            line(&c, "jit", c.rhs.fused_tape().operation_count(), ns_jit);
+            println!("# jit compile of {} n={}: {compile_ms:.1} ms", c.model, c.n);
+        }
+    }
+    #[cfg(not(feature = "jit"))]
+    println!("# backend=jit: run with --features jit");
+    Ok(())
+}

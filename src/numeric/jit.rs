@@ -1,0 +1,371 @@
+//! Tapes compiled to machine code at run time by Cranelift (cargo feature `jit`): compiled speed
+//! without a compiler round-trip. Pure Rust; elementary functions are calls back into Rust's `f64`.
+//!
+//! This is the one module with `unsafe`: calling generated machine code cannot be checked by the
+//! compiler. What makes each call sound is stated where it happens; in short, the code reads exactly
+//! `n_inputs` values and writes exactly `n_outputs`, and every call passes buffers of those lengths.
+//! The reason to have it at all is measured in `BENCHMARKS.md` (`rhs_speed`, backend `jit`).
+
+#![allow(unsafe_code)]
+
+use super::layout::Parameters;
+use super::rhs::{RhsWorkspace, StateDerivative};
+use super::tape::{Instr, Tape};
+use crate::Error;
+use crate::symbolic::Func;
+use cranelift_codegen::ir::{AbiParam, InstBuilder, MemFlags, UserFuncName, types};
+use cranelift_codegen::settings::{self, Configurable};
+use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
+use cranelift_jit::{JITBuilder, JITModule};
+use cranelift_module::{Linkage, Module, default_libcall_names};
+
+extern "C" fn jit_sin(x: f64) -> f64 {
+    x.sin()
+}
+extern "C" fn jit_cos(x: f64) -> f64 {
+    x.cos()
+}
+extern "C" fn jit_tan(x: f64) -> f64 {
+    x.tan()
+}
+extern "C" fn jit_exp(x: f64) -> f64 {
+    x.exp()
+}
+extern "C" fn jit_ln(x: f64) -> f64 {
+    x.ln()
+}
+extern "C" fn jit_sign(x: f64) -> f64 {
+    super::scalar::sign_f64(x)
+}
+extern "C" fn jit_powi(x: f64, n: i32) -> f64 {
+    x.powi(n)
+}
+extern "C" fn jit_powf(x: f64, e: f64) -> f64 {
+    x.powf(e)
+}
+extern "C" fn jit_atan2(y: f64, x: f64) -> f64 {
+    y.atan2(x)
+}
+
+type Entry = extern "C" fn(*const f64, *mut f64);
+
+/// A tape compiled to machine code: `f(input, out)` with the tape's input and output lengths.
+///
+/// ```
+/// use symdyn::numeric::{JitFunction, Tape};
+/// use symdyn::symbolic::Symbol;
+/// let x = Symbol::coordinate("x");
+/// let tape = Tape::compile(&[x.expr().sin() * 2 + x.expr().powi(3)], &[x.expr()])?;
+/// let f = JitFunction::compile(&tape)?;
+/// let mut out = [0.0];
+/// f.call(&[0.5], &mut out)?;
+/// assert!((out[0] - (2.0 * 0.5f64.sin() + 0.125)).abs() < 1e-15);
+/// # Ok::<(), symdyn::Error>(())
+/// ```
+pub struct JitFunction {
+    module: Option<JITModule>,
+    entry: Entry,
+    n_inputs: usize,
+    n_outputs: usize,
+}
+
+impl std::fmt::Debug for JitFunction {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "JitFunction({} inputs, {} outputs)", self.n_inputs, self.n_outputs)
+    }
+}
+
+// SAFETY: the compiled code is immutable after finalization and touches only the buffers passed to
+// each call; the module is only freed on drop, when no call can be running.
+unsafe impl Send for JitFunction {}
+// SAFETY: as above: calls share nothing but the read-only machine code.
+unsafe impl Sync for JitFunction {}
+
+fn jit_error(e: impl std::fmt::Display) -> Error {
+    Error::Jit { reason: e.to_string() }
+}
+
+impl JitFunction {
+    /// Compiles `tape`.
+    ///
+    /// # Errors
+    /// [`Error::Jit`] when the host is not supported by Cranelift or code generation fails.
+    pub fn compile(tape: &Tape) -> Result<JitFunction, Error> {
+        let mut flags = settings::builder();
+        flags.set("opt_level", "speed").map_err(jit_error)?;
+        flags.set("use_colocated_libcalls", "false").map_err(jit_error)?;
+        flags.set("is_pic", "false").map_err(jit_error)?;
+        let isa =
+            cranelift_native::builder().map_err(jit_error)?.finish(settings::Flags::new(flags)).map_err(jit_error)?;
+        let mut jb = JITBuilder::with_isa(isa, default_libcall_names());
+        let unary: [(&str, *const u8); 6] = [
+            ("symdyn_sin", jit_sin as *const u8),
+            ("symdyn_cos", jit_cos as *const u8),
+            ("symdyn_tan", jit_tan as *const u8),
+            ("symdyn_exp", jit_exp as *const u8),
+            ("symdyn_ln", jit_ln as *const u8),
+            ("symdyn_sign", jit_sign as *const u8),
+        ];
+        for (name, ptr) in unary {
+            jb.symbol(name, ptr);
+        }
+        jb.symbol("symdyn_powi", jit_powi as *const u8);
+        jb.symbol("symdyn_powf", jit_powf as *const u8);
+        jb.symbol("symdyn_atan2", jit_atan2 as *const u8);
+        let mut module = JITModule::new(jb);
+        let ptr = module.target_config().pointer_type();
+
+        let mut sig1 = module.make_signature();
+        sig1.params.push(AbiParam::new(types::F64));
+        sig1.returns.push(AbiParam::new(types::F64));
+        let mut sig2 = module.make_signature();
+        sig2.params.push(AbiParam::new(types::F64));
+        sig2.params.push(AbiParam::new(types::F64));
+        sig2.returns.push(AbiParam::new(types::F64));
+        let mut sig_powi = module.make_signature();
+        sig_powi.params.push(AbiParam::new(types::F64));
+        sig_powi.params.push(AbiParam::new(types::I32));
+        sig_powi.returns.push(AbiParam::new(types::F64));
+        let mut declare = |name: &str, sig: &cranelift_codegen::ir::Signature| {
+            module.declare_function(name, Linkage::Import, sig).map_err(jit_error)
+        };
+        let f_sin = declare("symdyn_sin", &sig1)?;
+        let f_cos = declare("symdyn_cos", &sig1)?;
+        let f_tan = declare("symdyn_tan", &sig1)?;
+        let f_exp = declare("symdyn_exp", &sig1)?;
+        let f_ln = declare("symdyn_ln", &sig1)?;
+        let f_sign = declare("symdyn_sign", &sig1)?;
+        let f_powi = declare("symdyn_powi", &sig_powi)?;
+        let f_powf = declare("symdyn_powf", &sig2)?;
+        let f_atan2 = declare("symdyn_atan2", &sig2)?;
+
+        let mut sig = module.make_signature();
+        sig.params.push(AbiParam::new(ptr));
+        sig.params.push(AbiParam::new(ptr));
+        let id = module.declare_function("symdyn_tape", Linkage::Local, &sig).map_err(jit_error)?;
+        let mut ctx = module.make_context();
+        ctx.func.signature = sig;
+        ctx.func.name = UserFuncName::user(0, id.as_u32());
+        let mut fctx = FunctionBuilderContext::new();
+        {
+            let mut b = FunctionBuilder::new(&mut ctx.func, &mut fctx);
+            let block = b.create_block();
+            b.append_block_params_for_function_params(block);
+            b.switch_to_block(block);
+            let (pin, pout) = (b.block_params(block)[0], b.block_params(block)[1]);
+            let refs: Vec<_> = [f_sin, f_cos, f_tan, f_exp, f_ln, f_sign, f_powi, f_powf, f_atan2]
+                .iter()
+                .map(|f| module.declare_func_in_func(*f, b.func))
+                .collect();
+            let flags = MemFlags::trusted();
+            let mut vals = Vec::with_capacity(tape.first_result_slot() + tape.instructions().len());
+            for i in 0..tape.n_inputs() {
+                vals.push(b.ins().load(types::F64, flags, pin, (8 * i) as i32));
+            }
+            for c in tape.constants() {
+                vals.push(b.ins().f64const(*c));
+            }
+            for ins in tape.instructions() {
+                let v = |s: u32| vals[s as usize];
+                let call = |f: usize, args: &[cranelift_codegen::ir::Value], b: &mut FunctionBuilder| {
+                    let c = b.ins().call(refs[f], args);
+                    b.inst_results(c)[0]
+                };
+                let r = match *ins {
+                    Instr::Add(a, c) => b.ins().fadd(v(a), v(c)),
+                    Instr::Sub(a, c) => b.ins().fsub(v(a), v(c)),
+                    Instr::Mul(a, c) => b.ins().fmul(v(a), v(c)),
+                    Instr::Div(a, c) => b.ins().fdiv(v(a), v(c)),
+                    Instr::Neg(a) => b.ins().fneg(v(a)),
+                    Instr::Sqrt(a) => b.ins().sqrt(v(a)),
+                    Instr::Call(Func::Abs, a) => b.ins().fabs(v(a)),
+                    Instr::Call(f, a) => {
+                        let k = match f {
+                            Func::Sin => 0,
+                            Func::Cos => 1,
+                            Func::Tan => 2,
+                            Func::Exp => 3,
+                            Func::Ln => 4,
+                            Func::Sign => 5,
+                            Func::Abs => unreachable!("handled above"),
+                            Func::Atan2 => {
+                                let one = b.ins().f64const(1.0);
+                                vals.push(call(8, &[v(a), one], &mut b));
+                                continue;
+                            }
+                        };
+                        call(k, &[v(a)], &mut b)
+                    }
+                    Instr::Powi(a, n) => {
+                        let n = b.ins().iconst(types::I32, i64::from(n));
+                        call(6, &[v(a), n], &mut b)
+                    }
+                    Instr::Powf(a, c) => call(7, &[v(a), v(c)], &mut b),
+                    Instr::Atan2(a, c) => call(8, &[v(a), v(c)], &mut b),
+                    Instr::MulAdd(a, c, d) => {
+                        let p = b.ins().fmul(v(a), v(c));
+                        b.ins().fadd(p, v(d))
+                    }
+                    Instr::SubMul(a, c, d) => {
+                        let p = b.ins().fmul(v(a), v(c));
+                        b.ins().fsub(v(d), p)
+                    }
+                    Instr::MulSub(a, c, d) => {
+                        let p = b.ins().fmul(v(a), v(c));
+                        b.ins().fsub(p, v(d))
+                    }
+                };
+                vals.push(r);
+            }
+            for (k, s) in tape.output_slots().iter().enumerate() {
+                b.ins().store(flags, vals[*s as usize], pout, (8 * k) as i32);
+            }
+            b.ins().return_(&[]);
+            b.seal_all_blocks();
+            b.finalize();
+        }
+        module.define_function(id, &mut ctx).map_err(jit_error)?;
+        module.clear_context(&mut ctx);
+        module.finalize_definitions().map_err(jit_error)?;
+        let code = module.get_finalized_function(id);
+        // SAFETY: `code` is the finalized entry of a function declared with the signature
+        // (pointer, pointer) -> () in the host's default calling convention, which is what
+        // `extern "C" fn(*const f64, *mut f64)` is on every host Cranelift supports natively.
+        let entry = unsafe { std::mem::transmute::<*const u8, Entry>(code) };
+        Ok(JitFunction { module: Some(module), entry, n_inputs: tape.n_inputs(), n_outputs: tape.n_outputs() })
+    }
+
+    /// Number of inputs.
+    pub fn n_inputs(&self) -> usize {
+        self.n_inputs
+    }
+    /// Number of outputs.
+    pub fn n_outputs(&self) -> usize {
+        self.n_outputs
+    }
+
+    /// Runs the compiled code.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] when a buffer's length is not the tape's.
+    #[inline]
+    pub fn call(&self, input: &[f64], out: &mut [f64]) -> Result<(), Error> {
+        if input.len() != self.n_inputs {
+            return Err(Error::LengthMismatch { what: "jit inputs", expected: self.n_inputs, got: input.len() });
+        }
+        if out.len() != self.n_outputs {
+            return Err(Error::LengthMismatch { what: "jit outputs", expected: self.n_outputs, got: out.len() });
+        }
+        // The code reads input[0..n_inputs] and writes out[0..n_outputs], both checked just above, and
+        // the module that owns it lives as long as `self`.
+        (self.entry)(input.as_ptr(), out.as_mut_ptr());
+        Ok(())
+    }
+}
+
+impl Drop for JitFunction {
+    fn drop(&mut self) {
+        if let Some(m) = self.module.take() {
+            // SAFETY: the only pointer into the module's code is `self.entry`, which dies with `self`.
+            unsafe { m.free_memory() };
+        }
+    }
+}
+
+/// A [`StateDerivative`] compiled by the JIT from its fused tape (unrolled `L D Lᵀ` solve).
+///
+/// ```
+/// use symdyn::dynamics::kane;
+/// use symdyn::numeric::{JitStateDerivative, StateDerivative};
+/// let cp = symdyn::models::cart_pole();
+/// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+/// let mut jit = JitStateDerivative::compile(&rhs)?;
+/// let p = rhs.layout().parameters_from(&cp.parameters())?;
+/// let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+/// jit.eval(0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut a)?;
+/// rhs.eval(&mut rhs.workspace(), 0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut b)?;
+/// assert!((a[3] - b[3]).abs() < 1e-12);
+/// # Ok::<(), symdyn::Error>(())
+/// ```
+#[derive(Debug)]
+pub struct JitStateDerivative {
+    rhs: StateDerivative,
+    function: JitFunction,
+    input: Vec<f64>,
+    out: Vec<f64>,
+    ws: RhsWorkspace,
+}
+
+impl JitStateDerivative {
+    /// Compiles `rhs`.
+    ///
+    /// # Errors
+    /// [`Error::Jit`].
+    pub fn compile(rhs: &StateDerivative) -> Result<JitStateDerivative, Error> {
+        let tape = rhs.fused_tape();
+        let function = JitFunction::compile(&tape)?;
+        Ok(JitStateDerivative {
+            rhs: rhs.clone(),
+            input: vec![0.0; tape.n_inputs()],
+            out: vec![0.0; tape.n_outputs()],
+            ws: rhs.workspace(),
+            function,
+        })
+    }
+
+    /// The state derivative it was compiled from.
+    pub fn state_derivative(&self) -> &StateDerivative {
+        &self.rhs
+    }
+
+    /// `x'` into `dx`, like [`StateDerivative::eval`]; returns the condition estimate of `M`. When `M` is
+    /// not positive definite the interpreted path (with its LU fallback) answers instead.
+    ///
+    /// # Errors
+    /// As for [`StateDerivative::eval`].
+    pub fn eval(&mut self, t: f64, x: &[f64], r: &[f64], p: &Parameters, dx: &mut [f64]) -> Result<f64, Error> {
+        let l = self.rhs.layout();
+        let ns = l.n_states();
+        if x.len() != ns || dx.len() != ns || r.len() != l.n_inputs() {
+            // The interpreted path reports which length is wrong.
+            self.rhs.eval(&mut self.ws, t, x, r, p, dx)?;
+        }
+        l.check_state(x)?;
+        if !t.is_finite() {
+            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
+        }
+        if let Some(i) = r.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteValue { what: "inputs", index: i, value: r[i] });
+        }
+        let pv = p.check(l)?;
+        self.input[..ns].copy_from_slice(x);
+        self.input[ns..ns + r.len()].copy_from_slice(r);
+        self.input[ns + r.len()..ns + r.len() + pv.len()].copy_from_slice(pv);
+        let last = self.input.len() - 1;
+        self.input[last] = t;
+        self.function.call(&self.input, &mut self.out)?;
+        let n = self.rhs.dof();
+        match self.rhs.check_pivots(&self.out[ns..ns + n], x) {
+            Ok(c) => {
+                dx.copy_from_slice(&self.out[..ns]);
+                if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
+                    return Err(Error::NonFinite {
+                        value: dx[i],
+                        expr: format!("d/dt {} at {}", l.state_names()[i], l.describe_state(x)),
+                    });
+                }
+                Ok(c)
+            }
+            Err(Error::SingularMassMatrix { .. }) => {
+                self.rhs.eval(&mut self.ws, t, x, r, p, dx)?;
+                Ok(self.ws.last_solve().map(|s| s.condition).unwrap_or(f64::NAN))
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The raw compiled function of `[x; r; p; t] -> [x'; pivots]`.
+    pub fn function(&self) -> &JitFunction {
+        &self.function
+    }
+}

@@ -1,0 +1,116 @@
+//! Emitted Rust, compiled by rustc as part of this test: the files in `examples/generated/` are what
+//! `StateDerivative::emit_rust` writes for the cart-pole and the n-link chain (this test fails when they
+//! are stale; `cargo run --release --example emit_rust -- --all examples/generated` rewrites them), and
+//! they agree with the
+//! fused tape they were emitted from to 1e-13 relative at 1,000 random states each.
+
+use symdyn::dynamics::kane;
+use symdyn::models;
+use symdyn::numeric::StateDerivative;
+
+#[path = "../examples/generated/cart_pole.rs"]
+mod cart_pole_rs;
+#[path = "../examples/generated/n_pendulum_cart_1.rs"]
+mod npc1;
+#[path = "../examples/generated/n_pendulum_cart_10.rs"]
+mod npc10;
+#[path = "../examples/generated/n_pendulum_cart_20.rs"]
+mod npc20;
+#[path = "../examples/generated/n_pendulum_cart_3.rs"]
+mod npc3;
+#[path = "../examples/generated/n_pendulum_cart_5.rs"]
+mod npc5;
+
+/// The signature of an emitted state derivative.
+type Emitted<const NX: usize, const NR: usize, const NP: usize> =
+    fn(f64, &[f64; NX], &[f64; NR], &[f64; NP], &mut [f64; NX]) -> f64;
+
+fn rhs_of(name: &str) -> StateDerivative {
+    let eom = match name {
+        "cart_pole" => kane(&models::cart_pole().model),
+        other => kane(&models::n_pendulum_cart(other.trim_start_matches("n_pendulum_cart_").parse().unwrap()).model),
+    };
+    StateDerivative::new(&eom.unwrap()).unwrap()
+}
+
+#[test]
+fn generated_files_are_current() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/generated");
+    for name in [
+        "cart_pole",
+        "n_pendulum_cart_1",
+        "n_pendulum_cart_3",
+        "n_pendulum_cart_5",
+        "n_pendulum_cart_10",
+        "n_pendulum_cart_20",
+    ] {
+        let src = rhs_of(name).emit_rust("rhs");
+        let path = dir.join(format!("{name}.rs"));
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            on_disk == src,
+            "{} is stale: cargo run --release --example emit_rust -- --all examples/generated",
+            path.display()
+        );
+    }
+}
+
+/// Emitted function and fused tape at 1,000 pseudo-random states (a fixed LCG: no shared state).
+fn agree<const NX: usize, const NR: usize, const NP: usize>(name: &str, f: Emitted<NX, NR, NP>) {
+    let rhs = rhs_of(name);
+    let tape = rhs.fused_tape();
+    let mut ws = tape.workspace::<f64>();
+    let mut out = vec![0.0; tape.n_outputs()];
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..1000 {
+        let x: [f64; NX] = std::array::from_fn(|i| if i < NX / 2 { 6.0 * next() - 3.0 } else { 4.0 * next() - 2.0 });
+        let r: [f64; NR] = std::array::from_fn(|_| 10.0 * next() - 5.0);
+        let p: [f64; NP] = std::array::from_fn(|_| 0.5 + 1.5 * next());
+        let mut input: Vec<f64> = x.to_vec();
+        input.extend_from_slice(&r);
+        input.extend_from_slice(&p);
+        input.push(0.0);
+        tape.eval(&mut ws, &input, &mut out).unwrap();
+        let mut dx = [0.0; NX];
+        let cond = f(0.0, &x, &r, &p, &mut dx);
+        let want_cond = rhs.check_pivots(&out[NX..], &x);
+        assert_eq!(
+            cond.is_finite(),
+            want_cond.is_ok() || matches!(want_cond, Err(symdyn::Error::IllConditioned { .. }))
+        );
+        let scale = 1.0 + out[..NX].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in 0..NX {
+            assert!((dx[k] - out[k]).abs() <= 1e-13 * scale, "{name}: x'[{k}] emitted {} vs tape {}", dx[k], out[k]);
+        }
+    }
+}
+
+#[test]
+fn emitted_rust_agrees_with_the_tape() {
+    agree("cart_pole", cart_pole_rs::rhs);
+    agree("n_pendulum_cart_1", npc1::rhs);
+    agree("n_pendulum_cart_3", npc3::rhs);
+    agree("n_pendulum_cart_5", npc5::rhs);
+    agree("n_pendulum_cart_10", npc10::rhs);
+    agree("n_pendulum_cart_20", npc20::rhs);
+}
+
+#[test]
+fn emitted_layout_constants_match_the_layout() {
+    let check = |name: &str, states: &[&str], inputs: &[&str], parameters: &[&str]| {
+        let rhs = rhs_of(name);
+        assert_eq!(states, rhs.layout().state_names(), "{name}");
+        assert_eq!(inputs, rhs.layout().input_names(), "{name}");
+        assert_eq!(parameters, rhs.layout().parameter_names(), "{name}");
+    };
+    check("cart_pole", &cart_pole_rs::RHS_STATES, &cart_pole_rs::RHS_INPUTS, &cart_pole_rs::RHS_PARAMETERS);
+    check("n_pendulum_cart_1", &npc1::RHS_STATES, &npc1::RHS_INPUTS, &npc1::RHS_PARAMETERS);
+    check("n_pendulum_cart_3", &npc3::RHS_STATES, &npc3::RHS_INPUTS, &npc3::RHS_PARAMETERS);
+    check("n_pendulum_cart_5", &npc5::RHS_STATES, &npc5::RHS_INPUTS, &npc5::RHS_PARAMETERS);
+    check("n_pendulum_cart_10", &npc10::RHS_STATES, &npc10::RHS_INPUTS, &npc10::RHS_PARAMETERS);
+    check("n_pendulum_cart_20", &npc20::RHS_STATES, &npc20::RHS_INPUTS, &npc20::RHS_PARAMETERS);
+}

@@ -1,0 +1,99 @@
+//! The Cranelift JIT (feature `jit`) agrees with the fused tape it compiles to 1e-13 relative at 1,000
+//! random states per model, its state derivative with the interpreted one, and bad lengths are errors.
+#![cfg(feature = "jit")]
+
+use symdyn::Error;
+use symdyn::dynamics::{Gravity, kane, lagrange};
+use symdyn::models;
+use symdyn::numeric::{JitFunction, JitStateDerivative, StateDerivative, Tape};
+use symdyn::symbolic::Symbol;
+
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    (*seed >> 11) as f64 / (1u64 << 53) as f64
+}
+
+#[test]
+fn jit_agrees_with_the_tape_on_every_model() {
+    let mut eoms = vec![kane(&models::cart_pole().model).unwrap()];
+    for n in [1, 3, 5, 10] {
+        eoms.push(kane(&models::n_pendulum_cart(n).model).unwrap());
+        eoms.push(lagrange(&models::n_pendulum_cart(n).model, Gravity::Potential).unwrap());
+    }
+    eoms.push(kane(&models::spinning_top().model).unwrap());
+    eoms.push(lagrange(&models::double_pendulum().model, Gravity::Potential).unwrap());
+    let mut seed = 7u64;
+    for eom in &eoms {
+        let rhs = StateDerivative::new(eom).unwrap();
+        let tape = rhs.fused_tape();
+        let jit = JitFunction::compile(&tape).unwrap();
+        let mut ws = tape.workspace::<f64>();
+        let (mut want, mut got) = (vec![0.0; tape.n_outputs()], vec![0.0; tape.n_outputs()]);
+        for _ in 0..1000 {
+            let input: Vec<f64> = (0..tape.n_inputs()).map(|_| 0.5 + 1.5 * lcg(&mut seed)).collect();
+            tape.eval(&mut ws, &input, &mut want).unwrap();
+            jit.call(&input, &mut got).unwrap();
+            let scale = 1.0 + want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert!((g - w).abs() <= 1e-13 * scale, "output {k}: jit {g} vs tape {w}");
+            }
+        }
+    }
+}
+
+#[test]
+fn jit_state_derivative_matches_the_interpreter_and_checks_its_input() {
+    let cp = models::cart_pole();
+    let rhs = StateDerivative::new(&kane(&cp.model).unwrap()).unwrap();
+    let mut jit = JitStateDerivative::compile(&rhs).unwrap();
+    let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
+    let mut ws = rhs.workspace();
+    let mut seed = 11u64;
+    for _ in 0..1000 {
+        let x: Vec<f64> = (0..4).map(|_| 4.0 * lcg(&mut seed) - 2.0).collect();
+        let f = 10.0 * lcg(&mut seed) - 5.0;
+        let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+        jit.eval(0.0, &x, &[f], &p, &mut a).unwrap();
+        rhs.eval(&mut ws, 0.0, &x, &[f], &p, &mut b).unwrap();
+        for k in 0..4 {
+            assert!((a[k] - b[k]).abs() <= 1e-12 * (1.0 + b[k].abs()), "{k}: {} vs {}", a[k], b[k]);
+        }
+    }
+    assert_eq!(
+        jit.eval(0.0, &[0.0; 3], &[0.0], &p, &mut [0.0; 4]).unwrap_err(),
+        Error::LengthMismatch { what: "state", expected: 4, got: 3 }
+    );
+    assert!(matches!(
+        jit.eval(0.0, &[0.0, f64::NAN, 0.0, 0.0], &[0.0], &p, &mut [0.0; 4]),
+        Err(Error::NonFiniteState { .. })
+    ));
+    let x = Symbol::coordinate("x");
+    let f = JitFunction::compile(&Tape::compile(&[x.expr().sin()], &[x.expr()]).unwrap()).unwrap();
+    assert_eq!(
+        f.call(&[1.0, 2.0], &mut [0.0]).unwrap_err(),
+        Error::LengthMismatch { what: "jit inputs", expected: 1, got: 2 }
+    );
+}
+
+#[test]
+fn jit_functions_of_every_kind() {
+    let (x, y) = (Symbol::coordinate("x"), Symbol::coordinate("y"));
+    let (xe, ye) = (x.expr(), y.expr());
+    let roots = [
+        xe.tan() + xe.exp() + xe.abs().ln(),
+        xe.sign() * ye.powi(7) + xe.powr(1, 3),
+        ye.atan2(&xe) + xe.sqrt() / &ye,
+        xe.pow_expr(&ye),
+    ];
+    let tape = Tape::compile(&roots, &[xe.clone(), ye.clone()]).unwrap();
+    let jit = JitFunction::compile(&tape).unwrap();
+    let mut ws = tape.workspace::<f64>();
+    for input in [[0.7, 1.3], [2.5, -0.4], [0.1, 3.0]] {
+        let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+        tape.eval(&mut ws, &input, &mut a).unwrap();
+        jit.call(&input, &mut b).unwrap();
+        for k in 0..4 {
+            assert!((a[k] - b[k]).abs() <= 1e-14 * (1.0 + a[k].abs()) || (a[k].is_nan() && b[k].is_nan()), "{k}");
+        }
+    }
+}
