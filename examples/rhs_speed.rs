@@ -144,12 +144,30 @@ fn main() -> Result<(), symdyn::Error> {
             let t = Instant::now();
             let mut jit = symdyn::numeric::JitStateDerivative::compile(&c.rhs)?;
             let compile_ms = t.elapsed().as_secs_f64() * 1e3;
+            // Like the emitted function: [x; r; p; t] in, [x'; pivots] out, the pivot ratio checked.
+            let f = jit.function();
+            let mut input: Vec<f64> = x.iter().chain(&r).chain(c.p.values()).copied().collect();
+            input.push(0.0);
+            let mut out = vec![0.0; f.n_outputs()];
+            let n = c.rhs.dof();
             let ns_jit = median_ns(|| {
+                let xin = black_box(&x);
+                input[..ns].copy_from_slice(xin);
+                f.call(&input, &mut out).expect("lengths");
+                let (lo, hi) = out[ns..ns + n].iter().fold((f64::INFINITY, 0.0f64), |(l, h), d| (l.min(*d), h.max(*d)));
+                assert!(lo > 0.0 && (hi / lo).is_finite());
+                black_box(&out);
+            });
+            line(&c, "jit", c.rhs.fused_tape().operation_count(), ns_jit);
+            // The safe wrapper: layout, finiteness and parameter checks, and the LU fallback.
+            let ns_safe = median_ns(|| {
                 jit.eval(0.0, black_box(&x), black_box(&r), &c.p, &mut dx).expect("evaluates");
                 black_box(&dx);
             });
-            line(&c, "jit", c.rhs.fused_tape().operation_count(), ns_jit);
-            println!("# jit compile of {} n={}: {compile_ms:.1} ms", c.model, c.n);
+            println!(
+                "# jit compile of {} n={}: {compile_ms:.1} ms; JitStateDerivative::eval {ns_safe:.1} ns",
+                c.model, c.n
+            );
         }
     }
     #[cfg(not(feature = "jit"))]

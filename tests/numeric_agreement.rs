@@ -168,7 +168,8 @@ fn op_counts_of_n_pendulum_cart_mass_matrix_and_forcing() {
     // The default expands sin/cos of sums by the addition formulas: 2 n = 20 calls instead of 110,
     // for more (cheaper) operations.
     let fast = StateDerivative::new(&eom).unwrap();
-    let fast_calls = fast.tape().instructions().iter().filter(|i| matches!(i, symdyn::numeric::Instr::Call(..))).count();
+    let fast_calls =
+        fast.tape().instructions().iter().filter(|i| matches!(i, symdyn::numeric::Instr::Call(..))).count();
     assert_eq!(fast_calls, 20);
     assert!(calls > 100, "{calls} calls");
     assert!(fast.tape().operation_count() < 1600, "{}", fast.tape().operation_count());

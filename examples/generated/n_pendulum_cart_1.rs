@@ -11,22 +11,21 @@ pub const RHS_PARAMETERS: [&str; 4] = ["m_A", "g", "m_1", "l_1"];
 /// positive (singular or indefinite), and then `dx` is not to be used.
 #[allow(clippy::all, unused_variables, unused_parens, non_snake_case)]
 pub fn rhs(t: f64, x: &[f64; 4], r: &[f64; 1], p: &[f64; 4], dx: &mut [f64; 4]) -> f64 {
-    let input: [f64; 10] = [x[0], x[1], x[2], x[3], r[0], p[0], p[1], p[2], p[3], t];
     let mut s = [0.0f64; 4];
     {
-        let v0: f64 = input[1].sin();
-        let v1: f64 = input[7] * input[8];
+        let v0: f64 = x[1].sin();
+        let v1: f64 = p[2] * p[3];
         let v2: f64 = v0 * v1;
-        let v3: f64 = input[6] * v2;
-        let v4: f64 = input[3] * input[3];
+        let v3: f64 = p[1] * v2;
+        let v4: f64 = x[3] * x[3];
         let v5: f64 = v2 * v4;
         let v6: f64 = 0.5 * v5;
-        let v7: f64 = input[4] + v6;
-        let v8: f64 = input[8] * input[8];
-        let v9: f64 = input[7] * v8;
-        let v10: f64 = input[1].cos();
+        let v7: f64 = r[0] + v6;
+        let v8: f64 = p[3] * p[3];
+        let v9: f64 = p[2] * v8;
+        let v10: f64 = x[1].cos();
         let v11: f64 = v1 * v10;
-        let v12: f64 = input[5] + input[7];
+        let v12: f64 = p[0] + p[2];
         s[2] = v12;
         let v13: f64 = 0.5 * v11;
         let v14: f64 = 0.3333333333333333 * v9;
@@ -46,8 +45,8 @@ pub fn rhs(t: f64, x: &[f64; 4], r: &[f64; 1], p: &[f64; 4], dx: &mut [f64; 4]) 
         let v26: f64 = v23 - v25;
         s[0] = v26;
     }
-    dx[0] = input[2];
-    dx[1] = input[3];
+    dx[0] = x[2];
+    dx[1] = x[3];
     dx[2] = s[0];
     dx[3] = s[1];
     let d: [f64; 2] = [s[2], s[3]];

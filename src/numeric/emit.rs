@@ -40,7 +40,7 @@ const BLOCK: usize = 256;
 /// output needs is also stored in one array `s`. (Not one flat list of `let`s: every `let` opens a
 /// lexical scope, and rustc's debug info overflows its stack on the 10^4 nested scopes of a large
 /// system. Not one array for everything: LLVM then takes minutes to promote it back to registers.)
-fn body(tape: &Tape, out: &mut String) -> Vec<String> {
+fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> String) -> Vec<String> {
     let ni = tape.n_inputs();
     let nc = tape.constants().len();
     let code = tape.instructions();
@@ -71,7 +71,7 @@ fn body(tape: &Tape, out: &mut String) -> Vec<String> {
     let name = |slot: u32, here: usize| -> String {
         let slot = slot as usize;
         if slot < ni {
-            format!("input[{slot}]")
+            input_name(slot)
         } else if slot < ni + nc {
             literal(tape.constants()[slot - ni])
         } else {
@@ -151,7 +151,7 @@ pub fn emit_rust(tape: &Tape, opts: &EmitOptions) -> String {
         tape.n_inputs(),
         tape.n_outputs()
     );
-    let outs = body(tape, &mut s);
+    let outs = body(tape, &mut s, &|i| format!("input[{i}]"));
     for (k, o) in outs.iter().enumerate() {
         let _ = writeln!(s, "    out[{k}] = {o};");
     }
@@ -205,12 +205,20 @@ impl StateDerivative {
             s,
             "pub fn {name}(t: f64, x: &[f64; {nx}], r: &[f64; {nr}], p: &[f64; {np}], dx: &mut [f64; {nx}]) -> f64 {{"
         );
-        let mut items: Vec<String> = (0..nx).map(|i| format!("x[{i}]")).collect();
-        items.extend((0..nr).map(|i| format!("r[{i}]")));
-        items.extend((0..np).map(|i| format!("p[{i}]")));
-        items.push("t".into());
-        let _ = writeln!(s, "    let input: [f64; {}] = [{}];", items.len(), items.join(", "));
-        let outs = body(&tape, &mut s);
+        // Inputs are read where they are: copying them into one array first costs a store-to-load
+        // forwarding stall when the compiler vectorizes the copy.
+        let input_name = |i: usize| {
+            if i < nx {
+                format!("x[{i}]")
+            } else if i < nx + nr {
+                format!("r[{}]", i - nx)
+            } else if i < nx + nr + np {
+                format!("p[{}]", i - nx - nr)
+            } else {
+                "t".to_string()
+            }
+        };
+        let outs = body(&tape, &mut s, &input_name);
         for k in 0..nx {
             let _ = writeln!(s, "    dx[{k}] = {};", outs[k]);
         }

@@ -129,15 +129,19 @@ impl JitFunction {
         let mut declare = |name: &str, sig: &cranelift_codegen::ir::Signature| {
             module.declare_function(name, Linkage::Import, sig).map_err(jit_error)
         };
-        let f_sin = declare("symdyn_sin", &sig1)?;
-        let f_cos = declare("symdyn_cos", &sig1)?;
-        let f_tan = declare("symdyn_tan", &sig1)?;
-        let f_exp = declare("symdyn_exp", &sig1)?;
-        let f_ln = declare("symdyn_ln", &sig1)?;
+        // The C library's functions where the host has them (found by the JIT's symbol lookup): one call
+        // instead of two through a Rust wrapper; the wrappers elsewhere.
+        let libm = cfg!(all(unix, not(target_os = "macos")));
+        let pick = |c: &'static str, ours: &'static str| if libm { c } else { ours };
+        let f_sin = declare(pick("sin", "symdyn_sin"), &sig1)?;
+        let f_cos = declare(pick("cos", "symdyn_cos"), &sig1)?;
+        let f_tan = declare(pick("tan", "symdyn_tan"), &sig1)?;
+        let f_exp = declare(pick("exp", "symdyn_exp"), &sig1)?;
+        let f_ln = declare(pick("log", "symdyn_ln"), &sig1)?;
         let f_sign = declare("symdyn_sign", &sig1)?;
         let f_powi = declare("symdyn_powi", &sig_powi)?;
-        let f_powf = declare("symdyn_powf", &sig2)?;
-        let f_atan2 = declare("symdyn_atan2", &sig2)?;
+        let f_powf = declare(pick("pow", "symdyn_powf"), &sig2)?;
+        let f_atan2 = declare(pick("atan2", "symdyn_atan2"), &sig2)?;
 
         let mut sig = module.make_signature();
         sig.params.push(AbiParam::new(ptr));
