@@ -174,3 +174,15 @@ fn op_counts_of_n_pendulum_cart_mass_matrix_and_forcing() {
     assert!(calls > 100, "{calls} calls");
     assert!(fast.tape().operation_count() < 1600, "{}", fast.tape().operation_count());
 }
+
+#[test]
+fn compiling_is_deterministic() {
+    // Hash maps are seeded per instance: a tape that depended on their order would differ here.
+    for n in [3, 5, 10] {
+        let eom = kane(&models::n_pendulum_cart(n).model).unwrap();
+        let a = StateDerivative::new(&eom).unwrap();
+        let b = StateDerivative::new(&eom).unwrap();
+        assert_eq!(a.tape().instructions(), b.tape().instructions(), "n = {n}");
+        assert_eq!(a.emit_rust("f"), b.emit_rust("f"), "n = {n}");
+    }
+}

@@ -95,7 +95,7 @@ impl Default for TapeOptions {
 
 /// The trigonometric calls on sums reachable from `roots`, each with the four values its addition
 /// formula needs (found iteratively: `A` may be a sum again).
-fn trig_splits(roots: &[Expr]) -> HashMap<u64, [Expr; 4]> {
+fn trig_splits(roots: &[Expr]) -> Vec<(u64, [Expr; 4])> {
     let refs: Vec<&Expr> = roots.iter().collect();
     let mut work: Vec<Expr> = crate::symbolic::postorder(&refs, |_| true)
         .into_iter()
@@ -103,7 +103,8 @@ fn trig_splits(roots: &[Expr]) -> HashMap<u64, [Expr; 4]> {
             |e| matches!(e.node(), Node::Fun(Func::Sin | Func::Cos, args) if matches!(args[0].node(), Node::Add(..))),
         )
         .collect();
-    let mut out: HashMap<u64, [Expr; 4]> = HashMap::new();
+    let mut out: Vec<(u64, [Expr; 4])> = Vec::new();
+    let mut done: std::collections::HashSet<u64> = std::collections::HashSet::new();
     let mut by_arg: HashMap<u64, [Expr; 4]> = HashMap::new();
     // Arguments already needed: splitting `A + b` so that `A` is one of them shares its sine and cosine.
     let mut known: std::collections::HashSet<u64> = work
@@ -114,7 +115,7 @@ fn trig_splits(roots: &[Expr]) -> HashMap<u64, [Expr; 4]> {
         })
         .collect();
     while let Some(e) = work.pop() {
-        if out.contains_key(&e.id()) {
+        if !done.insert(e.id()) {
             continue;
         }
         let Node::Fun(_, args) = e.node() else { continue };
@@ -146,7 +147,7 @@ fn trig_splits(roots: &[Expr]) -> HashMap<u64, [Expr; 4]> {
                 f
             }
         };
-        out.insert(e.id(), four);
+        out.push((e.id(), four));
     }
     out
 }
@@ -161,9 +162,10 @@ pub(crate) fn lower(
     let mut lw = Lowerer::default();
     let mut all: Vec<Expr> = roots.to_vec();
     if options.expand_trig_sums {
-        lw.trig = trig_splits(roots);
-        for four in lw.trig.values() {
+        // In the order found, never a hash map's: the tape must not depend on hashing seeds.
+        for (id, four) in trig_splits(roots) {
             all.extend(four.iter().cloned());
+            lw.trig.insert(id, four);
         }
     }
     let refs: Vec<&Expr> = all.iter().collect();
@@ -477,7 +479,7 @@ impl Lowerer {
         if let Some(k) = by_coef
             .iter()
             .filter(|(_, n)| **n >= 2)
-            .max_by(|x, y| x.1.cmp(y.1).then_with(|| y.0.cmp_value(x.0)))
+            .max_by(|x, y| x.1.cmp(y.1).then_with(|| y.0.cmp_value(x.0)).then_with(|| y.0.to_string().cmp(&x.0.to_string())))
             .map(|(k, _)| k.clone())
         {
             let inv = k.recip().unwrap_or(Number::ONE);
