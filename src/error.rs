@@ -245,4 +245,40 @@ pub enum Error {
         /// The code generator's message.
         reason: String,
     },
+    /// An option or argument outside what the method accepts.
+    #[error("invalid option: {what}")]
+    InvalidOption {
+        /// What was wrong.
+        what: String,
+    },
+    /// An adaptive integrator's step fell below what the time resolution allows.
+    #[error("the step size fell to {h:e} at t = {t}: the problem is stiff or singular there")]
+    StepSizeUnderflow {
+        /// Time.
+        t: f64,
+        /// The step size.
+        h: f64,
+    },
+    /// An adaptive integrator took its maximum number of steps.
+    #[error("{steps} steps taken by t = {t} without reaching the end: raise the limit or the tolerances")]
+    TooManySteps {
+        /// Time reached.
+        t: f64,
+        /// The limit.
+        steps: usize,
+    },
+    /// Reading or writing failed.
+    #[error("i/o error: {reason}")]
+    Io {
+        /// The system's message.
+        reason: String,
+    },
+    /// A file did not parse.
+    #[error("line {line}: {reason}")]
+    Parse {
+        /// The line (1-based).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
 }

@@ -73,9 +73,12 @@
 
 pub mod dynamics;
 pub mod error;
+pub mod integrate;
 pub mod kinematics;
 pub mod models;
 pub mod numeric;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod symbolic;
 
 pub use error::Error;

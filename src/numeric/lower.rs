@@ -479,7 +479,9 @@ impl Lowerer {
         if let Some(k) = by_coef
             .iter()
             .filter(|(_, n)| **n >= 2)
-            .max_by(|x, y| x.1.cmp(y.1).then_with(|| y.0.cmp_value(x.0)).then_with(|| y.0.to_string().cmp(&x.0.to_string())))
+            .max_by(|x, y| {
+                x.1.cmp(y.1).then_with(|| y.0.cmp_value(x.0)).then_with(|| y.0.to_string().cmp(&x.0.to_string()))
+            })
             .map(|(k, _)| k.clone())
         {
             let inv = k.recip().unwrap_or(Number::ONE);

@@ -8,6 +8,8 @@
 //!   no allocation per call, generic over [`Scalar`] (`f64` and [`Dual`]).
 //! - [`emit_rust`]: the same program as Rust source to include in another crate.
 //! - `jit` (cargo feature `jit`): the same program compiled to machine code at run time by Cranelift.
+//! - [`MechanicalSystem`]: the state derivative as an [`crate::integrate::OdeSystem`] with inputs as
+//!   functions of time and state; [`Energy`]: the model's energy along a trajectory.
 
 mod emit;
 #[cfg(feature = "jit")]
@@ -17,6 +19,7 @@ mod lower;
 mod rhs;
 mod scalar;
 mod solve;
+mod system;
 mod tape;
 
 pub use emit::{EmitOptions, emit_rust};
@@ -27,4 +30,5 @@ pub use lower::TapeOptions;
 pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
 pub use scalar::{Dual, Scalar};
 pub use solve::{Factorization, SolveInfo};
+pub use system::{Energy, InputFn, MechanicalSystem};
 pub use tape::{Instr, Tape, Workspace};

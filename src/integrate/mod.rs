@@ -1,0 +1,103 @@
+//! Integrators of ordinary differential equations `x' = f(t, x)`: they know an [`OdeSystem`] and nothing
+//! of mechanics.
+//!
+//! - [`ExplicitRk`]: fixed-step explicit Runge-Kutta methods given by their Butcher tableau ([`ExplicitRk::rk4`],
+//!   Heun, the midpoint rule, Ralston, Euler), allocation-free per step.
+//! - [`DormandPrince`]: the adaptive 5(4) pair with per-component tolerances, a PI step-size controller, a
+//!   step limit and its free fourth-order dense output.
+//! - [`Output`] and [`Event`]: record every k-th step or at given times; stop when a function of `t` and `x`
+//!   crosses zero, located to a tolerance.
+//! - [`Trajectory`]: times, states and named columns, with CSV out and back.
+//!
+//! A failed run returns a [`SimulationFailure`]: the typed error, the time and state where it happened, and
+//! the trajectory computed up to there.
+//!
+//! ```
+//! use symdyn::integrate::{ExplicitRk, FnSystem, Output};
+//! // x'' = -x from x = 1, x' = 0: x(t) = cos t.
+//! let mut sys = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| {
+//!     dx[0] = x[1];
+//!     dx[1] = -x[0];
+//!     Ok(())
+//! });
+//! let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0, 0.0], 1e-3, 1000, &Output::every(100), &mut [])?;
+//! let last = traj.state(traj.len() - 1);
+//! assert!((last[0] - 1f64.cos()).abs() < 1e-12);
+//! # Ok::<(), Box<symdyn::integrate::SimulationFailure>>(())
+//! ```
+
+mod dopri;
+mod observe;
+mod rk;
+mod trajectory;
+
+pub use dopri::{DormandPrince, Tolerance};
+pub use observe::{Direction, Event, EventFn, Output, SimulationFailure, Stop};
+pub use rk::ExplicitRk;
+pub use trajectory::Trajectory;
+
+use crate::Error;
+
+/// A system of ordinary differential equations `x' = f(t, x)` of fixed dimension.
+pub trait OdeSystem {
+    /// The dimension of `x`.
+    fn dim(&self) -> usize;
+    /// `f(t, x)` into `dx` (of length [`OdeSystem::dim`]).
+    ///
+    /// # Errors
+    /// Whatever the system cannot evaluate (a singular mass matrix, a non-finite state, ...).
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Error>;
+    /// Names of the state's components, for trajectories (`x0, x1, ...` unless the system knows better).
+    fn state_names(&self) -> Vec<String> {
+        (0..self.dim()).map(|i| format!("x{i}")).collect()
+    }
+}
+
+/// An [`OdeSystem`] from a closure.
+pub struct FnSystem<F> {
+    dim: usize,
+    f: F,
+    names: Option<Vec<String>>,
+}
+
+impl<F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), Error>> FnSystem<F> {
+    /// The system `x' = f(t, x)` of dimension `dim`.
+    pub fn new(dim: usize, f: F) -> FnSystem<F> {
+        FnSystem { dim, f, names: None }
+    }
+    /// The same with names for the state's components.
+    pub fn with_names(mut self, names: &[&str]) -> FnSystem<F> {
+        self.names = Some(names.iter().map(|s| s.to_string()).collect());
+        self
+    }
+}
+
+impl<F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), Error>> OdeSystem for FnSystem<F> {
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    #[inline]
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Error> {
+        (self.f)(t, x, dx)
+    }
+    fn state_names(&self) -> Vec<String> {
+        match &self.names {
+            Some(n) if n.len() == self.dim => n.clone(),
+            _ => (0..self.dim).map(|i| format!("x{i}")).collect(),
+        }
+    }
+}
+
+/// Checks an initial state against a system's dimension.
+pub(crate) fn check_initial(dim: usize, t0: f64, x0: &[f64]) -> Result<(), Error> {
+    if x0.len() != dim {
+        return Err(Error::LengthMismatch { what: "initial state", expected: dim, got: x0.len() });
+    }
+    if !t0.is_finite() {
+        return Err(Error::NonFiniteValue { what: "t0", index: 0, value: t0 });
+    }
+    if let Some(i) = x0.iter().position(|v| !v.is_finite()) {
+        return Err(Error::NonFiniteValue { what: "initial state", index: i, value: x0[i] });
+    }
+    Ok(())
+}

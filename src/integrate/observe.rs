@@ -1,0 +1,144 @@
+//! What a run records and what stops it: output requests, events, and the failure that keeps the
+//! trajectory computed before it.
+
+use super::trajectory::Trajectory;
+use crate::Error;
+
+/// Which samples a run records.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Output {
+    /// The initial state, every `k`-th step, and the final state.
+    Every(usize),
+    /// The states at exactly these times (sorted, within the run), computed by partial steps (fixed-step
+    /// methods) or the dense output (adaptive ones).
+    Times(Vec<f64>),
+}
+
+impl Output {
+    /// Every `k`-th step (`k = 0` is taken as 1).
+    pub fn every(k: usize) -> Output {
+        Output::Every(k.max(1))
+    }
+    /// At the given times.
+    pub fn at(times: &[f64]) -> Output {
+        Output::Times(times.to_vec())
+    }
+    pub(crate) fn check(&self, t0: f64, t1: f64) -> Result<(), Error> {
+        if let Output::Times(ts) = self {
+            let (lo, hi) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+            for (i, t) in ts.iter().enumerate() {
+                if !t.is_finite() || *t < lo || *t > hi || (i > 0 && (*t - ts[i - 1]) * (t1 - t0) < 0.0) {
+                    return Err(Error::InvalidOption {
+                        what: format!("output time {t} (times must be sorted and within [{t0}, {t1}])"),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Which zero crossings of an event function count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    /// From negative to positive.
+    Rising,
+    /// From positive to negative.
+    Falling,
+    /// Either way.
+    Both,
+}
+
+/// An event function `g(t, x)`.
+pub type EventFn<'a> = Box<dyn FnMut(f64, &[f64]) -> f64 + 'a>;
+
+/// An event: a function `g(t, x)` whose zero crossing is located (to `tolerance` in time) and recorded,
+/// and, when `terminal`, stops the run there.
+pub struct Event<'a> {
+    /// The event function.
+    pub g: EventFn<'a>,
+    /// Which crossings count.
+    pub direction: Direction,
+    /// Whether the run stops at the first crossing.
+    pub terminal: bool,
+    /// Time tolerance of the location.
+    pub tolerance: f64,
+}
+
+impl<'a> Event<'a> {
+    /// A terminal event on any crossing of `g`, located to 1e-12 s.
+    pub fn stop_when(g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Event<'a> {
+        Event { g: Box::new(g), direction: Direction::Both, terminal: true, tolerance: 1e-12 }
+    }
+    /// A recorded, non-terminal event on any crossing of `g`.
+    pub fn record_when(g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Event<'a> {
+        Event { g: Box::new(g), direction: Direction::Both, terminal: false, tolerance: 1e-12 }
+    }
+    /// The same with a direction.
+    pub fn direction(mut self, d: Direction) -> Event<'a> {
+        self.direction = d;
+        self
+    }
+    pub(crate) fn crossed(&self, before: f64, after: f64) -> bool {
+        match self.direction {
+            Direction::Rising => before < 0.0 && after >= 0.0,
+            Direction::Falling => before > 0.0 && after <= 0.0,
+            Direction::Both => (before < 0.0 && after >= 0.0) || (before > 0.0 && after <= 0.0),
+        }
+    }
+}
+
+impl std::fmt::Debug for Event<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Event({:?}, terminal: {}, tolerance: {})", self.direction, self.terminal, self.tolerance)
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stop {
+    /// It reached its final time.
+    Finished,
+    /// Terminal event `index` fired at time `t`.
+    Event {
+        /// Index of the event in the list given.
+        index: usize,
+        /// The located time.
+        t: f64,
+    },
+}
+
+/// A run that failed: the error, where it happened, and everything computed before.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulationFailure {
+    /// What went wrong.
+    pub error: Error,
+    /// The time of the last good state.
+    pub t: f64,
+    /// The last good state.
+    pub state: Vec<f64>,
+    /// The trajectory up to that point (the last good state included).
+    pub trajectory: Trajectory,
+}
+
+impl std::fmt::Display for SimulationFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let names = self.trajectory.state_names();
+        let pairs: Vec<String> = names.iter().zip(&self.state).map(|(n, v)| format!("{n}={v}")).collect();
+        write!(f, "simulation failed at t = {} from [{}]: {}", self.t, pairs.join(", "), self.error)
+    }
+}
+
+impl std::error::Error for SimulationFailure {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&self.error)
+    }
+}
+
+/// Builds the boxed failure, recording the last good state in the trajectory if it is not there yet.
+pub(crate) fn fail(error: Error, t: f64, x: &[f64], mut trajectory: Trajectory) -> Box<SimulationFailure> {
+    if trajectory.last().map(|(tl, _)| tl) != Some(t) {
+        trajectory.push(t, x);
+    }
+    Box::new(SimulationFailure { error, t, state: x.to_vec(), trajectory })
+}

@@ -1,0 +1,138 @@
+//! A compiled state derivative as an [`OdeSystem`], with inputs given as functions of time and state,
+//! and the model's energy compiled beside it for trajectories.
+
+use super::layout::{Layout, Parameters};
+use super::rhs::{RhsWorkspace, StateDerivative};
+use super::tape::{Tape, Workspace};
+use crate::Error;
+use crate::dynamics::Model;
+use crate::integrate::{OdeSystem, Trajectory};
+
+/// Inputs as a function of time and state: `r = inputs(t, x)`, written into `r`.
+pub type InputFn<'a> = Box<dyn FnMut(f64, &[f64], &mut [f64]) + 'a>;
+
+/// `x' = f(t, x, r(t, x), p)` for an integrator: a [`StateDerivative`] with bound parameters and inputs.
+///
+/// ```
+/// use symdyn::dynamics::kane;
+/// use symdyn::integrate::{ExplicitRk, Output};
+/// use symdyn::numeric::{MechanicalSystem, StateDerivative};
+/// let cp = symdyn::models::cart_pole();
+/// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+/// let p = rhs.layout().parameters_from(&cp.parameters())?;
+/// // Feedback F_c = -K x on the cart-pole (gains for illustration only).
+/// let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(|_t, x, r| r[0] = 2.0 * x[0] + 120.0 * x[1] + 4.0 * x[2] + 20.0 * x[3]);
+/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[0.0, 0.1, 0.0, 0.0], 1e-3, 1000, &Output::every(10), &mut []).unwrap();
+/// assert_eq!(traj.state_names(), ["x", "theta", "x'", "theta'"]);
+/// # Ok::<(), symdyn::Error>(())
+/// ```
+pub struct MechanicalSystem<'a> {
+    rhs: &'a StateDerivative,
+    params: &'a Parameters,
+    ws: RhsWorkspace,
+    r: Vec<f64>,
+    inputs: Option<InputFn<'a>>,
+}
+
+impl<'a> MechanicalSystem<'a> {
+    /// The system with every input zero.
+    pub fn new(rhs: &'a StateDerivative, params: &'a Parameters) -> MechanicalSystem<'a> {
+        MechanicalSystem { rhs, params, ws: rhs.workspace(), r: vec![0.0; rhs.layout().n_inputs()], inputs: None }
+    }
+    /// The same with inputs `r = f(t, x)` (in the layout's input order).
+    pub fn with_inputs(mut self, f: impl FnMut(f64, &[f64], &mut [f64]) + 'a) -> MechanicalSystem<'a> {
+        self.inputs = Some(Box::new(f));
+        self
+    }
+    /// The inputs at `(t, x)`.
+    pub fn inputs_at(&mut self, t: f64, x: &[f64]) -> Vec<f64> {
+        let mut r = vec![0.0; self.r.len()];
+        if let Some(f) = &mut self.inputs {
+            f(t, x, &mut r);
+        }
+        r
+    }
+}
+
+impl OdeSystem for MechanicalSystem<'_> {
+    fn dim(&self) -> usize {
+        self.rhs.layout().n_states()
+    }
+    #[inline]
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Error> {
+        if let Some(f) = &mut self.inputs {
+            f(t, x, &mut self.r);
+        }
+        self.rhs.eval(&mut self.ws, t, x, &self.r, self.params, dx)
+    }
+    fn state_names(&self) -> Vec<String> {
+        self.rhs.layout().state_names()
+    }
+}
+
+/// The total mechanical energy `K + V` of a model compiled over a layout's `[x; r; p; t]`.
+#[derive(Clone, Debug)]
+pub struct Energy {
+    layout: Layout,
+    tape: Tape,
+}
+
+impl Energy {
+    /// Compiles `model`'s kinetic plus potential energy for `layout` (the speeds of a Lagrange layout are
+    /// the coordinate rates, and the energy is taken in those).
+    ///
+    /// # Errors
+    /// [`Error::NoOrigin`] for a model with gravity and no origin; [`Error::UnboundSymbol`] when the
+    /// energy needs a symbol outside the layout.
+    pub fn new(model: &Model, layout: &Layout) -> Result<Energy, Error> {
+        let leaf = |e: &crate::symbolic::Expr| layout.leaf_slot(e);
+        let opts = super::lower::TapeOptions::default();
+        let v = model.potential_energy()?;
+        let try_with =
+            |k: crate::symbolic::Expr| super::lower::lower(&[k + &v], layout.n_compiled_inputs(), &leaf, &opts);
+        let tape = match try_with(model.kinetic_energy()?) {
+            Ok(t) => t,
+            Err(Error::UnboundSymbol { .. }) => try_with(model.kinetic_energy_of(true)?)?,
+            Err(e) => return Err(e),
+        };
+        Ok(Energy { layout: layout.clone(), tape })
+    }
+
+    /// The energy at one state.
+    ///
+    /// # Errors
+    /// Bad lengths, non-finite values or parameters of another layout.
+    pub fn at(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<f64, Error> {
+        self.layout.check_state(x)?;
+        if r.len() != self.layout.n_inputs() {
+            return Err(Error::LengthMismatch { what: "inputs", expected: self.layout.n_inputs(), got: r.len() });
+        }
+        let mut input: Vec<f64> = x.to_vec();
+        input.extend_from_slice(r);
+        input.extend_from_slice(p.check(&self.layout)?);
+        input.push(t);
+        let mut ws: Workspace<f64> = self.tape.workspace();
+        let mut out = [0.0];
+        self.tape.eval(&mut ws, &input, &mut out)?;
+        Ok(out[0])
+    }
+
+    /// The energy at every sample of a trajectory, the inputs taken from `inputs(t, x)`; as a column
+    /// `energy` it can be added with [`Trajectory::add_column`].
+    ///
+    /// # Errors
+    /// As for [`Energy::at`].
+    pub fn along(
+        &self,
+        traj: &Trajectory,
+        p: &Parameters,
+        mut inputs: impl FnMut(f64, &[f64]) -> Vec<f64>,
+    ) -> Result<Vec<f64>, Error> {
+        (0..traj.len())
+            .map(|i| {
+                let (t, x) = (traj.times()[i], traj.state(i));
+                self.at(t, x, &inputs(t, x), p)
+            })
+            .collect()
+    }
+}
