@@ -1,11 +1,14 @@
 //! The chapter's inverted pendulum on a cart, end to end: derived by Kane's method and by Lagrange's,
-//! printed as the chapter writes it, and checked against Newton-Euler at the chapter's parameter values.
+//! printed as the chapter writes it, checked against Newton-Euler at the chapter's parameter values, then
+//! compiled and simulated for 10 s by RK4 at h = 1 ms from theta = 0.1 rad (F_c = 0), written as CSV and
+//! plotted (SVG and PNG with the `plot` feature).
 //!
-//! `cargo run --release --example cart_pole`
+//! `cargo run --release --features plot --example cart_pole [-- --out DIR]` (default `target/cart_pole/`)
 
 use symdyn::dynamics::{Gravity, generalized_active_forces, generalized_effective_forces, kane, lagrange};
+use symdyn::integrate::{ExplicitRk, Output};
 use symdyn::models::cart_pole;
-use symdyn::numeric::StateDerivative;
+use symdyn::numeric::{Energy, MechanicalSystem, StateDerivative};
 
 fn main() -> Result<(), symdyn::Error> {
     let t0 = std::time::Instant::now();
@@ -69,5 +72,58 @@ fn main() -> Result<(), symdyn::Error> {
     }
     println!("largest disagreement: {worst:.1e}");
     println!("derivation (model, Kane and Lagrange): {:.3} ms", derive.as_secs_f64() * 1e3);
+
+    println!("\n== Simulation: RK4, h = 1 ms, 10 s, from theta = 0.1 rad at rest, F_c = 0");
+    let args: Vec<String> = std::env::args().collect();
+    let out = match args.iter().position(|a| a == "--out") {
+        Some(i) => std::path::PathBuf::from(args.get(i + 1).map(String::as_str).unwrap_or("target/cart_pole")),
+        None => std::path::PathBuf::from("target/cart_pole"),
+    };
+    let t = std::time::Instant::now();
+    let traj = ExplicitRk::rk4()
+        .integrate(
+            &mut MechanicalSystem::new(&kn, &p),
+            0.0,
+            &[0.0, 0.1, 0.0, 0.0],
+            1e-3,
+            10_000,
+            &Output::every(1),
+            &mut [],
+        )
+        .map_err(|f| f.error)?;
+    let sim_ms = t.elapsed().as_secs_f64() * 1e3;
+    let (_, x) = traj.last().expect("the run has samples");
+    let energy = Energy::new(&cp.model, kn.layout())?.along(&traj, &p, |_, _| vec![0.0])?;
+    println!("final state: x={:.12} theta={:.12} x'={:.12} theta'={:.12}", x[0], x[1], x[2], x[3]);
+    println!("energy drift: {:.3e} J", energy[energy.len() - 1] - energy[0]);
+    println!("simulated in {sim_ms:.2} ms ({} samples)", traj.len());
+    let mut traj = traj;
+    traj.add_column("energy", energy)?;
+    std::fs::create_dir_all(&out).map_err(|e| symdyn::Error::Io { reason: format!("{}: {e}", out.display()) })?;
+    let csv = out.join("cart_pole.csv");
+    let mut file = std::io::BufWriter::new(
+        std::fs::File::create(&csv).map_err(|e| symdyn::Error::Io { reason: format!("{}: {e}", csv.display()) })?,
+    );
+    traj.write_csv(&mut file)?;
+    println!("wrote {}", csv.display());
+    #[cfg(feature = "plot")]
+    {
+        // The energy's change is what is worth seeing: it is 1e-11 of a 4.9 J total.
+        let e = traj.column("energy")?;
+        let mut shown = traj.clone();
+        shown.add_column("E - E(0) [J]", e.iter().map(|v| v - e[0]).collect())?;
+        for ext in ["svg", "png"] {
+            let path = out.join(format!("cart_pole.{ext}"));
+            symdyn::plot::plot_columns(
+                &shown,
+                &["x", "theta", "x'", "theta'", "E - E(0) [J]"],
+                &path,
+                "cart-pole, RK4 h = 1 ms",
+            )?;
+            println!("wrote {}", path.display());
+        }
+    }
+    #[cfg(not(feature = "plot"))]
+    println!("plots: run with --features plot to write cart_pole.svg and cart_pole.png into {}", out.display());
     Ok(())
 }

@@ -172,5 +172,62 @@ fn main() -> Result<(), symdyn::Error> {
     }
     #[cfg(not(feature = "jit"))]
     println!("# backend=jit: run with --features jit");
+    rk4_runs()
+}
+
+/// The chapter's 10 s RK4 run of the cart-pole at h = 1 ms (40,000 state-derivative calls), recording
+/// every step, per back-end: median wall time of 11 runs.
+fn rk4_runs() -> Result<(), symdyn::Error> {
+    use symdyn::integrate::{ExplicitRk, FnSystem, OdeSystem, Output};
+    let cp = models::cart_pole();
+    let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+    let p = rhs.layout().parameters_from(&cp.parameters())?;
+    let rk4 = ExplicitRk::rk4();
+    let x0 = [0.0, 0.1, 0.0, 0.0];
+    fn run<S: OdeSystem>(rk4: &ExplicitRk, sys: &mut S, x0: &[f64]) -> f64 {
+        let mut times: Vec<f64> = (0..11)
+            .map(|_| {
+                let t = Instant::now();
+                let traj = rk4.integrate(sys, 0.0, x0, 1e-3, 10_000, &Output::every(1), &mut []).expect("runs");
+                let ms = t.elapsed().as_secs_f64() * 1e3;
+                black_box(traj.last());
+                ms
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        times[5]
+    }
+    let line = |b: &str, ms: f64| println!("rk4_run model=cart_pole backend={b} steps=10000 ms={ms:.3}");
+    line("tape", run(&rk4, &mut symdyn::numeric::MechanicalSystem::new(&rhs, &p), &x0));
+    let pv: [f64; 5] = p.values().try_into().expect("five parameters");
+    let mut emitted = FnSystem::new(4, |t, x: &[f64], dx: &mut [f64]| {
+        let (x, dx): (&[f64; 4], &mut [f64; 4]) = (x.try_into().expect("4"), dx.try_into().expect("4"));
+        if cart_pole_rs::rhs(t, x, &[0.0], &pv, dx).is_finite() {
+            Ok(())
+        } else {
+            Err(symdyn::Error::SingularMassMatrix { state: format!("{x:?}") })
+        }
+    });
+    line("rust", run(&rk4, &mut emitted, &x0));
+    #[cfg(feature = "jit")]
+    {
+        let jit = symdyn::numeric::JitStateDerivative::compile(&rhs)?;
+        let f = jit.function();
+        let mut input = [0.0; 11];
+        input[5..10].copy_from_slice(&pv);
+        let mut out = [0.0; 6];
+        let mut compiled = FnSystem::new(4, |t, x: &[f64], dx: &mut [f64]| {
+            input[..4].copy_from_slice(x);
+            input[10] = t;
+            f.call(&input, &mut out)?;
+            if out[4] > 0.0 && out[5] > 0.0 {
+                dx.copy_from_slice(&out[..4]);
+                Ok(())
+            } else {
+                Err(symdyn::Error::SingularMassMatrix { state: format!("{x:?}") })
+            }
+        });
+        line("jit", run(&rk4, &mut compiled, &x0));
+    }
     Ok(())
 }

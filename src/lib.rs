@@ -12,6 +12,9 @@
 //!
 //! ## The cart-pole of the textbook chapter, end to end
 //!
+//! The problem (figure, symbols, values, sign conventions, results) is stated in the repository's
+//! `docs/cart-pole.md`.
+//!
 //! ```
 //! use symdyn::dynamics::{Body, Gravity, Load, ModelBuilder, kane, lagrange};
 //! use symdyn::kinematics::{Dyadic, Frame, Point};

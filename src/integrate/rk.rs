@@ -114,7 +114,9 @@ impl ExplicitRk {
         self.order
     }
 
-    /// One step of size `h` from `(t, x)` into `out`.
+    /// One step of size `h` from `(t, x)` into `out`: each stage's state and the update in one pass over
+    /// the components (no copies: on a four-state system a copy is a library call that costs as much as
+    /// the arithmetic).
     #[inline]
     fn step<S: OdeSystem + ?Sized>(
         &self,
@@ -129,28 +131,27 @@ impl ExplicitRk {
         let s = self.b.len();
         let mut next = 0;
         for i in 0..s {
-            st.y.copy_from_slice(x);
+            let first = next;
             while next < self.a.len() && self.a[next].0 == i {
-                let (_, j, aij) = self.a[next];
-                let ha = h * aij;
-                let kj = &st.k[j * n..(j + 1) * n];
-                for (y, k) in st.y.iter_mut().zip(kj) {
-                    *y += ha * k;
-                }
                 next += 1;
             }
-            let (_, rest) = st.k.split_at_mut(i * n);
+            let row = &self.a[first..next];
+            let (done, rest) = st.k.split_at_mut(i * n);
+            for e in 0..n {
+                let mut acc = 0.0;
+                for &(_, j, aij) in row {
+                    acc += aij * done[j * n + e];
+                }
+                st.y[e] = x[e] + h * acc;
+            }
             sys.rhs(t + self.c[i] * h, &st.y, &mut rest[..n])?;
         }
-        out.copy_from_slice(x);
-        for (i, bi) in self.b.iter().enumerate() {
-            if *bi == 0.0 {
-                continue;
+        for e in 0..n {
+            let mut acc = 0.0;
+            for (i, bi) in self.b.iter().enumerate() {
+                acc += bi * st.k[i * n + e];
             }
-            let hb = h * bi;
-            for (o, k) in out.iter_mut().zip(&st.k[i * n..(i + 1) * n]) {
-                *o += hb * k;
-            }
+            out[e] = x[e] + h * acc;
         }
         Ok(())
     }

@@ -1,5 +1,5 @@
 //! The n-link planar pendulum of uniform rods on a cart, exactly as the anchors define it
-//! (`../shared/anchors/README.md`, problem 2): rod `i` is `B_{i-1}` rotated through `-q_i` about `n_z`
+//! (the n-link problem of the comparisons, `compare/sympy_nlink.py`): rod `i` is `B_{i-1}` rotated through `-q_i` about `n_z`
 //! (relative joint angles, all zero upright), joint points `P_i = P_{i-1} + l_i b_i,y`, mass centers at
 //! the rods' middles, central inertia `(m_i l_i^2 / 12)(b_x b_x + b_z b_z)`, force `F n_x` on the cart.
 

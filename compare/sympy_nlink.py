@@ -1,0 +1,64 @@
+"""sympy.physics.mechanics on the n-link pendulum on a cart, as symdyn::models::n_pendulum_cart builds it.
+
+Rod i is frame B_i, B_{i-1} rotated by -q_i about n_z (relative angles, all zero upright); joint points
+P_i = P_{i-1} + l_i b_i,y; mass centers at mid-rod; central inertia m_i l_i^2 / 12 about b_x and b_z; the
+cart a particle of mass m_A at x n_x with the force F n_x; gravity -g n_y. Speeds u = q'.
+
+Usage: python compare/sympy_nlink.py 1 2 4 6 8 10
+Each n runs in a fresh process; prints the Kane derivation seconds (model building included) and the
+count_ops of the (n+1)^2 entries of M and the n+1 of f, before and after sympy's cse.
+"""
+
+import subprocess
+import sys
+import time
+
+
+def derive(n):
+    import sympy as sm
+    import sympy.physics.mechanics as me
+
+    t0 = time.perf_counter()
+    x = me.dynamicsymbols("x")
+    q = list(me.dynamicsymbols(f"q1:{n + 1}"))
+    u = list(me.dynamicsymbols(f"u0:{n + 1}"))
+    f_in = me.dynamicsymbols("F")
+    m_a, g = sm.symbols("m_A g")
+    m = sm.symbols(f"m1:{n + 1}")
+    lengths = sm.symbols(f"l1:{n + 1}")
+    frame_n = me.ReferenceFrame("N")
+    origin = me.Point("O")
+    origin.set_vel(frame_n, 0)
+    cart = origin.locatenew("A", x * frame_n.x)
+    cart.set_vel(frame_n, x.diff() * frame_n.x)
+    bodies = [me.Particle("Pa", cart, m_a)]
+    loads = [(cart, f_in * frame_n.x - m_a * g * frame_n.y)]
+    parent, joint = frame_n, cart
+    for i in range(n):
+        rod = parent.orientnew(f"B{i + 1}", "Axis", (-q[i], frame_n.z))
+        center = joint.locatenew(f"G{i + 1}", lengths[i] / 2 * rod.y)
+        center.v2pt_theory(joint, frame_n, rod)
+        tip = joint.locatenew(f"P{i + 1}", lengths[i] * rod.y)
+        tip.v2pt_theory(joint, frame_n, rod)
+        izz = m[i] * lengths[i] ** 2 / 12
+        bodies.append(me.RigidBody(f"R{i + 1}", center, rod, m[i], (me.inertia(rod, izz, 0, izz), center)))
+        loads.append((center, -m[i] * g * frame_n.y))
+        parent, joint = rod, tip
+    coords = [x] + q
+    kane = me.KanesMethod(frame_n, q_ind=coords, u_ind=u, kd_eqs=[c.diff() - s for c, s in zip(coords, u)])
+    kane.kanes_equations(bodies, loads)
+    mass, forcing = kane.mass_matrix, kane.forcing
+    seconds = time.perf_counter() - t0
+    entries = list(mass) + list(forcing)
+    before = sum(sm.count_ops(e) for e in entries)
+    replacements, reduced = sm.cse(entries)
+    after = sum(sm.count_ops(r) for _, r in replacements) + sum(sm.count_ops(e) for e in reduced)
+    print(f"sympy_nlink n={n} kane_s={seconds:.4f} ops={before} ops_after_cse={after}", flush=True)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "--one":
+        derive(int(sys.argv[2]))
+    else:
+        for arg in sys.argv[1:] or ["1", "2", "4"]:
+            subprocess.run([sys.executable, __file__, "--one", arg], check=True, timeout=600)
