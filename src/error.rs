@@ -281,4 +281,20 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// A simple rotation's axis moves in the parent frame.
+    #[error(
+        "the rotation axis of frame `{frame}` is not fixed in `{parent}`: give an axis with constant components in `{parent}`"
+    )]
+    AxisNotFixed {
+        /// The new frame.
+        frame: String,
+        /// Its parent.
+        parent: String,
+    },
+    /// A matrix given as a rotation is not orthonormal.
+    #[error("{what} is not orthonormal (M Mᵀ ≠ I)")]
+    NotOrthonormal {
+        /// Which matrix.
+        what: String,
+    },
 }

@@ -79,3 +79,47 @@ fn wrong_lengths() {
     assert!(matches!(ev.eval_leaves(&[], &mut out), Err(Error::LengthMismatch { .. })));
     assert!(matches!(ev.eval_leaves(&[1.0], &mut []), Err(Error::LengthMismatch { .. })));
 }
+
+#[test]
+fn powers_at_the_edges_of_i64_and_of_size() {
+    use symdyn::symbolic::Expr;
+    assert_eq!(Expr::int(1).powi(i64::MIN), Expr::one());
+    assert_eq!(Expr::int(-1).powi(i64::MIN), Expr::one());
+    assert_eq!(Expr::int(-1).powi(i64::MAX), Expr::int(-1));
+    assert_eq!(Expr::int(0).powi(0), Expr::one());
+    assert!(Expr::int(0).powi(-3).is_undefined());
+    // 2^(i64::MIN) is no division by zero: it is too large an exact number, said so, and returned at once.
+    let t = std::time::Instant::now();
+    for e in [Expr::int(2).powi(i64::MIN), Expr::int(3).powi(1_000_000), Expr::int(3).powi(100_000_000)] {
+        match e.eval(&symdyn::symbolic::Bindings::new()) {
+            Err(symdyn::Error::Undefined { reason }) => assert!(reason.contains("65,536 bits"), "{reason}"),
+            other => panic!("{other:?}"),
+        }
+    }
+    assert!(t.elapsed().as_secs_f64() < 1.0);
+    // Within the limit, exact.
+    assert_eq!(Expr::int(3).powi(40).to_string(), "12157665459056928801");
+    assert_eq!(Expr::rational(2, 3).powi(-3).to_string(), "27/8");
+}
+
+#[test]
+fn zero_and_one_are_one_shared_node() {
+    use symdyn::symbolic::Expr;
+    assert_eq!(Expr::zero().id(), Expr::zero().id());
+    assert_eq!(Expr::one().id(), Expr::int(1).id());
+}
+
+#[test]
+fn expanding_a_huge_power_is_a_limit_error_not_an_abort() {
+    use symdyn::symbolic::{Limits, Symbol};
+    let (a, b) = (Symbol::constant("a").expr(), Symbol::constant("b").expr());
+    let lim = Limits { max_terms: 1000 };
+    for k in [1i64 << 40, 1 << 61, i64::MAX] {
+        let e = (&a + &b).powi(k);
+        assert!(matches!(e.expand_with(&lim), Err(symdyn::Error::LimitExceeded { pass: "expand", .. })), "{k}");
+        let s = a.sin().powi(k);
+        assert!(matches!(s.trig_reduce_with(&lim), Err(symdyn::Error::LimitExceeded { .. })), "trig {k}");
+    }
+    // Within the limit it still expands.
+    assert_eq!((&a + &b).powi(2).expand_with(&lim).unwrap().to_string(), "a^2 + 2*a*b + b^2");
+}

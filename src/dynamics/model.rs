@@ -194,27 +194,24 @@ impl ModelBuilder {
         let to_u: Vec<(Expr, Expr)> =
             if rates { Vec::new() } else { qdot.iter().cloned().zip(kinematic.iter().cloned()).collect() };
         // After the substitution, each measure number is simplified: w = W(q) W(q)^-1 u must come out as u.
-        let in_u = |v: &Vector| {
-            if to_u.is_empty() {
-                v.clone()
-            } else {
-                let s = v.subs(&to_u);
-                s.map(|e| e.simplify().unwrap_or_else(|_| e.clone()))
-            }
+        // A simplification that hits its limit is reported, not swallowed: the unsimplified form would
+        // still be right, but `w = u` would silently not come out and every later step would pay for it.
+        let in_u = |v: &Vector| -> Result<Vector, Error> {
+            if to_u.is_empty() { Ok(v.clone()) } else { v.subs(&to_u).try_map(|e| e.simplify()) }
         };
 
         let mut bodies = Vec::with_capacity(self.bodies.len());
         for b in &self.bodies {
             let cm = b.mass_center();
             let velocity_qdot = cm.vel(&n)?;
-            let velocity = in_u(&velocity_qdot);
-            let acceleration = in_u(&velocity.dt(&n)?);
+            let velocity = in_u(&velocity_qdot)?;
+            let acceleration = in_u(&velocity.dt(&n)?)?;
             let partial_velocities = partial_velocities(&velocity, &speeds, &n)?;
             let (ang_vel, ang_vel_qdot, ang_acc, partial_ang_vels) = match b {
                 Body::Rigid(r) => {
                     let wq = r.frame.ang_vel_in(&n)?;
-                    let w = in_u(&wq);
-                    let alpha = in_u(&w.dt(&n)?);
+                    let w = in_u(&wq)?;
+                    let alpha = in_u(&w.dt(&n)?)?;
                     let pw = crate::kinematics::partial_velocities(&w, &speeds, &n)?;
                     (Some(w), Some(wq), Some(alpha), pw)
                 }
@@ -238,7 +235,7 @@ impl ModelBuilder {
                 Load::Force { point, .. } => point.vel(&n)?,
                 Load::Torque { frame, .. } => frame.ang_vel_in(&n)?,
             };
-            let partials = partial_velocities(&in_u(&vq), &speeds, &n)?;
+            let partials = partial_velocities(&in_u(&vq)?, &speeds, &n)?;
             let partials_qdot = partial_velocities(&vq, &qdot, &n)?;
             loads.push(LoadKinematics { load: l.clone(), partials, partials_qdot });
         }

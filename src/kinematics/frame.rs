@@ -253,7 +253,7 @@ impl Frame {
     ) -> Result<Frame, Error> {
         let (rotation, dcm, w): (Rotation, Mat3, [Expr; 3]) = match &orientation {
             Orientation::Axis { axis, angle } => {
-                let l = axis.components_in(self)?;
+                let l = unit_axis(axis.components_in(self)?, &name, self)?;
                 let w = std::array::from_fn(|i| &l[i] * angle.dt());
                 (Rotation::Axis(l.clone(), angle.clone()), axis_dcm(&l, angle), w)
             }
@@ -264,10 +264,11 @@ impl Frame {
                 body_fixed(&seq, &a)
             }
             Orientation::Dcm(m) => {
+                check_orthonormal(m, &name)?;
                 let w = ang_vel_from_dcm(m);
                 (Rotation::General, m.clone(), w)
             }
-            Orientation::Quaternion(q) => quaternion(q),
+            Orientation::Quaternion(q) => quaternion(&unit_quaternion(q, &name)?),
         };
         let ang_vel = given.unwrap_or(AngularVelocity::InChild(w));
         Ok(Frame::make(name, Some(Link { parent: self.clone(), rotation, dcm, ang_vel })))
@@ -442,6 +443,88 @@ fn body_fixed(seq: &[usize; 3], q: &[Expr; 3]) -> (Rotation, Mat3, [Expr; 3]) {
     let t3 = scaled(2);
     let w = std::array::from_fn(|i| Expr::sum(&[t1[i].clone(), t2[i].clone(), t3[i].clone()]));
     (Rotation::General, dcm, w)
+}
+
+/// Values of the free symbols of `exprs` at two pseudo-random points, for numeric checks.
+fn sample_points(exprs: &[Expr]) -> Vec<crate::symbolic::Bindings> {
+    let leaves = crate::symbolic::free_symbols_many(exprs);
+    (0..2)
+        .map(|k| {
+            let mut b = crate::symbolic::Bindings::new();
+            for (i, leaf) in leaves.iter().enumerate() {
+                let v = 0.37 + 0.71 * ((i * 7 + k * 13) % 11) as f64 / 11.0;
+                let _ = b.set_leaf(leaf, v);
+            }
+            b
+        })
+        .collect()
+}
+
+/// The axis of a simple rotation as a unit vector of constant components in the parent: a zero axis and an
+/// axis that moves in the parent are errors (the angular velocity would be wrong); any other length is
+/// normalized.
+fn unit_axis(l: [Expr; 3], name: &str, parent: &Frame) -> Result<[Expr; 3], Error> {
+    if l.iter().all(Expr::is_zero) {
+        return Err(Error::ZeroVector { what: format!("the rotation axis of frame `{name}`") });
+    }
+    if l.iter().any(Expr::is_time_dependent) {
+        return Err(Error::AxisNotFixed { frame: name.to_string(), parent: parent.name().to_string() });
+    }
+    let n2 = Expr::sum(&[l[0].powi(2), l[1].powi(2), l[2].powi(2)]).trig_reduce()?;
+    if n2.is_one() {
+        return Ok(l);
+    }
+    if let Some(n) = n2.as_number()
+        && n.is_zero()
+    {
+        return Err(Error::ZeroVector { what: format!("the rotation axis of frame `{name}`") });
+    }
+    let inv = n2.powr(-1, 2);
+    Ok(l.map(|c| c * &inv))
+}
+
+/// A direction cosine matrix must be orthonormal: `M Mᵀ = I`, checked exactly where the entries reduce
+/// to numbers and numerically at sample values of their symbols otherwise.
+fn check_orthonormal(m: &Mat3, name: &str) -> Result<(), Error> {
+    let mut products = Vec::with_capacity(9);
+    for i in 0..3 {
+        for j in 0..3 {
+            products.push(Expr::sum(&[&m[(i, 0)] * &m[(j, 0)], &m[(i, 1)] * &m[(j, 1)], &m[(i, 2)] * &m[(j, 2)]]));
+        }
+    }
+    for b in sample_points(&products) {
+        for (k, p) in products.iter().enumerate() {
+            let want = if k % 4 == 0 { 1.0 } else { 0.0 };
+            match p.eval(&b) {
+                Ok(v) if (v - want).abs() <= 1e-9 => {}
+                _ => {
+                    return Err(Error::NotOrthonormal {
+                        what: format!("the direction cosine matrix of frame `{name}`"),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A rotation quaternion of unit length: zero is an error, any other length is normalized.
+fn unit_quaternion(q: &[Expr; 4], name: &str) -> Result<[Expr; 4], Error> {
+    let zero = || Error::ZeroVector { what: format!("the quaternion of frame `{name}`") };
+    if q.iter().all(Expr::is_zero) {
+        return Err(zero());
+    }
+    let n2 = Expr::sum(&[q[0].powi(2), q[1].powi(2), q[2].powi(2), q[3].powi(2)]).trig_reduce()?;
+    if n2.is_one() {
+        return Ok(q.clone());
+    }
+    for b in sample_points(std::slice::from_ref(&n2)) {
+        if n2.eval(&b).map(|v| v.abs() < 1e-300).unwrap_or(true) {
+            return Err(zero());
+        }
+    }
+    let inv = n2.powr(-1, 2);
+    Ok(q.clone().map(|c| c * &inv))
 }
 
 fn quaternion(q: &[Expr; 4]) -> (Rotation, Mat3, [Expr; 3]) {

@@ -254,6 +254,18 @@ impl Vector {
         v.cleaned()
     }
 
+    /// Applies a fallible `f` to every measure number.
+    ///
+    /// # Errors
+    /// The first error of `f`.
+    pub fn try_map(&self, mut f: impl FnMut(&Expr) -> Result<Expr, Error>) -> Result<Vector, Error> {
+        let mut v = Vector::zero();
+        for (g, c) in &self.terms {
+            v.push(g, &[f(&c[0])?, f(&c[1])?, f(&c[2])?], None);
+        }
+        Ok(v.cleaned())
+    }
+
     /// Substitutes in every measure number.
     pub fn subs(&self, pairs: &[(Expr, Expr)]) -> Vector {
         let mut v = Vector::zero();

@@ -20,13 +20,15 @@ impl Expr {
     pub fn int(n: i64) -> Expr {
         Expr::number(Number::int(n))
     }
-    /// Zero.
+    /// Zero (one shared node for the life of the process: no interning on every call).
     pub fn zero() -> Expr {
-        Expr::int(0)
+        static ZERO: std::sync::LazyLock<Expr> = std::sync::LazyLock::new(|| Expr::int(0));
+        ZERO.clone()
     }
-    /// One.
+    /// One (shared, like [`Expr::zero`]).
     pub fn one() -> Expr {
-        Expr::int(1)
+        static ONE: std::sync::LazyLock<Expr> = std::sync::LazyLock::new(|| Expr::int(1));
+        ONE.clone()
     }
     /// The exact rational `num/den` (undefined when `den` is zero).
     pub fn rational(num: i64, den: i64) -> Expr {
@@ -412,11 +414,33 @@ fn intern_mul(c: Number, fs: Vec<(Expr, Number)>) -> Expr {
     intern(Node::Mul(c, fs.into_boxed_slice()))
 }
 
+/// The most bits an exact power may take (numerator and denominator together).
+pub(crate) const MAX_EXACT_POWER_BITS: u64 = 1 << 16;
+/// The reason an exact power past [`MAX_EXACT_POWER_BITS`] is undefined.
+pub(crate) const POWER_TOO_LARGE: &str = "an exact power of more than 65,536 bits (use a float base)";
+
 fn pow_number(n: &Number, e: &Number) -> Expr {
     if !n.is_exact() || !e.is_exact() {
         return Expr::float(n.to_f64().powf(e.to_f64()));
     }
     if let Some(k) = e.as_i64() {
+        // 1^k and (-1)^k for any k, i64::MIN included; 0^k; then a size limit before any big arithmetic.
+        if n.is_one() {
+            return Expr::one();
+        }
+        if n.is_minus_one() {
+            return if k % 2 == 0 { Expr::one() } else { Expr::int(-1) };
+        }
+        if n.is_zero() {
+            return match k.cmp(&0) {
+                std::cmp::Ordering::Less => Expr::undefined(DIV_ZERO),
+                std::cmp::Ordering::Equal => Expr::one(),
+                std::cmp::Ordering::Greater => Expr::zero(),
+            };
+        }
+        if (n.bit_size() as u128) * (k.unsigned_abs() as u128) > MAX_EXACT_POWER_BITS as u128 {
+            return Expr::undefined(POWER_TOO_LARGE);
+        }
         return match n.powi(k) {
             Some(v) => Expr::number(v),
             None => Expr::undefined(DIV_ZERO),

@@ -247,6 +247,17 @@ impl Number {
         Some(acc)
     }
 
+    /// Bits of the numerator plus bits of the denominator (at least 1); 64 for a float.
+    pub fn bit_size(&self) -> u64 {
+        match self {
+            Number::Small(a, b) => {
+                (128 - a.unsigned_abs().leading_zeros() - b.unsigned_abs().leading_zeros()).max(1) as u64
+            }
+            Number::Big(r) => (r.numer().bits() + r.denom().bits()).max(1),
+            Number::Float(_) => 64,
+        }
+    }
+
     /// The exact `q`-th root of a non-negative small rational, when it exists.
     pub fn exact_root(&self, q: u32) -> Option<Number> {
         let (n, d) = self.as_small_rational()?;

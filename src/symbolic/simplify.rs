@@ -41,9 +41,20 @@ fn addends(e: &Expr) -> Vec<Expr> {
 fn distribute(c: &Number, factors: &[(Expr, Number)], limits: &Limits) -> Result<Expr, Error> {
     let mut plain = ProductBuilder::with_coeff(c.clone());
     let mut sums: Vec<&Expr> = Vec::new();
+    // The multiplied-out size is known before anything is built: refuse a power that would pass the limit
+    // rather than allocate for it ((a + b)^(2^40) would otherwise ask for terabytes).
+    let mut size: usize = 1;
     for (b, k) in factors {
         match (b.node(), k.as_i64()) {
-            (Node::Add(..), Some(n)) if n > 0 => sums.extend(std::iter::repeat_n(b, n as usize)),
+            (Node::Add(_, ts), Some(n)) if n > 0 => {
+                let parts = ts.len() + usize::from(!matches!(b.node(), Node::Add(c, _) if c.is_zero()));
+                let n32 = u32::try_from(n).unwrap_or(u32::MAX);
+                size = size.saturating_mul(parts.saturating_pow(n32));
+                if size > limits.max_terms {
+                    return Err(Error::LimitExceeded { pass: "expand", limit: limits.max_terms });
+                }
+                sums.extend(std::iter::repeat_n(b, n as usize));
+            }
             _ => plain.push(b, k),
         }
     }
