@@ -11,9 +11,11 @@ use symdyn::models::{cart_pole, n_pendulum_cart};
 use symdyn::numeric::StateDerivative;
 
 #[allow(dead_code)]
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/cart_pole.rs"]
 mod cart_pole_rs;
 #[allow(dead_code)]
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/n_pendulum_cart_10.rs"]
 mod npc10;
 

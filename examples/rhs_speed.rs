@@ -18,21 +18,27 @@ use symdyn::models;
 use symdyn::numeric::{Parameters, StateDerivative};
 
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/cart_pole.rs"]
 mod cart_pole_rs;
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/n_pendulum_cart_1.rs"]
 mod npc1;
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/n_pendulum_cart_10.rs"]
 mod npc10;
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/n_pendulum_cart_20.rs"]
 mod npc20;
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/n_pendulum_cart_3.rs"]
 mod npc3;
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/n_pendulum_cart_5.rs"]
 mod npc5;
 

@@ -297,4 +297,25 @@ pub enum Error {
         /// Which matrix.
         what: String,
     },
+    /// A generalized speed's definition uses something other than coordinates, their rates, constants and
+    /// time.
+    #[error(
+        "the definition of speed `{speed}` uses `{leaf}`: a speed is linear in the coordinate rates, with coefficients in the coordinates, constants and time"
+    )]
+    InvalidSpeedDefinition {
+        /// The speed.
+        speed: String,
+        /// The offending leaf.
+        leaf: String,
+    },
+    /// A body's motion or mass depends on a function of time that is not a declared coordinate.
+    #[error(
+        "body `{body}` depends on `{name}`, a function of time that is not a coordinate of the model: declare it with `ModelBuilder::coordinates`"
+    )]
+    UndeclaredTimeFunction {
+        /// The leaf.
+        name: String,
+        /// The body.
+        body: String,
+    },
 }

@@ -141,3 +141,47 @@ fn newton_euler_loads_on_no_body() {
     let bad = symdyn::dynamics::NewtonEuler::new(&cp.model);
     assert!(matches!(bad.prepare(), Err(Error::NotSquare { .. })));
 }
+
+#[test]
+fn speed_definitions_with_second_derivatives_coordinates_or_inputs_are_refused() {
+    let (n, o, x, m) = setup();
+    let p = o.locate("P", n.x() * x.expr());
+    let u = Symbol::speed("u");
+    let base = || ModelBuilder::new(&n).coordinates(std::slice::from_ref(&x)).body(Body::particle("P", &p, m.expr()));
+    assert_eq!(
+        base().speeds(&[(u.clone(), x.dt_n(1) + x.dt_n(2))]).build().unwrap_err(),
+        Error::InvalidSpeedDefinition { speed: "u".into(), leaf: "x''".into() }
+    );
+    let r = Symbol::input("r");
+    assert_eq!(
+        base().speeds(&[(u.clone(), x.dt_n(1) + r.expr())]).build().unwrap_err(),
+        Error::InvalidSpeedDefinition { speed: "u".into(), leaf: "r".into() }
+    );
+    let y = Symbol::coordinate("y");
+    assert_eq!(base().speeds(&[(y.clone(), x.dt_n(1))]).build().unwrap_err(), Error::NotASpeed { name: "y".into() });
+    assert_eq!(base().speeds(&[(r, x.dt_n(1))]).build().unwrap_err(), Error::NotASpeed { name: "r".into() });
+    assert!(base().speeds(&[(u, x.dt_n(1) * 2)]).build().is_ok());
+}
+
+#[test]
+fn a_body_on_an_undeclared_function_of_time_is_refused() {
+    let (n, o, x, m) = setup();
+    let z = Symbol::coordinate("z"); // a coordinate, but not one of the model's
+    let p = o.locate("P", n.x() * x.expr() + n.y() * z.expr());
+    let err = ModelBuilder::new(&n).coordinates(std::slice::from_ref(&x)).body(Body::particle("P", &p, m.expr())).build();
+    assert_eq!(err.unwrap_err(), Error::UndeclaredTimeFunction { name: "z'".into(), body: "P".into() });
+}
+
+#[test]
+fn two_symbols_that_print_alike_are_refused() {
+    let (n, o, x, m) = setup();
+    let other_m = Symbol::constant("m");
+    let p = o.locate("P", n.x() * x.expr());
+    let q = p.locate("Q", n.y() * Expr::int(1));
+    let err = ModelBuilder::new(&n)
+        .coordinates(std::slice::from_ref(&x))
+        .body(Body::particle("P", &p, m.expr()))
+        .body(Body::particle("Q", &q, other_m.expr()))
+        .build();
+    assert_eq!(err.unwrap_err(), Error::AmbiguousName { name: "m".into() });
+}

@@ -8,16 +8,22 @@ use symdyn::dynamics::kane;
 use symdyn::models;
 use symdyn::numeric::StateDerivative;
 
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/cart_pole.rs"]
 mod cart_pole_rs;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/n_pendulum_cart_1.rs"]
 mod npc1;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/n_pendulum_cart_10.rs"]
 mod npc10;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/n_pendulum_cart_20.rs"]
 mod npc20;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/n_pendulum_cart_3.rs"]
 mod npc3;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/n_pendulum_cart_5.rs"]
 mod npc5;
 

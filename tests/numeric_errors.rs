@@ -64,22 +64,8 @@ fn unknown_missing_and_ambiguous_parameters() {
     assert!(matches!(l.bind().set("mass", 1.0).finish(), Err(Error::UnknownParameter { name, .. }) if name == "mass"));
     assert_eq!(l.bind().set("m_A", 10.0).finish().unwrap_err(), Error::MissingParameter { name: "m_B".into() });
     assert!(matches!(l.bind().set(&cp.g, f64::NAN).finish(), Err(Error::NonFiniteValue { what: "parameter", .. })));
-    // Two different symbols that print alike cannot be bound by that name.
-    let (a1, a2, x) = (Symbol::constant("a"), Symbol::constant("a"), Symbol::coordinate("x"));
-    let n = Frame::newtonian("N");
-    let o = Point::fixed_in("O", &n);
-    let p = o.locate("P", n.x() * x.expr());
-    let model = ModelBuilder::new(&n)
-        .coordinates(&[x])
-        .body(Body::particle("P", &p, a1.expr() + a2.expr() * 2))
-        .constants(&[a1.clone(), a2.clone()])
-        .build()
-        .unwrap();
-    let rhs2 = StateDerivative::new(&kane(&model).unwrap()).unwrap();
-    assert_eq!(rhs2.layout().bind().set("a", 1.0).finish().unwrap_err(), Error::AmbiguousName { name: "a".into() });
-    let ok = rhs2.layout().bind().set(&a1, 1.0).set(&a2, 3.0).finish().unwrap();
-    let (m, _, _) = rhs2.mass_matrix_and_forcing(0.0, &[0.0, 0.0], &[], &ok).unwrap();
-    assert_eq!(m, vec![7.0]);
+    // Two different symbols that print alike are refused when the model is built
+    // (tests/dynamics_errors.rs), so binding by name is never ambiguous.
 }
 
 #[test]

@@ -229,6 +229,7 @@ impl ModelBuilder {
                 partial_ang_vels,
             });
         }
+        check_time_functions(&bodies, &self.coordinates)?;
         let mut loads = Vec::with_capacity(self.loads.len());
         for l in &self.loads {
             let vq = match l {
@@ -239,6 +240,7 @@ impl ModelBuilder {
             let partials_qdot = partial_velocities(&vq, &qdot, &n)?;
             loads.push(LoadKinematics { load: l.clone(), partials, partials_qdot });
         }
+        check_names(&self, &bodies, &loads, &speeds)?;
         Ok(Model {
             newtonian: n,
             origin: self.origin,
@@ -258,6 +260,71 @@ impl ModelBuilder {
     }
 }
 
+fn vector_leaves(v: &Vector) -> Vec<Expr> {
+    let all: Vec<Expr> = v.terms().iter().flat_map(|(_, c)| c.iter().cloned()).collect();
+    crate::symbolic::free_symbols_many(&all)
+}
+
+/// Every function of time a body's motion or mass depends on must be a declared coordinate: anything
+/// else would derive, then fail at evaluation with a message that points elsewhere.
+fn check_time_functions(bodies: &[BodyKinematics], coords: &[Symbol]) -> Result<(), Error> {
+    for b in bodies {
+        let mut leaves = vector_leaves(&b.velocity_qdot);
+        if let Some(w) = &b.ang_vel_qdot {
+            leaves.extend(vector_leaves(w));
+        }
+        leaves.extend(b.body.mass().free_symbols());
+        for leaf in leaves {
+            let (s, _) = leaf.as_symbol().expect("free symbols are leaves");
+            if s.kind().is_function_of_time() && !coords.contains(s) {
+                return Err(Error::UndeclaredTimeFunction { name: leaf.to_string(), body: b.body.name().into() });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Two different symbols that print alike would be indistinguishable in printed equations and in
+/// binding by name: refused at build.
+fn check_names(
+    m: &ModelBuilder,
+    bodies: &[BodyKinematics],
+    loads: &[LoadKinematics],
+    speeds: &[Expr],
+) -> Result<(), Error> {
+    let mut leaves: Vec<Expr> = m.coordinates.iter().map(Symbol::expr).collect();
+    leaves.extend(m.constants.iter().map(Symbol::expr));
+    leaves.extend(m.inputs.iter().map(Symbol::expr));
+    leaves.extend(speeds.iter().cloned());
+    for b in bodies {
+        leaves.extend(vector_leaves(&b.velocity_qdot));
+        leaves.extend(b.body.mass().free_symbols());
+        if let (Body::Rigid(r), Some(w)) = (&b.body, &b.ang_vel_qdot) {
+            leaves.extend(vector_leaves(w));
+            leaves.extend(r.inertia.terms_leaves());
+        }
+    }
+    for l in loads {
+        match &l.load {
+            Load::Force { force, .. } => leaves.extend(vector_leaves(force)),
+            Load::Torque { torque, .. } => leaves.extend(vector_leaves(torque)),
+        }
+    }
+    if let Some(g) = &m.gravity {
+        leaves.extend(vector_leaves(g));
+    }
+    let mut by_name: std::collections::HashMap<String, u64> = std::collections::HashMap::new();
+    for leaf in leaves {
+        let (s, _) = leaf.as_symbol().expect("free symbols are leaves");
+        if let Some(id) = by_name.insert(s.name().to_string(), s.id())
+            && id != s.id()
+        {
+            return Err(Error::AmbiguousName { name: s.name().to_string() });
+        }
+    }
+    Ok(())
+}
+
 /// Solves `u_r = W(q) q' + g(q)` for `q'`; returns the speed leaves and `q'` in terms of them.
 fn solve_speed_definitions(
     coords: &[Symbol],
@@ -268,9 +335,22 @@ fn solve_speed_definitions(
         return Err(Error::SpeedCountMismatch { speeds: defs.len(), coordinates: coords.len() });
     }
     let mut seen = HashSet::new();
-    for (u, _) in defs {
-        if !u.kind().is_function_of_time() {
+    for (u, def) in defs {
+        if !u.kind().is_function_of_time() || matches!(u.kind(), SymbolKind::Coordinate | SymbolKind::Input) {
             return Err(Error::NotASpeed { name: u.name().into() });
+        }
+        // A speed is linear in the coordinate rates, with coefficients in the coordinates, constants and
+        // time: a q'', another function of time, or an input in its definition is refused by name.
+        for leaf in def.free_symbols() {
+            let (s, k) = leaf.as_symbol().expect("free symbols are leaves");
+            let ok = match s.kind() {
+                SymbolKind::Constant | SymbolKind::Time => k == 0,
+                SymbolKind::Coordinate => k <= 1 && coords.contains(s),
+                _ => false,
+            };
+            if !ok {
+                return Err(Error::InvalidSpeedDefinition { speed: u.name().into(), leaf: leaf.to_string() });
+            }
         }
         if !seen.insert(u.id()) {
             return Err(Error::DefinedTwice { what: "speed", name: u.name().into() });

@@ -23,6 +23,14 @@ pub struct Dyadic {
     terms: Vec<(Frame, Frame, Mat3)>,
 }
 
+impl Dyadic {
+    /// The symbol leaves of every entry.
+    pub(crate) fn terms_leaves(&self) -> Vec<Expr> {
+        let all: Vec<Expr> = self.terms.iter().flat_map(|(_, _, m)| m.iter().cloned()).collect();
+        crate::symbolic::free_symbols_many(&all)
+    }
+}
+
 fn skew(w: &[Expr; 3]) -> Mat3 {
     let z = Expr::zero();
     Mat3::new(z.clone(), -&w[2], w[1].clone(), w[2].clone(), z.clone(), -&w[0], -&w[1], w[0].clone(), z)
