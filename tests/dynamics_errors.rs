@@ -168,7 +168,8 @@ fn a_body_on_an_undeclared_function_of_time_is_refused() {
     let (n, o, x, m) = setup();
     let z = Symbol::coordinate("z"); // a coordinate, but not one of the model's
     let p = o.locate("P", n.x() * x.expr() + n.y() * z.expr());
-    let err = ModelBuilder::new(&n).coordinates(std::slice::from_ref(&x)).body(Body::particle("P", &p, m.expr())).build();
+    let err =
+        ModelBuilder::new(&n).coordinates(std::slice::from_ref(&x)).body(Body::particle("P", &p, m.expr())).build();
     assert_eq!(err.unwrap_err(), Error::UndeclaredTimeFunction { name: "z'".into(), body: "P".into() });
 }
 

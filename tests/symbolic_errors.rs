@@ -123,3 +123,44 @@ fn expanding_a_huge_power_is_a_limit_error_not_an_abort() {
     // Within the limit it still expands.
     assert_eq!((&a + &b).powi(2).expand_with(&lim).unwrap().to_string(), "a^2 + 2*a*b + b^2");
 }
+
+#[test]
+fn printing_a_very_deep_expression_does_not_overflow_the_stack() {
+    use symdyn::symbolic::Symbol;
+    let handle = std::thread::Builder::new()
+        .stack_size(2 << 20) // 2 MiB, the default for spawned threads
+        .spawn(|| {
+            let x = Symbol::coordinate("x");
+            let mut e = x.expr();
+            for _ in 0..30_000 {
+                e = e.sin();
+            }
+            let plain = e.to_string();
+            let latex = e.latex();
+            assert!(plain.starts_with("sin(sin(") && plain.contains('…'), "{}", &plain[..40]);
+            assert!(latex.contains('…'));
+            // An error that prints the expression is bounded too.
+            let err = x.expr().diff(&e).unwrap_err();
+            assert!(matches!(err, symdyn::Error::NotASymbol { ref expr } if expr.chars().count() <= 80));
+            drop(e);
+        })
+        .unwrap();
+    handle.join().expect("no stack overflow");
+}
+
+#[test]
+fn error_messages_about_huge_shared_expressions_return_at_once() {
+    use symdyn::symbolic::Symbol;
+    let x = Symbol::constant("x").expr();
+    let mut e = x.clone();
+    for _ in 0..123 {
+        e = (&e + &x) * (&e - &x);
+    }
+    let t = std::time::Instant::now();
+    let err = x.diff(&e).unwrap_err();
+    assert!(t.elapsed().as_secs_f64() < 1.0);
+    match err {
+        symdyn::Error::NotASymbol { expr } => assert!(expr.chars().count() <= 80 && expr.ends_with("...")),
+        other => panic!("{other:?}"),
+    }
+}

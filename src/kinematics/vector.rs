@@ -234,7 +234,7 @@ impl Vector {
     /// # Errors
     /// [`Error::NotASymbol`] when `var` is not a leaf; [`Error::FramesNotConnected`].
     pub fn diff(&self, var: &Expr, frame: &Frame) -> Result<Vector, Error> {
-        let (s, k) = var.as_symbol().ok_or_else(|| Error::NotASymbol { expr: var.to_string() })?;
+        let (s, k) = var.as_symbol().ok_or_else(|| Error::NotASymbol { expr: var.brief(80) })?;
         let mut v = Vector::zero();
         for (g, c) in &self.terms {
             let moves = g != frame && g.dcm_shared(frame)?.iter().any(|e| e.contains(var));

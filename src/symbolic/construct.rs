@@ -135,7 +135,7 @@ impl Expr {
     /// ```
     pub fn checked_div(&self, other: &Expr) -> Result<Expr, crate::Error> {
         if other.is_zero() {
-            return Err(crate::Error::DivisionByZero { numerator: self.to_string() });
+            return Err(crate::Error::DivisionByZero { numerator: self.brief(80) });
         }
         Ok(self.div_expr(other))
     }

@@ -29,7 +29,7 @@ impl Expr {
     pub fn diff(&self, var: &Expr) -> Result<Expr, Error> {
         match var.as_symbol() {
             Some((s, k)) => Ok(self.diff_symbol(s, k)),
-            None => Err(Error::NotASymbol { expr: var.to_string() }),
+            None => Err(Error::NotASymbol { expr: var.brief(80) }),
         }
     }
 

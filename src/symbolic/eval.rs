@@ -46,7 +46,7 @@ impl Bindings {
     pub fn set_leaf(&mut self, leaf: &Expr, v: f64) -> Result<&mut Bindings, Error> {
         match leaf.as_symbol() {
             Some((s, k)) => Ok(self.set_derivative(s, k, v)),
-            None => Err(Error::NotASymbol { expr: leaf.to_string() }),
+            None => Err(Error::NotASymbol { expr: leaf.brief(80) }),
         }
     }
     /// The value bound to the `order`-th derivative of `s`, if any.
@@ -200,7 +200,7 @@ impl Evaluator {
         for (k, (o, &slot)) in out.iter_mut().zip(&self.outputs).enumerate() {
             *o = v[slot];
             if !o.is_finite() {
-                return Err(Error::NonFinite { value: *o, expr: abbreviate(&self.roots[k].to_string()) });
+                return Err(Error::NonFinite { value: *o, expr: self.roots[k].brief(80) });
             }
         }
         Ok(())
@@ -228,10 +228,6 @@ pub(crate) fn apply(f: Func, a: f64, b: f64) -> f64 {
         }
         Func::Atan2 => a.atan2(b),
     }
-}
-
-fn abbreviate(s: &str) -> String {
-    if s.chars().count() <= 80 { s.to_string() } else { format!("{}...", s.chars().take(77).collect::<String>()) }
 }
 
 impl Expr {

@@ -31,7 +31,7 @@ struct Parts {
 pub fn linear_decompose(exprs: &[Expr], vars: &[Expr]) -> Result<(Vec<Expr>, Vec<Vec<Expr>>), Error> {
     for v in vars {
         if v.as_symbol().is_none() {
-            return Err(Error::NotASymbol { expr: v.to_string() });
+            return Err(Error::NotASymbol { expr: v.brief(80) });
         }
     }
     let index: IdMap<usize> = vars.iter().enumerate().map(|(i, v)| (v.id(), i)).collect();
@@ -114,7 +114,7 @@ pub fn linear_decompose(exprs: &[Expr], vars: &[Expr]) -> Result<(Vec<Expr>, Vec
 }
 
 fn not_linear(vars: &[Expr], p: &Parts) -> Error {
-    Error::NotLinear { var: vars[p.coeffs[0].0].to_string() }
+    Error::NotLinear { var: vars[p.coeffs[0].0].brief(80) }
 }
 
 #[cfg(test)]

@@ -18,6 +18,30 @@ const PREC_MUL: u8 = 2;
 const PREC_POW: u8 = 3;
 const PREC_ATOM: u8 = 4;
 
+/// Nesting deeper than this prints as `…`: the printer recurses, and a chain of 10^4 nested functions
+/// would otherwise overflow a thread's stack (the elided part is unreadable anyway).
+pub const MAX_PRINT_DEPTH: usize = 200;
+
+/// What one printing pass may still do: its depth, and how many more nodes it may visit (a shared DAG
+/// prints as a tree, which can be exponentially larger; error messages print within a budget).
+#[derive(Clone, Copy)]
+struct Budget {
+    depth: usize,
+    nodes: usize,
+}
+
+thread_local! {
+    static BUDGET: std::cell::Cell<Budget> = const { std::cell::Cell::new(Budget { depth: 0, nodes: usize::MAX }) };
+}
+
+/// Runs `f` with a node budget, restoring the previous one after.
+fn with_budget<T>(nodes: usize, f: impl FnOnce() -> T) -> T {
+    let saved = BUDGET.with(|b| b.replace(Budget { depth: 0, nodes }));
+    let r = f();
+    BUDGET.with(|b| b.set(saved));
+    r
+}
+
 impl Expr {
     /// The expression in LaTeX.
     ///
@@ -43,6 +67,32 @@ impl fmt::Display for Expr {
     }
 }
 
+impl Expr {
+    /// The plain text, cut to at most `max_chars` characters (with `...`) and computed within a bounded
+    /// amount of work whatever the expression's size: what error messages use.
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let x = Symbol::constant("x").expr();
+    /// let mut e = x.clone();
+    /// for _ in 0..200 {
+    ///     e = (&e + &x) * (&e - &x); // shared: prints exponentially long as a tree
+    /// }
+    /// let s = e.brief(80);
+    /// assert!(s.chars().count() <= 80 && s.ends_with("..."));
+    /// ```
+    pub fn brief(&self, max_chars: usize) -> String {
+        let mut s = String::new();
+        // Each node prints at least one character: a budget of a few times the length is enough.
+        let done = with_budget(max_chars.saturating_mul(4).max(16), || write_expr(&mut s, self, Style::Plain, 0));
+        if done.is_ok() && s.chars().count() <= max_chars {
+            return s;
+        }
+        let keep = max_chars.saturating_sub(3);
+        format!("{}...", s.chars().take(keep).collect::<String>())
+    }
+}
+
 fn precedence(e: &Expr) -> u8 {
     match e.node() {
         Node::Add(..) => PREC_ADD,
@@ -59,6 +109,24 @@ fn precedence(e: &Expr) -> u8 {
 }
 
 fn write_expr(out: &mut String, e: &Expr, st: Style, min_prec: u8) -> fmt::Result {
+    let budget = BUDGET.with(|b| b.get());
+    if budget.nodes == 0 {
+        return Err(fmt::Error);
+    }
+    if budget.depth >= MAX_PRINT_DEPTH {
+        out.push('…');
+        return Ok(());
+    }
+    BUDGET.with(|b| b.set(Budget { depth: budget.depth + 1, nodes: budget.nodes - 1 }));
+    let r = write_node(out, e, st, min_prec);
+    BUDGET.with(|b| {
+        let now = b.get();
+        b.set(Budget { depth: budget.depth, nodes: now.nodes });
+    });
+    r
+}
+
+fn write_node(out: &mut String, e: &Expr, st: Style, min_prec: u8) -> fmt::Result {
     let p = precedence(e);
     let paren = p < min_prec || (p == PREC_MUL && min_prec == PREC_MUL && reads_negative(e));
     if paren {

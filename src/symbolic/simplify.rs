@@ -350,7 +350,7 @@ impl Expr {
     pub fn linear_coefficients(&self, var: &Expr) -> Result<(Expr, Expr), Error> {
         let a = self.diff(var)?;
         if a.contains(var) {
-            return Err(Error::NotLinear { var: var.to_string() });
+            return Err(Error::NotLinear { var: var.brief(80) });
         }
         Ok((a, self.subs(&[(var.clone(), Expr::zero())])))
     }
