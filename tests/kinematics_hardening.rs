@@ -103,3 +103,20 @@ fn body_fixed_321_and_313_match_hand_written_matrices() {
     assert!((got321 - want321).abs().max() < 1e-15, "3-2-1: {got321} vs {want321}");
     assert!((got313 - want313).abs().max() < 1e-15, "3-1-3: {got313} vs {want313}");
 }
+
+#[test]
+fn caches_die_with_the_frames_they_are_about() {
+    let n = Frame::newtonian("N");
+    let q = Symbol::coordinate("q");
+    let before = symdyn::symbolic::interned_count();
+    for k in 0..20_000 {
+        let b = n.orient_axis("B", &n.z(), &(q.expr() * Expr::int(k + 1))).unwrap();
+        let d = b.x().dot(&n.x()).unwrap();
+        assert!(!d.is_zero());
+    }
+    // The long-lived frame keeps at most the entry of the last frame it met.
+    assert!(n.cached_dcm_count() <= 1, "{} entries", n.cached_dcm_count());
+    let after = symdyn::symbolic::interned_count();
+    // Nothing from the 20,000 frames stays alive (a little slack for other tests' threads).
+    assert!(after < before + 2_000, "{before} -> {after} live nodes");
+}

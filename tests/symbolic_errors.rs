@@ -164,3 +164,23 @@ fn error_messages_about_huge_shared_expressions_return_at_once() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn dropping_a_large_expression_gives_the_interning_table_back() {
+    use symdyn::symbolic::{Expr, Symbol, interned_slots};
+    let x = Symbol::constant("x_big").expr();
+    let before = interned_slots();
+    {
+        let mut terms = Vec::with_capacity(200_000);
+        for k in 0..200_000i64 {
+            terms.push(x.powi(k + 2) * Expr::int(k + 1));
+        }
+        let e = Expr::sum(&terms);
+        assert!(interned_slots() > before + 200_000);
+        drop(e);
+    }
+    // Touch the table once more so any shard busy during the drop is swept too.
+    let _ = Symbol::constant("y_big").expr() + Expr::int(1);
+    let after = interned_slots();
+    assert!(after < before + 150_000, "{before} -> {after} table entries after the drop");
+}

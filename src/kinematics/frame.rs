@@ -86,14 +86,15 @@ impl Link {
     }
 }
 
-struct FrameData {
+pub(crate) struct FrameData {
     id: u64,
     name: String,
     units: [String; 3],
     latex_units: [String; 3],
     link: Option<Link>,
-    /// DCMs to other frames already computed (matrices only: a cache holding frames would be a cycle).
-    dcm_cache: Mutex<Vec<(u64, Arc<Mat3>)>>,
+    /// DCMs to other frames already computed, keyed weakly by the other frame: an entry dies with it
+    /// (pruned on the next insertion), and a weak key makes no cycle.
+    dcm_cache: Mutex<Vec<(std::sync::Weak<FrameData>, Arc<Mat3>)>>,
 }
 
 /// A reference frame with right-handed orthogonal unit vectors `x`, `y`, `z` fixed in it.
@@ -352,7 +353,9 @@ impl Frame {
         if self == other {
             return Ok(Arc::new(Mat3::identity()));
         }
-        if let Some((_, m)) = lock(&self.0.dcm_cache).iter().find(|(id, _)| *id == other.id()) {
+        if let Some((_, m)) =
+            lock(&self.0.dcm_cache).iter().find(|(w, _)| std::ptr::eq(w.as_ptr(), Arc::as_ptr(&other.0)))
+        {
             return Ok(m.clone());
         }
         let (down, up) = self.paths(other)?;
@@ -394,8 +397,8 @@ impl Frame {
             m = mat_mul(&s, &m);
         }
         let m = Arc::new(m);
-        lock(&self.0.dcm_cache).push((other.id(), m.clone()));
-        lock(&other.0.dcm_cache).push((self.id(), Arc::new(m.transpose())));
+        self.remember(other, m.clone());
+        other.remember(self, Arc::new(m.transpose()));
         Ok(m)
     }
 
@@ -425,6 +428,29 @@ impl Frame {
     /// [`Error::FramesNotConnected`] when the frames share no path.
     pub fn ang_acc_in(&self, other: &Frame) -> Result<Vector, Error> {
         self.ang_vel_in(other)?.dt(other)
+    }
+}
+
+impl Frame {
+    /// Caches `m` as the DCM to `other`, first dropping the entries of frames that no longer exist.
+    fn remember(&self, other: &Frame, m: Arc<Mat3>) {
+        let mut c = lock(&self.0.dcm_cache);
+        c.retain(|(w, _)| w.strong_count() > 0);
+        c.push((Arc::downgrade(&other.0), m));
+    }
+
+    /// Number of live entries in this frame's DCM cache (for tests of memory use).
+    #[doc(hidden)]
+    pub fn cached_dcm_count(&self) -> usize {
+        lock(&self.0.dcm_cache).iter().filter(|(w, _)| w.strong_count() > 0).count()
+    }
+
+    pub(crate) fn weak(&self) -> std::sync::Weak<FrameData> {
+        Arc::downgrade(&self.0)
+    }
+
+    pub(crate) fn is(&self, w: &std::sync::Weak<FrameData>) -> bool {
+        std::ptr::eq(w.as_ptr(), Arc::as_ptr(&self.0))
     }
 }
 

@@ -15,7 +15,8 @@ struct PointData {
     fixed_in: Vec<Frame>,
     velocities: Vec<(Frame, Vector)>,
     accelerations: Vec<(Frame, Vector)>,
-    vel_cache: Mutex<Vec<(u64, Vector)>>,
+    /// Velocities already found, keyed weakly by frame (an entry dies with its frame).
+    vel_cache: Mutex<Vec<(std::sync::Weak<super::frame::FrameData>, Vector)>>,
 }
 
 /// A point. Immutable once made: its parent point and position from it, the frames it is fixed in, and
@@ -167,7 +168,7 @@ impl Point {
         if self.0.fixed_in.contains(frame) {
             return Ok(Vector::zero());
         }
-        if let Some((_, v)) = lock(&self.0.vel_cache).iter().find(|(id, _)| *id == frame.id()) {
+        if let Some((_, v)) = lock(&self.0.vel_cache).iter().find(|(w, _)| frame.is(w)) {
             return Ok(v.clone());
         }
         let v = match &self.0.parent {
@@ -180,7 +181,11 @@ impl Point {
             },
             None => return Err(Error::VelocityUnknown { point: self.name().into(), frame: frame.name().into() }),
         };
-        lock(&self.0.vel_cache).push((frame.id(), v.clone()));
+        {
+            let mut c = lock(&self.0.vel_cache);
+            c.retain(|(w, _)| w.strong_count() > 0);
+            c.push((frame.weak(), v.clone()));
+        }
         Ok(v)
     }
 

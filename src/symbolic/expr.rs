@@ -206,6 +206,29 @@ impl Drop for Inner {
                 take_children(&mut inner.node, &mut stack);
             }
         }
+        // A dead node's table entry still holds its allocation (a `Weak` keeps it): once many have died,
+        // sweep them out so that dropping a large expression gives its memory back.
+        if DEAD.fetch_add(1, Ordering::Relaxed) + 1 >= SWEEP_AFTER_DEATHS {
+            DEAD.store(0, Ordering::Relaxed);
+            sweep_dead();
+        }
+    }
+}
+
+static DEAD: AtomicU64 = AtomicU64::new(0);
+const SWEEP_AFTER_DEATHS: u64 = 1 << 16;
+
+/// Drops the table entries of dead nodes and shrinks the maps; shards busy elsewhere (or locked by
+/// this thread, when a node dies inside `intern`) are left for the next sweep.
+fn sweep_dead() {
+    for shard in TABLE.iter() {
+        if let Ok(mut s) = shard.try_lock() {
+            s.map.retain(|_, w| w.strong_count() > 0);
+            s.collisions.retain(|w| w.strong_count() > 0);
+            s.map.shrink_to_fit();
+            s.collisions.shrink_to_fit();
+            s.sweep_at = (2 * s.map.len()).max(4096);
+        }
     }
 }
 
@@ -389,6 +412,18 @@ fn summarize(node: &Node) -> (u64, bool) {
         }
         Node::Fun(_, args) => args.iter().fold((0, false), |(b, t), e| (b | e.0.bloom, t || e.0.time_dep)),
     }
+}
+
+/// The number of entries in the interning table, dead ones included (for tests of memory use).
+#[doc(hidden)]
+pub fn interned_slots() -> usize {
+    TABLE
+        .iter()
+        .map(|s| {
+            let s = s.lock().unwrap_or_else(|e| e.into_inner());
+            s.map.len() + s.collisions.len()
+        })
+        .sum()
 }
 
 /// The number of live entries in the interning table (for diagnostics and tests).

@@ -32,7 +32,7 @@ pub(crate) use traverse::postorder;
 
 pub use diff::{diff_many, dt_many};
 pub use eval::{Bindings, Evaluator};
-pub use expr::{Expr, Func, Node, interned_count};
+pub use expr::{Expr, Func, Node, interned_count, interned_slots};
 pub use linear::linear_decompose;
 pub use linsolve::solve_linear;
 pub(crate) use linsolve::solve_linear_detailed;
