@@ -78,5 +78,23 @@ fn bench_compile(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_eval, bench_compile);
+fn bench_linearize(c: &mut Criterion) {
+    let mut g = c.benchmark_group("linearize");
+    let cp = cart_pole();
+    let chain = n_pendulum_cart(10);
+    for (name, model, params) in [("cart_pole", &cp.model, cp.parameters()), ("n10", &chain.model, chain.parameters())]
+    {
+        let rhs = StateDerivative::new(&kane(model).expect("derives")).expect("compiles");
+        let p = rhs.layout().parameters_from(&params).expect("binds");
+        let x0 = vec![0.0; rhs.layout().n_states()];
+        let r0 = vec![0.0; rhs.layout().n_inputs()];
+        let mut lin = symdyn::numeric::Linearizer::new(&rhs);
+        g.bench_function(BenchmarkId::new("dual", name), |b| {
+            b.iter(|| lin.linearize(0.0, black_box(&x0), &r0, &p).expect("linearizes"))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_eval, bench_compile, bench_linearize);
 criterion_main!(benches);

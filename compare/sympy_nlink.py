@@ -4,7 +4,7 @@ Rod i is frame B_i, B_{i-1} rotated by -q_i about n_z (relative angles, all zero
 P_i = P_{i-1} + l_i b_i,y; mass centers at mid-rod; central inertia m_i l_i^2 / 12 about b_x and b_z; the
 cart a particle of mass m_A at x n_x with the force F n_x; gravity -g n_y. Speeds u = q'.
 
-Usage: python compare/sympy_nlink.py 1 2 4 6 8 10
+Usage: python compare/sympy_nlink.py [--linearize] 1 2 4 6 8 10
 Each n runs in a fresh process; prints the Kane derivation seconds (model building included) and the
 count_ops of the (n+1)^2 entries of M and the n+1 of f, before and after sympy's cse.
 """
@@ -54,11 +54,26 @@ def derive(n):
     replacements, reduced = sm.cse(entries)
     after = sum(sm.count_ops(r) for _, r in replacements) + sum(sm.count_ops(e) for e in reduced)
     print(f"sympy_nlink n={n} kane_s={seconds:.4f} ops={before} ops_after_cse={after}", flush=True)
+    if LINEARIZE:
+        # Upright, at rest, F = 0: A and B with the operating point substituted, then numbers.
+        op = {c: 0 for c in coords}
+        op.update({s: 0 for s in u})
+        op.update({c.diff(): 0 for c in coords})
+        t0 = time.perf_counter()
+        a, b, _ = kane.linearize(A_and_B=True, op_point=op, linear_solver="LU")
+        values = {m_a: 10.0, g: 9.81, **{mi: 1.0 for mi in m}, **{li: 1.0 for li in lengths}}
+        a_num = sm.Matrix(a).subs(values).evalf()
+        lin_s = time.perf_counter() - t0
+        print(f"sympy_linearize n={n} seconds={lin_s:.4f} A[1,1]={float(a_num[n + 2, 1]) if n > 0 else 0:.9f}", flush=True)
 
+
+LINEARIZE = "--linearize" in sys.argv
 
 if __name__ == "__main__":
-    if len(sys.argv) == 3 and sys.argv[1] == "--one":
-        derive(int(sys.argv[2]))
+    args = [a for a in sys.argv[1:] if a != "--linearize"]
+    if len(args) == 2 and args[0] == "--one":
+        derive(int(args[1]))
     else:
-        for arg in sys.argv[1:] or ["1", "2", "4"]:
-            subprocess.run([sys.executable, __file__, "--one", arg], check=True, timeout=600)
+        extra = ["--linearize"] if LINEARIZE else []
+        for arg in args or ["1", "2", "4"]:
+            subprocess.run([sys.executable, __file__, "--one", arg, *extra], check=True, timeout=600)

@@ -318,4 +318,18 @@ pub enum Error {
         /// The body.
         body: String,
     },
+    /// An LQR weight that is not what the problem needs (Q symmetric positive semidefinite, R symmetric
+    /// positive definite).
+    #[error("LQR weight {what}")]
+    InvalidWeight {
+        /// What is wrong.
+        what: String,
+    },
+    /// The Riccati equation has no stabilizing solution (the pair (A, B) is not stabilizable, or (Q, A)
+    /// has an unobservable mode on the imaginary axis).
+    #[error("no stabilizing Riccati solution: {reason}")]
+    NotStabilizable {
+        /// What failed.
+        reason: String,
+    },
 }

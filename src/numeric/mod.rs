@@ -10,12 +10,16 @@
 //! - `jit` (cargo feature `jit`): the same program compiled to machine code at run time by Cranelift.
 //! - [`MechanicalSystem`]: the state derivative as an [`crate::integrate::OdeSystem`] with inputs as
 //!   functions of time and state; [`Energy`]: the model's energy along a trajectory.
+//! - [`Linearizer`] and [`symbolic_linearization`]: `A` and `B` about an operating point, exact;
+//!   [`eigenvalues`], [`split_modes`]; [`lqr`] and [`care`]: the Riccati equation and the LQR gain.
 
 mod emit;
 #[cfg(feature = "jit")]
 mod jit;
 mod layout;
+mod linearize;
 mod lower;
+mod lqr;
 mod rhs;
 mod scalar;
 mod solve;
@@ -26,7 +30,9 @@ pub use emit::{EmitOptions, emit_rust};
 #[cfg(feature = "jit")]
 pub use jit::{JitFunction, JitStateDerivative};
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
+pub use linearize::{Linearization, Linearizer, eigenvalues, split_modes, symbolic_linearization};
 pub use lower::TapeOptions;
+pub use lqr::{Lqr, care, lqr};
 pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
 pub use scalar::{Dual, Scalar};
 pub use solve::{Factorization, SolveInfo};
