@@ -89,5 +89,28 @@ fn bench_product(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_large, bench_product);
+/// The derivative of an n-deep chain `sin(sin(...sin(x)))`: a product of n cosines, built level by level.
+fn bench_deep_chain(c: &mut Criterion) {
+    let mut g = c.benchmark_group("deep_chain");
+    g.sample_size(10);
+    for n in [1000usize, 4000] {
+        g.bench_function(format!("diff_sin_chain_{n}"), |b| {
+            b.iter_batched(
+                || {
+                    let x = Symbol::coordinate("x");
+                    let mut e = x.expr();
+                    for _ in 0..n {
+                        e = e.sin();
+                    }
+                    (e, x)
+                },
+                |(e, x)| e.diff(&x.expr()).expect("a symbol"),
+                BatchSize::SmallInput,
+            )
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_large, bench_product, bench_deep_chain);
 criterion_main!(benches);

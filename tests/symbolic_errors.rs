@@ -184,3 +184,31 @@ fn dropping_a_large_expression_gives_the_interning_table_back() {
     let after = interned_slots();
     assert!(after < before + 150_000, "{before} -> {after} table entries after the drop");
 }
+
+#[test]
+fn derivatives_of_deep_chains_are_right_and_do_not_stall() {
+    use symdyn::symbolic::{Bindings, Symbol};
+    // Past 16 factors the chain rule's product takes the binary-insertion path of the canonical product.
+    let x = Symbol::coordinate("x");
+    let mut e = x.expr();
+    for _ in 0..60 {
+        e = (e * 0.9).sin();
+    }
+    let d = e.diff(&x.expr()).unwrap();
+    let at = |v: f64| {
+        let mut b = Bindings::new();
+        b.set(&x, v);
+        b
+    };
+    let h = 1e-6;
+    let fd = (e.eval(&at(0.3 + h)).unwrap() - e.eval(&at(0.3 - h)).unwrap()) / (2.0 * h);
+    let exact = d.eval(&at(0.3)).unwrap();
+    assert!((fd - exact).abs() < 1e-6 * (1.0 + exact.abs()), "{exact} vs {fd}");
+    // 3,000 deep: quadratic in the depth by representation (each level's derivative is a product of
+    // that many cosines), but no longer with deep comparisons at every step (0.24 s at 1,000 before).
+    let mut c = x.expr();
+    for _ in 0..3000 {
+        c = c.sin();
+    }
+    assert!(c.diff(&x.expr()).is_ok());
+}

@@ -545,11 +545,13 @@ pub(crate) struct ProductBuilder {
     pub(crate) coeff: Number,
     factors: Vec<(Expr, Number)>,
     undefined: Option<Expr>,
+    /// The longest run of `factors` pushed from one canonical product (already sorted): `(start, len)`.
+    run: (usize, usize),
 }
 
 impl Default for ProductBuilder {
     fn default() -> ProductBuilder {
-        ProductBuilder { coeff: Number::ONE, factors: Vec::new(), undefined: None }
+        ProductBuilder { coeff: Number::ONE, factors: Vec::new(), undefined: None, run: (0, 0) }
     }
 }
 
@@ -574,8 +576,12 @@ impl ProductBuilder {
                     Some(v) => self.coeff = self.coeff.mul(&v),
                     None => self.undefined = Some(Expr::undefined(DIV_ZERO)),
                 }
+                let start = self.factors.len();
                 for (b, k) in fs.iter() {
                     self.factors.push((b.clone(), k.mul(exp)));
+                }
+                if fs.len() > self.run.1 {
+                    self.run = (start, fs.len());
                 }
             }
             // A sum raised to an integer is made monic in its leading term, the leading coefficient going to
@@ -600,7 +606,19 @@ impl ProductBuilder {
             return u;
         }
         let mut fs = std::mem::take(&mut self.factors);
-        if fs.len() > 1 {
+        let (start, len) = self.run;
+        if len > 16 && fs.len() - len <= 8 {
+            // One long canonical product times a few factors (the chain rule's `cos(u) * du`): insert the
+            // few into the sorted run by binary search instead of sorting everything, so that an n-deep
+            // chain costs O(n log n) comparisons rather than O(n^2) deep ones.
+            let mut run: Vec<(Expr, Number)> = fs.drain(start..start + len).collect();
+            fs.sort_by(|a, b| cmp_expr(&a.0, &b.0));
+            for f in fs.drain(..) {
+                let at = run.partition_point(|g| cmp_expr(&g.0, &f.0) == std::cmp::Ordering::Less);
+                run.insert(at, f);
+            }
+            fs = run;
+        } else if fs.len() > 1 {
             fs.sort_by(|a, b| cmp_expr(&a.0, &b.0));
         }
         merge_sorted(&mut fs);
