@@ -120,3 +120,51 @@ fn caches_die_with_the_frames_they_are_about() {
     // Nothing from the 20,000 frames stays alive (a little slack for other tests' threads).
     assert!(after < before + 2_000, "{before} -> {after} live nodes");
 }
+
+#[test]
+fn the_two_point_theorem_on_random_frame_trees_answers_fast() {
+    use symdyn::kinematics::Point;
+    let mut seed = 17u64;
+    let mut next = |m: u64| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 33) % m
+    };
+    let t = std::time::Instant::now();
+    for tree in 0..10 {
+        let n = Frame::newtonian("N");
+        let mut frames = vec![n.clone()];
+        for k in 0..5 {
+            let parent = frames[next(frames.len() as u64) as usize].clone();
+            let q = Symbol::coordinate(format!("q{tree}_{k}"));
+            let f = if next(2) == 0 {
+                parent.orient_body_fixed(
+                    format!("F{k}"),
+                    ["321", "313", "123"][next(3) as usize],
+                    [q.expr(), q.expr() * Expr::int(2), q.expr().sin()],
+                )
+            } else {
+                parent.orient_axis(format!("F{k}"), &[parent.x(), parent.y(), parent.z()][next(3) as usize], &q.expr())
+            };
+            frames.push(f.unwrap());
+        }
+        let body = frames[1 + next(5) as usize].clone();
+        let o = Point::fixed_in("O", &n).locate("P0", n.x() * Symbol::coordinate(format!("s{tree}")).expr());
+        // A point fixed in `body` relative to P0, and one that is not (its offset is along another frame).
+        let fixed = o.locate("P1", body.x() * Expr::int(2) + body.z());
+        let other = frames.iter().find(|f| f.ang_vel_in(&body).map(|w| !w.is_zero()).unwrap_or(false)).cloned();
+        let v = fixed.v2pt(&o, &n, &body).unwrap();
+        let direct = fixed.vel(&n).unwrap();
+        let mut b = symdyn::symbolic::Bindings::new();
+        for leaf in symdyn::symbolic::free_symbols_many((&v - &direct).components_in(&n).unwrap().as_ref()) {
+            b.set_leaf(&leaf, 0.7).unwrap();
+        }
+        for c in (&v - &direct).components_in(&n).unwrap() {
+            assert!(c.eval(&b).unwrap().abs() < 1e-12, "v2pt disagrees with the definition");
+        }
+        if let Some(g) = other {
+            let loose = o.locate("P2", g.x() + g.y() * Expr::int(2) + g.z() * Expr::int(3));
+            assert!(matches!(loose.v2pt(&o, &n, &body), Err(Error::NotFixedInFrame { .. })));
+        }
+    }
+    assert!(t.elapsed().as_secs_f64() < 20.0, "{:?}", t.elapsed());
+}

@@ -202,7 +202,7 @@ impl Point {
 
     fn check_fixed(&self, other: &Point, body: &Frame) -> Result<Vector, Error> {
         let r = self.pos_from(other)?;
-        if !r.dt(body)?.trig_reduce()?.is_zero() {
+        if !vanishes(&r.dt(body)?, body)? {
             return Err(Error::NotFixedInFrame {
                 point: self.name().into(),
                 other: other.name().into(),
@@ -240,7 +240,7 @@ impl Point {
     /// # Errors
     /// [`Error::NotFixedInFrame`] when `other` moves in `body`; the errors of [`Point::vel`].
     pub fn v1pt(&self, other: &Point, frame: &Frame, body: &Frame) -> Result<Vector, Error> {
-        if !other.vel(body)?.trig_reduce()?.is_zero() {
+        if !vanishes(&other.vel(body)?, body)? {
             return Err(Error::NotFixedInFrame {
                 point: other.name().into(),
                 other: other.name().into(),
@@ -251,6 +251,37 @@ impl Point {
         let v_rel = r.dt(body)?;
         Ok(&(&v_rel + &other.vel(frame)?) + &body.ang_vel_in(frame)?.cross(&r)?)
     }
+}
+
+/// Whether a vector is identically zero: its components in `frame`, evaluated at three generic points
+/// (every symbol and derivative bound to a different value in [0.3, 1.7]), are zero to rounding. An
+/// analytic function that is not identically zero vanishes at such points with probability zero, and the
+/// test costs one evaluation where trigonometric reduction of a large expression took seconds; when a
+/// component cannot be evaluated (an undefined part), the symbolic reduction decides.
+fn vanishes(v: &crate::kinematics::Vector, frame: &Frame) -> Result<bool, Error> {
+    if v.is_zero() {
+        return Ok(true);
+    }
+    let c = v.components_in(frame)?;
+    let leaves = crate::symbolic::free_symbols_many(&c);
+    let ev = crate::symbolic::Evaluator::new(&c);
+    for k in 0..3u64 {
+        let mut b = crate::symbolic::Bindings::new();
+        for (i, leaf) in leaves.iter().enumerate() {
+            let h =
+                (i as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(k.wrapping_mul(0xbf58_476d_1ce4_e5b9));
+            let _ = b.set_leaf(leaf, 0.3 + 1.4 * ((h >> 11) as f64 / (1u64 << 53) as f64));
+        }
+        match ev.eval(&b) {
+            Ok(vals) => {
+                if vals.iter().any(|x| x.abs() > 1e-9) {
+                    return Ok(false);
+                }
+            }
+            Err(_) => return Ok(v.trig_reduce()?.is_zero()),
+        }
+    }
+    Ok(true)
 }
 
 impl PartialEq for Point {
