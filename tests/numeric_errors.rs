@@ -265,3 +265,20 @@ fn a_workspace_of_another_function_is_refused() {
         Err(Error::LengthMismatch { what: "workspace (made by another function)", .. })
     ));
 }
+
+#[test]
+fn link_lengths_that_make_the_mass_matrix_hopeless_are_flagged_by_both_methods() {
+    // Lengths alternating 1e-4 and 1e3: Kane and Lagrange used to answer 86 % apart with no signal.
+    let chain = symdyn::models::n_pendulum_cart(4);
+    let mut b = chain.parameters();
+    for (i, l) in chain.l.iter().enumerate() {
+        b.set(l, if i % 2 == 0 { 1e-4 } else { 1e3 });
+    }
+    let x = [0.0, 0.3, -0.2, 0.4, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0];
+    for eom in [kane(&chain.model).unwrap(), lagrange(&chain.model, Gravity::Potential).unwrap()] {
+        let rhs = StateDerivative::new(&eom).unwrap();
+        let p = rhs.layout().parameters_from(&b).unwrap();
+        let err = rhs.eval(&mut rhs.workspace(), 0.0, &x, &[0.0], &p, &mut [0.0; 10]).unwrap_err();
+        assert!(matches!(err, Error::IllConditioned { .. } | Error::SingularMassMatrix { .. }), "{err}");
+    }
+}
