@@ -27,6 +27,9 @@ pub struct ExplicitRk {
     order: usize,
 }
 
+/// The most stages of a method the fixed-size path takes.
+const MAX_FIXED_STAGES: usize = 8;
+
 /// Scratch for one integration: the stages and two states.
 struct Stages {
     k: Vec<f64>,
@@ -156,6 +159,76 @@ impl ExplicitRk {
         Ok(())
     }
 
+    /// One step of a system of dimension `N` on arrays.
+    #[inline(always)]
+    fn step_fixed<S: OdeSystem + ?Sized, const N: usize>(
+        &self,
+        sys: &mut S,
+        t: f64,
+        x: &[f64; N],
+        h: f64,
+        k: &mut [[f64; N]; MAX_FIXED_STAGES],
+        out: &mut [f64; N],
+    ) -> Result<(), Error> {
+        let mut next = 0;
+        for i in 0..self.b.len() {
+            let mut y = *x;
+            while next < self.a.len() && self.a[next].0 == i {
+                let (_, j, aij) = self.a[next];
+                let ha = h * aij;
+                for e in 0..N {
+                    y[e] += ha * k[j][e];
+                }
+                next += 1;
+            }
+            sys.rhs(t + self.c[i] * h, &y, &mut k[i])?;
+        }
+        let mut o = *x;
+        for (i, bi) in self.b.iter().enumerate() {
+            let hb = h * bi;
+            for e in 0..N {
+                o[e] += hb * k[i][e];
+            }
+        }
+        *out = o;
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn run_fixed<S: OdeSystem + ?Sized, const N: usize>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        x0: &[f64],
+        h: f64,
+        steps: usize,
+        every: usize,
+        mut traj: Trajectory,
+    ) -> Result<Trajectory, Box<SimulationFailure>> {
+        let mut x: [f64; N] = x0.try_into().expect("the dimension was checked");
+        let mut xn = [0.0; N];
+        let mut k = [[0.0; N]; MAX_FIXED_STAGES];
+        traj.reserve(steps / every + 2);
+        traj.push(t0, &x);
+        for step in 0..steps {
+            let t = t0 + h * step as f64;
+            let t1 = t0 + h * (step + 1) as f64;
+            if let Err(e) = self.step_fixed(sys, t, &x, t1 - t, &mut k, &mut xn) {
+                return Err(fail(e, t, &x, traj));
+            }
+            if let Some(i) = xn.iter().position(|v| !v.is_finite()) {
+                let e = Error::NonFiniteState { name: traj.state_names()[i].clone(), value: xn[i] };
+                return Err(fail(e, t, &x, traj));
+            }
+            x = xn;
+            if (step + 1) % every == 0 || step + 1 == steps {
+                traj.push(t1, &x);
+            }
+        }
+        traj.set_stop(Stop::Finished);
+        Ok(traj)
+    }
+
     /// Integrates `steps` steps of size `h` from `(t0, x0)`, recording as `output` asks and watching
     /// `events`; the trajectory's [`Trajectory::stop`] says how it ended.
     ///
@@ -188,6 +261,21 @@ impl ExplicitRk {
         if let Err(e) = pre {
             let x = if x0.len() == n { x0.to_vec() } else { vec![f64::NAN; n] };
             return Err(Box::new(SimulationFailure { error: e, t: t0, state: x, trajectory: traj }));
+        }
+        // Small systems recording every k-th step with no events: states in fixed-size arrays, so the
+        // stage loops unroll and nothing goes through a length-unknown copy (measured on the cart-pole:
+        // 1.10 ms -> the hand-written loop's 0.75 ms for the 10 s run).
+        if events.is_empty() && matches!(output, Output::Every(_)) && self.b.len() <= MAX_FIXED_STAGES {
+            let every = if let Output::Every(k) = output { (*k).max(1) } else { 1 };
+            macro_rules! fixed {
+                ($($n:literal)*) => {
+                    match n {
+                        $($n => return self.run_fixed::<S, $n>(sys, t0, x0, h, steps, every, traj),)*
+                        _ => {}
+                    }
+                };
+            }
+            fixed!(1 2 3 4 5 6 7 8);
         }
         let mut st = Stages { k: vec![0.0; n * self.b.len()], y: vec![0.0; n] };
         let (mut x, mut xn, mut part) = (x0.to_vec(), vec![0.0; n], vec![0.0; n]);
