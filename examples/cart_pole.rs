@@ -95,7 +95,7 @@ fn main() -> Result<(), symdyn::Error> {
     let (_, x) = traj.last().expect("the run has samples");
     let energy = Energy::new(&cp.model, kn.layout())?.along(&traj, &p, |_, _| vec![0.0])?;
     println!("final state: x={:.12} theta={:.12} x'={:.12} theta'={:.12}", x[0], x[1], x[2], x[3]);
-    println!("energy drift: {:.3e} J", energy[energy.len() - 1] - energy[0]);
+    println!("energy drift: {} J", c_exp3(energy[energy.len() - 1] - energy[0]));
     println!("simulated in {sim_ms:.2} ms ({} samples)", traj.len());
     let mut traj = traj;
     traj.add_column("energy", energy)?;
@@ -126,4 +126,16 @@ fn main() -> Result<(), symdyn::Error> {
     #[cfg(not(feature = "plot"))]
     println!("plots: run with --features plot to write cart_pole.svg and cart_pole.png into {}", out.display());
     Ok(())
+}
+
+/// `v` as C's `%.3e` writes it (`1.409e-11`, `4.388e-03`): the fixed output lines are read by machine.
+fn c_exp3(v: f64) -> String {
+    let s = format!("{v:.3e}");
+    match s.split_once('e') {
+        Some((m, e)) => {
+            let (sign, digits) = if let Some(d) = e.strip_prefix('-') { ('-', d) } else { ('+', e) };
+            format!("{m}e{sign}{digits:0>2}")
+        }
+        None => s,
+    }
 }

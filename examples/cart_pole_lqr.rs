@@ -62,7 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ExplicitRk::rk4().integrate(&mut sys, 0.0, &[0.0, 0.3, 0.0, 0.0], 1e-3, 10_000, &Output::every(10), &mut [])?;
     let theta = traj.column("theta")?;
     let worst = traj.times().iter().zip(&theta).filter(|(t, _)| **t >= 9.0).map(|(_, v)| v.abs()).fold(0.0, f64::max);
-    println!("max |theta| over the last second: {worst:.3e}");
+    println!("max |theta| over the last second: {}", c_exp3(worst));
     let force: Vec<f64> = (0..traj.len()).map(|i| control(traj.state(i))).collect();
     traj.add_column("F_c", force)?;
     let out = std::path::Path::new("target/cart_pole_lqr");
@@ -76,4 +76,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("wrote {}", path.display());
     }
     Ok(())
+}
+
+/// `v` as C's `%.3e` writes it (`1.409e-11`, `4.388e-03`): the fixed output lines are read by machine.
+fn c_exp3(v: f64) -> String {
+    let s = format!("{v:.3e}");
+    match s.split_once('e') {
+        Some((m, e)) => {
+            let (sign, digits) = if let Some(d) = e.strip_prefix('-') { ('-', d) } else { ('+', e) };
+            format!("{m}e{sign}{digits:0>2}")
+        }
+        None => s,
+    }
 }
