@@ -3,7 +3,7 @@
 //! is reused from an earlier iteration through the interning table.
 //!
 //! `cargo bench --bench derivation`; figures recorded in BENCHMARKS.md beside sympy's, measured in the
-//! same session with `../shared/anchors/p1_cartpole_derive.py` and `p2_nlink_derive.py`.
+//! same session with the anchor scripts; `compare/sympy_nlink.py` is the repository's own equivalent.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
