@@ -21,7 +21,36 @@
 use super::tape::{Builder, Tape, Val};
 use crate::Error;
 use crate::symbolic::{Expr, Func, Node, Number};
-use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast hasher for the pass's integer and small-vector keys (SipHash's resistance to chosen keys buys
+/// nothing here, and hashing was a fifth of the time of large compilations).
+#[derive(Default, Clone, Copy)]
+struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut v = [0u8; 8];
+            v[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(v));
+        }
+    }
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_u32(&mut self, x: u32) {
+        self.write_u64(u64::from(x));
+    }
+    fn write_usize(&mut self, x: usize) {
+        self.write_u64(x as u64);
+    }
+}
+
+type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<FxHasher>>;
 
 /// Terms beyond which a product of sums is not expanded (its sums stay atoms).
 const EXPAND_LIMIT: usize = 4096;
@@ -105,7 +134,7 @@ fn trig_splits(roots: &[Expr]) -> Vec<(u64, [Expr; 4])> {
         .collect();
     let mut out: Vec<(u64, [Expr; 4])> = Vec::new();
     let mut done: std::collections::HashSet<u64> = std::collections::HashSet::new();
-    let mut by_arg: HashMap<u64, [Expr; 4]> = HashMap::new();
+    let mut by_arg: HashMap<u64, [Expr; 4]> = HashMap::default();
     // Arguments already needed: splitting `A + b` so that `A` is one of them shares its sine and cosine.
     let mut known: std::collections::HashSet<u64> = work
         .iter()
@@ -281,7 +310,7 @@ impl Lowerer {
             }
             Node::Undefined(reason) => return Err(Error::Undefined { reason }),
             Node::Add(c, ts) => {
-                let mut acc: HashMap<u32, Number> = HashMap::new();
+                let mut acc: HashMap<u32, Number> = HashMap::default();
                 if !c.is_zero() {
                     let m = self.mono(Vec::new());
                     acc.insert(m, c.clone());
@@ -338,7 +367,7 @@ impl Lowerer {
     }
 
     fn poly_mul(&mut self, a: &Poly, b: &Poly) -> Poly {
-        let mut acc: HashMap<u32, Number> = HashMap::with_capacity(a.len() * b.len());
+        let mut acc: HashMap<u32, Number> = HashMap::with_capacity_and_hasher(a.len() * b.len(), Default::default());
         for (ma, ca) in a {
             for (mb, cb) in b {
                 let m = mono_mul(&self.monos[*ma as usize], &self.monos[*mb as usize]);
@@ -394,21 +423,25 @@ impl Lowerer {
         if terms.len() == 1 {
             return vec![(terms[0].1.clone(), Part::Mono(terms[0].0))];
         }
-        // 1. The largest registered polynomial contained in this one, up to a common factor.
-        let mut seen: HashMap<u32, (usize, Number, bool)> = HashMap::new();
+        // 1. The largest registered polynomial contained in this one, up to a common factor. Counting uses
+        //    the ratios in floating point (exact rational arithmetic per posting was a third of the time
+        //    of large compilations); the chosen candidate is then verified exactly.
+        let mut seen: HashMap<u32, (usize, f64, bool)> = HashMap::default();
         for (m, c) in &terms {
             if let Some(list) = self.index.get(m) {
+                let cf = c.to_f64();
                 for (q, cq) in list {
-                    if *q == p {
+                    // Only a smaller polynomial can be properly contained.
+                    if *q == p || self.polys[*q as usize].terms.len() >= terms.len() {
                         continue;
                     }
-                    let ratio = c.mul(&cq.recip().unwrap_or(Number::ONE));
+                    let ratio = cf / cq.to_f64();
                     match seen.get_mut(q) {
                         None => {
-                            seen.insert(*q, (1, ratio, true));
+                            seen.insert(*q, (1, ratio, ratio.is_finite()));
                         }
                         Some(e) => {
-                            if e.2 && e.1 == ratio {
+                            if e.2 && (e.1 - ratio).abs() <= 1e-12 * e.1.abs() {
                                 e.0 += 1;
                             } else {
                                 e.2 = false;
@@ -418,19 +451,28 @@ impl Lowerer {
                 }
             }
         }
-        let best = seen
+        let mut candidates: Vec<(usize, u32)> = seen
             .iter()
             .filter(|(q, (n, _, ok))| *ok && *n >= 2 && *n == self.polys[**q as usize].terms.len() && *n < terms.len())
-            .max_by_key(|(q, (n, _, _))| (*n, std::cmp::Reverse(**q)))
-            .map(|(q, (_, r, _))| (*q, r.clone()));
-        if let Some((q, ratio)) = best {
-            let sub: HashMap<u32, ()> = self.polys[q as usize].terms.iter().map(|(m, _)| (*m, ())).collect();
-            let rest: Poly = terms.iter().filter(|(m, _)| !sub.contains_key(m)).cloned().collect();
+            .map(|(q, (n, _, _))| (*n, *q))
+            .collect();
+        candidates.sort_by_key(|(n, q)| (std::cmp::Reverse(*n), *q));
+        for (_, q) in candidates {
+            let sub = &self.polys[q as usize].terms;
+            let coef_in_p = |m: u32| terms.binary_search_by_key(&m, |(mm, _)| *mm).ok().map(|i| &terms[i].1);
+            let Some(c0) = coef_in_p(sub[0].0) else { continue };
+            let ratio = c0.mul(&sub[0].1.recip().unwrap_or(Number::ONE));
+            let exact = sub.iter().all(|(m, cq)| coef_in_p(*m).is_some_and(|c| *c == ratio.mul(cq)));
+            if !exact {
+                continue;
+            }
+            let members: std::collections::HashSet<u32> = sub.iter().map(|(m, _)| *m).collect();
+            let rest: Poly = terms.iter().filter(|(m, _)| !members.contains(m)).cloned().collect();
             let r = self.part_of(rest);
             return vec![(ratio, Part::Poly(q)), r];
         }
         // 2. A Horner step on the atom found in most terms.
-        let mut count: HashMap<u32, usize> = HashMap::new();
+        let mut count: HashMap<u32, usize> = HashMap::default();
         for (m, _) in &terms {
             for (a, e) in self.monos[*m as usize].iter() {
                 if *e > 0 {
@@ -469,7 +511,7 @@ impl Lowerer {
             return out;
         }
         // 3. A coefficient shared by several terms.
-        let mut by_coef: HashMap<Number, usize> = HashMap::new();
+        let mut by_coef: HashMap<Number, usize> = HashMap::default();
         for (_, c) in &terms {
             let k = if c.is_negative() { c.neg() } else { c.clone() };
             if !k.is_one() {
@@ -514,7 +556,7 @@ impl Lowerer {
             Atom(u32),
             Mono(u32),
         }
-        let mut done: HashMap<T, Val> = HashMap::new();
+        let mut done: HashMap<T, Val> = HashMap::default();
         let mut stack: Vec<(T, bool)> = Vec::new();
         for r in roots {
             if let ExprVal::Scaled(_, p) = self.values[&r.id()] {
