@@ -2,7 +2,7 @@
 //! controller, first-same-as-last stages and the free fourth-order dense output (Hairer, Norsett and
 //! Wanner, Solving ODEs I, II.5 and II.6).
 
-use super::observe::{Event, Output, Stop, fail};
+use super::observe::{Event, Output, Stop, fail, refuse};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -166,25 +166,14 @@ impl DormandPrince {
             })
             .and_then(|_| output.check(t0, t1));
         if let Err(e) = pre {
-            let x = if x0.len() == n { x0.to_vec() } else { vec![f64::NAN; n] };
-            return Err(Box::new(SimulationFailure { error: e, t: t0, state: x, trajectory: traj }));
+            return Err(refuse(e, t0, x0, n, traj));
         }
         let mut k = vec![vec![0.0; n]; 7];
         let (mut x, mut xn, mut y, mut err) = (x0.to_vec(), vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let mut rcont = vec![vec![0.0; n]; 5];
         let mut dense = vec![0.0; n];
-        let (every, times) = match output {
-            Output::Every(k) => ((*k).max(1), &[][..]),
-            Output::Times(ts) => (0, &ts[..]),
-        };
-        let mut next_time = 0;
-        if every > 0 {
-            traj.push(t0, &x);
-        }
-        while next_time < times.len() && times[next_time] == t0 {
-            traj.push(t0, &x);
-            next_time += 1;
-        }
+        let (every, times) = output.split();
+        let mut next_time = output.record_start(&mut traj, t0, &x);
         let mut t = t0;
         if let Err(e) = sys.rhs(t, &x, &mut k[0]) {
             return Err(fail(e, t, &x, traj));
@@ -242,9 +231,7 @@ impl DormandPrince {
                     }
                     y[i] = acc;
                 }
-                let (done, rest) = k.split_at_mut(s);
-                let _ = done;
-                if let Err(e) = sys.rhs(t + C[s] * h, &y, &mut rest[0]) {
+                if let Err(e) = sys.rhs(t + C[s] * h, &y, &mut k[s]) {
                     return Err(fail(e, t, &x, traj));
                 }
                 evals += 1;

@@ -135,6 +135,42 @@ impl std::error::Error for SimulationFailure {
     }
 }
 
+impl Output {
+    /// `(every, times)`: the step stride (0 when output is at given times) and the times.
+    pub(crate) fn split(&self) -> (usize, &[f64]) {
+        match self {
+            Output::Every(k) => ((*k).max(1), &[][..]),
+            Output::Times(ts) => (0, &ts[..]),
+        }
+    }
+
+    /// Records the initial sample(s) this output asks for; returns the index of the next requested time.
+    pub(crate) fn record_start(&self, traj: &mut Trajectory, t0: f64, x0: &[f64]) -> usize {
+        let (every, times) = self.split();
+        if every > 0 {
+            traj.push(t0, x0);
+        }
+        let mut next = 0;
+        while next < times.len() && times[next] == t0 {
+            traj.push(t0, x0);
+            next += 1;
+        }
+        next
+    }
+}
+
+/// The failure of a run refused before its first step (bad settings or initial state).
+pub(crate) fn refuse(error: Error, t0: f64, x0: &[f64], n: usize, trajectory: Trajectory) -> Box<SimulationFailure> {
+    let state = if x0.len() == n { x0.to_vec() } else { vec![f64::NAN; n] };
+    Box::new(SimulationFailure { error, t: t0, state, trajectory })
+}
+
+/// A step that left the finite numbers: the error naming the first such component.
+pub(crate) fn non_finite(names: &[String], xn: &[f64]) -> Option<Error> {
+    let i = xn.iter().position(|v| !v.is_finite())?;
+    Some(Error::NonFiniteState { name: names[i].clone(), value: xn[i] })
+}
+
 /// Builds the boxed failure, recording the last good state in the trajectory if it is not there yet.
 pub(crate) fn fail(error: Error, t: f64, x: &[f64], mut trajectory: Trajectory) -> Box<SimulationFailure> {
     if trajectory.last().map(|(tl, _)| tl) != Some(t) {

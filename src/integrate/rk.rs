@@ -1,6 +1,6 @@
 //! Fixed-step explicit Runge-Kutta methods from their Butcher tableau.
 
-use super::observe::{Event, Output, Stop, fail};
+use super::observe::{Event, Output, Stop, fail, non_finite, refuse};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -216,8 +216,7 @@ impl ExplicitRk {
             if let Err(e) = self.step_fixed(sys, t, &x, t1 - t, &mut k, &mut xn) {
                 return Err(fail(e, t, &x, traj));
             }
-            if let Some(i) = xn.iter().position(|v| !v.is_finite()) {
-                let e = Error::NonFiniteState { name: traj.state_names()[i].clone(), value: xn[i] };
+            if let Some(e) = non_finite(traj.state_names(), &xn) {
                 return Err(fail(e, t, &x, traj));
             }
             x = xn;
@@ -259,14 +258,13 @@ impl ExplicitRk {
             })
             .and_then(|_| output.check(t0, t0 + h * steps as f64));
         if let Err(e) = pre {
-            let x = if x0.len() == n { x0.to_vec() } else { vec![f64::NAN; n] };
-            return Err(Box::new(SimulationFailure { error: e, t: t0, state: x, trajectory: traj }));
+            return Err(refuse(e, t0, x0, n, traj));
         }
         // Small systems recording every k-th step with no events: states in fixed-size arrays, so the
         // stage loops unroll and nothing goes through a length-unknown copy (measured on the cart-pole:
         // 1.10 ms -> the hand-written loop's 0.75 ms for the 10 s run).
-        if events.is_empty() && matches!(output, Output::Every(_)) && self.b.len() <= MAX_FIXED_STAGES {
-            let every = if let Output::Every(k) = output { (*k).max(1) } else { 1 };
+        let (every, times) = output.split();
+        if events.is_empty() && every > 0 && self.b.len() <= MAX_FIXED_STAGES {
             macro_rules! fixed {
                 ($($n:literal)*) => {
                     match n {
@@ -279,19 +277,8 @@ impl ExplicitRk {
         }
         let mut st = Stages { k: vec![0.0; n * self.b.len()], y: vec![0.0; n] };
         let (mut x, mut xn, mut part) = (x0.to_vec(), vec![0.0; n], vec![0.0; n]);
-        let (every, times) = match output {
-            Output::Every(k) => ((*k).max(1), &[][..]),
-            Output::Times(ts) => (0, &ts[..]),
-        };
         traj.reserve(steps.checked_div(every).map(|k| k + 2).unwrap_or(times.len()));
-        let mut next_time = 0;
-        if every > 0 {
-            traj.push(t0, &x);
-        }
-        while next_time < times.len() && times[next_time] == t0 {
-            traj.push(t0, &x);
-            next_time += 1;
-        }
+        let mut next_time = output.record_start(&mut traj, t0, &x);
         let mut g_prev: Vec<f64> = events.iter_mut().map(|e| (e.g)(t0, &x)).collect();
         for step in 0..steps {
             let t = t0 + h * step as f64;
@@ -299,8 +286,7 @@ impl ExplicitRk {
             if let Err(e) = self.step(sys, t, &x, t1 - t, &mut st, &mut xn) {
                 return Err(fail(e, t, &x, traj));
             }
-            if let Some(i) = xn.iter().position(|v| !v.is_finite()) {
-                let e = Error::NonFiniteState { name: traj.state_names()[i].clone(), value: xn[i] };
+            if let Some(e) = non_finite(traj.state_names(), &xn) {
                 return Err(fail(e, t, &x, traj));
             }
             // Events: a sign change over the step is located by bisection on partial steps from `t`.

@@ -35,7 +35,7 @@ extern "C" fn jit_ln(x: f64) -> f64 {
     x.ln()
 }
 extern "C" fn jit_sign(x: f64) -> f64 {
-    super::scalar::sign_f64(x)
+    crate::symbolic::sign(x)
 }
 extern "C" fn jit_powi(x: f64, n: i32) -> f64 {
     x.powi(n)
@@ -328,20 +328,9 @@ impl JitStateDerivative {
     /// # Errors
     /// As for [`StateDerivative::eval`].
     pub fn eval(&mut self, t: f64, x: &[f64], r: &[f64], p: &Parameters, dx: &mut [f64]) -> Result<f64, Error> {
+        let pv = self.rhs.check_call(t, x, r, p, dx.len())?;
         let l = self.rhs.layout();
         let ns = l.n_states();
-        if x.len() != ns || dx.len() != ns || r.len() != l.n_inputs() {
-            // The interpreted path reports which length is wrong.
-            self.rhs.eval(&mut self.ws, t, x, r, p, dx)?;
-        }
-        l.check_state(x)?;
-        if !t.is_finite() {
-            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
-        }
-        if let Some(i) = r.iter().position(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteValue { what: "inputs", index: i, value: r[i] });
-        }
-        let pv = p.check(l)?;
         self.input[..ns].copy_from_slice(x);
         self.input[ns..ns + r.len()].copy_from_slice(r);
         self.input[ns + r.len()..ns + r.len() + pv.len()].copy_from_slice(pv);

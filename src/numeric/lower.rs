@@ -767,8 +767,7 @@ fn combine(b: &mut Builder, items: Vec<(Number, Val)>) -> Val {
 fn signed_sum(b: &mut Builder, list: Vec<(bool, Val)>) -> (bool, Val) {
     let all_neg = list.iter().all(|(n, _)| *n);
     let mut acc: Option<Val> = None;
-    for (n, v) in list.iter().filter(|(n, _)| !*n || all_neg) {
-        let _ = n;
+    for (_, v) in list.iter().filter(|(n, _)| !*n || all_neg) {
         acc = Some(match acc {
             None => *v,
             Some(a) => b.add(a, *v),

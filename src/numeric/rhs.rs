@@ -163,6 +163,24 @@ impl StateDerivative {
         self.workspace_for()
     }
 
+    /// Every check of a call's arguments, in the order the errors are reported; returns the parameter
+    /// values. Shared by every back-end's entry point.
+    pub(crate) fn check_call<'p>(
+        &self,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &'p Parameters,
+        dx_len: usize,
+    ) -> Result<&'p [f64], Error> {
+        self.check_lengths(x.len(), r, dx_len)?;
+        self.layout.check_state(x)?;
+        if !t.is_finite() {
+            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
+        }
+        p.check(&self.layout)
+    }
+
     fn check_lengths(&self, x: usize, r: &[f64], dx: usize) -> Result<(), Error> {
         let ns = self.layout.n_states();
         if x != ns {
@@ -196,13 +214,8 @@ impl StateDerivative {
         p: &Parameters,
         dx: &mut [f64],
     ) -> Result<(), Error> {
-        self.check_lengths(x.len(), r, dx.len())?;
         self.check_workspace(ws)?;
-        self.layout.check_state(x)?;
-        if !t.is_finite() {
-            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
-        }
-        let pv = p.check(&self.layout)?;
+        let pv = self.check_call(t, x, r, p, dx.len())?;
         let slots = ws.tape.inputs_mut(self.layout.n_compiled_inputs());
         for (s, v) in slots.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
             *s = *v;
@@ -266,22 +279,23 @@ impl StateDerivative {
         let n = self.n;
         let tape = &self.interpreted;
         tape.run_in_place(&mut ws.tape);
-        for k in 0..n * n {
-            ws.a[k] = tape.output(&ws.tape, k);
-        }
+        // M and f from the tape's outputs into the solve's storage (again for LU, after L D Lᵀ overwrote it).
+        let load = |ws: &mut RhsWorkspace<S>| {
+            for k in 0..n * n {
+                ws.a[k] = tape.output(&ws.tape, k);
+            }
+            for k in 0..n {
+                ws.b[k] = tape.output(&ws.tape, n * n + k);
+            }
+        };
+        load(ws);
         for k in 0..n {
-            ws.b[k] = tape.output(&ws.tape, n * n + k);
             dx[k] = tape.output(&ws.tape, n * n + n + k);
         }
         let info = match ldlt_in_place(&mut ws.a, n, &mut ws.b, &mut ws.w, &mut ws.d) {
             Some(c) => SolveInfo { factorization: Factorization::Ldlt, condition: c },
             None => {
-                for k in 0..n * n {
-                    ws.a[k] = tape.output(&ws.tape, k);
-                }
-                for k in 0..n {
-                    ws.b[k] = tape.output(&ws.tape, n * n + k);
-                }
+                load(ws);
                 match lu_in_place(&mut ws.a, n, &mut ws.b) {
                     Some(c) => SolveInfo { factorization: Factorization::Lu, condition: c },
                     None => return Err(Error::SingularMassMatrix { state: String::new() }),

@@ -1,6 +1,7 @@
 //! The scalar types a tape runs on: `f64`, and forward-mode dual numbers whose derivative part carries an
 //! exact directional derivative through every instruction (the Jacobians of linearization).
 
+use crate::symbolic::sign;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// What a tape needs of a number: field arithmetic and the elementary functions of [`crate::symbolic::Func`].
@@ -49,18 +50,6 @@ pub trait Scalar:
     fn atan2(self, x: Self) -> Self;
 }
 
-pub(crate) fn sign_f64(a: f64) -> f64 {
-    if a > 0.0 {
-        1.0
-    } else if a < 0.0 {
-        -1.0
-    } else if a == 0.0 {
-        0.0
-    } else {
-        f64::NAN
-    }
-}
-
 impl Scalar for f64 {
     #[inline]
     fn from_f64(x: f64) -> f64 {
@@ -96,7 +85,7 @@ impl Scalar for f64 {
     }
     #[inline]
     fn sign(self) -> f64 {
-        sign_f64(self)
+        sign(self)
     }
     #[inline]
     fn sqrt(self) -> f64 {
@@ -199,11 +188,11 @@ impl Scalar for Dual {
         Dual { re: self.re.ln(), du: self.du / self.re }
     }
     fn abs(self) -> Dual {
-        let s = sign_f64(self.re);
+        let s = sign(self.re);
         Dual { re: self.re.abs(), du: self.du * s }
     }
     fn sign(self) -> Dual {
-        Dual { re: sign_f64(self.re), du: 0.0 }
+        Dual { re: sign(self.re), du: 0.0 }
     }
     fn sqrt(self) -> Dual {
         let r = self.re.sqrt();

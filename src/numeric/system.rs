@@ -103,17 +103,30 @@ impl Energy {
     /// # Errors
     /// Bad lengths, non-finite values or parameters of another layout.
     pub fn at(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<f64, Error> {
+        self.eval(&mut self.tape.workspace(), &mut Vec::new(), t, x, r, p)
+    }
+
+    /// [`Energy::at`] with the caller's workspace and input buffer.
+    fn eval(
+        &self,
+        ws: &mut Workspace<f64>,
+        input: &mut Vec<f64>,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+    ) -> Result<f64, Error> {
         self.layout.check_state(x)?;
         if r.len() != self.layout.n_inputs() {
             return Err(Error::LengthMismatch { what: "inputs", expected: self.layout.n_inputs(), got: r.len() });
         }
-        let mut input: Vec<f64> = x.to_vec();
+        input.clear();
+        input.extend_from_slice(x);
         input.extend_from_slice(r);
         input.extend_from_slice(p.check(&self.layout)?);
         input.push(t);
-        let mut ws: Workspace<f64> = self.tape.workspace();
         let mut out = [0.0];
-        self.tape.eval(&mut ws, &input, &mut out)?;
+        self.tape.eval(ws, input, &mut out)?;
         Ok(out[0])
     }
 
@@ -128,10 +141,12 @@ impl Energy {
         p: &Parameters,
         mut inputs: impl FnMut(f64, &[f64]) -> Vec<f64>,
     ) -> Result<Vec<f64>, Error> {
+        let mut ws = self.tape.workspace();
+        let mut input = Vec::with_capacity(self.layout.n_compiled_inputs());
         (0..traj.len())
             .map(|i| {
                 let (t, x) = (traj.times()[i], traj.state(i));
-                self.at(t, x, &inputs(t, x), p)
+                self.eval(&mut ws, &mut input, t, x, &inputs(t, x), p)
             })
             .collect()
     }

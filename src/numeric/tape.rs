@@ -582,21 +582,18 @@ fn operands(ins: &BInstr) -> [Option<Val>; 2] {
 }
 
 impl Tape {
-    /// A tape whose inputs are this tape's outputs followed by `extra` new inputs is appended to this
-    /// one: the result computes `next(self(inputs), extra)` as one program.
+    /// A builder replaying this tape, and the values of its outputs: more instructions can then be
+    /// appended that read them (the fused tape's unrolled solve).
     pub(crate) fn to_builder(&self) -> (Builder, Vec<Val>) {
         let mut b = Builder::new(self.n_inputs);
-        let ni = self.n_inputs as u32;
-        let nc = self.constants.len() as u32;
-        let mut map: Vec<Val> = (0..ni).map(Val::Input).collect();
+        let mut map: Vec<Val> = (0..self.n_inputs as u32).map(Val::Input).collect();
         for c in &self.constants {
             let v = b.constant(*c);
             map.push(v);
         }
-        let _ = nc;
         for ins in &self.code {
             let m = |s: u32| map[s as usize];
-            let v = match ins.map(|s| s) {
+            let v = match *ins {
                 Instr::Add(a, c) => b.add(m(a), m(c)),
                 Instr::Sub(a, c) => b.sub(m(a), m(c)),
                 Instr::Mul(a, c) => b.mul(m(a), m(c)),

@@ -215,18 +215,21 @@ pub(crate) fn apply(f: Func, a: f64, b: f64) -> f64 {
         Func::Exp => a.exp(),
         Func::Ln => a.ln(),
         Func::Abs => a.abs(),
-        Func::Sign => {
-            if a > 0.0 {
-                1.0
-            } else if a < 0.0 {
-                -1.0
-            } else if a == 0.0 {
-                0.0
-            } else {
-                f64::NAN
-            }
-        }
+        Func::Sign => sign(a),
         Func::Atan2 => a.atan2(b),
+    }
+}
+
+/// The sign function of [`Func::Sign`]: -1, 0 or 1, and NaN for NaN (`f64::signum` gives 1 for 0).
+pub(crate) fn sign(a: f64) -> f64 {
+    if a > 0.0 {
+        1.0
+    } else if a < 0.0 {
+        -1.0
+    } else if a == 0.0 {
+        0.0
+    } else {
+        f64::NAN
     }
 }
 

@@ -31,6 +31,7 @@ mod traverse;
 pub(crate) use traverse::postorder;
 
 pub use diff::{diff_many, dt_many};
+pub(crate) use eval::sign;
 pub use eval::{Bindings, Evaluator};
 pub use expr::{Expr, Func, Node, interned_count, interned_slots};
 pub use linear::linear_decompose;
