@@ -332,4 +332,65 @@ pub enum Error {
         /// What failed.
         reason: String,
     },
+    /// The numbers of constraints and of dependent coordinates or speeds differ.
+    #[error("{constraints} {what} constraints were given with {dependent} dependent {what2}: the counts must match")]
+    ConstraintCountMismatch {
+        /// `configuration` or `velocity`.
+        what: &'static str,
+        /// What the dependent quantities are (`coordinates`, `speeds`).
+        what2: &'static str,
+        /// Constraints given (for speeds: velocity constraints plus configuration constraints).
+        constraints: usize,
+        /// Dependent coordinates or speeds given.
+        dependent: usize,
+    },
+    /// A constraint uses something it may not (a configuration constraint with a rate or a speed; a
+    /// velocity constraint with an acceleration or an input).
+    #[error("{what} constraint {index} uses `{leaf}`, which it may not: {why}")]
+    InvalidConstraint {
+        /// `configuration` or `velocity`.
+        what: &'static str,
+        /// Its index among those given.
+        index: usize,
+        /// The offending leaf.
+        leaf: String,
+        /// What such a constraint may use.
+        why: &'static str,
+    },
+    /// The chosen dependent speeds (or coordinates) cannot be solved for from the constraints: their
+    /// block of the constraint Jacobian is singular at a generic configuration, so the split is wrong.
+    #[error(
+        "the constraints cannot be solved for the dependent {what} [{names}]: their Jacobian block is singular; choose other dependent {what}"
+    )]
+    DependentBlockSingular {
+        /// `speeds` or `coordinates`.
+        what: &'static str,
+        /// The dependent quantities chosen.
+        names: String,
+    },
+    /// At this state the constraint Jacobian's dependent block is singular (a configuration where the
+    /// split into independent and dependent quantities fails, such as a four-bar at a dead point).
+    #[error("the constraint Jacobian for the dependent {what} is singular at state {state:?}")]
+    ConstraintSingular {
+        /// `speeds` or `coordinates`.
+        what: &'static str,
+        /// The state.
+        state: Vec<f64>,
+    },
+    /// A Newton solve could not satisfy the configuration constraints from the state given.
+    #[error(
+        "could not satisfy the configuration constraints: residual {residual:e} after {iterations} Newton iterations"
+    )]
+    InconsistentConstraints {
+        /// The largest constraint residual reached.
+        residual: f64,
+        /// Iterations taken.
+        iterations: usize,
+    },
+    /// Equations with constraints were given to a function for unconstrained ones.
+    #[error("these equations carry constraints: use {instead}")]
+    ConstrainedEquations {
+        /// What to use instead.
+        instead: &'static str,
+    },
 }

@@ -35,7 +35,7 @@ fn cart_pole_momenta_and_energy() {
     let (m_a, m_b, l, izz, g) = (cp.m_a.expr(), cp.m_b.expr(), cp.l.expr(), cp.i_zz.expr(), cp.g.expr());
     let (th, xd, thd) = (cp.theta.expr(), cp.x.dt_n(1), cp.theta.dt_n(1));
     // Linear momentum: m_A x' n_x + m_B (x' n_x + L theta' b_x).
-    let p = cp.model.linear_momentum().components_in(&cp.n).unwrap();
+    let p = cp.model.linear_momentum().unwrap().components_in(&cp.n).unwrap();
     assert!(p[0].is_equivalent(&((&m_a + &m_b) * &xd + &m_b * &l * &thd * th.cos())).unwrap());
     assert!(p[1].is_equivalent(&(-(&m_b * &l * &thd * th.sin()))).unwrap());
     // Angular momentum about A's instantaneous place is not needed; about No, by hand:

@@ -2,6 +2,7 @@
 //! kinematic differential equations `q' = k(q, u, t)` and the explicit orders of coordinates, speeds,
 //! inputs and constants.
 
+use super::constraints::Constraints;
 use crate::Error;
 use crate::symbolic::{Expr, Symbol, SymbolKind, free_symbols_many};
 use nalgebra::{DMatrix, DVector};
@@ -28,6 +29,8 @@ pub struct Eom {
     forcing: DVector<Expr>,
     inputs: Vec<Symbol>,
     constants: Vec<Symbol>,
+    constraints: Option<Constraints>,
+    auxiliary: Vec<Expr>,
 }
 
 /// Orders `found` symbols of a kind: declared ones first, in their order, then the rest canonically.
@@ -71,7 +74,42 @@ impl Eom {
             forcing,
             inputs: ordered(&found, SymbolKind::Input, declared_inputs),
             constants: ordered(&found, SymbolKind::Constant, declared_constants),
+            constraints: None,
+            auxiliary: Vec::new(),
         }
+    }
+
+    /// Attaches constraints (their constants join the equations' constants) and auxiliary equations.
+    pub(crate) fn set_constraints(&mut self, constraints: Option<Constraints>, auxiliary: Vec<Expr>) {
+        if let Some(c) = &constraints {
+            let mut all: Vec<Expr> = c.matrix().iter().cloned().collect();
+            all.extend(c.bias().iter().cloned());
+            all.extend(c.acceleration_bias().iter().cloned());
+            all.extend(c.configuration().iter().cloned());
+            for s in free_symbols_many(&all) {
+                if let Some((sym, _)) = s.as_symbol()
+                    && sym.kind() == SymbolKind::Constant
+                    && !self.constants.contains(sym)
+                {
+                    self.constants.push(sym.clone());
+                }
+            }
+        }
+        self.constraints = constraints;
+        self.auxiliary = auxiliary;
+    }
+
+    /// The constraints, in this formulation's speeds (`None` for an unconstrained model). With them,
+    /// `M u' = f` holds only with constraint forces added: see [`Constraints`].
+    pub fn constraints(&self) -> Option<&Constraints> {
+        self.constraints.as_ref()
+    }
+
+    /// Kane's equations for the auxiliary speeds, `F_r* - F_r = 0`, one per auxiliary speed, in the
+    /// state, the speed derivatives and the non-contributing forces brought into evidence (empty
+    /// without auxiliary speeds).
+    pub fn auxiliary_equations(&self) -> &[Expr] {
+        &self.auxiliary
     }
 
     /// The formulation.

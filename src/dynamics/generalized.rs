@@ -9,39 +9,57 @@ use super::model::Model;
 use crate::Error;
 use crate::symbolic::Expr;
 
-/// The generalized active forces: for each speed `u_r`, the sum over forces of the partial velocity of
-/// the point dotted with the force, over torques of the partial angular velocity dotted with the torque,
-/// and over bodies of the mass center's partial velocity dotted with `m g` (gravity).
+/// The generalized active forces: for each speed `u_r` (then each auxiliary speed), the sum over forces
+/// of the partial velocity of the point dotted with the force, over torques of the partial angular
+/// velocity dotted with the torque, and over bodies of the mass center's partial velocity dotted with
+/// `m g` (gravity).
 ///
 /// # Errors
 /// Kinematics errors for frames met that are not connected.
 pub fn generalized_active_forces(model: &Model) -> Result<Vec<Expr>, Error> {
-    active_forces(model, false, true)
-}
-
-/// The generalized active forces with respect to the coordinate rates `q'` (Lagrange's `F_r`), with or
-/// without gravity.
-pub(crate) fn active_forces(model: &Model, in_rates: bool, with_gravity: bool) -> Result<Vec<Expr>, Error> {
-    let n = model.speeds().len();
+    let k = model.kinematics()?;
+    let n = model.speeds().len() + model.auxiliary_speeds().len();
     let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
-    for l in model.loads() {
+    for l in &k.loads {
         let v = match &l.load {
             Load::Force { force, .. } => force,
             Load::Torque { torque, .. } => torque,
         };
-        let partials = if in_rates { &l.partials_qdot } else { &l.partials };
-        for (r, d) in v.dot_many(partials)?.into_iter().enumerate() {
+        for (r, d) in v.dot_many(&l.partials)?.into_iter().enumerate() {
+            out[r].push(d);
+        }
+    }
+    if let Some(g) = model.gravity() {
+        for b in &k.bodies {
+            let w = g.scale(b.body.mass());
+            for (r, d) in w.dot_many(&b.partial_velocities)?.into_iter().enumerate() {
+                out[r].push(d);
+            }
+        }
+    }
+    Ok(out.iter().map(Expr::sum).collect())
+}
+
+/// The generalized active forces with respect to the coordinate rates `q'` (Lagrange's `F_r`), with or
+/// without gravity, from the model's definitions.
+pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Result<Vec<Expr>, Error> {
+    let nf = model.newtonian();
+    let qd = model.coordinate_rates();
+    let mut out: Vec<Vec<Expr>> = vec![Vec::new(); qd.len()];
+    for l in model.loads() {
+        let (v, vel) = match l {
+            Load::Force { force, point } => (force, point.vel(nf)?),
+            Load::Torque { torque, frame } => (torque, frame.ang_vel_in(nf)?),
+        };
+        let partials = crate::kinematics::partial_velocities(&vel, qd, nf)?;
+        for (r, d) in v.dot_many(&partials)?.into_iter().enumerate() {
             out[r].push(d);
         }
     }
     if let (Some(g), true) = (model.gravity(), with_gravity) {
         for b in model.bodies() {
-            let w = g.scale(b.body.mass());
-            let partials = if in_rates {
-                crate::kinematics::partial_velocities(&b.velocity_qdot, model.coordinate_rates(), model.newtonian())?
-            } else {
-                b.partial_velocities.clone()
-            };
+            let w = g.scale(b.mass());
+            let partials = crate::kinematics::partial_velocities(&b.mass_center().vel(nf)?, qd, nf)?;
             for (r, d) in w.dot_many(&partials)?.into_iter().enumerate() {
                 out[r].push(d);
             }
@@ -50,16 +68,16 @@ pub(crate) fn active_forces(model: &Model, in_rates: bool, with_gravity: bool) -
     Ok(out.iter().map(Expr::sum).collect())
 }
 
-/// The generalized effective forces `F_r*`: for particles the partial velocity dotted with `m a`; for
-/// rigid bodies that of the mass center with `m a_cm`, plus the partial angular velocity dotted with
-/// `I . alpha + w x I . w`.
+/// The generalized effective forces `F_r*` (one per speed, then one per auxiliary speed): for particles
+/// the partial velocity dotted with `m a`; for rigid bodies that of the mass center with `m a_cm`, plus
+/// the partial angular velocity dotted with `I . alpha + w x I . w`.
 ///
 /// # Errors
 /// Kinematics errors for frames met that are not connected.
 pub fn generalized_effective_forces(model: &Model) -> Result<Vec<Expr>, Error> {
-    let n = model.speeds().len();
+    let n = model.speeds().len() + model.auxiliary_speeds().len();
     let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
-    for b in model.bodies() {
+    for b in &model.kinematics()?.bodies {
         let ma = b.acceleration.scale(b.body.mass());
         for (r, d) in ma.dot_many(&b.partial_velocities)?.into_iter().enumerate() {
             out[r].push(d);

@@ -10,17 +10,41 @@ use super::eom::{Eom, Method};
 use super::generalized::{generalized_active_forces, generalized_effective_forces};
 use super::model::Model;
 use crate::Error;
-use crate::symbolic::{Expr, linear_decompose};
+use crate::symbolic::{Expr, linear_decompose, subs_many};
 use nalgebra::{DMatrix, DVector};
 
 /// Kane's equations of motion of `model`.
 ///
 /// # Errors
 /// Kinematics errors for frames met that are not connected.
+///
+/// For a constrained model the equations are in all the speeds and [`Eom::constraints`] holds the
+/// constraints; [`crate::numeric::ConstrainedStateDerivative`] eliminates the dependent speeds, or
+/// [`crate::dynamics::kane_reduced`] does it symbolically. With auxiliary speeds,
+/// [`Eom::auxiliary_equations`] holds their equations, the auxiliary speeds set to zero everywhere.
 pub fn kane(model: &Model) -> Result<Eom, Error> {
-    let fr = generalized_active_forces(model)?;
-    let frs = generalized_effective_forces(model)?;
-    assemble(Method::Kane, model, model.speeds().to_vec(), model.kinematic_equations().to_vec(), &fr, &frs)
+    let mut fr = generalized_active_forces(model)?;
+    let mut frs = generalized_effective_forces(model)?;
+    let n = model.speeds().len();
+    let aux = model.auxiliary_speeds();
+    let mut auxiliary = Vec::new();
+    if !aux.is_empty() {
+        let zero: Vec<(Expr, Expr)> =
+            aux.iter().flat_map(|a| [(a.dt(), Expr::zero()), (a.clone(), Expr::zero())]).collect();
+        fr = subs_many(&fr, &zero);
+        frs = subs_many(&frs, &zero);
+        auxiliary = (n..fr.len()).map(|r| &frs[r] - &fr[r]).collect();
+    }
+    let mut eom = assemble(
+        Method::Kane,
+        model,
+        model.speeds().to_vec(),
+        model.kinematic_equations().to_vec(),
+        &fr[..n],
+        &frs[..n],
+    )?;
+    eom.set_constraints(model.constraints_in_speeds()?, auxiliary);
+    Ok(eom)
 }
 
 /// `lhs = M u' + rest` split in one pass (exact, since `lhs` is linear in `u'`); `f = rhs - rest`.

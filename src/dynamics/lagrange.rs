@@ -2,14 +2,16 @@
 //!
 //! Whatever speeds the model defines, Lagrange's equations are in `q'` and `q''`: the [`Eom`] it returns
 //! has the coordinate rates as its speeds (`u = q'`). Gravity enters either through the potential energy
-//! (`-dV/dq_r` on the right) or as applied forces; the two give the same equations.
+//! (`-dV/dq_r` on the right) or as applied forces; the two give the same equations. A constrained
+//! model's equations hold with multipliers, `M q'' - f = Aᵀ λ`, the constraints in the rates
+//! ([`crate::dynamics::Model::constraints_in_rates`]) in [`Eom::constraints`].
 
 use super::eom::{Eom, Method};
-use super::generalized::active_forces;
+use super::generalized::active_forces_in_rates;
 use super::kane::assemble;
 use super::model::Model;
 use crate::Error;
-use crate::symbolic::{Expr, diff_many, dt_many};
+use crate::symbolic::{Expr, diff_many, dt_many, subs_many};
 
 /// How gravity enters Lagrange's equations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -28,8 +30,14 @@ pub enum Gravity {
 pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
     let q = model.coordinates();
     let qd = model.coordinate_rates();
-    let k = model.kinetic_energy_of(true)?;
-    let mut rhs = active_forces(model, true, gravity == Gravity::Load)?;
+    let aux = model.auxiliary_speeds();
+    let zero: Vec<(Expr, Expr)> = aux.iter().map(|a| (a.clone(), Expr::zero())).collect();
+    let mut k = model.kinetic_energy_in_rates()?;
+    let mut rhs = active_forces_in_rates(model, gravity == Gravity::Load)?;
+    if !zero.is_empty() {
+        k = k.subs(&zero);
+        rhs = subs_many(&rhs, &zero);
+    }
     if gravity == Gravity::Potential && model.gravity().is_some() {
         let v = model.potential_energy()?;
         for (r, qr) in q.iter().enumerate() {
@@ -53,5 +61,7 @@ pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
             d - diff_many(std::slice::from_ref(&k), s, o).pop().expect("one")
         })
         .collect();
-    assemble(Method::Lagrange, model, qd.to_vec(), qd.to_vec(), &rhs, &lhs)
+    let mut eom = assemble(Method::Lagrange, model, qd.to_vec(), qd.to_vec(), &rhs, &lhs)?;
+    eom.set_constraints(model.constraints_in_rates()?, Vec::new());
+    Ok(eom)
 }

@@ -2,6 +2,7 @@
 //! method, Lagrange's method, and Newton-Euler free-body equations as the independent check.
 
 mod body;
+mod constraints;
 mod eom;
 mod generalized;
 mod kane;
@@ -11,10 +12,11 @@ mod model;
 mod newton_euler;
 
 pub use body::{Body, Particle, RigidBody};
+pub use constraints::Constraints;
 pub use eom::{Eom, Method};
 pub use generalized::{generalized_active_forces, generalized_effective_forces};
 pub use kane::kane;
 pub use lagrange::{Gravity, lagrange};
 pub use load::Load;
-pub use model::{BodyKinematics, LoadKinematics, Model, ModelBuilder};
+pub use model::{BodyKinematics, LoadKinematics, Model, ModelBuilder, SpeedKinematics};
 pub use newton_euler::{FreeBodyEquation, FreeBodySystem, NewtonEuler, PreparedFreeBody};

@@ -2,12 +2,14 @@
 //! equations, bodies, loads and gravity; then immutable, with every body's kinematics computed once.
 
 use super::body::Body;
+use super::constraints::{ConstraintSpec, Constraints, check_configuration_leaves};
 use super::load::Load;
 use crate::Error;
 use crate::kinematics::{Frame, Point, Vector, partial_velocities};
 use crate::symbolic::{Expr, Symbol, SymbolKind, diff_many, solve_linear_detailed, subs_many};
 use nalgebra::DMatrix;
 use std::collections::HashSet;
+use std::sync::{Arc, OnceLock};
 
 /// Builds a [`Model`]; nothing is checked until [`ModelBuilder::build`].
 ///
@@ -41,28 +43,30 @@ pub struct ModelBuilder {
     gravity: Option<Vector>,
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
+    configuration: Vec<Expr>,
+    dependent_coordinates: Vec<Symbol>,
+    velocity_constraints: Vec<Expr>,
+    dependent_speeds: Vec<Expr>,
+    auxiliary: Vec<Symbol>,
 }
 
-/// What the model knows of one body, computed once when it is built.
+/// What Kane's method (and Newton-Euler) derives of one body, in terms of the speeds: computed once, the
+/// first time it is asked for.
 #[derive(Clone, Debug)]
 pub struct BodyKinematics {
     /// The body.
     pub body: Body,
-    /// The mass center's velocity in N, in terms of the speeds.
+    /// The mass center's velocity in N, in terms of the speeds (auxiliary speeds included).
     pub velocity: Vector,
-    /// The mass center's velocity in N, in terms of the coordinate rates (for Lagrange's method).
-    pub velocity_qdot: Vector,
     /// The mass center's acceleration in N, in terms of speeds and their derivatives.
     pub acceleration: Vector,
     /// The body's angular velocity in N (rigid bodies), in terms of the speeds.
     pub ang_vel: Option<Vector>,
-    /// The angular velocity in terms of the coordinate rates.
-    pub ang_vel_qdot: Option<Vector>,
     /// The angular acceleration in N (rigid bodies).
     pub ang_acc: Option<Vector>,
-    /// Partial velocities of the mass center, one per speed.
+    /// Partial velocities of the mass center, one per speed then one per auxiliary speed.
     pub partial_velocities: Vec<Vector>,
-    /// Partial angular velocities, one per speed (rigid bodies).
+    /// Partial angular velocities, one per speed then one per auxiliary speed (rigid bodies).
     pub partial_ang_vels: Vec<Vector>,
 }
 
@@ -72,13 +76,23 @@ pub struct LoadKinematics {
     /// The load.
     pub load: Load,
     /// Partial velocities of its point (forces) or partial angular velocities of its frame (torques),
-    /// one per speed.
+    /// one per speed then one per auxiliary speed.
     pub partials: Vec<Vector>,
-    /// The same with respect to the coordinate rates (for Lagrange's method).
-    pub partials_qdot: Vec<Vector>,
 }
 
-/// An immutable, validated multibody model.
+/// Everything Kane's method and Newton-Euler derive from a model in terms of its speeds.
+#[derive(Clone, Debug)]
+pub struct SpeedKinematics {
+    /// One per body, in the model's order.
+    pub bodies: Vec<BodyKinematics>,
+    /// One per applied load, in the model's order.
+    pub loads: Vec<LoadKinematics>,
+}
+
+/// An immutable, validated multibody model: what the user defined (coordinates, speed definitions,
+/// bodies, loads, gravity, constraints). What a formulation derives from it is derived by that
+/// formulation: the kinematics in the speeds ([`Model::kinematics`]) once, on first use, for Kane's
+/// method and Newton-Euler; those in the coordinate rates by Lagrange's method itself.
 #[derive(Clone, Debug)]
 pub struct Model {
     newtonian: Frame,
@@ -87,14 +101,18 @@ pub struct Model {
     q: Vec<Expr>,
     qdot: Vec<Expr>,
     speeds: Vec<Expr>,
+    speed_definitions: Vec<Expr>,
     speed_derivatives: Vec<Expr>,
     kinematic: Vec<Expr>,
     speeds_are_rates: bool,
-    bodies: Vec<BodyKinematics>,
-    loads: Vec<LoadKinematics>,
+    bodies: Vec<Body>,
+    loads: Vec<Load>,
     gravity: Option<Vector>,
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
+    auxiliary: Vec<Expr>,
+    constraints: ConstraintSpec,
+    in_speeds: OnceLock<Arc<SpeedKinematics>>,
 }
 
 impl ModelBuilder {
@@ -110,6 +128,11 @@ impl ModelBuilder {
             gravity: None,
             constants: Vec::new(),
             inputs: Vec::new(),
+            configuration: Vec::new(),
+            dependent_coordinates: Vec::new(),
+            velocity_constraints: Vec::new(),
+            dependent_speeds: Vec::new(),
+            auxiliary: Vec::new(),
         }
     }
     /// A point fixed in N from which potential energy is measured.
@@ -156,13 +179,47 @@ impl ModelBuilder {
         self
     }
 
-    /// Validates and builds the model.
+    /// Configuration (holonomic) constraints `h(q, t) = 0`, one expression each, in the coordinates,
+    /// constants and time; [`ModelBuilder::dependent_coordinates`] names as many coordinates to solve
+    /// them for. Their time derivatives become velocity constraints.
+    pub fn configuration_constraints(mut self, h: &[Expr]) -> ModelBuilder {
+        self.configuration.extend_from_slice(h);
+        self
+    }
+    /// The coordinates the configuration constraints are solved for, one per constraint.
+    pub fn dependent_coordinates(mut self, q: &[Symbol]) -> ModelBuilder {
+        self.dependent_coordinates.extend_from_slice(q);
+        self
+    }
+    /// Velocity (nonholonomic) constraints, each an expression linear in the speeds (or in the
+    /// coordinate rates, which are replaced by the kinematic differential equations) that must vanish.
+    pub fn velocity_constraints(mut self, c: &[Expr]) -> ModelBuilder {
+        self.velocity_constraints.extend_from_slice(c);
+        self
+    }
+    /// The dependent speeds (speed symbols' expressions, or `q'` when the speeds are the rates): one per
+    /// velocity constraint plus one per configuration constraint; the others are independent.
+    pub fn dependent_speeds(mut self, u: &[Expr]) -> ModelBuilder {
+        self.dependent_speeds.extend_from_slice(u);
+        self
+    }
+    /// Auxiliary speeds: speed symbols the user has added to the velocities of points where chosen
+    /// non-contributing forces (contact, joint reactions) act, so that Kane's method brings those forces
+    /// into evidence ([`crate::dynamics::Eom::auxiliary_equations`]). They are zero in the motion.
+    pub fn auxiliary_speeds(mut self, u: &[Symbol]) -> ModelBuilder {
+        self.auxiliary.extend_from_slice(u);
+        self
+    }
+
+    /// Validates and builds the model. Nothing a formulation derives is computed here beyond what the
+    /// checks need: every body's velocity and angular velocity must exist in N.
     ///
     /// # Errors
     /// [`Error::NotACoordinate`], [`Error::NotASpeed`], [`Error::DefinedTwice`] (coordinates, speeds, bodies),
     /// [`Error::SpeedCountMismatch`], [`Error::MissingKinematicEquation`], [`Error::NotLinear`],
-    /// [`Error::KinematicEquationsSingular`], and the kinematics errors of any body or load whose velocity
-    /// or angular velocity in N cannot be found.
+    /// [`Error::KinematicEquationsSingular`], the kinematics errors of any body or load whose velocity
+    /// or angular velocity in N cannot be found; for constraints [`Error::ConstraintCountMismatch`],
+    /// [`Error::InvalidConstraint`] and [`Error::DependentBlockSingular`].
     pub fn build(self) -> Result<Model, Error> {
         let n = self.newtonian.clone();
         let mut seen = HashSet::new();
@@ -182,80 +239,158 @@ impl ModelBuilder {
         }
         let q: Vec<Expr> = self.coordinates.iter().map(Symbol::expr).collect();
         let qdot: Vec<Expr> = self.coordinates.iter().map(|s| s.dt_n(1)).collect();
-        let (speeds, kinematic, rates) = match &self.speeds {
-            None => (qdot.clone(), qdot.clone(), true),
+        let (speeds, kinematic, definitions, rates) = match &self.speeds {
+            None => (qdot.clone(), qdot.clone(), qdot.clone(), true),
             Some(defs) => {
                 let (u, k) = solve_speed_definitions(&self.coordinates, &qdot, defs)?;
-                (u, k, false)
+                (u, k, defs.iter().map(|(_, d)| d.clone()).collect(), false)
             }
         };
+        for a in &self.auxiliary {
+            if !a.kind().is_function_of_time() || matches!(a.kind(), SymbolKind::Coordinate | SymbolKind::Input) {
+                return Err(Error::NotASpeed { name: a.name().into() });
+            }
+            if speeds.contains(&a.expr()) || !seen.insert(a.id()) {
+                return Err(Error::DefinedTwice { what: "speed", name: a.name().into() });
+            }
+        }
         let speed_derivatives: Vec<Expr> = speeds.iter().map(Expr::dt).collect();
-        // q' -> its expression in the speeds, for velocities and accelerations.
-        let to_u: Vec<(Expr, Expr)> =
-            if rates { Vec::new() } else { qdot.iter().cloned().zip(kinematic.iter().cloned()).collect() };
-        // After the substitution, each measure number is simplified: w = W(q) W(q)^-1 u must come out as u.
-        // A simplification that hits its limit is reported, not swallowed: the unsimplified form would
-        // still be right, but `w = u` would silently not come out and every later step would pay for it.
-        let in_u = |v: &Vector| -> Result<Vector, Error> {
-            if to_u.is_empty() { Ok(v.clone()) } else { v.subs(&to_u).try_map(|e| e.simplify()) }
-        };
-
-        let mut bodies = Vec::with_capacity(self.bodies.len());
+        // The checks need every body's and load's velocity in N (in the coordinate rates): found here,
+        // used, and not kept (each formulation derives what it needs).
+        let mut leaves_by_body = Vec::with_capacity(self.bodies.len());
         for b in &self.bodies {
-            let cm = b.mass_center();
-            let velocity_qdot = cm.vel(&n)?;
-            let velocity = in_u(&velocity_qdot)?;
-            let acceleration = in_u(&velocity.dt(&n)?)?;
-            let partial_velocities = partial_velocities(&velocity, &speeds, &n)?;
-            let (ang_vel, ang_vel_qdot, ang_acc, partial_ang_vels) = match b {
-                Body::Rigid(r) => {
-                    let wq = r.frame.ang_vel_in(&n)?;
-                    let w = in_u(&wq)?;
-                    let alpha = in_u(&w.dt(&n)?)?;
-                    let pw = crate::kinematics::partial_velocities(&w, &speeds, &n)?;
-                    (Some(w), Some(wq), Some(alpha), pw)
-                }
-                Body::Particle(_) => (None, None, None, Vec::new()),
-            };
-            bodies.push(BodyKinematics {
-                body: b.clone(),
-                velocity,
-                velocity_qdot,
-                acceleration,
-                ang_vel,
-                ang_vel_qdot,
-                ang_acc,
-                partial_velocities,
-                partial_ang_vels,
-            });
+            let mut leaves = vector_leaves(&b.mass_center().vel(&n)?);
+            if let Body::Rigid(r) = b {
+                leaves.extend(vector_leaves(&r.frame.ang_vel_in(&n)?));
+                leaves.extend(r.inertia.terms_leaves());
+            }
+            leaves.extend(b.mass().free_symbols());
+            leaves_by_body.push(leaves);
         }
-        check_time_functions(&bodies, &self.coordinates)?;
-        let mut loads = Vec::with_capacity(self.loads.len());
+        let aux: Vec<Expr> = self.auxiliary.iter().map(Symbol::expr).collect();
+        check_time_functions(&self.bodies, &leaves_by_body, &self.coordinates, &aux)?;
+        let mut load_leaves = Vec::new();
         for l in &self.loads {
-            let vq = match l {
-                Load::Force { point, .. } => point.vel(&n)?,
-                Load::Torque { frame, .. } => frame.ang_vel_in(&n)?,
-            };
-            let partials = partial_velocities(&in_u(&vq)?, &speeds, &n)?;
-            let partials_qdot = partial_velocities(&vq, &qdot, &n)?;
-            loads.push(LoadKinematics { load: l.clone(), partials, partials_qdot });
+            match l {
+                Load::Force { point, force } => {
+                    point.vel(&n)?;
+                    load_leaves.extend(vector_leaves(force));
+                }
+                Load::Torque { frame, torque } => {
+                    frame.ang_vel_in(&n)?;
+                    load_leaves.extend(vector_leaves(torque));
+                }
+            }
         }
-        check_names(&self, &bodies, &loads, &speeds)?;
-        Ok(Model {
+        let constraints = self.constraint_spec(&speeds, &kinematic, rates)?;
+        let mut leaves: Vec<Expr> = leaves_by_body.into_iter().flatten().collect();
+        leaves.extend(load_leaves);
+        check_names(&self, leaves, &speeds)?;
+        let model = Model {
             newtonian: n,
             origin: self.origin,
             coordinates: self.coordinates,
             q,
             qdot,
             speeds,
+            speed_definitions: definitions,
             speed_derivatives,
             kinematic,
             speeds_are_rates: rates,
-            bodies,
-            loads,
+            bodies: self.bodies,
+            loads: self.loads,
             gravity: self.gravity,
             constants: self.constants,
             inputs: self.inputs,
+            auxiliary: aux,
+            constraints,
+            in_speeds: OnceLock::new(),
+        };
+        // The split of the speeds is checked now, where the user made it.
+        if !model.constraints.is_empty() {
+            model.constraints_in_speeds()?;
+        }
+        Ok(model)
+    }
+
+    /// The constraints as declared, checked, with the velocity constraints in the speeds.
+    fn constraint_spec(&self, speeds: &[Expr], kinematic: &[Expr], rates: bool) -> Result<ConstraintSpec, Error> {
+        if self.configuration.is_empty()
+            && self.velocity_constraints.is_empty()
+            && self.dependent_coordinates.is_empty()
+            && self.dependent_speeds.is_empty()
+        {
+            return Ok(ConstraintSpec::default());
+        }
+        if self.configuration.len() != self.dependent_coordinates.len() {
+            return Err(Error::ConstraintCountMismatch {
+                what: "configuration",
+                what2: "coordinates",
+                constraints: self.configuration.len(),
+                dependent: self.dependent_coordinates.len(),
+            });
+        }
+        let total = self.configuration.len() + self.velocity_constraints.len();
+        if total != self.dependent_speeds.len() {
+            return Err(Error::ConstraintCountMismatch {
+                what: "velocity (configuration constraints included)",
+                what2: "speeds",
+                constraints: total,
+                dependent: self.dependent_speeds.len(),
+            });
+        }
+        check_configuration_leaves(&self.configuration, &self.coordinates)?;
+        let mut dep_q = Vec::new();
+        for s in &self.dependent_coordinates {
+            let i = self
+                .coordinates
+                .iter()
+                .position(|c| c == s)
+                .ok_or_else(|| Error::NotACoordinate { name: s.name().into() })?;
+            if dep_q.contains(&i) {
+                return Err(Error::DefinedTwice { what: "dependent coordinate", name: s.name().into() });
+            }
+            dep_q.push(i);
+        }
+        let mut dep_u = Vec::new();
+        for u in &self.dependent_speeds {
+            let i = speeds.iter().position(|c| c == u).ok_or_else(|| Error::NotASpeed { name: u.to_string() })?;
+            if dep_u.contains(&i) {
+                return Err(Error::DefinedTwice { what: "dependent speed", name: u.to_string() });
+            }
+            dep_u.push(i);
+        }
+        let to_u: Vec<(Expr, Expr)> = if rates {
+            Vec::new()
+        } else {
+            self.coordinates.iter().map(|c| c.dt_n(1)).zip(kinematic.iter().cloned()).collect()
+        };
+        let mut velocity = Vec::with_capacity(self.velocity_constraints.len());
+        for (i, c) in self.velocity_constraints.iter().enumerate() {
+            let c = if to_u.is_empty() { c.clone() } else { c.subs(&to_u) };
+            for leaf in c.free_symbols() {
+                let (s, k) = leaf.as_symbol().expect("free symbols are leaves");
+                let ok = match s.kind() {
+                    SymbolKind::Constant | SymbolKind::Time => k == 0,
+                    SymbolKind::Coordinate => self.coordinates.contains(s) && (k == 0 || (rates && k == 1)),
+                    _ => k == 0 && speeds.contains(&leaf),
+                };
+                if !ok {
+                    return Err(Error::InvalidConstraint {
+                        what: "velocity",
+                        index: i,
+                        leaf: leaf.to_string(),
+                        why: "constants, time, coordinates and speeds (linearly)",
+                    });
+                }
+            }
+            velocity.push(c);
+        }
+        Ok(ConstraintSpec {
+            configuration: self.configuration.clone(),
+            dependent_coordinates: dep_q,
+            velocity,
+            dependent_speeds: dep_u,
         })
     }
 }
@@ -265,19 +400,15 @@ fn vector_leaves(v: &Vector) -> Vec<Expr> {
     crate::symbolic::free_symbols_many(&all)
 }
 
-/// Every function of time a body's motion or mass depends on must be a declared coordinate: anything
-/// else would derive, then fail at evaluation with a message that points elsewhere.
-fn check_time_functions(bodies: &[BodyKinematics], coords: &[Symbol]) -> Result<(), Error> {
-    for b in bodies {
-        let mut leaves = vector_leaves(&b.velocity_qdot);
-        if let Some(w) = &b.ang_vel_qdot {
-            leaves.extend(vector_leaves(w));
-        }
-        leaves.extend(b.body.mass().free_symbols());
+/// Every function of time a body's motion or mass depends on must be a declared coordinate (or an
+/// auxiliary speed): anything else would derive, then fail at evaluation with a message that points
+/// elsewhere.
+fn check_time_functions(bodies: &[Body], leaves: &[Vec<Expr>], coords: &[Symbol], aux: &[Expr]) -> Result<(), Error> {
+    for (b, leaves) in bodies.iter().zip(leaves) {
         for leaf in leaves {
-            let (s, _) = leaf.as_symbol().expect("free symbols are leaves");
-            if s.kind().is_function_of_time() && !coords.contains(s) {
-                return Err(Error::UndeclaredTimeFunction { name: leaf.to_string(), body: b.body.name().into() });
+            let (s, k) = leaf.as_symbol().expect("free symbols are leaves");
+            if s.kind().is_function_of_time() && !coords.contains(s) && !(k == 0 && aux.contains(leaf)) {
+                return Err(Error::UndeclaredTimeFunction { name: leaf.to_string(), body: b.name().into() });
             }
         }
     }
@@ -286,30 +417,13 @@ fn check_time_functions(bodies: &[BodyKinematics], coords: &[Symbol]) -> Result<
 
 /// Two different symbols that print alike would be indistinguishable in printed equations and in
 /// binding by name: refused at build.
-fn check_names(
-    m: &ModelBuilder,
-    bodies: &[BodyKinematics],
-    loads: &[LoadKinematics],
-    speeds: &[Expr],
-) -> Result<(), Error> {
-    let mut leaves: Vec<Expr> = m.coordinates.iter().map(Symbol::expr).collect();
+fn check_names(m: &ModelBuilder, mut leaves: Vec<Expr>, speeds: &[Expr]) -> Result<(), Error> {
+    leaves.extend(m.coordinates.iter().map(Symbol::expr));
     leaves.extend(m.constants.iter().map(Symbol::expr));
     leaves.extend(m.inputs.iter().map(Symbol::expr));
     leaves.extend(speeds.iter().cloned());
-    for b in bodies {
-        leaves.extend(vector_leaves(&b.velocity_qdot));
-        leaves.extend(b.body.mass().free_symbols());
-        if let (Body::Rigid(r), Some(w)) = (&b.body, &b.ang_vel_qdot) {
-            leaves.extend(vector_leaves(w));
-            leaves.extend(r.inertia.terms_leaves());
-        }
-    }
-    for l in loads {
-        match &l.load {
-            Load::Force { force, .. } => leaves.extend(vector_leaves(force)),
-            Load::Torque { torque, .. } => leaves.extend(vector_leaves(torque)),
-        }
-    }
+    leaves.extend(m.configuration.iter().flat_map(Expr::free_symbols));
+    leaves.extend(m.velocity_constraints.iter().flat_map(Expr::free_symbols));
     if let Some(g) = &m.gravity {
         leaves.extend(vector_leaves(g));
     }
@@ -411,6 +525,10 @@ impl Model {
     pub fn speeds(&self) -> &[Expr] {
         &self.speeds
     }
+    /// The speeds' definitions in the coordinate rates (`u_r = W q' + g`; `q'` itself when `u = q'`).
+    pub fn speed_definitions(&self) -> &[Expr] {
+        &self.speed_definitions
+    }
     /// The time derivatives of the speeds.
     pub fn speed_derivatives(&self) -> &[Expr] {
         &self.speed_derivatives
@@ -423,12 +541,16 @@ impl Model {
     pub fn speeds_are_rates(&self) -> bool {
         self.speeds_are_rates
     }
-    /// The bodies with their kinematics.
-    pub fn bodies(&self) -> &[BodyKinematics] {
+    /// The auxiliary speeds, zero in the motion.
+    pub fn auxiliary_speeds(&self) -> &[Expr] {
+        &self.auxiliary
+    }
+    /// The bodies, as defined.
+    pub fn bodies(&self) -> &[Body] {
         &self.bodies
     }
-    /// The applied loads with their partial velocities.
-    pub fn loads(&self) -> &[LoadKinematics] {
+    /// The applied loads, as defined.
+    pub fn loads(&self) -> &[Load] {
         &self.loads
     }
     /// Uniform gravity, if any.
@@ -444,8 +566,142 @@ impl Model {
         &self.inputs
     }
     /// The body named `name`.
-    pub fn body(&self, name: &str) -> Option<&BodyKinematics> {
-        self.bodies.iter().find(|b| b.body.name() == name)
+    pub fn body(&self, name: &str) -> Option<&Body> {
+        self.bodies.iter().find(|b| b.name() == name)
+    }
+    /// True when the model has configuration or velocity constraints.
+    pub fn is_constrained(&self) -> bool {
+        !self.constraints.is_empty()
+    }
+
+    /// The kinematics of every body and load in terms of the speeds (velocities, accelerations, partial
+    /// velocities with respect to the speeds then the auxiliary speeds): derived on first use, then kept.
+    ///
+    /// # Errors
+    /// Kinematics errors; a simplification that hits its limit.
+    pub fn kinematics(&self) -> Result<&SpeedKinematics, Error> {
+        if let Some(k) = self.in_speeds.get() {
+            return Ok(k);
+        }
+        let k = Arc::new(self.derive_in_speeds()?);
+        Ok(self.in_speeds.get_or_init(|| k))
+    }
+
+    fn derive_in_speeds(&self) -> Result<SpeedKinematics, Error> {
+        let n = &self.newtonian;
+        let mut all_speeds = self.speeds.clone();
+        all_speeds.extend(self.auxiliary.iter().cloned());
+        // q' -> its expression in the speeds, for velocities and accelerations.
+        let to_u: Vec<(Expr, Expr)> = if self.speeds_are_rates {
+            Vec::new()
+        } else {
+            self.qdot.iter().cloned().zip(self.kinematic.iter().cloned()).collect()
+        };
+        // After the substitution, each measure number is simplified: w = W(q) W(q)^-1 u must come out as u.
+        // A simplification that hits its limit is reported, not swallowed: the unsimplified form would
+        // still be right, but `w = u` would silently not come out and every later step would pay for it.
+        let in_u = |v: &Vector| -> Result<Vector, Error> {
+            if to_u.is_empty() { Ok(v.clone()) } else { v.subs(&to_u).try_map(|e| e.simplify()) }
+        };
+        let mut bodies = Vec::with_capacity(self.bodies.len());
+        for b in &self.bodies {
+            let velocity = in_u(&b.mass_center().vel(n)?)?;
+            let acceleration = in_u(&velocity.dt(n)?)?;
+            let pv = partial_velocities(&velocity, &all_speeds, n)?;
+            let (ang_vel, ang_acc, partial_ang_vels) = match b {
+                Body::Rigid(r) => {
+                    let w = in_u(&r.frame.ang_vel_in(n)?)?;
+                    let alpha = in_u(&w.dt(n)?)?;
+                    let pw = partial_velocities(&w, &all_speeds, n)?;
+                    (Some(w), Some(alpha), pw)
+                }
+                Body::Particle(_) => (None, None, Vec::new()),
+            };
+            bodies.push(BodyKinematics {
+                body: b.clone(),
+                velocity,
+                acceleration,
+                ang_vel,
+                ang_acc,
+                partial_velocities: pv,
+                partial_ang_vels,
+            });
+        }
+        let mut loads = Vec::with_capacity(self.loads.len());
+        for l in &self.loads {
+            let v = match l {
+                Load::Force { point, .. } => point.vel(n)?,
+                Load::Torque { frame, .. } => frame.ang_vel_in(n)?,
+            };
+            let partials = partial_velocities(&in_u(&v)?, &all_speeds, n)?;
+            loads.push(LoadKinematics { load: l.clone(), partials });
+        }
+        Ok(SpeedKinematics { bodies, loads })
+    }
+
+    /// The constraints in the model's speeds (for Kane's method), or `None` for an unconstrained model.
+    ///
+    /// # Errors
+    /// [`Error::NotLinear`] for a velocity constraint not linear in the speeds;
+    /// [`Error::DependentBlockSingular`] for a split of the speeds that cannot be solved.
+    pub fn constraints_in_speeds(&self) -> Result<Option<Constraints>, Error> {
+        if self.constraints.is_empty() {
+            return Ok(None);
+        }
+        let to_u: Vec<(Expr, Expr)> = if self.speeds_are_rates {
+            Vec::new()
+        } else {
+            self.qdot.iter().cloned().zip(self.kinematic.iter().cloned()).collect()
+        };
+        let names: Vec<String> = self.speeds.iter().map(Expr::to_string).collect();
+        let c = &self.constraints;
+        Constraints::derive(
+            &c.configuration,
+            c.dependent_coordinates.clone(),
+            &c.velocity,
+            &self.speeds,
+            &to_u,
+            c.dependent_speeds.clone(),
+            &names,
+        )
+        .map(Some)
+    }
+
+    /// The constraints in the coordinate rates (for Lagrange's method), the dependent rates being those
+    /// of the dependent coordinates and, for each dependent speed defined as a multiple of one rate,
+    /// that rate.
+    ///
+    /// # Errors
+    /// As for [`Model::constraints_in_speeds`]; [`Error::DependentBlockSingular`] when a dependent speed
+    /// is not a multiple of a single rate and no choice of rates can stand in for it.
+    pub fn constraints_in_rates(&self) -> Result<Option<Constraints>, Error> {
+        if self.constraints.is_empty() {
+            return Ok(None);
+        }
+        let c = &self.constraints;
+        let to_defs: Vec<(Expr, Expr)> = if self.speeds_are_rates {
+            Vec::new()
+        } else {
+            self.speeds.iter().cloned().zip(self.speed_definitions.iter().cloned()).collect()
+        };
+        let velocity = if to_defs.is_empty() { c.velocity.clone() } else { subs_many(&c.velocity, &to_defs) };
+        let mut dep = Vec::new();
+        for &d in &c.dependent_speeds {
+            let rates: Vec<usize> =
+                (0..self.qdot.len()).filter(|&j| self.speed_definitions[d].contains(&self.qdot[j])).collect();
+            match rates.as_slice() {
+                [j] if !dep.contains(j) => dep.push(*j),
+                _ => {
+                    return Err(Error::DependentBlockSingular {
+                        what: "rates",
+                        names: format!("{} (not a multiple of one coordinate rate)", self.speeds[d]),
+                    });
+                }
+            }
+        }
+        let names: Vec<String> = self.qdot.iter().map(Expr::to_string).collect();
+        Constraints::derive(&c.configuration, c.dependent_coordinates.clone(), &velocity, &self.qdot, &[], dep, &names)
+            .map(Some)
     }
 
     /// The kinetic energy in N, in terms of the speeds: `sum m v.v / 2 + w.I.w / 2`.
@@ -453,17 +709,26 @@ impl Model {
     /// # Errors
     /// Kinematics errors for frames met that are not connected.
     pub fn kinetic_energy(&self) -> Result<Expr, Error> {
-        self.kinetic_energy_of(false)
+        let mut parts = Vec::new();
+        for b in &self.kinematics()?.bodies {
+            parts.push(b.body.mass() * b.velocity.dot(&b.velocity)? / 2);
+            if let (Body::Rigid(r), Some(w)) = (&b.body, &b.ang_vel) {
+                parts.push(w.dot(&r.inertia.dot(w)?)? / 2);
+            }
+        }
+        Ok(Expr::sum(&parts))
     }
 
-    pub(crate) fn kinetic_energy_of(&self, in_rates: bool) -> Result<Expr, Error> {
+    /// The kinetic energy in terms of the coordinate rates (Lagrange's), from the definitions.
+    pub(crate) fn kinetic_energy_in_rates(&self) -> Result<Expr, Error> {
+        let n = &self.newtonian;
         let mut parts = Vec::new();
         for b in &self.bodies {
-            let v = if in_rates { &b.velocity_qdot } else { &b.velocity };
-            parts.push(b.body.mass() * v.dot(v)? / 2);
-            if let (Body::Rigid(r), Some(w), Some(wq)) = (&b.body, &b.ang_vel, &b.ang_vel_qdot) {
-                let w = if in_rates { wq } else { w };
-                parts.push(w.dot(&r.inertia.dot(w)?)? / 2);
+            let v = b.mass_center().vel(n)?;
+            parts.push(b.mass() * v.dot(&v)? / 2);
+            if let Body::Rigid(r) = b {
+                let w = r.frame.ang_vel_in(n)?;
+                parts.push(w.dot(&r.inertia.dot(&w)?)? / 2);
             }
         }
         Ok(Expr::sum(&parts))
@@ -479,8 +744,8 @@ impl Model {
         let o = self.origin.as_ref().ok_or(Error::NoOrigin)?;
         let mut parts = Vec::new();
         for b in &self.bodies {
-            let r = b.body.mass_center().pos_from(o)?;
-            parts.push(-(b.body.mass() * g.dot(&r)?));
+            let r = b.mass_center().pos_from(o)?;
+            parts.push(-(b.mass() * g.dot(&r)?));
         }
         Ok(Expr::sum(&parts))
     }
@@ -494,8 +759,11 @@ impl Model {
     }
 
     /// The linear momentum in N: `sum m v`.
-    pub fn linear_momentum(&self) -> Vector {
-        self.bodies.iter().map(|b| b.velocity.scale(b.body.mass())).sum()
+    ///
+    /// # Errors
+    /// As for [`Model::kinematics`].
+    pub fn linear_momentum(&self) -> Result<Vector, Error> {
+        Ok(self.kinematics()?.bodies.iter().map(|b| b.velocity.scale(b.body.mass())).sum())
     }
 
     /// The angular momentum in N about a point `p`: `sum r^{cm/p} x m v + I . w`.
@@ -504,7 +772,7 @@ impl Model {
     /// Kinematics errors when `p` is not connected to the bodies.
     pub fn angular_momentum(&self, p: &Point) -> Result<Vector, Error> {
         let mut h = Vector::zero();
-        for b in &self.bodies {
+        for b in &self.kinematics()?.bodies {
             let r = b.body.mass_center().pos_from(p)?;
             h = &h + &r.cross(&b.velocity.scale(b.body.mass()))?;
             if let (Body::Rigid(rb), Some(w)) = (&b.body, &b.ang_vel) {

@@ -64,7 +64,7 @@ impl<'m> NewtonEuler<'m> {
             .model
             .bodies()
             .iter()
-            .position(|b| b.body.name() == body)
+            .position(|b| b.name() == body)
             .ok_or_else(|| Error::UnknownBody { name: body.into() })?;
         self.extra.push((i, load));
         Ok(self)
@@ -81,10 +81,8 @@ impl<'m> NewtonEuler<'m> {
     fn owner(&self, load: &Load) -> Result<usize, Error> {
         let bodies = self.model.bodies();
         let found = match load {
-            Load::Force { point, .. } => bodies.iter().position(|b| b.body.mass_center() == point),
-            Load::Torque { frame, .. } => {
-                bodies.iter().position(|b| matches!(&b.body, Body::Rigid(r) if &r.frame == frame))
-            }
+            Load::Force { point, .. } => bodies.iter().position(|b| b.mass_center() == point),
+            Load::Torque { frame, .. } => bodies.iter().position(|b| matches!(b, Body::Rigid(r) if &r.frame == frame)),
         };
         found.ok_or_else(|| Error::UnassignedLoad {
             point: match load {
@@ -102,10 +100,10 @@ impl<'m> NewtonEuler<'m> {
     /// [`Error::UnassignedLoad`] for a model load on no body; kinematics errors.
     pub fn equations(&self) -> Result<Vec<FreeBodyEquation>, Error> {
         let n = self.model.newtonian();
-        let bodies = self.model.bodies();
+        let bodies = &self.model.kinematics()?.bodies;
         let mut per_body: Vec<Vec<Load>> = vec![Vec::new(); bodies.len()];
         for l in self.model.loads() {
-            per_body[self.owner(&l.load)?].push(l.load.clone());
+            per_body[self.owner(l)?].push(l.clone());
         }
         for (i, l) in &self.extra {
             per_body[*i].push(l.clone());

@@ -87,8 +87,12 @@ impl StateDerivative {
     /// Compiles with a chosen layout and lowering options.
     ///
     /// # Errors
-    /// As for [`StateDerivative::with_layout`].
+    /// As for [`StateDerivative::with_layout`]; [`Error::ConstrainedEquations`] for equations with
+    /// constraints.
     pub fn with_options(eom: &Eom, layout: Layout, options: &TapeOptions) -> Result<StateDerivative, Error> {
+        if eom.constraints().is_some() {
+            return Err(Error::ConstrainedEquations { instead: "numeric::ConstrainedStateDerivative" });
+        }
         let n = eom.speeds().len();
         if layout.coordinates() != eom.coordinates() || layout.speeds() != eom.speeds() {
             return Err(Error::LengthMismatch { what: "layout states", expected: 2 * n, got: layout.n_states() });

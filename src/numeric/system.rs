@@ -92,7 +92,7 @@ impl Energy {
             |k: crate::symbolic::Expr| super::lower::lower(&[k + &v], layout.n_compiled_inputs(), &leaf, &opts);
         let tape = match try_with(model.kinetic_energy()?) {
             Ok(t) => t,
-            Err(Error::UnboundSymbol { .. }) => try_with(model.kinetic_energy_of(true)?)?,
+            Err(Error::UnboundSymbol { .. }) => try_with(model.kinetic_energy_in_rates()?)?,
             Err(e) => return Err(e),
         };
         Ok(Energy { layout: layout.clone(), tape })
