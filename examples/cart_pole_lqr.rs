@@ -46,7 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("A = {:.6}", lin.a);
     println!("B = {:.6}", lin.b);
     let fmt = |z: &nalgebra::Complex<f64>| format!("{:.6}{:+.6}i", z.re, z.im);
-    println!("open-loop eigenvalues: {}", eigenvalues(&lin.a).iter().map(fmt).collect::<Vec<_>>().join(", "));
+    println!("open-loop eigenvalues: {}", eigenvalues(&lin.a)?.iter().map(fmt).collect::<Vec<_>>().join(", "));
     let design =
         lqr(&lin.a, &lin.b, &DMatrix::from_diagonal(&qd.clone().into()), &DMatrix::from_diagonal(&rd.clone().into()))?;
     let k: Vec<f64> = (0..4).map(|j| design.k[(0, j)]).collect();

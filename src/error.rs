@@ -393,4 +393,12 @@ pub enum Error {
         /// What to use instead.
         instead: &'static str,
     },
+    /// An iterative method did not converge.
+    #[error("{what} did not converge in {iterations} iterations")]
+    NoConvergence {
+        /// Which method.
+        what: &'static str,
+        /// Iterations taken.
+        iterations: usize,
+    },
 }

@@ -41,12 +41,12 @@ fn the_cart_pole_upright_and_hanging_against_the_hand_linearization() {
             }
             assert!((got.b[(i, 0)] - want_b[i]).abs() < 1e-12, "B[{i}]");
         }
-        let ev = eigenvalues(&got.a);
+        let ev = eigenvalues(&got.a).unwrap();
         let lam = (a * mb * g * l / det).sqrt();
         if c > 0.0 {
             // Upright: +-lambda and a double zero; lambda in closed form.
             assert!((ev[3].re - lam).abs() < 1e-9 && (ev[0].re + lam).abs() < 1e-9, "{ev:?}");
-            let (stable, unstable) = split_modes(&got.a);
+            let (stable, unstable) = split_modes(&got.a).unwrap();
             assert_eq!((stable.len(), unstable.len()), (1, 3));
         } else {
             // Hanging: +-i lambda (marginal), no unstable growth.
@@ -165,7 +165,7 @@ fn lqr_balances_the_cart_pole_and_the_two_link_chain() {
     let rhs2 = StateDerivative::new(&kane(&m.model).unwrap()).unwrap();
     let p2 = rhs2.layout().parameters_from(&m.parameters()).unwrap();
     let l2 = Linearizer::new(&rhs2).linearize(0.0, &[0.0; 6], &[0.0], &p2).unwrap();
-    let (_, unstable) = split_modes(&l2.a);
+    let (_, unstable) = split_modes(&l2.a).unwrap();
     assert!(unstable.iter().filter(|z| z.re > 1e-6).count() == 2, "two falling modes: {unstable:?}");
     let d2 = lqr(&l2.a, &l2.b, &DMatrix::identity(6, 6), &DMatrix::identity(1, 1)).unwrap();
     assert!(d2.relative_residual < 1e-10 && d2.closed_loop.iter().all(|z| z.re < 0.0));

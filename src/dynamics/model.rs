@@ -268,7 +268,9 @@ impl ModelBuilder {
             leaves_by_body.push(leaves);
         }
         let aux: Vec<Expr> = self.auxiliary.iter().map(Symbol::expr).collect();
-        check_time_functions(&self.bodies, &leaves_by_body, &self.coordinates, &aux)?;
+        let mut allowed = aux.clone();
+        allowed.extend(speeds.iter().filter(|u| !rates && u.as_symbol().is_some_and(|(_, k)| k == 0)).cloned());
+        check_time_functions(&self.bodies, &leaves_by_body, &self.coordinates, &allowed)?;
         let mut load_leaves = Vec::new();
         for l in &self.loads {
             match l {
@@ -400,8 +402,8 @@ fn vector_leaves(v: &Vector) -> Vec<Expr> {
     crate::symbolic::free_symbols_many(&all)
 }
 
-/// Every function of time a body's motion or mass depends on must be a declared coordinate (or an
-/// auxiliary speed): anything else would derive, then fail at evaluation with a message that points
+/// Every function of time a body's motion or mass depends on must be a declared coordinate (or a speed
+/// or auxiliary speed, for velocities given directly): anything else would derive, then fail at evaluation with a message that points
 /// elsewhere.
 fn check_time_functions(bodies: &[Body], leaves: &[Vec<Expr>], coords: &[Symbol], aux: &[Expr]) -> Result<(), Error> {
     for (b, leaves) in bodies.iter().zip(leaves) {

@@ -248,6 +248,17 @@ impl DormandPrince {
             if e <= 1.0 {
                 accepted += 1;
                 let tn = t + h;
+                // A projected state starts the next step: its derivative replaces first-same-as-last.
+                match sys.project(tn, &mut xn) {
+                    Ok(false) => {}
+                    Ok(true) => {
+                        if let Err(e) = sys.rhs(tn, &xn, &mut k[6]) {
+                            return Err(fail(e, tn, &xn, traj));
+                        }
+                        evals += 1;
+                    }
+                    Err(e) => return Err(fail(e, tn, &xn, traj)),
+                }
                 if need_dense {
                     for i in 0..n {
                         let dx = xn[i] - x[i];

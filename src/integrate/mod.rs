@@ -51,6 +51,15 @@ pub trait OdeSystem {
     fn state_names(&self) -> Vec<String> {
         (0..self.dim()).map(|i| format!("x{i}")).collect()
     }
+    /// Called with each accepted step's new state: a system with invariants (constraints) may move `x`
+    /// back onto them, returning whether it changed it. The default does nothing.
+    ///
+    /// # Errors
+    /// Whatever keeps the system from projecting (a projection that does not converge).
+    #[inline]
+    fn project(&mut self, _t: f64, _x: &mut [f64]) -> Result<bool, Error> {
+        Ok(false)
+    }
 }
 
 /// An [`OdeSystem`] from a closure.

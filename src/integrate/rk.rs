@@ -219,6 +219,9 @@ impl ExplicitRk {
             if let Some(e) = non_finite(traj.state_names(), &xn) {
                 return Err(fail(e, t, &x, traj));
             }
+            if let Err(e) = sys.project(t1, &mut xn) {
+                return Err(fail(e, t1, &xn, traj));
+            }
             x = xn;
             if (step + 1) % every == 0 || step + 1 == steps {
                 traj.push(t1, &x);
@@ -288,6 +291,9 @@ impl ExplicitRk {
             }
             if let Some(e) = non_finite(traj.state_names(), &xn) {
                 return Err(fail(e, t, &x, traj));
+            }
+            if let Err(e) = sys.project(t1, &mut xn) {
+                return Err(fail(e, t1, &xn, traj));
             }
             // Events: a sign change over the step is located by bisection on partial steps from `t`.
             let mut hit: Option<(usize, f64)> = None;

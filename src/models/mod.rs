@@ -4,12 +4,16 @@
 
 mod cart_pole;
 mod double_pendulum;
+mod four_bar;
 mod free_body;
 mod n_pendulum_cart;
+mod rolling_disc;
 mod spinning_top;
 
 pub use cart_pole::{CartPole, cart_pole};
 pub use double_pendulum::{DoublePendulum, double_pendulum};
+pub use four_bar::{FourBar, four_bar};
 pub use free_body::{FreeBody, free_body};
 pub use n_pendulum_cart::{NPendulumCart, n_pendulum_cart};
+pub use rolling_disc::{RollingDisc, rolling_disc, rolling_disc_rolling};
 pub use spinning_top::{SpinningTop, spinning_top};

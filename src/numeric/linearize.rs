@@ -4,6 +4,7 @@
 
 use super::layout::Parameters;
 use super::rhs::{RhsWorkspace, StateDerivative};
+use super::eigen::eigenvalues;
 use super::scalar::Dual;
 use crate::Error;
 use crate::dynamics::Eom;
@@ -38,7 +39,7 @@ pub struct Linearization {
 /// let mut lin = Linearizer::new(&rhs);
 /// let l = lin.linearize(0.0, &[0.0; 4], &[0.0], &p)?;
 /// // Upright: theta'' = (m_A + m_B) m_B g L / det * theta + ..., an unstable mode.
-/// let (stable, unstable) = symdyn::numeric::split_modes(&l.a);
+/// let (stable, unstable) = symdyn::numeric::split_modes(&l.a)?;
 /// assert_eq!((stable.len(), unstable.len()), (1, 3)); // one stable, one unstable, two at zero
 /// # Ok::<(), symdyn::Error>(())
 /// ```
@@ -103,20 +104,13 @@ impl<'a> Linearizer<'a> {
 
 /// The eigenvalues of `a` (complex), split into stable (real part below `-1e-9` times the largest
 /// magnitude) and the rest (unstable or marginal).
-pub fn split_modes(a: &DMatrix<f64>) -> (Vec<Complex<f64>>, Vec<Complex<f64>>) {
-    let ev = eigenvalues(a);
+///
+/// # Errors
+/// As for [`eigenvalues`].
+pub fn split_modes(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, Vec<Complex<f64>>), Error> {
+    let ev = eigenvalues(a)?;
     let scale = ev.iter().map(|z| z.norm()).fold(1.0f64, f64::max);
-    ev.into_iter().partition(|z| z.re < -1e-9 * scale)
-}
-
-/// The eigenvalues of a square real matrix, sorted by real part then imaginary part.
-pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    if a.nrows() == 0 {
-        return Vec::new();
-    }
-    let mut ev: Vec<Complex<f64>> = a.clone().complex_eigenvalues().iter().copied().collect();
-    ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
-    ev
+    Ok(ev.into_iter().partition(|z| z.re < -1e-9 * scale))
 }
 
 /// Symbolic `A` and `B` of an [`Eom`], as expressions in the states, inputs and parameters (substitute

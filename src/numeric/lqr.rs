@@ -6,7 +6,7 @@
 //! subspace, from which `P` is read by least squares; two Newton-Kleinman steps (Lyapunov solves) then
 //! polish it, and the relative residual and the closed-loop eigenvalues are checked.
 
-use super::linearize::eigenvalues;
+use super::eigen::eigenvalues;
 use crate::Error;
 use nalgebra::{Complex, DMatrix};
 
@@ -170,7 +170,7 @@ pub fn lqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64
     let pgp = &p * &g * &p;
     let res = &atp + &pa - &pgp + q;
     let relative_residual = frob(&res) / (frob(&atp) + frob(&pa) + frob(&pgp) + frob(q)).max(1e-300);
-    let closed_loop = eigenvalues(&(a - b * &k));
+    let closed_loop = eigenvalues(&(a - b * &k))?;
     if relative_residual > 1e-8 || closed_loop.iter().any(|z| z.re >= 0.0) {
         return Err(Error::NotStabilizable {
             reason: format!("residual {relative_residual:.1e}, closed-loop eigenvalues {closed_loop:?}"),

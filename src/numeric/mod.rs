@@ -12,7 +12,14 @@
 //!   functions of time and state; [`Energy`]: the model's energy along a trajectory.
 //! - [`Linearizer`] and [`symbolic_linearization`]: `A` and `B` about an operating point, exact;
 //!   [`eigenvalues`], [`split_modes`]; [`lqr`] and [`care`]: the Riccati equation and the LQR gain.
+//! - [`ConstrainedStateDerivative`]: a constrained system's `x'` (Kane's equations in the independent
+//!   speeds), projection onto the constraints, residuals and linearization in the independent states;
+//!   [`ConstrainedSystem`]: the same for an integrator, with [`DriftControl`].
 
+mod constrained;
+mod constrained_linearize;
+mod constrained_system;
+mod eigen;
 mod emit;
 #[cfg(feature = "jit")]
 mod jit;
@@ -26,11 +33,15 @@ mod solve;
 mod system;
 mod tape;
 
+pub use constrained::{ConstrainedStateDerivative, ConstrainedWorkspace, Residuals};
+pub use constrained_linearize::ConstrainedLinearization;
+pub use constrained_system::{ConstrainedSystem, DriftControl};
 pub use emit::{EmitOptions, emit_rust};
 #[cfg(feature = "jit")]
 pub use jit::{JitFunction, JitStateDerivative};
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
-pub use linearize::{Linearization, Linearizer, eigenvalues, split_modes, symbolic_linearization};
+pub use eigen::eigenvalues;
+pub use linearize::{Linearization, Linearizer, split_modes, symbolic_linearization};
 pub use lower::TapeOptions;
 pub use lqr::{Lqr, care, lqr};
 pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};

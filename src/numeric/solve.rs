@@ -115,6 +115,74 @@ pub(crate) fn lu_in_place<S: Scalar>(a: &mut [S], n: usize, b: &mut [S]) -> Opti
     Some(hi / lo)
 }
 
+/// LU with partial pivoting of the row-major `n x n` matrix `a` in place, the row permutation in
+/// `piv`; `None` when a pivot is exactly zero or not finite, else the pivot-ratio condition estimate.
+/// Pair with [`lu_solve`] for several right-hand sides.
+pub(crate) fn lu_factor<S: Scalar>(a: &mut [S], n: usize, piv: &mut [usize]) -> Option<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for j in 0..n {
+        let mut p = j;
+        for i in j + 1..n {
+            if a[i * n + j].value().abs() > a[p * n + j].value().abs() {
+                p = i;
+            }
+        }
+        piv[j] = p;
+        if p != j {
+            for k in 0..n {
+                a.swap(j * n + k, p * n + k);
+            }
+        }
+        let pivot = a[j * n + j];
+        let pv = pivot.value().abs();
+        if pv.is_nan() || pv <= 0.0 || !pv.is_finite() {
+            return None;
+        }
+        lo = lo.min(pv);
+        hi = hi.max(pv);
+        for i in j + 1..n {
+            let f = a[i * n + j] / pivot;
+            a[i * n + j] = f;
+            for k in j + 1..n {
+                a[i * n + k] = a[i * n + k] - f * a[j * n + k];
+            }
+        }
+    }
+    Some(if n == 0 { 1.0 } else { hi / lo })
+}
+
+/// Solves with the factors of [`lu_factor`]: `b` (row-major `n x k`, `k` right-hand sides as columns)
+/// becomes the solution.
+pub(crate) fn lu_solve<S: Scalar>(a: &[S], n: usize, piv: &[usize], b: &mut [S], k: usize) {
+    for j in 0..n {
+        if piv[j] != j {
+            for c in 0..k {
+                b.swap(j * k + c, piv[j] * k + c);
+            }
+        }
+    }
+    for i in 0..n {
+        for j in 0..i {
+            let f = a[i * n + j];
+            for c in 0..k {
+                b[i * k + c] = b[i * k + c] - f * b[j * k + c];
+            }
+        }
+    }
+    for i in (0..n).rev() {
+        for j in i + 1..n {
+            let f = a[i * n + j];
+            for c in 0..k {
+                b[i * k + c] = b[i * k + c] - f * b[j * k + c];
+            }
+        }
+        let d = a[i * n + i];
+        for c in 0..k {
+            b[i * k + c] = b[i * k + c] / d;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,6 +201,30 @@ mod tests {
         assert!((1.0..10.0).contains(&cond));
         let mut ind = [1.0, 2.0, 2.0, 1.0];
         assert!(ldlt_in_place(&mut ind, 2, &mut [1.0, 1.0], &mut [0.0; 4], &mut [0.0; 2]).is_none());
+    }
+
+    #[test]
+    fn lu_factor_solves_several_right_hand_sides() {
+        let m = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 1.0];
+        let mut a = m;
+        let mut piv = [0; 3];
+        assert!(lu_factor(&mut a, 3, &mut piv).is_some());
+        // Two right-hand sides as columns: b = M [1 2 3; -1 0 1]ᵀ.
+        let x = [[1.0, 2.0, 3.0], [-1.0, 0.0, 1.0]];
+        let mut b = [0.0; 6];
+        for i in 0..3 {
+            for (c, xc) in x.iter().enumerate() {
+                b[i * 2 + c] = (0..3).map(|j| m[i * 3 + j] * xc[j]).sum();
+            }
+        }
+        lu_solve(&a, 3, &piv, &mut b, 2);
+        for i in 0..3 {
+            for (c, xc) in x.iter().enumerate() {
+                assert!((b[i * 2 + c] - xc[i]).abs() < 1e-14);
+            }
+        }
+        let mut s = [1.0, 2.0, 2.0, 4.0];
+        assert!(lu_factor(&mut s, 2, &mut [0; 2]).is_none());
     }
 
     #[test]
