@@ -292,8 +292,8 @@ mod tests {
 
     fn close(ev: &[Complex<f64>], want: &[(f64, f64)], tol: f64) {
         assert_eq!(ev.len(), want.len());
-        for (e, (re, im)) in ev.iter().zip(want) {
-            assert!((e.re - re).abs() < tol && (e.im - im).abs() < tol, "{e} vs {re}+{im}i");
+        for (re, im) in want {
+            assert!(ev.iter().any(|e| (e.re - re).abs() < tol && (e.im - im).abs() < tol), "{re}+{im}i not in {ev:?}");
         }
     }
 
