@@ -157,6 +157,11 @@ impl ModelBuilder {
         self.bodies.push(b.into());
         self
     }
+    /// Adds several bodies.
+    pub fn bodies(mut self, bodies: impl IntoIterator<Item = Body>) -> ModelBuilder {
+        self.bodies.extend(bodies);
+        self
+    }
     /// Adds an applied load.
     pub fn load(mut self, l: Load) -> ModelBuilder {
         self.loads.push(l);

@@ -30,7 +30,13 @@ pub struct FourBar {
 
 fn bar(name: &str, frame: &Frame, cm: &Point, m: &Symbol, l: &Symbol) -> Body {
     let i = m.expr() * l.expr().powi(2) / 12;
-    Body::rigid(name, frame, cm, m.expr(), Dyadic::inertia(frame, [Expr::zero(), i.clone(), i, Expr::zero(), Expr::zero(), Expr::zero()]))
+    Body::rigid(
+        name,
+        frame,
+        cm,
+        m.expr(),
+        Dyadic::inertia(frame, [Expr::zero(), i.clone(), i, Expr::zero(), Expr::zero(), Expr::zero()]),
+    )
 }
 
 /// Builds the four-bar.

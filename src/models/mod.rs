@@ -2,6 +2,7 @@
 //! pendulum, and two 3D rigid bodies (a spinning top, and a body in free rotation with speeds that are
 //! not coordinate rates).
 
+mod bicycle;
 mod cart_pole;
 mod double_pendulum;
 mod four_bar;
@@ -10,6 +11,7 @@ mod n_pendulum_cart;
 mod rolling_disc;
 mod spinning_top;
 
+pub use bicycle::{BENCHMARK_PARAMETERS, Bicycle, bicycle};
 pub use cart_pole::{CartPole, cart_pole};
 pub use double_pendulum::{DoublePendulum, double_pendulum};
 pub use four_bar::{FourBar, four_bar};

@@ -72,7 +72,13 @@ fn disc_body(c: &Common, center: &Point) -> Body {
     let (m, r) = (c.m.expr(), c.r.expr());
     let d = &m * r.powi(2) / 4;
     let a = &m * r.powi(2) / 2;
-    Body::rigid("R", &c.disc, center, m, Dyadic::inertia(&c.l, [d.clone(), a, d, Expr::zero(), Expr::zero(), Expr::zero()]))
+    Body::rigid(
+        "R",
+        &c.disc,
+        center,
+        m,
+        Dyadic::inertia(&c.l, [d.clone(), a, d, Expr::zero(), Expr::zero(), Expr::zero()]),
+    )
 }
 
 fn speed_definitions(c: &Common) -> Result<Vec<(Symbol, Expr)>, crate::Error> {
@@ -110,7 +116,19 @@ pub fn rolling_disc() -> RollingDisc {
         .dependent_speeds(&[c.u[3].expr(), c.u[4].expr()])
         .build()
         .expect("the rolling disc is a well-formed model");
-    RollingDisc { q: c.q, u: c.u, aux: Vec::new(), contact_force: Vec::new(), m: c.m, r: c.r, g: c.g, n: c.n, l: c.l, c: center, model }
+    RollingDisc {
+        q: c.q,
+        u: c.u,
+        aux: Vec::new(),
+        contact_force: Vec::new(),
+        m: c.m,
+        r: c.r,
+        g: c.g,
+        n: c.n,
+        l: c.l,
+        c: center,
+        model,
+    }
 }
 
 /// The rolling disc with `C`'s velocity given by rolling: three coordinates, three speeds, no

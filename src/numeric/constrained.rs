@@ -120,14 +120,20 @@ impl ConstrainedStateDerivative {
                 c.acceleration_bias().to_vec(),
                 c.dependent_speeds().to_vec(),
             ),
-            None => (Vec::new(), Vec::new(), DMatrix::from_element(0, nu, Expr::zero()), Vec::new(), Vec::new(), Vec::new()),
+            None => {
+                (Vec::new(), Vec::new(), DMatrix::from_element(0, nu, Expr::zero()), Vec::new(), Vec::new(), Vec::new())
+            }
         };
         let m = a.nrows();
         let mh = h.len();
         let ind_q = (0..nq).filter(|i| !dep_q.contains(i)).collect();
         let ind_u = (0..nu).filter(|i| !dep_u.contains(i)).collect();
-        let a_rows: Vec<Expr> = (0..m).flat_map(|r| (0..nu).map(move |c| (r, c))).map(|(r, c)| a[(r, c)].clone()).collect();
-        let mut roots: Vec<Expr> = (0..nu).flat_map(|r| (0..nu).map(move |c| (r, c))).map(|(r, c)| eom.mass_matrix()[(r, c)].clone()).collect();
+        let a_rows: Vec<Expr> =
+            (0..m).flat_map(|r| (0..nu).map(move |c| (r, c))).map(|(r, c)| a[(r, c)].clone()).collect();
+        let mut roots: Vec<Expr> = (0..nu)
+            .flat_map(|r| (0..nu).map(move |c| (r, c)))
+            .map(|(r, c)| eom.mass_matrix()[(r, c)].clone())
+            .collect();
         roots.extend(eom.forcing().iter().cloned());
         roots.extend(eom.kinematic_equations().iter().cloned());
         roots.extend(a_rows.iter().cloned());
@@ -249,7 +255,11 @@ impl ConstrainedStateDerivative {
         dx: &mut [f64],
     ) -> Result<(), Error> {
         if dx.len() != self.layout.n_states() {
-            return Err(Error::LengthMismatch { what: "state derivative", expected: self.layout.n_states(), got: dx.len() });
+            return Err(Error::LengthMismatch {
+                what: "state derivative",
+                expected: self.layout.n_states(),
+                got: dx.len(),
+            });
         }
         self.check_workspace(ws)?;
         let pv = p.check(&self.layout)?;
@@ -282,7 +292,11 @@ impl ConstrainedStateDerivative {
             || ws.constraint.len() != self.constraint.n_slots()
             || ws.mt.len() != self.ind_u.len() * self.ind_u.len()
         {
-            return Err(Error::LengthMismatch { what: "workspace (made by another function)", expected: want, got: ws.dynamics.len() });
+            return Err(Error::LengthMismatch {
+                what: "workspace (made by another function)",
+                expected: want,
+                got: ws.dynamics.len(),
+            });
         }
         Ok(())
     }
@@ -300,7 +314,12 @@ impl ConstrainedStateDerivative {
 
     /// The state derivative on any scalar from the compiled inputs `[x; r; p; t]` (for dual numbers:
     /// seed their derivative parts). `input` and `dx` lengths are the caller's to get right.
-    pub(crate) fn solve_into<S: Scalar>(&self, ws: &mut ConstrainedWorkspace<S>, input: &[S], dx: &mut [S]) -> Result<(), Error> {
+    pub(crate) fn solve_into<S: Scalar>(
+        &self,
+        ws: &mut ConstrainedWorkspace<S>,
+        input: &[S],
+        dx: &mut [S],
+    ) -> Result<(), Error> {
         let (nq, nu, m) = (self.nq, self.nu, self.m);
         let ni = self.ind_u.len();
         let tape = &self.dynamics;
@@ -451,7 +470,14 @@ impl ConstrainedStateDerivative {
     /// [`Error::InconsistentConstraints`] when Newton's method does not converge;
     /// [`Error::ConstraintSingular`] at a configuration where the dependent block is singular; bad
     /// lengths, non-finite values, parameters of another layout.
-    pub fn project(&self, ws: &mut ConstrainedWorkspace<f64>, t: f64, x: &mut [f64], p: &Parameters, tol: f64) -> Result<usize, Error> {
+    pub fn project(
+        &self,
+        ws: &mut ConstrainedWorkspace<f64>,
+        t: f64,
+        x: &mut [f64],
+        p: &Parameters,
+        tol: f64,
+    ) -> Result<usize, Error> {
         self.check_workspace(ws)?;
         let r = vec![0.0; self.layout.n_inputs()];
         let pv = self.check_call(t, x, &r, p)?;

@@ -46,7 +46,8 @@ impl ConstrainedStateDerivative {
         let states = self.independent_states();
         let ns = l.n_states();
         let nr = l.n_inputs();
-        let base: Vec<Dual> = x.iter().chain(r0).chain(pv).chain(std::iter::once(&t)).map(|v| Dual::constant(*v)).collect();
+        let base: Vec<Dual> =
+            x.iter().chain(r0).chain(pv).chain(std::iter::once(&t)).map(|v| Dual::constant(*v)).collect();
         let mut ws = self.workspace_for::<Dual>();
         let mut dx = vec![Dual::default(); ns];
         let mut a = DMatrix::zeros(states.len(), states.len());

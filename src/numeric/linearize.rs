@@ -2,9 +2,9 @@
 //! exact derivatives (dual numbers through the compiled state derivative, or symbolic Jacobians), never
 //! finite differences; eigenvalues and a stable / unstable split of the modes.
 
+use super::eigen::eigenvalues;
 use super::layout::Parameters;
 use super::rhs::{RhsWorkspace, StateDerivative};
-use super::eigen::eigenvalues;
 use super::scalar::Dual;
 use crate::Error;
 use crate::dynamics::Eom;

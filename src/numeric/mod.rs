@@ -36,11 +36,11 @@ mod tape;
 pub use constrained::{ConstrainedStateDerivative, ConstrainedWorkspace, Residuals};
 pub use constrained_linearize::ConstrainedLinearization;
 pub use constrained_system::{ConstrainedSystem, DriftControl};
+pub use eigen::eigenvalues;
 pub use emit::{EmitOptions, emit_rust};
 #[cfg(feature = "jit")]
 pub use jit::{JitFunction, JitStateDerivative};
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
-pub use eigen::eigenvalues;
 pub use linearize::{Linearization, Linearizer, split_modes, symbolic_linearization};
 pub use lower::TapeOptions;
 pub use lqr::{Lqr, care, lqr};
