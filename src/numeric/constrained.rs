@@ -91,6 +91,31 @@ impl Residuals {
     }
 }
 
+/// Expression DAGs up to this many nodes also go through the polynomial sharing pass (its tape is kept
+/// when shorter); larger ones are only lowered directly, in time linear in their size. The pass expands
+/// products of sums: on the bicycle's 1846-node equations it took 260 ms and gave 12610 operations,
+/// where direct lowering takes 2.6 ms and gives 2665 (the four-bar's 51 and the disc's 120 nodes are
+/// far below the limit).
+const SHARING_PASS_LIMIT: usize = 600;
+
+fn compile(
+    roots: &[Expr],
+    n_inputs: usize,
+    slot: &dyn Fn(&Expr) -> Result<usize, Error>,
+    opts: &super::lower::TapeOptions,
+) -> Result<Tape, Error> {
+    let direct = super::direct::lower_direct(roots, n_inputs, slot)?;
+    let refs: Vec<&Expr> = roots.iter().collect();
+    let size = crate::symbolic::postorder(&refs, |_| true).len();
+    let best = if size <= SHARING_PASS_LIMIT {
+        let shared = super::lower::lower(roots, n_inputs, slot, opts)?;
+        if shared.operation_count() < direct.operation_count() { shared } else { direct }
+    } else {
+        direct
+    };
+    Ok(best.for_interpreter())
+}
+
 impl ConstrainedStateDerivative {
     /// Compiles the constrained state derivative of `eom` with its own [`Layout`] (an unconstrained
     /// `eom` compiles too, with no constraints).
@@ -140,7 +165,7 @@ impl ConstrainedStateDerivative {
         roots.extend(acc);
         let slot = |e: &Expr| layout.leaf_slot(e);
         let opts = super::lower::TapeOptions::default();
-        let dynamics = super::lower::lower(&roots, layout.n_compiled_inputs(), &slot, &opts)?.for_interpreter();
+        let dynamics = compile(&roots, layout.n_compiled_inputs(), &slot, &opts)?;
         let mut croots = h.clone();
         for hr in &h {
             for &d in &dep_q {
@@ -150,7 +175,7 @@ impl ConstrainedStateDerivative {
         }
         croots.extend(a_rows);
         croots.extend(b);
-        let constraint = super::lower::lower(&croots, layout.n_compiled_inputs(), &slot, &opts)?.for_interpreter();
+        let constraint = compile(&croots, layout.n_compiled_inputs(), &slot, &opts)?;
         Ok(ConstrainedStateDerivative {
             layout,
             nq,

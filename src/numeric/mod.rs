@@ -19,6 +19,7 @@
 mod constrained;
 mod constrained_linearize;
 mod constrained_system;
+mod direct;
 mod eigen;
 mod emit;
 #[cfg(feature = "jit")]
