@@ -401,4 +401,14 @@ pub enum Error {
         /// Iterations taken.
         iterations: usize,
     },
+    /// A function that needs as many speeds as coordinates was given equations with other numbers.
+    #[error(
+        "{coordinates} coordinates and {speeds} speeds: use numeric::ConstrainedStateDerivative, which takes any numbers of each"
+    )]
+    UnequalStateCounts {
+        /// Coordinates.
+        coordinates: usize,
+        /// Speeds.
+        speeds: usize,
+    },
 }

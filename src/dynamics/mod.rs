@@ -10,6 +10,7 @@ mod lagrange;
 mod load;
 mod model;
 mod newton_euler;
+mod reduced;
 
 pub use body::{Body, Particle, RigidBody};
 pub use constraints::Constraints;
@@ -20,3 +21,4 @@ pub use lagrange::{Gravity, lagrange};
 pub use load::Load;
 pub use model::{BodyKinematics, LoadKinematics, Model, ModelBuilder, SpeedKinematics};
 pub use newton_euler::{FreeBodyEquation, FreeBodySystem, NewtonEuler, PreparedFreeBody};
+pub use reduced::{SpeedElimination, eliminate_dependent_speeds, kane_reduced};

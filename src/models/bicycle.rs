@@ -12,9 +12,12 @@
 //! velocity constraints); the dependent speeds are `q_x', q_y', psi', theta', theta_F'`, leaving roll,
 //! steer and rear wheel rates independent.
 
+use crate::Error;
 use crate::dynamics::{Body, Model, ModelBuilder};
 use crate::kinematics::{Dyadic, Frame, Point, Vector};
+use crate::numeric::{ConstrainedStateDerivative, Parameters, eigenvalues};
 use crate::symbolic::{Bindings, Expr, Symbol};
+use nalgebra::{Complex, DMatrix, Matrix2};
 
 /// The bicycle with its parameter symbols and model.
 #[derive(Clone, Debug)]
@@ -172,9 +175,136 @@ impl Bicycle {
 
     /// Upright straight running at forward speed `v`: every coordinate and speed zero but the rear
     /// wheel's rate, `-v / r_R` (the dependent speeds then follow from the constraints).
-    pub fn upright(&self, v: f64) -> Vec<f64> {
+    ///
+    /// # Errors
+    /// Parameters without `r_R`.
+    pub fn upright(&self, v: f64, p: &Parameters) -> Result<Vec<f64>, Error> {
         let mut x = vec![0.0; 16];
-        x[8 + 6] = -v / BENCHMARK_PARAMETERS[4];
-        x
+        x[8 + 6] = -v / p.get("r_R")?;
+        Ok(x)
     }
+
+    /// The benchmark's linearized matrices of this model, read off its exact constrained linearization
+    /// about upright straight running: with `M` the reduced mass matrix there and `A` the state
+    /// matrix in the independent states, `K = -M A_{u',q}` and `C = -M A_{u',u}` in roll and steer;
+    /// `K0 = K(v = 0) / g`, `K2 = K(1) - g K0`, `C1 = C(1)`.
+    ///
+    /// # Errors
+    /// As for [`ConstrainedStateDerivative::linearize`]; parameters without `g` or `r_R`.
+    pub fn benchmark_matrices(
+        &self,
+        rhs: &ConstrainedStateDerivative,
+        p: &Parameters,
+    ) -> Result<BenchmarkMatrices, Error> {
+        let g = p.get("g")?;
+        let names = rhs.layout().state_names();
+        let dof = rhs.layout().dof();
+        let at = |v: f64| -> Result<(Matrix2<f64>, Matrix2<f64>, Matrix2<f64>), Error> {
+            let lin = rhs.linearize(0.0, &self.upright(v, p)?, &[], p)?;
+            let (mt, _) = rhs.reduced(0.0, &lin.x0, &[], p)?;
+            let idx = |name: &str| lin.names.iter().position(|n| n == name).expect("roll and steer are independent");
+            let ui: Vec<usize> = rhs.independent_speeds().iter().map(|&s| idx(&names[dof + s])).collect();
+            // -(M A) in the roll and steer rows; M spans every independent speed.
+            let pick = |cols: [usize; 2]| {
+                Matrix2::from_fn(|i, j| -(0..ui.len()).map(|k| mt[(i, k)] * lin.a[(ui[k], cols[j])]).sum::<f64>())
+            };
+            let (q, u) = ([idx("phi"), idx("delta")], [idx("phi'"), idx("delta'")]);
+            Ok((Matrix2::from_fn(|i, j| mt[(i, j)]), pick(q), pick(u)))
+        };
+        let (m, k_0, _) = at(0.0)?;
+        let (_, k_1, c_1) = at(1.0)?;
+        Ok(BenchmarkMatrices { m, c1: c_1, k0: k_0 / g, k2: k_1 - k_0 })
+    }
+}
+
+/// The benchmark's form of the linearized roll and steer equations,
+/// `M q'' + v C1 q' + (g K0 + v² K2) q = f` with `q = (phi, delta)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BenchmarkMatrices {
+    /// Mass matrix.
+    pub m: Matrix2<f64>,
+    /// Damping-like matrix, per unit speed.
+    pub c1: Matrix2<f64>,
+    /// Stiffness per unit gravity.
+    pub k0: Matrix2<f64>,
+    /// Stiffness per unit speed squared.
+    pub k2: Matrix2<f64>,
+}
+
+impl BenchmarkMatrices {
+    /// The state matrix of `x = (phi, delta, phi', delta')` at speed `v` and gravity `g`.
+    ///
+    /// # Errors
+    /// [`Error::SingularMassMatrix`] for a singular `M`.
+    pub fn state_matrix(&self, v: f64, g: f64) -> Result<DMatrix<f64>, Error> {
+        let minv = self.m.try_inverse().ok_or_else(|| Error::SingularMassMatrix { state: format!("v = {v}") })?;
+        let k = minv * (self.k0 * g + self.k2 * (v * v));
+        let c = minv * (self.c1 * v);
+        let mut a = DMatrix::zeros(4, 4);
+        a[(0, 2)] = 1.0;
+        a[(1, 3)] = 1.0;
+        for i in 0..2 {
+            for j in 0..2 {
+                a[(2 + i, j)] = -k[(i, j)];
+                a[(2 + i, 2 + j)] = -c[(i, j)];
+            }
+        }
+        Ok(a)
+    }
+
+    /// The four eigenvalues at speed `v` and gravity `g`, sorted by real part.
+    ///
+    /// # Errors
+    /// As for [`BenchmarkMatrices::state_matrix`] and [`crate::numeric::eigenvalues`].
+    pub fn eigenvalues(&self, v: f64, g: f64) -> Result<Vec<Complex<f64>>, Error> {
+        eigenvalues(&self.state_matrix(v, g)?)
+    }
+
+    /// The weave speed (the oscillatory pair's real part crosses zero) in `[lo, hi]`, by bisection to
+    /// the last bit.
+    ///
+    /// # Errors
+    /// As for [`BenchmarkMatrices::eigenvalues`]; [`Error::NoConvergence`] when `[lo, hi]` brackets no
+    /// crossing.
+    pub fn weave_speed(&self, g: f64, lo: f64, hi: f64) -> Result<f64, Error> {
+        bisect(
+            |v| Ok(self.eigenvalues(v, g)?.iter().filter(|z| z.im.abs() > 1e-9).map(|z| z.re).fold(f64::MIN, f64::max)),
+            lo,
+            hi,
+        )
+    }
+
+    /// The capsize speed (the real eigenvalue nearest zero crosses it) in `[lo, hi]`.
+    ///
+    /// # Errors
+    /// As for [`BenchmarkMatrices::weave_speed`].
+    pub fn capsize_speed(&self, g: f64, lo: f64, hi: f64) -> Result<f64, Error> {
+        bisect(
+            |v| {
+                Ok(self.eigenvalues(v, g)?.iter().filter(|z| z.im.abs() <= 1e-9).map(|z| z.re).fold(f64::MIN, f64::max))
+            },
+            lo,
+            hi,
+        )
+    }
+}
+
+/// The zero of `f` in `[lo, hi]`, which must bracket a sign change.
+fn bisect(f: impl Fn(f64) -> Result<f64, Error>, mut lo: f64, mut hi: f64) -> Result<f64, Error> {
+    let flo = f(lo)?;
+    if (flo > 0.0) == (f(hi)? > 0.0) {
+        return Err(Error::NoConvergence { what: "bisection (no sign change in the bracket)", iterations: 0 });
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if (f(mid)? > 0.0) == (flo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
 }

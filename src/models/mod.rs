@@ -11,7 +11,7 @@ mod n_pendulum_cart;
 mod rolling_disc;
 mod spinning_top;
 
-pub use bicycle::{BENCHMARK_PARAMETERS, Bicycle, bicycle};
+pub use bicycle::{BENCHMARK_PARAMETERS, BenchmarkMatrices, Bicycle, bicycle};
 pub use cart_pole::{CartPole, cart_pole};
 pub use double_pendulum::{DoublePendulum, double_pendulum};
 pub use four_bar::{FourBar, four_bar};

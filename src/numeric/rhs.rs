@@ -88,12 +88,15 @@ impl StateDerivative {
     ///
     /// # Errors
     /// As for [`StateDerivative::with_layout`]; [`Error::ConstrainedEquations`] for equations with
-    /// constraints.
+    /// constraints, [`Error::UnequalStateCounts`] for more coordinates than speeds.
     pub fn with_options(eom: &Eom, layout: Layout, options: &TapeOptions) -> Result<StateDerivative, Error> {
         if eom.constraints().is_some() {
             return Err(Error::ConstrainedEquations { instead: "numeric::ConstrainedStateDerivative" });
         }
         let n = eom.speeds().len();
+        if eom.coordinates().len() != n {
+            return Err(Error::UnequalStateCounts { coordinates: eom.coordinates().len(), speeds: n });
+        }
         if layout.coordinates() != eom.coordinates() || layout.speeds() != eom.speeds() {
             return Err(Error::LengthMismatch { what: "layout states", expected: 2 * n, got: layout.n_states() });
         }
