@@ -16,7 +16,7 @@ fn main() -> Result<(), symdyn::Error> {
     let eom = kane(&disc.model)?;
     let rhs = ConstrainedStateDerivative::new(&eom)?;
     let p = rhs.layout().parameters_from(&disc.parameters())?;
-    let lin = |omega: f64| rhs.linearize(0.0, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, omega, 0.0, 0.0, 0.0], &[], &p);
+    let lin = |omega: f64| rhs.linearize(0.0, &disc.upright(omega), &[], &p);
     let first = lin(5.0)?;
     let setup = t0.elapsed();
     println!("equations, compilation and one linearization: {:.2} ms", setup.as_secs_f64() * 1e3);
@@ -50,26 +50,7 @@ fn main() -> Result<(), symdyn::Error> {
     }
     println!("dependent speeds vs rolling given directly vs Lagrange with multipliers: max difference {worst:.3e}");
 
-    // Critical spin rate: the sum of the squared eigenvalues (real and smooth through the crossing:
-    // positive while a lean mode diverges, negative once both oscillate) changes sign there.
-    let indicator = |omega: f64| -> Result<f64, symdyn::Error> {
-        Ok(eigenvalues(&lin(omega)?.a)?.iter().map(|l| (l * l).re).sum())
-    };
-    let (mut lo, mut hi) = (0.1, 20.0);
-    let (flo, fhi) = (indicator(lo)?, indicator(hi)?);
-    assert!(flo > 0.0 && fhi < 0.0, "the bracket holds the crossing");
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid == lo || mid == hi {
-            break;
-        }
-        if indicator(mid)? > 0.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let omega_c = 0.5 * (lo + hi);
+    let omega_c = disc.critical_spin_rate(&rhs, &p, 0.1, 20.0)?;
     for omega in [omega_c * 0.5, omega_c * 2.0] {
         let ev = eigenvalues(&lin(omega)?.a)?;
         let max_re = ev.iter().map(|l| l.re).fold(f64::MIN, f64::max);

@@ -11,8 +11,10 @@
 //!   rolling directly, `v_C = w x r l_z`; with auxiliary speeds at the contact point that bring the
 //!   contact force `F1 y_x + F2 y_y + F3 n_z` into evidence.
 
+use crate::Error;
 use crate::dynamics::{Body, Load, Model, ModelBuilder};
 use crate::kinematics::{Dyadic, Frame, Point, Vector};
+use crate::numeric::{ConstrainedStateDerivative, Parameters, eigenvalues};
 use crate::symbolic::{Bindings, Expr, Symbol, SymbolKind};
 
 /// A rolling disc with its symbols, frames and model.
@@ -164,6 +166,51 @@ pub fn rolling_disc_rolling() -> RollingDisc {
 }
 
 impl RollingDisc {
+    /// Upright rolling at spin rate `omega` about the axle, for [`rolling_disc`]'s state
+    /// `(q1..q5, u1..u5)` (the contact speeds follow from the constraints).
+    pub fn upright(&self, omega: f64) -> Vec<f64> {
+        let mut x = vec![0.0; 2 * self.q.len()];
+        x[self.q.len() + 1] = omega;
+        x
+    }
+
+    /// The spin rate above which upright rolling is stable, found from the eigenvalues of the
+    /// constrained linearization of [`rolling_disc`]'s equations in `[lo, hi]`: the sum of the squared
+    /// eigenvalues is real and smooth through the crossing (positive while a lean mode diverges,
+    /// negative once both oscillate), and bisection finds its sign change to the last bit.
+    ///
+    /// # Errors
+    /// As for [`ConstrainedStateDerivative::linearize`] and [`crate::numeric::eigenvalues`];
+    /// [`Error::NoConvergence`] when `[lo, hi]` holds no crossing.
+    pub fn critical_spin_rate(
+        &self,
+        rhs: &ConstrainedStateDerivative,
+        p: &Parameters,
+        lo: f64,
+        hi: f64,
+    ) -> Result<f64, Error> {
+        let indicator = |omega: f64| -> Result<f64, Error> {
+            Ok(eigenvalues(&rhs.linearize(0.0, &self.upright(omega), &[], p)?.a)?.iter().map(|l| (l * l).re).sum())
+        };
+        let (mut lo, mut hi) = (lo, hi);
+        let flo = indicator(lo)?;
+        if (flo > 0.0) == (indicator(hi)? > 0.0) {
+            return Err(Error::NoConvergence { what: "bisection (no sign change in the bracket)", iterations: 0 });
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if (indicator(mid)? > 0.0) == (flo > 0.0) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok(0.5 * (lo + hi))
+    }
+
     /// `g = 9.81` m/s², `r = 0.26` m, `m = 3.43` kg.
     pub fn parameters(&self) -> Bindings {
         let mut b = Bindings::new();

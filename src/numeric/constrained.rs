@@ -91,6 +91,14 @@ impl Residuals {
     }
 }
 
+/// Pivot ratios of a constraint Jacobian's dependent block above this are a singular split at the
+/// state (a four-bar's coupler and rocker in line): the dependent quantities are no longer determined.
+const CONSTRAINT_CONDITION_LIMIT: f64 = 1e12;
+
+fn well_conditioned(c: Option<f64>) -> bool {
+    c.is_some_and(|c| c.is_finite() && c <= CONSTRAINT_CONDITION_LIMIT)
+}
+
 /// Expression DAGs up to this many nodes also go through the polynomial sharing pass (its tape is kept
 /// when shorter); larger ones are only lowered directly, in time linear in their size. The pass expands
 /// products of sums: on the bicycle's 1846-node equations it took 260 ms and gave 12610 operations,
@@ -365,7 +373,7 @@ impl ConstrainedStateDerivative {
             ws.cw[r * (ni + 1) + ni] = -out(ws, oacc + r);
         }
         if m > 0 {
-            if lu_factor(&mut ws.ad[..m * m], m, &mut ws.piv[..m]).is_none() {
+            if !well_conditioned(lu_factor(&mut ws.ad[..m * m], m, &mut ws.piv[..m])) {
                 return Err(Error::ConstraintSingular { what: "speeds", state: Vec::new() });
             }
             lu_solve(&ws.ad[..m * m], m, &ws.piv[..m], &mut ws.cw[..m * (ni + 1)], ni + 1);
@@ -554,7 +562,7 @@ impl ConstrainedStateDerivative {
                         ws.ad[k * mh + j] = c.output(&ws.constraint, mh + k * mh + j);
                     }
                 }
-                if lu_factor(&mut ws.ad[..mh * mh], mh, &mut ws.piv[..mh]).is_none() {
+                if !well_conditioned(lu_factor(&mut ws.ad[..mh * mh], mh, &mut ws.piv[..mh])) {
                     return Err(Error::ConstraintSingular { what: "coordinates", state: Vec::new() });
                 }
                 lu_solve(&ws.ad[..mh * mh], mh, &ws.piv[..mh], &mut ws.h[..mh], 1);
@@ -582,7 +590,7 @@ impl ConstrainedStateDerivative {
                 ws.ad[r * m + k] = c.output(&ws.constraint, oa + r * nu + d);
             }
         }
-        if lu_factor(&mut ws.ad[..m * m], m, &mut ws.piv[..m]).is_none() {
+        if !well_conditioned(lu_factor(&mut ws.ad[..m * m], m, &mut ws.piv[..m])) {
             return Err(Error::ConstraintSingular { what: "speeds", state: Vec::new() });
         }
         lu_solve(&ws.ad[..m * m], m, &ws.piv[..m], &mut ws.h[..m], 1);

@@ -1,0 +1,267 @@
+//! Constrained models against independent references: the bicycle against the published benchmark
+//! (Meijaard et al. 2007), the rolling disc against a second formulation, Lagrange's equations with
+//! multipliers, the closed-form critical spin rate and Newton's second law for the contact force, and
+//! every constrained linearization against central differences of the constrained state derivative.
+
+use nalgebra::Matrix2;
+use symdyn::dynamics::{Gravity, kane, kane_reduced, lagrange};
+use symdyn::models::{BenchmarkMatrices, bicycle, four_bar, rolling_disc, rolling_disc_rolling};
+use symdyn::numeric::{ConstrainedStateDerivative, Parameters, StateDerivative};
+use symdyn::symbolic::{Bindings, Evaluator, linear_decompose};
+
+fn published() -> BenchmarkMatrices {
+    BenchmarkMatrices {
+        m: Matrix2::new(80.81722, 2.31941332208709, 2.31941332208709, 0.29784188199686),
+        c1: Matrix2::new(0.0, 33.86641391492494, -0.85035641456978, 1.68540397397560),
+        k0: Matrix2::new(-80.95, -2.59951685249872, -2.59951685249872, -0.80329488458618),
+        k2: Matrix2::new(0.0, 76.59734589573222, 0.0, 2.65431523794604),
+    }
+}
+
+#[test]
+fn bicycle_matches_the_published_benchmark_matrices() {
+    let bike = bicycle();
+    let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
+    let got = bike.benchmark_matrices(&rhs, &p).unwrap();
+    let want = published();
+    for (name, a, b) in
+        [("M", got.m, want.m), ("C1", got.c1, want.c1), ("K0", got.k0, want.k0), ("K2", got.k2, want.k2)]
+    {
+        let err = (a - b).abs().max();
+        assert!(err < 1e-10, "{name}: {a} vs {b} ({err:e})");
+    }
+    // The published eigenvalues at v = 0 (table 2) and critical speeds (section 5), from the paper.
+    let ev = got.eigenvalues(0.0, 9.81).unwrap();
+    for (z, want) in ev.iter().zip([-5.53094371765393, -3.13164324790656, 3.13164324790656, 5.53094371765393]) {
+        assert!((z.re - want).abs() < 1e-10 && z.im.abs() < 1e-12, "{z} vs {want}");
+    }
+    let weave = got.weave_speed(9.81, 3.0, 5.0).unwrap();
+    let capsize = got.capsize_speed(9.81, 5.0, 8.0).unwrap();
+    assert!((weave - 4.29238253634111).abs() < 1e-9, "weave {weave}");
+    assert!((capsize - 6.02426201538837).abs() < 1e-9, "capsize {capsize}");
+    // And the same speeds from the published matrices through the same root finding.
+    assert!((want.weave_speed(9.81, 3.0, 5.0).unwrap() - weave).abs() < 1e-9);
+    assert!((want.capsize_speed(9.81, 5.0, 8.0).unwrap() - capsize).abs() < 1e-9);
+}
+
+/// A small deterministic generator for states (no dependency on the order tests run in).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+fn max_gap(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn bicycle_kane_and_lagrange_with_multipliers_agree_at_random_states() {
+    let bike = bicycle();
+    let k = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let l = ConstrainedStateDerivative::new(&lagrange(&bike.model, Gravity::Potential).unwrap()).unwrap();
+    let pk = k.layout().parameters_from(&bike.benchmark()).unwrap();
+    let pl = l.layout().parameters_from(&bike.benchmark()).unwrap();
+    let mut rng = Lcg(11);
+    for _ in 0..200 {
+        let mut x: Vec<f64> = (0..16).map(|_| rng.next(-0.5, 0.5)).collect();
+        x[4] = 0.0; // pitch: solved for
+        x[8 + 6] = rng.next(-20.0, 0.0);
+        let x = k.make_consistent(0.0, &x, &pk).unwrap();
+        let (mut dk, mut dl) = (vec![0.0; 16], vec![0.0; 16]);
+        k.eval(&mut k.workspace(), 0.0, &x, &[], &pk, &mut dk).unwrap();
+        l.eval(&mut l.workspace(), 0.0, &x, &[], &pl, &mut dl).unwrap();
+        let scale = dk.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        assert!(max_gap(&dk, &dl) < 1e-10 * scale, "{:e} at {x:?}", max_gap(&dk, &dl));
+    }
+}
+
+fn disc_state(rng: &mut Lcg) -> Vec<f64> {
+    vec![
+        rng.next(-3.0, 3.0),
+        rng.next(-1.2, 1.2),
+        rng.next(-3.0, 3.0),
+        rng.next(-1.0, 1.0),
+        rng.next(-1.0, 1.0),
+        rng.next(-3.0, 3.0),
+        rng.next(-10.0, 10.0),
+        rng.next(-3.0, 3.0),
+        0.0,
+        0.0,
+    ]
+}
+
+#[test]
+fn rolling_disc_formulations_and_methods_agree() {
+    let disc = rolling_disc();
+    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
+    let direct = rolling_disc_rolling();
+    let drhs = StateDerivative::new(&kane(&direct.model).unwrap()).unwrap();
+    let dp = drhs.layout().parameters_from(&direct.parameters()).unwrap();
+    let reduced = ConstrainedStateDerivative::new(&kane_reduced(&disc.model).unwrap()).unwrap();
+    let rp = reduced.layout().parameters_from(&disc.parameters()).unwrap();
+    let lag = ConstrainedStateDerivative::new(&lagrange(&disc.model, Gravity::Potential).unwrap()).unwrap();
+    let lp = lag.layout().parameters_from(&disc.parameters()).unwrap();
+    let mut rng = Lcg(3);
+    for _ in 0..500 {
+        let x = rhs.make_consistent(0.0, &disc_state(&mut rng), &p).unwrap();
+        let mut dx = vec![0.0; 10];
+        rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx).unwrap();
+        let scale = dx.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        // Rolling given directly: the same q1..q3 and u1..u3 derivatives.
+        let xd = [x[0], x[1], x[2], x[5], x[6], x[7]];
+        let mut dd = [0.0; 6];
+        drhs.eval(&mut drhs.workspace(), 0.0, &xd, &[], &dp, &mut dd).unwrap();
+        assert!(max_gap(&[dx[0], dx[1], dx[2], dx[5], dx[6], dx[7]], &dd) < 1e-11 * scale);
+        // Kane's equations reduced symbolically: the state without the dependent speeds.
+        let xr = [x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]];
+        let mut dr = [0.0; 8];
+        reduced.eval(&mut reduced.workspace(), 0.0, &xr, &[], &rp, &mut dr).unwrap();
+        assert!(max_gap(&[dx[0], dx[1], dx[2], dx[3], dx[4], dx[5], dx[6], dx[7]], &dr) < 1e-11 * scale);
+        // Lagrange's equations with multipliers, in the rates: the same rates, and their derivatives
+        // match Kane's through the speeds' definitions (lean rate is u1, so q2'' = u1').
+        let xl: Vec<f64> = x[..5].iter().chain(&dx[..5]).copied().collect();
+        let xl = lag.make_consistent(0.0, &xl, &lp).unwrap();
+        assert!(max_gap(&xl[5..], &dx[..5]) < 1e-12 * scale);
+        let mut dl = vec![0.0; 10];
+        lag.eval(&mut lag.workspace(), 0.0, &xl, &[], &lp, &mut dl).unwrap();
+        assert!((dl[6] - dx[5]).abs() < 1e-10 * scale, "{} vs {}", dl[6], dx[5]);
+    }
+}
+
+#[test]
+fn rolling_disc_critical_spin_rate_is_the_closed_form() {
+    let disc = rolling_disc();
+    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
+    let omega = disc.critical_spin_rate(&rhs, &p, 0.1, 20.0).unwrap();
+    // Thin disc, I_axial = m r^2 / 2, I_diametral = m r^2 / 4: stable above sqrt(g / (3 r)).
+    let want = (9.81f64 / (3.0 * 0.26)).sqrt();
+    assert!((omega - want).abs() < 1e-9, "{omega} vs {want}");
+}
+
+#[test]
+fn contact_force_from_auxiliary_speeds_is_newtons_second_law() {
+    let disc = rolling_disc_rolling();
+    let eom = kane(&disc.model).unwrap();
+    let rhs = StateDerivative::new(&eom).unwrap();
+    let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
+    let forces: Vec<_> = disc.contact_force.iter().map(|s| s.expr()).collect();
+    let (rest, coeffs) = linear_decompose(eom.auxiliary_equations(), &forces).unwrap();
+    // The mass center's acceleration, the auxiliary speeds set to zero, in Y's horizontal axes and n_z.
+    let kin = disc.model.kinematics().unwrap();
+    let zero: Vec<_> = disc
+        .aux
+        .iter()
+        .flat_map(|a| [(a.dt_n(1), symdyn::symbolic::Expr::zero()), (a.expr(), symdyn::symbolic::Expr::zero())])
+        .collect();
+    let acc = kin.bodies[0].acceleration.subs(&zero);
+    let y = disc.n.orient_axis("Ycheck", &disc.n.z(), &disc.q[0].expr()).unwrap();
+    let comps = [acc.dot(&y.x()).unwrap(), acc.dot(&y.y()).unwrap(), acc.dot(&disc.n.z()).unwrap()];
+    let mut roots = rest.clone();
+    roots.extend(coeffs.iter().flatten().cloned());
+    roots.extend(comps.iter().cloned());
+    let ev = Evaluator::new(&roots);
+    let mut rng = Lcg(5);
+    for _ in 0..100 {
+        let x: Vec<f64> = (0..6).map(|_| rng.next(-1.0, 1.0) * 3.0).collect();
+        let mut dx = [0.0; 6];
+        rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx).unwrap();
+        let mut b = disc.parameters();
+        for i in 0..3 {
+            b.set(&disc.q[i], x[i]).set(&disc.u[i], x[3 + i]).set_derivative(&disc.u[i], 1, dx[3 + i]);
+            b.set_derivative(&disc.q[i], 1, dx[i]);
+        }
+        let v = ev.eval(&b).unwrap();
+        // rest + G F = 0 for the three contact force components.
+        let g = nalgebra::Matrix3::from_fn(|r, c| v[3 + 3 * r + c]);
+        let rhs_v = nalgebra::Vector3::new(-v[0], -v[1], -v[2]);
+        let f = g.lu().solve(&rhs_v).unwrap();
+        let (m, gr) = (3.43, 9.81);
+        let newton = [m * v[12], m * v[13], m * v[14] + m * gr];
+        for k in 0..3 {
+            assert!(
+                (f[k] - newton[k]).abs() < 1e-9 * (1.0 + newton[k].abs()),
+                "component {k}: {} vs {}",
+                f[k],
+                newton[k]
+            );
+        }
+    }
+}
+
+/// Central differences of the independent states' derivative, the dependent states following the
+/// constraints (by the same projection a simulation uses).
+fn fd_jacobian(
+    rhs: &ConstrainedStateDerivative,
+    p: &Parameters,
+    x0: &[f64],
+    states: &[usize],
+) -> nalgebra::DMatrix<f64> {
+    let f = |x: &[f64]| -> Vec<f64> {
+        let mut x = x.to_vec();
+        rhs.project(&mut rhs.workspace(), 0.0, &mut x, p, 1e-14).unwrap();
+        let mut dx = vec![0.0; x.len()];
+        rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], p, &mut dx).unwrap();
+        states.iter().map(|&s| dx[s]).collect()
+    };
+    let mut j = nalgebra::DMatrix::zeros(states.len(), states.len());
+    for (c, &s) in states.iter().enumerate() {
+        let h = 1e-6 * (1.0 + x0[s].abs());
+        let (mut xp, mut xm) = (x0.to_vec(), x0.to_vec());
+        xp[s] += h;
+        xm[s] -= h;
+        let (fp, fm) = (f(&xp), f(&xm));
+        for r in 0..states.len() {
+            j[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
+        }
+    }
+    j
+}
+
+fn check_linearization(rhs: &ConstrainedStateDerivative, p: &Parameters, x0: &[f64]) {
+    let lin = rhs.linearize(0.0, x0, &[], p).unwrap();
+    let fd = fd_jacobian(rhs, p, &lin.x0, &lin.states);
+    let scale = lin.a.abs().max().max(1.0);
+    let err = (&lin.a - &fd).abs().max();
+    assert!(err < 1e-6 * scale, "linearization differs from finite differences by {err:e} (scale {scale})");
+}
+
+#[test]
+fn constrained_linearizations_match_finite_differences() {
+    let disc = rolling_disc();
+    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
+    check_linearization(&rhs, &p, &disc.upright(5.0));
+    let mut rng = Lcg(9);
+    for _ in 0..5 {
+        check_linearization(&rhs, &p, &disc_state(&mut rng));
+    }
+    let fb = four_bar();
+    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
+    check_linearization(&rhs, &p, &fb.initial_guess());
+    let bike = bicycle();
+    let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
+    check_linearization(&rhs, &p, &bike.upright(4.0, &p).unwrap());
+    let mut x = bike.upright(3.0, &p).unwrap();
+    x[3] = 0.1;
+    x[5] = -0.2;
+    x[8 + 3] = 0.3;
+    check_linearization(&rhs, &p, &x);
+}
+
+#[test]
+fn bindings_for_parameters_are_shared_between_formulations() {
+    // The same Bindings serve Kane's and Lagrange's layouts of a constrained model.
+    let fb = four_bar();
+    let b: Bindings = fb.parameters();
+    let k = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let l = ConstrainedStateDerivative::new(&lagrange(&fb.model, Gravity::Load).unwrap()).unwrap();
+    assert!(k.layout().parameters_from(&b).is_ok() && l.layout().parameters_from(&b).is_ok());
+}
