@@ -1,6 +1,7 @@
 //! A thin disc rolling without slip: Kane's equations with two dependent contact speeds, checked
 //! against a second formulation (the center's velocity given by rolling, no dependent speeds) and
-//! against Lagrange's equations with multipliers; the contact force from auxiliary speeds; then upright
+//! against Lagrange's equations with multipliers; the contact force from auxiliary speeds and from the
+//! multipliers; then upright
 //! steady rolling linearized in the independent states, and the critical spin rate found from the
 //! eigenvalues.
 //!
@@ -9,6 +10,7 @@
 use symdyn::dynamics::{Gravity, kane, lagrange};
 use symdyn::models::{rolling_disc, rolling_disc_rolling};
 use symdyn::numeric::{ConstrainedStateDerivative, StateDerivative, eigenvalues};
+use symdyn::symbolic::{Evaluator, linear_decompose};
 
 fn main() -> Result<(), symdyn::Error> {
     let t0 = std::time::Instant::now();
@@ -49,6 +51,37 @@ fn main() -> Result<(), symdyn::Error> {
         worst = worst.max((dl[1] - dx[1]).abs());
     }
     println!("dependent speeds vs rolling given directly vs Lagrange with multipliers: max difference {worst:.3e}");
+
+    // The contact force two ways: Lagrange's multipliers (the constraints are the contact point's
+    // horizontal velocity), and Kane's auxiliary speeds at the contact in the second formulation.
+    let x = rhs.make_consistent(0.0, &[0.4, 0.3, 0.0, 0.0, 0.0, 0.5, 6.0, -0.4, 0.0, 0.0], &p)?;
+    let mut dx = [0.0; 10];
+    rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx)?;
+    let xl: Vec<f64> = x[..5].iter().chain(&dx[..5]).copied().collect();
+    let lambda = lag.multipliers(0.0, &xl, &[], &lp)?;
+    let deom = kane(&direct.model)?;
+    let forces: Vec<_> = direct.contact_force.iter().map(|s| s.expr()).collect();
+    let (rest, coeffs) = linear_decompose(deom.auxiliary_equations(), &forces)?;
+    let mut roots = rest;
+    roots.extend(coeffs.into_iter().flatten());
+    let mut b = direct.parameters();
+    let mut dd = [0.0; 6];
+    let xd = [x[0], x[1], x[2], x[5], x[6], x[7]];
+    drhs.eval(&mut drhs.workspace(), 0.0, &xd, &[], &dp, &mut dd)?;
+    for i in 0..3 {
+        b.set(&direct.q[i], xd[i]).set(&direct.u[i], xd[3 + i]).set_derivative(&direct.u[i], 1, dd[3 + i]);
+        b.set_derivative(&direct.q[i], 1, dd[i]);
+    }
+    let v = Evaluator::new(&roots).eval(&b)?;
+    let g = nalgebra::Matrix3::from_fn(|r, c| v[3 + 3 * r + c]);
+    let f = g
+        .lu()
+        .solve(&nalgebra::Vector3::new(-v[0], -v[1], -v[2]))
+        .expect("the auxiliary equations determine the force");
+    println!(
+        "contact force (y_x, y_y, n_z): auxiliary speeds [{:.9}, {:.9}, {:.9}] N, Lagrange multipliers [{:.9}, {:.9}] N",
+        f[0], f[1], f[2], lambda[0], lambda[1]
+    );
 
     let omega_c = disc.critical_spin_rate(&rhs, &p, 0.1, 20.0)?;
     for omega in [omega_c * 0.5, omega_c * 2.0] {

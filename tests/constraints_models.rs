@@ -265,3 +265,68 @@ fn bindings_for_parameters_are_shared_between_formulations() {
     let l = ConstrainedStateDerivative::new(&lagrange(&fb.model, Gravity::Load).unwrap()).unwrap();
     assert!(k.layout().parameters_from(&b).is_ok() && l.layout().parameters_from(&b).is_ok());
 }
+
+#[test]
+fn constrained_partial_velocities_are_those_of_rolling_given_directly() {
+    let a = rolling_disc();
+    let b = rolling_disc_rolling();
+    let pa = symdyn::dynamics::constrained_partial_velocities(&a.model).unwrap();
+    let kb = b.model.kinematics().unwrap();
+    // The same names, different symbols: B's in terms of A's.
+    let mut pairs: Vec<(symdyn::symbolic::Expr, symdyn::symbolic::Expr)> =
+        (0..3).map(|i| (b.q[i].expr(), a.q[i].expr())).collect();
+    pairs.extend((0..3).map(|i| (b.u[i].expr(), a.u[i].expr())));
+    pairs.extend([(b.r.expr(), a.r.expr()), (b.m.expr(), a.m.expr())]);
+    for i in 0..3 {
+        let va = pa[0].velocity[i].components_in(&a.l).unwrap();
+        let vb = kb.bodies[0].partial_velocities[i].components_in(&b.l).unwrap();
+        let wa = pa[0].angular[i].components_in(&a.l).unwrap();
+        let wb = kb.bodies[0].partial_ang_vels[i].components_in(&b.l).unwrap();
+        for k in 0..3 {
+            assert!(va[k].is_equivalent(&vb[k].subs(&pairs)).unwrap(), "v_{i}[{k}]: {} vs {}", va[k], vb[k]);
+            assert!(wa[k].is_equivalent(&wb[k].subs(&pairs)).unwrap(), "w_{i}[{k}]");
+        }
+    }
+}
+
+#[test]
+fn lagrange_multipliers_are_the_contact_forces_kanes_auxiliary_speeds_give() {
+    let a = rolling_disc();
+    let ka = ConstrainedStateDerivative::new(&kane(&a.model).unwrap()).unwrap();
+    let pa = ka.layout().parameters_from(&a.parameters()).unwrap();
+    let lag = ConstrainedStateDerivative::new(&lagrange(&a.model, Gravity::Potential).unwrap()).unwrap();
+    let pl = lag.layout().parameters_from(&a.parameters()).unwrap();
+    let b = rolling_disc_rolling();
+    let eom = kane(&b.model).unwrap();
+    let kb = StateDerivative::new(&eom).unwrap();
+    let pb = kb.layout().parameters_from(&b.parameters()).unwrap();
+    let forces: Vec<_> = b.contact_force.iter().map(|s| s.expr()).collect();
+    let (rest, coeffs) = linear_decompose(eom.auxiliary_equations(), &forces).unwrap();
+    let mut roots = rest.clone();
+    roots.extend(coeffs.iter().flatten().cloned());
+    let ev = Evaluator::new(&roots);
+    let mut rng = Lcg(21);
+    for _ in 0..100 {
+        let x = ka.make_consistent(0.0, &disc_state(&mut rng), &pa).unwrap();
+        let mut dx = vec![0.0; 10];
+        ka.eval(&mut ka.workspace(), 0.0, &x, &[], &pa, &mut dx).unwrap();
+        // Lagrange's state: the coordinates and their rates.
+        let xl: Vec<f64> = x[..5].iter().chain(&dx[..5]).copied().collect();
+        let lambda = lag.multipliers(0.0, &xl, &[], &pl).unwrap();
+        // Kane's auxiliary equations in the other formulation at the same motion.
+        let xb = [x[0], x[1], x[2], x[5], x[6], x[7]];
+        let mut db = [0.0; 6];
+        kb.eval(&mut kb.workspace(), 0.0, &xb, &[], &pb, &mut db).unwrap();
+        let mut bind = b.parameters();
+        for i in 0..3 {
+            bind.set(&b.q[i], xb[i]).set(&b.u[i], xb[3 + i]).set_derivative(&b.u[i], 1, db[3 + i]);
+            bind.set_derivative(&b.q[i], 1, db[i]);
+        }
+        let v = ev.eval(&bind).unwrap();
+        let g = nalgebra::Matrix3::from_fn(|r, c| v[3 + 3 * r + c]);
+        let f = g.lu().solve(&nalgebra::Vector3::new(-v[0], -v[1], -v[2])).unwrap();
+        for k in 0..2 {
+            assert!((lambda[k] - f[k]).abs() < 1e-9 * (1.0 + f[k].abs()), "{k}: λ = {} vs F = {}", lambda[k], f[k]);
+        }
+    }
+}

@@ -212,6 +212,18 @@ impl Eom {
                 s.push_str(&format!("{} = {}\n", lhs.join(" + "), f));
             }
         }
+        if let (Some(c), false) = (&self.constraints, latex) {
+            s.push_str("subject to, with constraint forces A^T lambda added above:\n");
+            for h in c.configuration() {
+                s.push_str(&format!("0 = {h}\n"));
+            }
+            for r in 0..c.len() {
+                let mut parts: Vec<Expr> =
+                    (0..self.speeds.len()).map(|k| &c.matrix()[(r, k)] * &self.speeds[k]).collect();
+                parts.push(c.bias()[r].clone());
+                s.push_str(&format!("0 = {}\n", Expr::sum(&parts)));
+            }
+        }
         s
     }
 }

@@ -21,4 +21,6 @@ pub use lagrange::{Gravity, lagrange};
 pub use load::Load;
 pub use model::{BodyKinematics, LoadKinematics, Model, ModelBuilder, SpeedKinematics};
 pub use newton_euler::{FreeBodyEquation, FreeBodySystem, NewtonEuler, PreparedFreeBody};
-pub use reduced::{SpeedElimination, eliminate_dependent_speeds, kane_reduced};
+pub use reduced::{
+    ConstrainedPartials, SpeedElimination, constrained_partial_velocities, eliminate_dependent_speeds, kane_reduced,
+};

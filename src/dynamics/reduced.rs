@@ -10,6 +10,7 @@ use super::eom::{Eom, Method};
 use super::kane::kane;
 use super::model::Model;
 use crate::Error;
+use crate::kinematics::Vector;
 use crate::symbolic::{Expr, solve_linear, subs_many};
 use nalgebra::{DMatrix, DVector};
 
@@ -139,4 +140,63 @@ pub fn kane_reduced(model: &Model) -> Result<Eom, Error> {
         model.declared_constants(),
         model.declared_inputs(),
     ))
+}
+
+/// One body's constrained partial velocities: with respect to each independent speed `u_i`, its mass
+/// center's `v_i + sum_d v_d C_di` and, for a rigid body, the same of its angular velocity.
+#[derive(Clone, Debug)]
+pub struct ConstrainedPartials {
+    /// The body's name.
+    pub body: String,
+    /// Of the mass center, one per independent speed.
+    pub velocity: Vec<Vector>,
+    /// Of the angular velocity, one per independent speed (empty for a particle).
+    pub angular: Vec<Vector>,
+}
+
+/// The constrained partial velocities of every body of a constrained `model`, in terms of its
+/// coordinates (the coefficients `C` of `u_d = C u_i + d` from [`eliminate_dependent_speeds`]).
+///
+/// ```
+/// use symdyn::dynamics::constrained_partial_velocities;
+/// let disc = symdyn::models::rolling_disc();
+/// let p = constrained_partial_velocities(&disc.model).unwrap();
+/// assert_eq!((p[0].velocity.len(), p[0].angular.len()), (3, 3));
+/// ```
+///
+/// # Errors
+/// As for [`kane`] and [`eliminate_dependent_speeds`]; an unconstrained model gives the ordinary
+/// partial velocities.
+pub fn constrained_partial_velocities(model: &Model) -> Result<Vec<ConstrainedPartials>, Error> {
+    let eom = kane(model)?;
+    let kin = model.kinematics()?;
+    let n = model.speeds().len();
+    let el = eliminate_dependent_speeds(&eom)?;
+    let (ind, dep) = match eom.constraints() {
+        Some(c) => (c.independent_speeds(n), c.dependent_speeds().to_vec()),
+        None => ((0..n).collect(), Vec::new()),
+    };
+    let combine = |partials: &[Vector]| -> Vec<Vector> {
+        ind.iter()
+            .enumerate()
+            .map(|(j, &i)| {
+                let mut v = partials[i].clone();
+                if let Some(el) = &el {
+                    for (k, &d) in dep.iter().enumerate() {
+                        v = &v + &partials[d].scale(&el.c[(k, j)]);
+                    }
+                }
+                v
+            })
+            .collect()
+    };
+    Ok(kin
+        .bodies
+        .iter()
+        .map(|b| ConstrainedPartials {
+            body: b.body.name().to_string(),
+            velocity: combine(&b.partial_velocities),
+            angular: if b.partial_ang_vels.is_empty() { Vec::new() } else { combine(&b.partial_ang_vels) },
+        })
+        .collect())
 }

@@ -463,6 +463,39 @@ impl ConstrainedStateDerivative {
         Ok((mt, ft))
     }
 
+    /// The constraint multipliers `λ` at a state: with `u'` the motion [`Self::eval`] gives, the
+    /// equations in all speeds hold as `M u' - f = Aᵀ λ`. They are the generalized constraint forces:
+    /// for a velocity constraint written as a contact point's velocity along a direction, `λ` is the
+    /// contact force along it (Lagrange's multipliers when the equations are Lagrange's).
+    ///
+    /// # Errors
+    /// As for [`Self::eval`]; [`Error::ConstraintSingular`] when `A Aᵀ` is singular.
+    pub fn multipliers(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<Vec<f64>, Error> {
+        let mut ws = self.workspace();
+        let mut dx = vec![0.0; self.layout.n_states()];
+        self.eval(&mut ws, t, x, r, p, &mut dx)?;
+        let (nq, nu, m) = (self.nq, self.nu, self.m);
+        let tape = &self.dynamics;
+        let out = |k: usize| tape.output(&ws.dynamics, k);
+        let oa = nu * nu + nu + nq;
+        let rho: Vec<f64> =
+            (0..nu).map(|i| (0..nu).map(|j| out(i * nu + j) * dx[nq + j]).sum::<f64>() - out(nu * nu + i)).collect();
+        let mut aat = vec![0.0; m * m];
+        let mut rhs = vec![0.0; m];
+        for i in 0..m {
+            for j in 0..m {
+                aat[i * m + j] = (0..nu).map(|s| out(oa + i * nu + s) * out(oa + j * nu + s)).sum();
+            }
+            rhs[i] = (0..nu).map(|s| out(oa + i * nu + s) * rho[s]).sum();
+        }
+        let mut piv = vec![0; m];
+        if !well_conditioned(lu_factor(&mut aat, m, &mut piv)) {
+            return Err(Error::ConstraintSingular { what: "constraints (A Aᵀ)", state: x.to_vec() });
+        }
+        lu_solve(&aat, m, &piv, &mut rhs, 1);
+        Ok(rhs)
+    }
+
     /// The largest configuration and velocity constraint residuals at a state.
     ///
     /// # Errors
