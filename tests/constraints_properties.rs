@@ -19,7 +19,7 @@ proptest! {
 
     #[test]
     fn four_bar_projection_is_consistent_idempotent_and_methods_agree(
-        q1 in 0.0f64..6.28, rate in -5.0f64..5.0, m2 in 0.5f64..3.0, l2 in 0.85f64..1.0,
+        q1 in 0.0f64..std::f64::consts::TAU, rate in -5.0f64..5.0, m2 in 0.5f64..3.0, l2 in 0.85f64..1.0,
     ) {
         let (k, l, fb) = four_bar_pair();
         let mut b = fb.parameters();

@@ -199,7 +199,9 @@ impl Bicycle {
         let g = p.get("g")?;
         let names = rhs.layout().state_names();
         let dof = rhs.layout().dof();
-        let at = |v: f64| -> Result<(Matrix2<f64>, Matrix2<f64>, Matrix2<f64>), Error> {
+        // At speed v: the reduced mass matrix, K and C in roll and steer.
+        type Blocks = (Matrix2<f64>, Matrix2<f64>, Matrix2<f64>);
+        let at = |v: f64| -> Result<Blocks, Error> {
             let lin = rhs.linearize(0.0, &self.upright(v, p)?, &[], p)?;
             let (mt, _) = rhs.reduced(0.0, &lin.x0, &[], p)?;
             let idx = |name: &str| lin.names.iter().position(|n| n == name).expect("roll and steer are independent");

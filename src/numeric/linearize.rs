@@ -102,12 +102,15 @@ impl<'a> Linearizer<'a> {
     }
 }
 
+/// Stable eigenvalues, then the others.
+pub type Modes = (Vec<Complex<f64>>, Vec<Complex<f64>>);
+
 /// The eigenvalues of `a` (complex), split into stable (real part below `-1e-9` times the largest
 /// magnitude) and the rest (unstable or marginal).
 ///
 /// # Errors
 /// As for [`eigenvalues`].
-pub fn split_modes(a: &DMatrix<f64>) -> Result<(Vec<Complex<f64>>, Vec<Complex<f64>>), Error> {
+pub fn split_modes(a: &DMatrix<f64>) -> Result<Modes, Error> {
     let ev = eigenvalues(a)?;
     let scale = ev.iter().map(|z| z.norm()).fold(1.0f64, f64::max);
     Ok(ev.into_iter().partition(|z| z.re < -1e-9 * scale))

@@ -42,7 +42,7 @@ pub use emit::{EmitOptions, emit_rust};
 #[cfg(feature = "jit")]
 pub use jit::{JitFunction, JitStateDerivative};
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
-pub use linearize::{Linearization, Linearizer, split_modes, symbolic_linearization};
+pub use linearize::{Linearization, Linearizer, Modes, split_modes, symbolic_linearization};
 pub use lower::TapeOptions;
 pub use lqr::{Lqr, care, lqr};
 pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
