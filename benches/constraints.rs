@@ -30,11 +30,14 @@ fn bench_bicycle(c: &mut Criterion) {
     let rhs = ConstrainedStateDerivative::new(&eom).expect("compiles");
     let p = rhs.layout().parameters_from(&bike.benchmark()).expect("binds");
     let x = rhs.make_consistent(0.0, &bike.upright(5.0, &p).expect("r_R"), &p).expect("consistent");
-    g.bench_function("linearize", |b| b.iter(|| black_box(rhs.linearize(0.0, &x, &[], &p).expect("linearizes"))));
+    let r = [0.0, 0.0];
+    g.bench_function("linearize", |b| {
+        b.iter(|| black_box(rhs.linearize(0.0, &x, &[0.0, 0.0], &p).expect("linearizes")))
+    });
     let mut ws = rhs.workspace();
     let mut dx = vec![0.0; x.len()];
     g.bench_function("rhs_eval", |b| {
-        b.iter(|| rhs.eval(&mut ws, 0.0, black_box(&x), &[], &p, &mut dx).expect("evaluates"))
+        b.iter(|| rhs.eval(&mut ws, 0.0, black_box(&x), &r, &p, &mut dx).expect("evaluates"))
     });
     let mut y = x.clone();
     g.bench_function("project", |b| {

@@ -23,7 +23,7 @@ fn main() -> Result<(), symdyn::Error> {
     let compile = t.elapsed();
     let p = rhs.layout().parameters_from(&bike.benchmark())?;
     let t = Instant::now();
-    let lin = rhs.linearize(0.0, &bike.upright(1.0, &p)?, &[], &p)?;
+    let lin = rhs.linearize(0.0, &bike.upright(1.0, &p)?, &[0.0, 0.0], &p)?;
     let linearize = t.elapsed();
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     let (ops_dyn, ops_con) = rhs.operation_counts();

@@ -67,6 +67,26 @@
 //! # }
 //! ```
 //!
+//! ## Constrained systems
+//!
+//! Configuration constraints (with dependent coordinates) and velocity constraints (with dependent
+//! speeds) are declared on the [`dynamics::ModelBuilder`]; [`numeric::ConstrainedStateDerivative`]
+//! evaluates Kane's equations in the independent speeds, projects states onto the constraints and
+//! linearizes exactly in the independent states. The Whipple bicycle of the benchmark, from its bodies
+//! and rolling constraints to the published matrices:
+//!
+//! ```
+//! # fn main() -> Result<(), symdyn::Error> {
+//! let bike = symdyn::models::bicycle();
+//! let rhs = symdyn::numeric::ConstrainedStateDerivative::new(&symdyn::dynamics::kane(&bike.model)?)?;
+//! let p = rhs.layout().parameters_from(&bike.benchmark())?;
+//! let m = bike.benchmark_matrices(&rhs, &p)?;
+//! assert!((m.m[(0, 0)] - 80.81722).abs() < 1e-10);   // Meijaard et al. (2007), eq. 5.4
+//! assert!((m.weave_speed(9.81, 3.0, 5.0)? - 4.29238253634111).abs() < 1e-9);
+//! # Ok(())
+//! # }
+//! ```
+//!
 //! ## Conventions
 //! - Direction cosine matrices: `b.dcm(&n)` is the chapter's `^bR^n`, row `i` holding `b_i` in `n`.
 //! - Kane's equations are written as the chapter writes them, `F_r = F_r*` with `F_r*` built from the

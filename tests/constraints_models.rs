@@ -71,9 +71,10 @@ fn bicycle_kane_and_lagrange_with_multipliers_agree_at_random_states() {
         x[4] = 0.0; // pitch: solved for
         x[8 + 6] = rng.next(-20.0, 0.0);
         let x = k.make_consistent(0.0, &x, &pk).unwrap();
+        let r = [rng.next(-50.0, 50.0), rng.next(-10.0, 10.0)];
         let (mut dk, mut dl) = (vec![0.0; 16], vec![0.0; 16]);
-        k.eval(&mut k.workspace(), 0.0, &x, &[], &pk, &mut dk).unwrap();
-        l.eval(&mut l.workspace(), 0.0, &x, &[], &pl, &mut dl).unwrap();
+        k.eval(&mut k.workspace(), 0.0, &x, &r, &pk, &mut dk).unwrap();
+        l.eval(&mut l.workspace(), 0.0, &x, &r, &pl, &mut dl).unwrap();
         let scale = dk.iter().fold(1.0f64, |a, v| a.max(v.abs()));
         assert!(max_gap(&dk, &dl) < 1e-10 * scale, "{:e} at {x:?}", max_gap(&dk, &dl));
     }
@@ -194,41 +195,59 @@ fn contact_force_from_auxiliary_speeds_is_newtons_second_law() {
     }
 }
 
-/// Central differences of the independent states' derivative, the dependent states following the
-/// constraints (by the same projection a simulation uses).
-fn fd_jacobian(
+/// Central differences of the independent states' derivative with respect to the independent states
+/// and the inputs, the dependent states following the constraints (by the same projection a simulation
+/// uses).
+fn fd_jacobians(
     rhs: &ConstrainedStateDerivative,
     p: &Parameters,
     x0: &[f64],
+    r0: &[f64],
     states: &[usize],
-) -> nalgebra::DMatrix<f64> {
-    let f = |x: &[f64]| -> Vec<f64> {
+) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>) {
+    let f = |x: &[f64], r: &[f64]| -> Vec<f64> {
         let mut x = x.to_vec();
         rhs.project(&mut rhs.workspace(), 0.0, &mut x, p, 1e-14).unwrap();
         let mut dx = vec![0.0; x.len()];
-        rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], p, &mut dx).unwrap();
+        rhs.eval(&mut rhs.workspace(), 0.0, &x, r, p, &mut dx).unwrap();
         states.iter().map(|&s| dx[s]).collect()
     };
-    let mut j = nalgebra::DMatrix::zeros(states.len(), states.len());
+    let ns = states.len();
+    let mut a = nalgebra::DMatrix::zeros(ns, ns);
     for (c, &s) in states.iter().enumerate() {
         let h = 1e-6 * (1.0 + x0[s].abs());
         let (mut xp, mut xm) = (x0.to_vec(), x0.to_vec());
         xp[s] += h;
         xm[s] -= h;
-        let (fp, fm) = (f(&xp), f(&xm));
-        for r in 0..states.len() {
-            j[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
+        let (fp, fm) = (f(&xp, r0), f(&xm, r0));
+        for i in 0..ns {
+            a[(i, c)] = (fp[i] - fm[i]) / (2.0 * h);
         }
     }
-    j
+    let mut b = nalgebra::DMatrix::zeros(ns, r0.len());
+    for k in 0..r0.len() {
+        let h = 1e-6 * (1.0 + r0[k].abs());
+        let (mut rp, mut rm) = (r0.to_vec(), r0.to_vec());
+        rp[k] += h;
+        rm[k] -= h;
+        let (fp, fm) = (f(x0, &rp), f(x0, &rm));
+        for i in 0..ns {
+            b[(i, k)] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+    }
+    (a, b)
 }
 
-fn check_linearization(rhs: &ConstrainedStateDerivative, p: &Parameters, x0: &[f64]) {
-    let lin = rhs.linearize(0.0, x0, &[], p).unwrap();
-    let fd = fd_jacobian(rhs, p, &lin.x0, &lin.states);
+fn check_linearization(rhs: &ConstrainedStateDerivative, p: &Parameters, x0: &[f64], r0: &[f64]) {
+    let lin = rhs.linearize(0.0, x0, r0, p).unwrap();
+    let (fa, fb) = fd_jacobians(rhs, p, &lin.x0, r0, &lin.states);
     let scale = lin.a.abs().max().max(1.0);
-    let err = (&lin.a - &fd).abs().max();
-    assert!(err < 1e-6 * scale, "linearization differs from finite differences by {err:e} (scale {scale})");
+    let err = (&lin.a - &fa).abs().max();
+    assert!(err < 1e-6 * scale, "A differs from finite differences by {err:e} (scale {scale})");
+    if !r0.is_empty() {
+        let err = (&lin.b - &fb).abs().max();
+        assert!(err < 1e-6 * lin.b.abs().max().max(1.0), "B differs from finite differences by {err:e}");
+    }
 }
 
 #[test]
@@ -236,24 +255,40 @@ fn constrained_linearizations_match_finite_differences() {
     let disc = rolling_disc();
     let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
-    check_linearization(&rhs, &p, &disc.upright(5.0));
+    check_linearization(&rhs, &p, &disc.upright(5.0), &[]);
     let mut rng = Lcg(9);
     for _ in 0..5 {
-        check_linearization(&rhs, &p, &disc_state(&mut rng));
+        check_linearization(&rhs, &p, &disc_state(&mut rng), &[]);
     }
     let fb = four_bar();
     let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
-    check_linearization(&rhs, &p, &fb.initial_guess());
+    check_linearization(&rhs, &p, &fb.initial_guess(), &[]);
     let bike = bicycle();
     let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
-    check_linearization(&rhs, &p, &bike.upright(4.0, &p).unwrap());
+    check_linearization(&rhs, &p, &bike.upright(4.0, &p).unwrap(), &[0.0, 0.0]);
     let mut x = bike.upright(3.0, &p).unwrap();
     x[3] = 0.1;
     x[5] = -0.2;
     x[8 + 3] = 0.3;
-    check_linearization(&rhs, &p, &x);
+    check_linearization(&rhs, &p, &x, &[2.0, -0.5]);
+    // Upright, the roll and steer torques enter as the benchmark's f: their columns of B in the roll
+    // and steer accelerations are the inverse of the published mass matrix.
+    let lin = rhs.linearize(0.0, &bike.upright(4.0, &p).unwrap(), &[0.0, 0.0], &p).unwrap();
+    let rows =
+        [lin.names.iter().position(|n| n == "phi'").unwrap(), lin.names.iter().position(|n| n == "delta'").unwrap()];
+    let minv = published().m.try_inverse().unwrap();
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!(
+                (lin.b[(rows[i], j)] - minv[(i, j)]).abs() < 1e-10,
+                "B[{i}][{j}] = {} vs {}",
+                lin.b[(rows[i], j)],
+                minv[(i, j)]
+            );
+        }
+    }
 }
 
 #[test]

@@ -79,3 +79,42 @@ fn bicycle_runs_upright_above_the_weave_speed_and_holds_its_contact() {
     assert!(last[3].abs() < 0.1 * peak && last[8 + 3].abs() < 0.1 * peak, "roll {} of peak {peak}", last[3]);
     assert!(last[0] > 40.0, "it went forward: {}", last[0]);
 }
+
+#[test]
+fn bead_on_a_rotating_rod_follows_the_closed_form() {
+    // A bead free to slide on a rod turning at a prescribed rate w about n_z (no gravity): the rheonomic
+    // constraint y cos(w t) - x sin(w t) = 0 keeps it on the rod, and r'' = w^2 r gives
+    // r(t) = r0 cosh(w t) from rest along the rod.
+    use symdyn::dynamics::{Body, ModelBuilder};
+    use symdyn::kinematics::{Frame, Point};
+    use symdyn::symbolic::Symbol;
+    let (x, y) = (Symbol::coordinate("x"), Symbol::coordinate("y"));
+    let (m, w, t) = (Symbol::constant("m"), Symbol::constant("w"), Symbol::time("t"));
+    let n = Frame::newtonian("N");
+    let o = Point::fixed_in("O", &n);
+    let bead = o.locate("P", &(n.x() * x.expr()) + &(n.y() * y.expr()));
+    let angle = w.expr() * t.expr();
+    let model = ModelBuilder::new(&n)
+        .origin(&o)
+        .coordinates(&[x.clone(), y.clone()])
+        .body(Body::particle("P", &bead, m.expr()))
+        .configuration_constraints(&[y.expr() * angle.cos() - x.expr() * angle.sin()])
+        .dependent_coordinates(std::slice::from_ref(&y))
+        .dependent_speeds(&[y.dt_n(1)])
+        .build()
+        .unwrap();
+    let rhs = ConstrainedStateDerivative::new(&kane(&model).unwrap()).unwrap();
+    let p = rhs.layout().bind().set("m", 2.0).set("w", 0.5).finish().unwrap();
+    let x0 = rhs.make_consistent(0.0, &[1.0, 0.0, 0.0, 0.0], &p).unwrap();
+    assert!((x0[3] - 0.5).abs() < 1e-15, "y' = w r at t = 0: {}", x0[3]);
+    let mut sys = ConstrainedSystem::new(&rhs, &p);
+    let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 2000, &Output::every(100), &mut []).unwrap();
+    for k in 0..traj.len() {
+        let (tk, s) = (traj.times()[k], traj.state(k));
+        let r = (0.5 * tk).cosh();
+        assert!(
+            (s[0] - r * (0.5 * tk).cos()).abs() < 1e-10 && (s[1] - r * (0.5 * tk).sin()).abs() < 1e-10,
+            "t = {tk}: {s:?}"
+        );
+    }
+}

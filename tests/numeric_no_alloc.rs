@@ -25,8 +25,12 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: tests that read it run one at a time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 #[test]
 fn no_allocation_per_call() {
+    let _one_at_a_time = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let chain = models::n_pendulum_cart(5);
     let rhs = StateDerivative::new(&kane(&chain.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&chain.parameters()).unwrap();
@@ -53,4 +57,23 @@ fn no_allocation_per_call() {
     // The counter does count: making a workspace allocates.
     let _fresh = rhs.workspace();
     assert!(ALLOCATIONS.load(Ordering::SeqCst) > after);
+}
+
+#[test]
+fn constrained_evaluation_and_projection_allocate_nothing() {
+    let _one_at_a_time = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let fb = models::four_bar();
+    let rhs = symdyn::numeric::ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
+    let mut x = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
+    let mut ws = rhs.workspace();
+    let mut dx = vec![0.0; x.len()];
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 0..2000 {
+        rhs.eval(&mut ws, 0.0, &x, &[], &p, &mut dx).unwrap();
+        x[0] += 1e-4 * (k % 7) as f64;
+        rhs.project(&mut ws, 0.0, &mut x, &p, 1e-12).unwrap();
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(after - before, 0, "{} allocations in 4,000 calls", after - before);
 }

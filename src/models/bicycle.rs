@@ -10,10 +10,11 @@
 //! `theta_R, theta_F` relative to their frames. The speeds are the rates. The front wheel touches the
 //! ground (one configuration constraint, solved for the pitch) and both wheels roll without slip (four
 //! velocity constraints); the dependent speeds are `q_x', q_y', psi', theta', theta_F'`, leaving roll,
-//! steer and rear wheel rates independent.
+//! steer and rear wheel rates independent. Inputs: the benchmark's roll torque `T_phi` on the rear frame
+//! about the roll axis, and steer torque `T_delta` between the frames about the steer axis.
 
 use crate::Error;
-use crate::dynamics::{Body, Model, ModelBuilder};
+use crate::dynamics::{Body, Load, Model, ModelBuilder};
 use crate::kinematics::{Dyadic, Frame, Point, Vector};
 use crate::numeric::{ConstrainedStateDerivative, Parameters, eigenvalues};
 use crate::symbolic::{Bindings, Expr, Symbol};
@@ -24,6 +25,8 @@ use nalgebra::{Complex, DMatrix, Matrix2};
 pub struct Bicycle {
     /// `q_x, q_y, psi, phi, theta, delta, theta_R, theta_F`.
     pub q: Vec<Symbol>,
+    /// Inputs: roll torque `T_phi` and steer torque `T_delta`.
+    pub inputs: [Symbol; 2],
     /// The parameters in the benchmark's order: `w, c, lambda, g, r_R, m_R, I_Rxx, I_Ryy, x_B, z_B,
     /// m_B, I_Bxx, I_Byy, I_Bzz, I_Bxz, x_H, z_H, m_H, I_Hxx, I_Hyy, I_Hzz, I_Hxz, r_F, m_F, I_Fxx,
     /// I_Fyy`.
@@ -147,11 +150,22 @@ pub fn bicycle() -> Bicycle {
     let mut velocity = horizontal(&rear_slip).to_vec();
     velocity.extend(horizontal(&front_slip));
 
+    let inputs = [Symbol::input("T_phi"), Symbol::input("T_delta")];
+    let steer_axis = head.z();
+    let loads = [
+        Load::torque(&rear, yaw.x() * inputs[0].expr()),
+        Load::torque(&front, steer_axis.clone() * inputs[1].expr()),
+        Load::torque(&rear, steer_axis * -inputs[1].expr()),
+    ];
     let rates: Vec<Expr> = q.iter().map(|s| s.dt_n(1)).collect();
     let model = ModelBuilder::new(&n)
         .origin(&o)
         .coordinates(&q)
         .bodies(bodies)
+        .load(loads[0].clone())
+        .load(loads[1].clone())
+        .load(loads[2].clone())
+        .inputs(&inputs)
         .gravity(n.z() * p("g"))
         .constants(&parameters)
         .configuration_constraints(&[height])
@@ -160,7 +174,7 @@ pub fn bicycle() -> Bicycle {
         .dependent_speeds(&[rates[0].clone(), rates[1].clone(), rates[2].clone(), rates[4].clone(), rates[7].clone()])
         .build()
         .expect("the bicycle is a well-formed model");
-    Bicycle { q, parameters, n, model }
+    Bicycle { q, inputs, parameters, n, model }
 }
 
 impl Bicycle {
@@ -202,8 +216,8 @@ impl Bicycle {
         // At speed v: the reduced mass matrix, K and C in roll and steer.
         type Blocks = (Matrix2<f64>, Matrix2<f64>, Matrix2<f64>);
         let at = |v: f64| -> Result<Blocks, Error> {
-            let lin = rhs.linearize(0.0, &self.upright(v, p)?, &[], p)?;
-            let (mt, _) = rhs.reduced(0.0, &lin.x0, &[], p)?;
+            let lin = rhs.linearize(0.0, &self.upright(v, p)?, &[0.0, 0.0], p)?;
+            let (mt, _) = rhs.reduced(0.0, &lin.x0, &[0.0, 0.0], p)?;
             let idx = |name: &str| lin.names.iter().position(|n| n == name).expect("roll and steer are independent");
             let ui: Vec<usize> = rhs.independent_speeds().iter().map(|&s| idx(&names[dof + s])).collect();
             // -(M A) in the roll and steer rows; M spans every independent speed.

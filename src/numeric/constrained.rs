@@ -250,18 +250,25 @@ impl ConstrainedStateDerivative {
         self.workspace_for()
     }
 
-    fn check_call(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<Vec<f64>, Error> {
+    /// The state, time and parameters checked; the parameter values.
+    fn check_base<'p>(&self, t: f64, x: &[f64], p: &'p Parameters) -> Result<&'p [f64], Error> {
         self.layout.check_state(x)?;
+        if !t.is_finite() {
+            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
+        }
+        p.check(&self.layout)
+    }
+
+    /// [`Self::check_base`] and the inputs.
+    fn check_call<'p>(&self, t: f64, x: &[f64], r: &[f64], p: &'p Parameters) -> Result<&'p [f64], Error> {
+        let pv = self.check_base(t, x, p)?;
         if r.len() != self.layout.n_inputs() {
             return Err(Error::LengthMismatch { what: "inputs", expected: self.layout.n_inputs(), got: r.len() });
         }
         if let Some(i) = r.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFiniteValue { what: "inputs", index: i, value: r[i] });
         }
-        if !t.is_finite() {
-            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
-        }
-        Ok(p.check(&self.layout)?.to_vec())
+        Ok(pv)
     }
 
     fn fill_input<S: Scalar>(&self, ws: &mut ConstrainedWorkspace<S>, t: f64, x: &[f64], r: &[f64], pv: &[f64]) {
@@ -295,14 +302,7 @@ impl ConstrainedStateDerivative {
             });
         }
         self.check_workspace(ws)?;
-        let pv = p.check(&self.layout)?;
-        self.layout.check_state(x)?;
-        if r.len() != self.layout.n_inputs() {
-            return Err(Error::LengthMismatch { what: "inputs", expected: self.layout.n_inputs(), got: r.len() });
-        }
-        if !t.is_finite() {
-            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
-        }
+        let pv = self.check_call(t, x, r, p)?;
         for (s, v) in ws.input.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
             *s = *v;
         }
@@ -438,7 +438,7 @@ impl ConstrainedStateDerivative {
     pub fn reduced(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<(DMatrix<f64>, DVector<f64>), Error> {
         let pv = self.check_call(t, x, r, p)?;
         let mut ws = self.workspace();
-        self.fill_input(&mut ws, t, x, r, &pv);
+        self.fill_input(&mut ws, t, x, r, pv);
         let mut dx = vec![0.0; self.layout.n_states()];
         let input = ws.input.clone();
         self.solve_into(&mut ws, &input, &mut dx).map_err(|e| self.with_state(e, x))?;
@@ -501,10 +501,10 @@ impl ConstrainedStateDerivative {
     /// # Errors
     /// Bad lengths, non-finite values, parameters of another layout.
     pub fn residuals(&self, t: f64, x: &[f64], p: &Parameters) -> Result<Residuals, Error> {
+        let pv = self.check_base(t, x, p)?;
         let r = vec![0.0; self.layout.n_inputs()];
-        let pv = self.check_call(t, x, &r, p)?;
         let mut ws = self.workspace();
-        self.fill_input(&mut ws, t, x, &r, &pv);
+        self.fill_input(&mut ws, t, x, &r, pv);
         let input = ws.input.clone();
         self.constraint.run(&mut ws.constraint, &input);
         Ok(self.residuals_from(&ws, x))
@@ -545,9 +545,13 @@ impl ConstrainedStateDerivative {
         tol: f64,
     ) -> Result<usize, Error> {
         self.check_workspace(ws)?;
-        let r = vec![0.0; self.layout.n_inputs()];
-        let pv = self.check_call(t, x, &r, p)?;
-        self.fill_input(ws, t, x, &r, &pv);
+        // The constraints use no inputs: their slots stay zero.
+        let pv = self.check_base(t, x, p)?;
+        let nr = self.layout.n_inputs();
+        let zeros = std::iter::repeat_n(&0.0, nr);
+        for (s, v) in ws.input.iter_mut().zip(x.iter().chain(zeros).chain(pv).chain(std::iter::once(&t))) {
+            *s = *v;
+        }
         let mut input = std::mem::take(&mut ws.input);
         let res = self.project_inputs(ws, &mut input, tol, 50);
         for (xi, v) in x.iter_mut().zip(&input) {

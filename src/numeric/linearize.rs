@@ -132,9 +132,18 @@ pub fn split_modes(a: &DMatrix<f64>) -> Result<Modes, Error> {
 /// ```
 ///
 /// # Errors
-/// [`Error::Singular`] when `M` is singular symbolically; [`Error::LimitExceeded`] from the exact solve.
+/// [`Error::Singular`] when `M` is singular symbolically; [`Error::LimitExceeded`] from the exact solve;
+/// [`Error::ConstrainedEquations`] for equations with constraints (linearize those with
+/// [`super::ConstrainedStateDerivative::linearize`], in the independent states);
+/// [`Error::UnequalStateCounts`] for more coordinates than speeds.
 pub fn symbolic_linearization(eom: &Eom) -> Result<(DMatrix<Expr>, DMatrix<Expr>), Error> {
+    if eom.constraints().is_some() {
+        return Err(Error::ConstrainedEquations { instead: "numeric::ConstrainedStateDerivative::linearize" });
+    }
     let n = eom.speeds().len();
+    if eom.coordinates().len() != n {
+        return Err(Error::UnequalStateCounts { coordinates: eom.coordinates().len(), speeds: n });
+    }
     let m = eom.mass_matrix();
     let f = eom.forcing();
     let states: Vec<Expr> = eom.coordinates().iter().chain(eom.speeds()).cloned().collect();
