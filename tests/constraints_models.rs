@@ -63,10 +63,15 @@ fn bicycle_kane_and_lagrange_with_multipliers_agree_at_random_states() {
     let bike = bicycle();
     let k = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let l = ConstrainedStateDerivative::new(&lagrange(&bike.model, Gravity::Potential).unwrap()).unwrap();
-    let pk = k.layout().parameters_from(&bike.benchmark()).unwrap();
-    let pl = l.layout().parameters_from(&bike.benchmark()).unwrap();
     let mut rng = Lcg(11);
-    for _ in 0..200 {
+    for _ in 0..1000 {
+        // Parameters within 10 % of the benchmark's (the geometry stays a bicycle).
+        let mut b = symdyn::symbolic::Bindings::new();
+        for (s, v) in bike.parameters.iter().zip(symdyn::models::BENCHMARK_PARAMETERS) {
+            b.set(s, v * rng.next(0.9, 1.1));
+        }
+        let pk = k.layout().parameters_from(&b).unwrap();
+        let pl = l.layout().parameters_from(&b).unwrap();
         let mut x: Vec<f64> = (0..16).map(|_| rng.next(-0.5, 0.5)).collect();
         x[4] = 0.0; // pitch: solved for
         x[8 + 6] = rng.next(-20.0, 0.0);
@@ -99,16 +104,23 @@ fn disc_state(rng: &mut Lcg) -> Vec<f64> {
 fn rolling_disc_formulations_and_methods_agree() {
     let disc = rolling_disc();
     let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
-    let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
     let direct = rolling_disc_rolling();
     let drhs = StateDerivative::new(&kane(&direct.model).unwrap()).unwrap();
-    let dp = drhs.layout().parameters_from(&direct.parameters()).unwrap();
     let reduced = ConstrainedStateDerivative::new(&kane_reduced(&disc.model).unwrap()).unwrap();
-    let rp = reduced.layout().parameters_from(&disc.parameters()).unwrap();
     let lag = ConstrainedStateDerivative::new(&lagrange(&disc.model, Gravity::Potential).unwrap()).unwrap();
-    let lp = lag.layout().parameters_from(&disc.parameters()).unwrap();
     let mut rng = Lcg(3);
-    for _ in 0..500 {
+    for _ in 0..2000 {
+        // Random mass, radius and gravity, bound by name for each formulation's layout.
+        let (m, r, g) = (rng.next(0.5, 5.0), rng.next(0.1, 1.0), rng.next(1.0, 20.0));
+        let bind = |d: &symdyn::models::RollingDisc| {
+            let mut b = Bindings::new();
+            b.set(&d.m, m).set(&d.r, r).set(&d.g, g);
+            b
+        };
+        let p = rhs.layout().parameters_from(&bind(&disc)).unwrap();
+        let dp = drhs.layout().parameters_from(&bind(&direct)).unwrap();
+        let rp = reduced.layout().parameters_from(&bind(&disc)).unwrap();
+        let lp = lag.layout().parameters_from(&bind(&disc)).unwrap();
         let x = rhs.make_consistent(0.0, &disc_state(&mut rng), &p).unwrap();
         let mut dx = vec![0.0; 10];
         rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx).unwrap();
