@@ -377,3 +377,30 @@ fn lagrange_multipliers_are_the_contact_forces_kanes_auxiliary_speeds_give() {
         }
     }
 }
+
+#[test]
+fn the_motion_does_not_depend_on_the_choice_of_dependent_speeds() {
+    // u2 (spin) and u4 instead of the contact speeds u4, u5; Lagrange's dependent rates chosen alone.
+    let std = rolling_disc();
+    let alt = symdyn::models::rolling_disc_with_dependent_speeds(&[1, 3]).unwrap();
+    let a = ConstrainedStateDerivative::new(&kane(&std.model).unwrap()).unwrap();
+    let b = ConstrainedStateDerivative::new(&kane(&alt.model).unwrap()).unwrap();
+    let l = ConstrainedStateDerivative::new(&lagrange(&alt.model, Gravity::Load).unwrap()).unwrap();
+    let pa = a.layout().parameters_from(&std.parameters()).unwrap();
+    let pb = b.layout().parameters_from(&alt.parameters()).unwrap();
+    let pl = l.layout().parameters_from(&alt.parameters()).unwrap();
+    let mut rng = Lcg(33);
+    for _ in 0..500 {
+        let x = a.make_consistent(0.0, &disc_state(&mut rng), &pa).unwrap();
+        let (mut da, mut db, mut dl) = (vec![0.0; 10], vec![0.0; 10], vec![0.0; 10]);
+        a.eval(&mut a.workspace(), 0.0, &x, &[], &pa, &mut da).unwrap();
+        // The same state is consistent for the other split (the constraints are the same).
+        assert!(b.residuals(0.0, &x, &pb).unwrap().velocity < 1e-12);
+        b.eval(&mut b.workspace(), 0.0, &x, &[], &pb, &mut db).unwrap();
+        let scale = da.iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
+        assert!(max_gap(&da, &db) < 1e-10 * scale, "{:e}", max_gap(&da, &db));
+        let xl: Vec<f64> = x[..5].iter().chain(&da[..5]).copied().collect();
+        l.eval(&mut l.workspace(), 0.0, &xl, &[], &pl, &mut dl).unwrap();
+        assert!((dl[6] - da[5]).abs() < 1e-9 * scale, "lean acceleration {} vs {}", dl[6], da[5]);
+    }
+}

@@ -31,6 +31,10 @@ impl Constraints {
     /// Derives the velocity and acceleration constraints in the speeds `speeds`, given `q'` in terms of
     /// them (`to_speeds`, empty when the speeds are the rates) and the velocity constraints already in
     /// them.
+    ///
+    /// `dependent_speeds` are taken as given, or (`choose`) read as a preference order from which the
+    /// first columns that make the dependent block regular at a generic configuration are chosen.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn derive(
         configuration: &[Expr],
         dependent_coordinates: Vec<usize>,
@@ -38,6 +42,7 @@ impl Constraints {
         speeds: &[Expr],
         to_speeds: &[(Expr, Expr)],
         dependent_speeds: Vec<usize>,
+        choose: bool,
         names: &[String],
     ) -> Result<Constraints, Error> {
         let mut rows = dt_many(configuration);
@@ -63,6 +68,8 @@ impl Constraints {
         }
         let sd: Vec<Expr> = speeds.iter().map(Expr::dt).collect();
         let (acceleration_bias, _) = linear_decompose(&rdot, &sd)?;
+        let dependent_speeds =
+            if choose { choose_columns(&matrix, &dependent_speeds, names)? } else { dependent_speeds };
         let c = Constraints {
             configuration: configuration.to_vec(),
             dependent_coordinates,
@@ -130,6 +137,49 @@ impl Constraints {
     pub fn is_empty(&self) -> bool {
         self.matrix.nrows() == 0 && self.configuration.is_empty()
     }
+}
+
+/// The first columns of `a`, in the order `preference`, that are independent at a generic configuration
+/// (Gram-Schmidt on the generic values), as many as `a` has rows.
+fn choose_columns(a: &DMatrix<Expr>, preference: &[usize], names: &[String]) -> Result<Vec<usize>, Error> {
+    let (m, n) = (a.nrows(), a.ncols());
+    let entries: Vec<Expr> = a.iter().cloned().collect(); // column-major
+    let ev = Evaluator::new(&entries);
+    let values: Vec<f64> =
+        (0..ev.leaves().len()).map(|i| 0.31 + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+    let mut out = vec![0.0; entries.len()];
+    let generic = ev.eval_leaves(&values, &mut out).is_ok() && out.iter().all(|v| v.is_finite());
+    let mut order: Vec<usize> = preference.to_vec();
+    order.extend((0..n).rev().filter(|j| !preference.contains(j)));
+    let scale = out.iter().fold(0.0f64, |acc, v| acc.max(v.abs())).max(1e-300);
+    let mut basis: Vec<Vec<f64>> = Vec::new();
+    let mut chosen = Vec::new();
+    for j in order {
+        if chosen.len() == m {
+            break;
+        }
+        if !generic {
+            chosen.push(j);
+            continue;
+        }
+        let mut v: Vec<f64> = out[j * m..(j + 1) * m].to_vec();
+        for b in &basis {
+            let d: f64 = v.iter().zip(b).map(|(x, y)| x * y).sum();
+            for (x, y) in v.iter_mut().zip(b) {
+                *x -= d * y;
+            }
+        }
+        let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm > 1e-9 * scale {
+            basis.push(v.iter().map(|x| x / norm).collect());
+            chosen.push(j);
+        }
+    }
+    if chosen.len() < m {
+        let names = chosen.iter().map(|&j| names[j].clone()).collect::<Vec<_>>().join(", ");
+        return Err(Error::DependentBlockSingular { what: "rates (the constraints are not independent)", names });
+    }
+    Ok(chosen)
 }
 
 /// Whether the `m x m` matrix of expressions `block` (row-major) has full rank at a generic point: every

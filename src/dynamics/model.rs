@@ -669,18 +669,19 @@ impl Model {
             &self.speeds,
             &to_u,
             c.dependent_speeds.clone(),
+            false,
             &names,
         )
         .map(Some)
     }
 
-    /// The constraints in the coordinate rates (for Lagrange's method), the dependent rates being those
-    /// of the dependent coordinates and, for each dependent speed defined as a multiple of one rate,
-    /// that rate.
+    /// The constraints in the coordinate rates (for Lagrange's method). The dependent rates are chosen:
+    /// for each dependent speed that is a multiple of one rate, that rate; then the dependent
+    /// coordinates' rates; then others, the first the constraints determine at a generic configuration.
     ///
     /// # Errors
-    /// As for [`Model::constraints_in_speeds`]; [`Error::DependentBlockSingular`] when a dependent speed
-    /// is not a multiple of a single rate and no choice of rates can stand in for it.
+    /// As for [`Model::constraints_in_speeds`]; [`Error::DependentBlockSingular`] when the constraints
+    /// are not independent.
     pub fn constraints_in_rates(&self) -> Result<Option<Constraints>, Error> {
         if self.constraints.is_empty() {
             return Ok(None);
@@ -692,23 +693,35 @@ impl Model {
             self.speeds.iter().cloned().zip(self.speed_definitions.iter().cloned()).collect()
         };
         let velocity = if to_defs.is_empty() { c.velocity.clone() } else { subs_many(&c.velocity, &to_defs) };
-        let mut dep = Vec::new();
+        // Preferred dependent rates: the rate each dependent speed is a multiple of (when it is one),
+        // then the dependent coordinates' rates; the first that the constraints determine are chosen.
+        let mut preference = Vec::new();
         for &d in &c.dependent_speeds {
             let rates: Vec<usize> =
                 (0..self.qdot.len()).filter(|&j| self.speed_definitions[d].contains(&self.qdot[j])).collect();
-            match rates.as_slice() {
-                [j] if !dep.contains(j) => dep.push(*j),
-                _ => {
-                    return Err(Error::DependentBlockSingular {
-                        what: "rates",
-                        names: format!("{} (not a multiple of one coordinate rate)", self.speeds[d]),
-                    });
-                }
+            if let [j] = rates.as_slice()
+                && !preference.contains(j)
+            {
+                preference.push(*j);
+            }
+        }
+        for &q in &c.dependent_coordinates {
+            if !preference.contains(&q) {
+                preference.push(q);
             }
         }
         let names: Vec<String> = self.qdot.iter().map(Expr::to_string).collect();
-        Constraints::derive(&c.configuration, c.dependent_coordinates.clone(), &velocity, &self.qdot, &[], dep, &names)
-            .map(Some)
+        Constraints::derive(
+            &c.configuration,
+            c.dependent_coordinates.clone(),
+            &velocity,
+            &self.qdot,
+            &[],
+            preference,
+            true,
+            &names,
+        )
+        .map(Some)
     }
 
     /// The kinetic energy in N, in terms of the speeds: `sum m v.v / 2 + w.I.w / 2`.

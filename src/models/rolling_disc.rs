@@ -96,6 +96,21 @@ fn speed_definitions(c: &Common) -> Result<Vec<(Symbol, Expr)>, crate::Error> {
 /// assert_eq!(eom.constraints().unwrap().dependent_speeds(), &[3, 4]);
 /// ```
 pub fn rolling_disc() -> RollingDisc {
+    rolling_disc_with_dependent_speeds(&[3, 4]).expect("u4 and u5 are a valid split")
+}
+
+/// [`rolling_disc`] with another choice of the two dependent speeds, by index among `u1..u5` (the
+/// motion is the same whichever pair the constraints can be solved for).
+///
+/// ```
+/// let d = symdyn::models::rolling_disc_with_dependent_speeds(&[1, 3]).unwrap(); // u2 and u4
+/// assert!(symdyn::models::rolling_disc_with_dependent_speeds(&[0, 2]).is_err()); // u1, u3: not determined
+/// ```
+///
+/// # Errors
+/// [`crate::Error::DependentBlockSingular`] for a pair the constraints do not determine; the other
+/// errors of [`ModelBuilder::build`] for indices out of range or repeated.
+pub fn rolling_disc_with_dependent_speeds(dependent: &[usize]) -> Result<RollingDisc, Error> {
     let c = common(true);
     let o = Point::fixed_in("O", &c.n);
     let p = o.locate("P", c.n.x() * c.q[3].expr() + c.n.y() * c.q[4].expr());
@@ -107,6 +122,11 @@ pub fn rolling_disc() -> RollingDisc {
     let w = c.disc.ang_vel_in(&c.n).expect("connected");
     let contact = &center.vel(&c.n).expect("connected") + &w.cross(&(c.l.z() * -c.r.expr())).expect("connected");
     let constraints = [contact.dot(&c.y.x()).expect("connected"), contact.dot(&c.y.y()).expect("connected")];
+    // An index past u5 names a speed that is not the model's, which the builder refuses by name.
+    let dependent_speeds: Vec<Expr> = dependent
+        .iter()
+        .map(|&i| c.u.get(i).map(Symbol::expr).unwrap_or_else(|| Symbol::speed(format!("u{}", i + 1)).expr()))
+        .collect();
     let model = ModelBuilder::new(&c.n)
         .origin(&o)
         .coordinates(&c.q)
@@ -115,10 +135,9 @@ pub fn rolling_disc() -> RollingDisc {
         .gravity(c.n.z() * -c.g.expr())
         .constants(&[c.m.clone(), c.r.clone(), c.g.clone()])
         .velocity_constraints(&constraints)
-        .dependent_speeds(&[c.u[3].expr(), c.u[4].expr()])
-        .build()
-        .expect("the rolling disc is a well-formed model");
-    RollingDisc {
+        .dependent_speeds(&dependent_speeds)
+        .build()?;
+    Ok(RollingDisc {
         q: c.q,
         u: c.u,
         aux: Vec::new(),
@@ -130,7 +149,7 @@ pub fn rolling_disc() -> RollingDisc {
         l: c.l,
         c: center,
         model,
-    }
+    })
 }
 
 /// The rolling disc with `C`'s velocity given by rolling: three coordinates, three speeds, no
