@@ -113,6 +113,7 @@ pub struct Model {
     auxiliary: Vec<Expr>,
     constraints: ConstraintSpec,
     in_speeds: OnceLock<Arc<SpeedKinematics>>,
+    constraints_in_speeds: OnceLock<Option<Constraints>>,
 }
 
 impl ModelBuilder {
@@ -312,6 +313,7 @@ impl ModelBuilder {
             auxiliary: aux,
             constraints,
             in_speeds: OnceLock::new(),
+            constraints_in_speeds: OnceLock::new(),
         };
         // The split of the speeds is checked now, where the user made it.
         if !model.constraints.is_empty() {
@@ -646,12 +648,21 @@ impl Model {
         Ok(SpeedKinematics { bodies, loads })
     }
 
-    /// The constraints in the model's speeds (for Kane's method), or `None` for an unconstrained model.
+    /// The constraints in the model's speeds (for Kane's method), or `None` for an unconstrained model;
+    /// derived once (when the model is built, to check the split), then kept.
     ///
     /// # Errors
     /// [`Error::NotLinear`] for a velocity constraint not linear in the speeds;
     /// [`Error::DependentBlockSingular`] for a split of the speeds that cannot be solved.
     pub fn constraints_in_speeds(&self) -> Result<Option<Constraints>, Error> {
+        if let Some(c) = self.constraints_in_speeds.get() {
+            return Ok(c.clone());
+        }
+        let c = self.derive_constraints_in_speeds()?;
+        Ok(self.constraints_in_speeds.get_or_init(|| c).clone())
+    }
+
+    fn derive_constraints_in_speeds(&self) -> Result<Option<Constraints>, Error> {
         if self.constraints.is_empty() {
             return Ok(None);
         }
