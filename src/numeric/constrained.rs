@@ -576,7 +576,10 @@ impl ConstrainedStateDerivative {
         if mh > 0 {
             // `tol < 0` asks for exactly `newton` steps (dual numbers, from a converged point: one step
             // carries the implicit derivative exactly); otherwise steps until `max |h| <= tol`.
+            // A step below round-off of the coordinates also ends it: `tol` may be out of reach in the
+            // model's units, and nothing better than round-off exists.
             let mut worst = f64::INFINITY;
+            let mut at_round_off = false;
             loop {
                 c.run(&mut ws.constraint, input);
                 let res = (0..mh).map(|k| c.output(&ws.constraint, k).value().abs()).fold(0.0, f64::max);
@@ -584,7 +587,7 @@ impl ConstrainedStateDerivative {
                     return Err(Error::InconsistentConstraints { residual: res, iterations });
                 }
                 worst = worst.min(res);
-                if tol >= 0.0 && res <= tol {
+                if tol >= 0.0 && (res <= tol || (at_round_off && res <= 1e-6)) {
                     break;
                 }
                 if iterations == newton {
@@ -603,9 +606,14 @@ impl ConstrainedStateDerivative {
                     return Err(Error::ConstraintSingular { what: "coordinates", state: Vec::new() });
                 }
                 lu_solve(&ws.ad[..mh * mh], mh, &ws.piv[..mh], &mut ws.h[..mh], 1);
+                let mut largest_step = 0.0f64;
+                let mut largest_q = 0.0f64;
                 for (k, &d) in self.dep_q.iter().enumerate() {
+                    largest_step = largest_step.max(ws.h[k].value().abs());
+                    largest_q = largest_q.max(input[d].value().abs());
                     input[d] = input[d] - ws.h[k];
                 }
+                at_round_off = largest_step <= 4.0 * f64::EPSILON * (1.0 + largest_q);
                 iterations += 1;
             }
         } else {
