@@ -3,7 +3,7 @@
 //! state derivative. Every iteration builds its model afresh (new symbols), so nothing is reused from
 //! an earlier iteration through the interning table.
 //!
-//! `cargo bench --bench constraints`; figures in BENCHMARKS.md beside sympy's
+//! `cargo bench --bench constraints` (`--features jit` adds the state derivative in machine code); figures in BENCHMARKS.md beside sympy's
 //! (`python3 compare/sympy_constrained.py`, which runs sympy's own bicycle and rolling-disc tests).
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -39,6 +39,14 @@ fn bench_bicycle(c: &mut Criterion) {
     g.bench_function("rhs_eval", |b| {
         b.iter(|| rhs.eval(&mut ws, 0.0, black_box(&x), &r, &p, &mut dx).expect("evaluates"))
     });
+    #[cfg(feature = "jit")]
+    {
+        let jit = rhs.clone().with_jit().expect("compiles to machine code");
+        let mut wj = jit.workspace();
+        g.bench_function("rhs_eval_jit", |b| {
+            b.iter(|| jit.eval(&mut wj, 0.0, black_box(&x), &r, &p, &mut dx).expect("evaluates"))
+        });
+    }
     let mut y = x.clone();
     g.bench_function("project", |b| {
         b.iter(|| {
@@ -46,6 +54,30 @@ fn bench_bicycle(c: &mut Criterion) {
             rhs.project(&mut ws, 0.0, black_box(&mut y), &p, 1e-12).expect("projects")
         })
     });
+    g.finish();
+}
+
+fn bench_bicycle_simulation(c: &mut Criterion) {
+    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::numeric::ConstrainedSystem;
+    let mut g = c.benchmark_group("bicycle_simulation");
+    g.sample_size(10);
+    let bike = bicycle();
+    let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).expect("derives")).expect("compiles");
+    let p = rhs.layout().parameters_from(&bike.benchmark()).expect("binds");
+    let mut x = bike.upright(5.0, &p).expect("r_R");
+    x[8 + 3] = 0.5;
+    let x0 = rhs.make_consistent(0.0, &x, &p).expect("consistent");
+    let run = |rhs: &ConstrainedStateDerivative| {
+        let mut sys = ConstrainedSystem::new(rhs, &p);
+        ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).expect("runs")
+    };
+    g.bench_function("rk4_10s_projected", |b| b.iter(|| black_box(run(&rhs))));
+    #[cfg(feature = "jit")]
+    {
+        let jit = rhs.clone().with_jit().expect("compiles to machine code");
+        g.bench_function("rk4_10s_projected_jit", |b| b.iter(|| black_box(run(&jit))));
+    }
     g.finish();
 }
 
@@ -71,5 +103,5 @@ fn bench_rolling_disc(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_bicycle, bench_rolling_disc);
+criterion_group!(benches, bench_bicycle, bench_bicycle_simulation, bench_rolling_disc);
 criterion_main!(benches);

@@ -97,3 +97,28 @@ fn jit_functions_of_every_kind() {
         }
     }
 }
+
+#[test]
+fn constrained_bicycle_in_machine_code_matches_the_interpreter() {
+    let bike = symdyn::models::bicycle();
+    let interp = symdyn::numeric::ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let jit = interp.clone().with_jit().unwrap();
+    let p = interp.layout().parameters_from(&bike.benchmark()).unwrap();
+    let (mut wi, mut wj) = (interp.workspace(), jit.workspace());
+    for k in 0..200 {
+        let s = k as f64 / 200.0;
+        let mut x = bike.upright(1.0 + 8.0 * s, &p).unwrap();
+        x[3] = 0.3 * (7.0 * s).sin();
+        x[5] = -0.4 * (3.0 * s).cos();
+        x[8 + 3] = 0.5 - s;
+        x[8 + 5] = 2.0 * s;
+        let x = interp.make_consistent(0.0, &x, &p).unwrap();
+        let r = [3.0 * s, -1.0 + s];
+        let (mut di, mut dj) = ([0.0; 16], [0.0; 16]);
+        interp.eval(&mut wi, 0.0, &x, &r, &p, &mut di).unwrap();
+        jit.eval(&mut wj, 0.0, &x, &r, &p, &mut dj).unwrap();
+        for i in 0..16 {
+            assert!((di[i] - dj[i]).abs() <= 1e-12 * (1.0 + di[i].abs()), "{i}: {} vs {}", di[i], dj[i]);
+        }
+    }
+}

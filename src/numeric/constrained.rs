@@ -53,6 +53,9 @@ pub struct ConstrainedStateDerivative {
     /// `h` (mh), `dh/dq_d` (mh x mh), `A` (m x nu), `b` (m).
     constraint: Tape,
     condition_limit: f64,
+    /// The dynamics program as machine code, when asked for.
+    #[cfg(feature = "jit")]
+    jit: Option<std::sync::Arc<super::jit::JitFunction>>,
 }
 
 /// Storage for evaluating a [`ConstrainedStateDerivative`] without allocating; one per thread.
@@ -60,6 +63,8 @@ pub struct ConstrainedStateDerivative {
 pub struct ConstrainedWorkspace<S = f64> {
     dynamics: Workspace<S>,
     constraint: Workspace<S>,
+    /// The dynamics program's outputs: `M`, `f`, `q'`, `A`, `a`.
+    out: Vec<S>,
     input: Vec<S>,
     ad: Vec<S>,
     piv: Vec<usize>,
@@ -197,7 +202,21 @@ impl ConstrainedStateDerivative {
             dynamics,
             constraint,
             condition_limit: super::rhs::DEFAULT_CONDITION_LIMIT,
+            #[cfg(feature = "jit")]
+            jit: None,
         })
+    }
+
+    /// The same with the dynamics program (`M`, `f`, `q'`, `A`, `a`) compiled to machine code by
+    /// Cranelift (feature `jit`): [`Self::eval`] runs it instead of the interpreter; linearization on
+    /// dual numbers still interprets.
+    ///
+    /// # Errors
+    /// [`Error::Jit`] when code generation fails.
+    #[cfg(feature = "jit")]
+    pub fn with_jit(mut self) -> Result<ConstrainedStateDerivative, Error> {
+        self.jit = Some(std::sync::Arc::new(super::jit::JitFunction::compile(&self.dynamics)?));
+        Ok(self)
     }
 
     /// The layout.
@@ -233,6 +252,7 @@ impl ConstrainedStateDerivative {
         ConstrainedWorkspace {
             dynamics: self.dynamics.workspace(),
             constraint: self.constraint.workspace(),
+            out: vec![z; self.dynamics.n_outputs()],
             input: vec![z; self.layout.n_compiled_inputs()],
             ad: vec![z; m.max(self.mh) * m.max(self.mh)],
             piv: vec![0; m.max(self.mh)],
@@ -307,6 +327,12 @@ impl ConstrainedStateDerivative {
             *s = *v;
         }
         let input = std::mem::take(&mut ws.input);
+        #[cfg(feature = "jit")]
+        let res = match &self.jit {
+            Some(j) => j.call(&input, &mut ws.out).and_then(|_| self.solve_from_outputs(ws, dx)),
+            None => self.solve_into(ws, &input, dx),
+        };
+        #[cfg(not(feature = "jit"))]
         let res = self.solve_into(ws, &input, dx);
         ws.input = input;
         res.map_err(|e| self.with_state(e, x))?;
@@ -353,24 +379,30 @@ impl ConstrainedStateDerivative {
         input: &[S],
         dx: &mut [S],
     ) -> Result<(), Error> {
-        let (nq, nu, m) = (self.nq, self.nu, self.m);
-        let ni = self.ind_u.len();
         let tape = &self.dynamics;
         tape.run(&mut ws.dynamics, input);
-        let out = |ws: &ConstrainedWorkspace<S>, k: usize| tape.output(&ws.dynamics, k);
-        let (om, of, ok, oa, oacc) = (0, nu * nu, nu * nu + nu, nu * nu + nu + nq, nu * nu + nu + nq + m * nu);
-        for k in 0..nq {
-            dx[k] = out(ws, ok + k);
+        for k in 0..ws.out.len() {
+            ws.out[k] = tape.output(&ws.dynamics, k);
         }
+        self.solve_from_outputs(ws, dx)
+    }
+
+    /// The elimination and Kane's equations in the independent speeds from the dynamics program's
+    /// outputs in `ws.out` (however they were computed: interpreted, or by machine code).
+    fn solve_from_outputs<S: Scalar>(&self, ws: &mut ConstrainedWorkspace<S>, dx: &mut [S]) -> Result<(), Error> {
+        let (nq, nu, m) = (self.nq, self.nu, self.m);
+        let ni = self.ind_u.len();
+        let (om, of, ok, oa, oacc) = (0, nu * nu, nu * nu + nu, nu * nu + nu + nq, nu * nu + nu + nq + m * nu);
+        dx[..nq].copy_from_slice(&ws.out[ok..ok + nq]);
         // [C | u0'_d] from A_d [C | u0'_d] = -[A_i | a].
         for r in 0..m {
             for (k, &d) in self.dep_u.iter().enumerate() {
-                ws.ad[r * m + k] = out(ws, oa + r * nu + d);
+                ws.ad[r * m + k] = ws.out[oa + r * nu + d];
             }
             for (k, &i) in self.ind_u.iter().enumerate() {
-                ws.cw[r * (ni + 1) + k] = -out(ws, oa + r * nu + i);
+                ws.cw[r * (ni + 1) + k] = -ws.out[oa + r * nu + i];
             }
-            ws.cw[r * (ni + 1) + ni] = -out(ws, oacc + r);
+            ws.cw[r * (ni + 1) + ni] = -ws.out[oacc + r];
         }
         if m > 0 {
             if !well_conditioned(lu_factor(&mut ws.ad[..m * m], m, &mut ws.piv[..m])) {
@@ -381,16 +413,16 @@ impl ConstrainedStateDerivative {
         // M N, column by column: M[:, i_j] + sum_k M[:, d_k] C[k][j].
         for row in 0..nu {
             for (j, &ij) in self.ind_u.iter().enumerate() {
-                let mut acc = out(ws, om + row * nu + ij);
+                let mut acc = ws.out[om + row * nu + ij];
                 for (k, &d) in self.dep_u.iter().enumerate() {
-                    acc = acc + out(ws, om + row * nu + d) * ws.cw[k * (ni + 1) + j];
+                    acc = acc + ws.out[om + row * nu + d] * ws.cw[k * (ni + 1) + j];
                 }
                 ws.mn[row * ni + j] = acc;
             }
             // g = f - M u0', u0' nonzero in the dependent entries only.
-            let mut g = out(ws, of + row);
+            let mut g = ws.out[of + row];
             for (k, &d) in self.dep_u.iter().enumerate() {
-                g = g - out(ws, om + row * nu + d) * ws.cw[k * (ni + 1) + ni];
+                g = g - ws.out[om + row * nu + d] * ws.cw[k * (ni + 1) + ni];
             }
             ws.g[row] = g;
         }
@@ -475,8 +507,7 @@ impl ConstrainedStateDerivative {
         let mut dx = vec![0.0; self.layout.n_states()];
         self.eval(&mut ws, t, x, r, p, &mut dx)?;
         let (nq, nu, m) = (self.nq, self.nu, self.m);
-        let tape = &self.dynamics;
-        let out = |k: usize| tape.output(&ws.dynamics, k);
+        let out = |k: usize| ws.out[k];
         let oa = nu * nu + nu + nq;
         let rho: Vec<f64> =
             (0..nu).map(|i| (0..nu).map(|j| out(i * nu + j) * dx[nq + j]).sum::<f64>() - out(nu * nu + i)).collect();
