@@ -9,7 +9,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use symdyn::dynamics::kane;
-use symdyn::models::{bicycle, rolling_disc};
+use symdyn::models::{bicycle, rolling_disc, rolling_disc_in_rates};
 use symdyn::numeric::ConstrainedStateDerivative;
 
 fn bench_bicycle(c: &mut Criterion) {
@@ -85,7 +85,7 @@ fn bench_rolling_disc(c: &mut Criterion) {
     let mut g = c.benchmark_group("rolling_disc");
     g.bench_function("equations_and_linearization", |b| {
         b.iter(|| {
-            let disc = rolling_disc();
+            let disc = rolling_disc_in_rates();
             let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).expect("derives")).expect("compiles");
             let p = rhs.layout().parameters_from(&disc.parameters()).expect("binds");
             black_box(rhs.linearize(0.0, &disc.upright(5.0), &[], &p).expect("linearizes"))

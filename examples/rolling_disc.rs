@@ -8,21 +8,27 @@
 //! `cargo run --release --example rolling_disc`
 
 use symdyn::dynamics::{Gravity, kane, lagrange};
-use symdyn::models::{rolling_disc, rolling_disc_rolling};
+use symdyn::models::{rolling_disc, rolling_disc_in_rates, rolling_disc_rolling};
 use symdyn::numeric::{ConstrainedStateDerivative, StateDerivative, eigenvalues};
 use symdyn::symbolic::{Evaluator, linear_decompose};
 
 fn main() -> Result<(), symdyn::Error> {
+    // For the linearization: speeds that do not turn with the disc (its coordinate rates), the
+    // contact speeds dependent.
     let t0 = std::time::Instant::now();
-    let disc = rolling_disc();
-    let eom = kane(&disc.model)?;
-    let rhs = ConstrainedStateDerivative::new(&eom)?;
-    let p = rhs.layout().parameters_from(&disc.parameters())?;
-    let lin = |omega: f64| rhs.linearize(0.0, &disc.upright(omega), &[], &p);
+    let upright = rolling_disc_in_rates();
+    let urhs = ConstrainedStateDerivative::new(&kane(&upright.model)?)?;
+    let up = urhs.layout().parameters_from(&upright.parameters())?;
+    let lin = |omega: f64| urhs.linearize(0.0, &upright.upright(omega), &[], &up);
     let first = lin(5.0)?;
     let setup = t0.elapsed();
     println!("equations, compilation and one linearization: {:.2} ms", setup.as_secs_f64() * 1e3);
     println!("independent states: {}", first.names.join(", "));
+
+    // The disc as in sympy's test_kane5.py: speeds in the disc's frame, contact speeds dependent.
+    let disc = rolling_disc();
+    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model)?)?;
+    let p = rhs.layout().parameters_from(&disc.parameters())?;
 
     // The second formulation, at states the constraints allow.
     let direct = rolling_disc_rolling();
@@ -43,14 +49,19 @@ fn main() -> Result<(), symdyn::Error> {
         for (a, b) in [dx[0], dx[1], dx[2], dx[5], dx[6], dx[7]].iter().zip(&dd) {
             worst = worst.max((a - b).abs());
         }
-        // Lagrange's speeds are the rates: compare the coordinate rates and the lean acceleration.
-        let ql: Vec<f64> = x[..5].iter().copied().chain(dx[..5].iter().copied()).collect();
-        let xl = lag.make_consistent(0.0, &ql, &lp)?;
-        let mut dl = [0.0; 10];
+        // Lagrange's equations are in the rates: at the same motion (q, q'), against Kane's with the
+        // rates as speeds.
+        let xl: Vec<f64> = x[..5].iter().copied().chain(dx[..5].iter().copied()).collect();
+        let (mut dl, mut dq) = ([0.0; 10], [0.0; 10]);
         lag.eval(&mut lag.workspace(), 0.0, &xl, &[], &lp, &mut dl)?;
-        worst = worst.max((dl[1] - dx[1]).abs());
+        urhs.eval(&mut urhs.workspace(), 0.0, &xl, &[], &up, &mut dq)?;
+        for (a, b) in dl.iter().zip(&dq) {
+            worst = worst.max((a - b).abs());
+        }
     }
-    println!("dependent speeds vs rolling given directly vs Lagrange with multipliers: max difference {worst:.3e}");
+    println!(
+        "dependent speeds vs rolling given directly, Lagrange with multipliers vs Kane: max difference {worst:.3e}"
+    );
 
     // The contact force two ways: Lagrange's multipliers (the constraints are the contact point's
     // horizontal velocity), and Kane's auxiliary speeds at the contact in the second formulation.
@@ -83,7 +94,7 @@ fn main() -> Result<(), symdyn::Error> {
         f[0], f[1], f[2], lambda[0], lambda[1]
     );
 
-    let omega_c = disc.critical_spin_rate(&rhs, &p, 0.1, 20.0)?;
+    let omega_c = upright.critical_spin_rate(&urhs, &up, 0.1, 20.0)?;
     for omega in [omega_c * 0.5, omega_c * 2.0] {
         let ev = eigenvalues(&lin(omega)?.a)?;
         let max_re = ev.iter().map(|l| l.re).fold(f64::MIN, f64::max);

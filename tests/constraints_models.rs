@@ -108,6 +108,8 @@ fn rolling_disc_formulations_and_methods_agree() {
     let drhs = StateDerivative::new(&kane(&direct.model).unwrap()).unwrap();
     let reduced = ConstrainedStateDerivative::new(&kane_reduced(&disc.model).unwrap()).unwrap();
     let lag = ConstrainedStateDerivative::new(&lagrange(&disc.model, Gravity::Potential).unwrap()).unwrap();
+    let rates = symdyn::models::rolling_disc_in_rates();
+    let in_rates = ConstrainedStateDerivative::new(&kane(&rates.model).unwrap()).unwrap();
     let mut rng = Lcg(3);
     for _ in 0..2000 {
         // Random mass, radius and gravity, bound by name for each formulation's layout.
@@ -121,6 +123,7 @@ fn rolling_disc_formulations_and_methods_agree() {
         let dp = drhs.layout().parameters_from(&bind(&direct)).unwrap();
         let rp = reduced.layout().parameters_from(&bind(&disc)).unwrap();
         let lp = lag.layout().parameters_from(&bind(&disc)).unwrap();
+        let qp = in_rates.layout().parameters_from(&bind(&rates)).unwrap();
         let x = rhs.make_consistent(0.0, &disc_state(&mut rng), &p).unwrap();
         let mut dx = vec![0.0; 10];
         rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx).unwrap();
@@ -135,23 +138,30 @@ fn rolling_disc_formulations_and_methods_agree() {
         let mut dr = [0.0; 8];
         reduced.eval(&mut reduced.workspace(), 0.0, &xr, &[], &rp, &mut dr).unwrap();
         assert!(max_gap(&[dx[0], dx[1], dx[2], dx[3], dx[4], dx[5], dx[6], dx[7]], &dr) < 1e-11 * scale);
-        // Lagrange's equations with multipliers, in the rates: the same rates, and their derivatives
-        // match Kane's through the speeds' definitions (lean rate is u1, so q2'' = u1').
+        // Lagrange's equations with multipliers are in the rates: at the same motion (q, q'), they
+        // give what Kane's equations with the rates as speeds give, and the state is consistent for both.
         let xl: Vec<f64> = x[..5].iter().chain(&dx[..5]).copied().collect();
-        let xl = lag.make_consistent(0.0, &xl, &lp).unwrap();
-        assert!(max_gap(&xl[5..], &dx[..5]) < 1e-12 * scale);
-        let mut dl = vec![0.0; 10];
+        let again = lag.make_consistent(0.0, &xl, &lp).unwrap();
+        assert!(max_gap(&again, &xl) < 1e-12 * scale);
+        let (mut dl, mut dq) = (vec![0.0; 10], vec![0.0; 10]);
         lag.eval(&mut lag.workspace(), 0.0, &xl, &[], &lp, &mut dl).unwrap();
-        assert!((dl[6] - dx[5]).abs() < 1e-10 * scale, "{} vs {}", dl[6], dx[5]);
+        in_rates.eval(&mut in_rates.workspace(), 0.0, &xl, &[], &qp, &mut dq).unwrap();
+        let scale_l = dl.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        assert!(max_gap(&dl, &dq) < 1e-11 * scale_l, "{:e}", max_gap(&dl, &dq));
     }
 }
 
 #[test]
 fn rolling_disc_critical_spin_rate_is_the_closed_form() {
-    let disc = rolling_disc();
+    let disc = symdyn::models::rolling_disc_in_rates();
     let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
     let omega = disc.critical_spin_rate(&rhs, &p, 0.1, 20.0).unwrap();
+    // Speeds that turn with the disc are refused, not silently wrong.
+    let spinning = rolling_disc();
+    let srhs = ConstrainedStateDerivative::new(&kane(&spinning.model).unwrap()).unwrap();
+    let sp = srhs.layout().parameters_from(&spinning.parameters()).unwrap();
+    assert!(matches!(spinning.critical_spin_rate(&srhs, &sp, 0.1, 20.0), Err(symdyn::Error::InvalidOption { .. })));
     // Thin disc, I_axial = m r^2 / 2, I_diametral = m r^2 / 4: stable above sqrt(g / (3 r)).
     let want = (9.81f64 / (3.0 * 0.26)).sqrt();
     assert!((omega - want).abs() < 1e-9, "{omega} vs {want}");
@@ -389,6 +399,9 @@ fn the_motion_does_not_depend_on_the_choice_of_dependent_speeds() {
     let pa = a.layout().parameters_from(&std.parameters()).unwrap();
     let pb = b.layout().parameters_from(&alt.parameters()).unwrap();
     let pl = l.layout().parameters_from(&alt.parameters()).unwrap();
+    let rates = symdyn::models::rolling_disc_in_rates();
+    let q = ConstrainedStateDerivative::new(&kane(&rates.model).unwrap()).unwrap();
+    let pq = q.layout().parameters_from(&rates.parameters()).unwrap();
     let mut rng = Lcg(33);
     for _ in 0..500 {
         let x = a.make_consistent(0.0, &disc_state(&mut rng), &pa).unwrap();
@@ -399,8 +412,62 @@ fn the_motion_does_not_depend_on_the_choice_of_dependent_speeds() {
         b.eval(&mut b.workspace(), 0.0, &x, &[], &pb, &mut db).unwrap();
         let scale = da.iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
         assert!(max_gap(&da, &db) < 1e-10 * scale, "{:e}", max_gap(&da, &db));
+        // Lagrange's (dependent rates chosen alone) at the same motion: Kane's in the rates.
         let xl: Vec<f64> = x[..5].iter().chain(&da[..5]).copied().collect();
         l.eval(&mut l.workspace(), 0.0, &xl, &[], &pl, &mut dl).unwrap();
-        assert!((dl[6] - da[5]).abs() < 1e-9 * scale, "lean acceleration {} vs {}", dl[6], da[5]);
+        let mut dq = vec![0.0; 10];
+        q.eval(&mut q.workspace(), 0.0, &xl, &[], &pq, &mut dq).unwrap();
+        let scale_l = dl.iter().fold(1.0f64, |acc, v| acc.max(v.abs()));
+        assert!(max_gap(&dl, &dq) < 1e-10 * scale_l, "{:e}", max_gap(&dl, &dq));
+    }
+}
+
+#[test]
+fn rolling_disc_reproduces_sympys_published_state_derivatives() {
+    // sympy's test_kane5.py (the same frames, contact coordinates, speeds in the disc's frame and
+    // dependent contact speeds): x' = [q1'..q5', u1'..u5'] at two states, g = 9.81, r = 0.26, m = 3.43.
+    let disc = rolling_disc();
+    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let p = rhs.layout().bind().set("g", 9.81).set("r", 0.26).set("m", 3.43).finish().unwrap();
+    let cases: [([f64; 5], [f64; 3], [f64; 10]); 2] = [
+        (
+            [0.3, 0.1, 1.97, -0.35, 2.27],
+            [-0.2, 1.3, 0.15],
+            [
+                0.126603940595934,
+                0.215942571601660,
+                1.28736069604936,
+                0.319764288376543,
+                0.0989146857254898,
+                -0.925848952664489,
+                -0.0181350656532944,
+                2.91695398184589,
+                -0.00992793421754526,
+                0.0412861634829171,
+            ],
+        ),
+        (
+            [3.97, -0.28, 8.2, -0.35, 2.27],
+            [-0.25, -2.2, 0.62],
+            [
+                0.0259159090798597,
+                0.668041660387416,
+                -2.19283799213811,
+                0.385441810852219,
+                0.420109283790573,
+                1.45030568179066,
+                -0.0110924422400793,
+                -8.35617840186040,
+                -0.154098542632173,
+                -0.146102664410010,
+            ],
+        ),
+    ];
+    for (q, u, want) in cases {
+        let guess: Vec<f64> = q.iter().chain(&u).copied().chain([0.0, 0.0]).collect();
+        let x = rhs.make_consistent(0.0, &guess, &p).unwrap();
+        let mut dx = [0.0; 10];
+        rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx).unwrap();
+        assert!(max_gap(&dx, &want) < 1e-10, "{dx:?} vs {want:?}");
     }
 }

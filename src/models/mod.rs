@@ -17,5 +17,7 @@ pub use double_pendulum::{DoublePendulum, double_pendulum};
 pub use four_bar::{FourBar, four_bar};
 pub use free_body::{FreeBody, free_body};
 pub use n_pendulum_cart::{NPendulumCart, n_pendulum_cart};
-pub use rolling_disc::{RollingDisc, rolling_disc, rolling_disc_rolling, rolling_disc_with_dependent_speeds};
+pub use rolling_disc::{
+    RollingDisc, rolling_disc, rolling_disc_in_rates, rolling_disc_rolling, rolling_disc_with_dependent_speeds,
+};
 pub use spinning_top::{SpinningTop, spinning_top};

@@ -2,11 +2,14 @@
 //!
 //! Frames: yaw `Y` (`q1` about `n_z`, up), lean `L` (`q2` about `y_x`), disc `R` (spin `q3` about
 //! `l_y`, the axle). The disc's center is `C = P + r l_z` above the contact point `P`. Speeds are the
-//! disc's angular velocity measure numbers in `L`: `u1 = w.l_x`, `u2 = w.l_y`, `u3 = w.l_z`.
+//! disc's angular velocity measure numbers in its own frame: `u1 = w.r_x`, `u2 = w.r_y`, `u3 = w.r_z`
+//! (as in sympy's `test_kane5.py`, whose published state derivatives the tests reproduce).
 //!
-//! - [`rolling_disc`]: the contact point's coordinates `q4, q5` (as in sympy's rolling disc with
-//!   dependent speeds) with speeds `u4 = q4'`, `u5 = q5'`, dependent through two velocity constraints:
-//!   the disc's material point at the contact has no horizontal velocity.
+//! - [`rolling_disc`]: the contact point's coordinates `q4, q5` (as in sympy's `test_kane5.py`) with
+//!   speeds `u4 = q4'`, `u5 = q5'`, dependent through two velocity constraints: the disc's material
+//!   point at the contact has no horizontal velocity.
+//! - [`rolling_disc_in_rates`]: the same with the coordinate rates as the speeds (`q4'`, `q5'`
+//!   dependent), for comparison with Lagrange's equations, which are in the rates.
 //! - [`rolling_disc_rolling`]: no contact coordinates and no dependent speeds: `C`'s velocity is given by
 //!   rolling directly, `v_C = w x r l_z`; with auxiliary speeds at the contact point that bring the
 //!   contact force `F1 y_x + F2 y_y + F3 n_z` into evidence.
@@ -85,7 +88,8 @@ fn disc_body(c: &Common, center: &Point) -> Body {
 
 fn speed_definitions(c: &Common) -> Result<Vec<(Symbol, Expr)>, crate::Error> {
     let w = c.disc.ang_vel_in(&c.n)?;
-    Ok(vec![(c.u[0].clone(), w.dot(&c.l.x())?), (c.u[1].clone(), w.dot(&c.l.y())?), (c.u[2].clone(), w.dot(&c.l.z())?)])
+    let r = &c.disc;
+    Ok(vec![(c.u[0].clone(), w.dot(&r.x())?), (c.u[1].clone(), w.dot(&r.y())?), (c.u[2].clone(), w.dot(&r.z())?)])
 }
 
 /// The rolling disc with the contact point's coordinates and two dependent speeds.
@@ -111,6 +115,20 @@ pub fn rolling_disc() -> RollingDisc {
 /// [`crate::Error::DependentBlockSingular`] for a pair the constraints do not determine; the other
 /// errors of [`ModelBuilder::build`] for indices out of range or repeated.
 pub fn rolling_disc_with_dependent_speeds(dependent: &[usize]) -> Result<RollingDisc, Error> {
+    with_contact(dependent, false)
+}
+
+/// [`rolling_disc`] with the coordinate rates as its speeds, `q4'` and `q5'` dependent.
+///
+/// ```
+/// let d = symdyn::models::rolling_disc_in_rates();
+/// assert!(d.model.speeds_are_rates());
+/// ```
+pub fn rolling_disc_in_rates() -> RollingDisc {
+    with_contact(&[3, 4], true).expect("q4' and q5' are a valid split")
+}
+
+fn with_contact(dependent: &[usize], rates: bool) -> Result<RollingDisc, Error> {
     let c = common(true);
     let o = Point::fixed_in("O", &c.n);
     let p = o.locate("P", c.n.x() * c.q[3].expr() + c.n.y() * c.q[4].expr());
@@ -123,14 +141,14 @@ pub fn rolling_disc_with_dependent_speeds(dependent: &[usize]) -> Result<Rolling
     let contact = &center.vel(&c.n).expect("connected") + &w.cross(&(c.l.z() * -c.r.expr())).expect("connected");
     let constraints = [contact.dot(&c.y.x()).expect("connected"), contact.dot(&c.y.y()).expect("connected")];
     // An index past u5 names a speed that is not the model's, which the builder refuses by name.
+    let speed = |i: usize| if rates { c.q[i].dt_n(1) } else { c.u[i].expr() };
     let dependent_speeds: Vec<Expr> = dependent
         .iter()
-        .map(|&i| c.u.get(i).map(Symbol::expr).unwrap_or_else(|| Symbol::speed(format!("u{}", i + 1)).expr()))
+        .map(|&i| if i < c.q.len() { speed(i) } else { Symbol::speed(format!("u{}", i + 1)).expr() })
         .collect();
-    let model = ModelBuilder::new(&c.n)
-        .origin(&o)
-        .coordinates(&c.q)
-        .speeds(&defs)
+    let builder = ModelBuilder::new(&c.n).origin(&o).coordinates(&c.q);
+    let builder = if rates { builder } else { builder.speeds(&defs) };
+    let model = builder
         .body(disc_body(&c, &center))
         .gravity(c.n.z() * -c.g.expr())
         .constants(&[c.m.clone(), c.r.clone(), c.g.clone()])
@@ -165,7 +183,7 @@ pub fn rolling_disc_rolling() -> RollingDisc {
     let c = common(false);
     let aux: Vec<Symbol> = (1..=3).map(|i| Symbol::speed(format!("ua{i}"))).collect();
     let force: Vec<Symbol> = (1..=3).map(|i| Symbol::new(format!("F{i}"), SymbolKind::Input)).collect();
-    let w = Vector::new(&c.l, [c.u[0].expr(), c.u[1].expr(), c.u[2].expr()]);
+    let w = Vector::new(&c.disc, [c.u[0].expr(), c.u[1].expr(), c.u[2].expr()]);
     let slip = &(c.y.x() * aux[0].expr()) + &(&(c.y.y() * aux[1].expr()) + &(c.n.z() * aux[2].expr()));
     let contact = Point::builder("P").velocity(&c.n, slip.clone()).build();
     let v_c = &slip + &w.cross(&(c.l.z() * c.r.expr())).expect("one frame");
@@ -185,21 +203,24 @@ pub fn rolling_disc_rolling() -> RollingDisc {
 }
 
 impl RollingDisc {
-    /// Upright rolling at spin rate `omega` about the axle, for [`rolling_disc`]'s state
-    /// `(q1..q5, u1..u5)` (the contact speeds follow from the constraints).
+    /// Upright rolling at spin rate `omega` about the axle (the contact speeds follow from the
+    /// constraints): `u2 = omega` for speeds in the disc's frame, `q3' = omega` in the rates.
     pub fn upright(&self, omega: f64) -> Vec<f64> {
         let mut x = vec![0.0; 2 * self.q.len()];
-        x[self.q.len() + 1] = omega;
+        x[self.q.len() + if self.model.speeds_are_rates() { 2 } else { 1 }] = omega;
         x
     }
 
     /// The spin rate above which upright rolling is stable, found from the eigenvalues of the
-    /// constrained linearization of [`rolling_disc`]'s equations in `[lo, hi]`: the sum of the squared
+    /// constrained linearization of [`rolling_disc_in_rates`]'s equations in `[lo, hi]` (speeds that
+    /// do not turn with the disc: in the disc's frame, the linearization about steady rolling is
+    /// periodic in the spin angle and its eigenvalues say nothing of stability). The sum of the squared
     /// eigenvalues is real and smooth through the crossing (positive while a lean mode diverges,
     /// negative once both oscillate), and bisection finds its sign change to the last bit.
     ///
     /// # Errors
-    /// As for [`ConstrainedStateDerivative::linearize`] and [`crate::numeric::eigenvalues`];
+    /// [`Error::InvalidOption`] for a model whose speeds are not the rates; as for
+    /// [`ConstrainedStateDerivative::linearize`] and [`crate::numeric::eigenvalues`];
     /// [`Error::NoConvergence`] when `[lo, hi]` holds no crossing.
     pub fn critical_spin_rate(
         &self,
@@ -208,6 +229,11 @@ impl RollingDisc {
         lo: f64,
         hi: f64,
     ) -> Result<f64, Error> {
+        if !self.model.speeds_are_rates() {
+            return Err(Error::InvalidOption {
+                what: "a critical spin rate from speeds that turn with the disc: use rolling_disc_in_rates".into(),
+            });
+        }
         let indicator = |omega: f64| -> Result<f64, Error> {
             Ok(eigenvalues(&rhs.linearize(0.0, &self.upright(omega), &[], p)?.a)?.iter().map(|l| (l * l).re).sum())
         };
