@@ -13,6 +13,7 @@
 //! steer and rear wheel rates independent. Inputs: the benchmark's roll torque `T_phi` on the rear frame
 //! about the roll axis, and steer torque `T_delta` between the frames about the steer axis.
 
+use super::bisect;
 use crate::Error;
 use crate::dynamics::{Body, Load, Model, ModelBuilder};
 use crate::kinematics::{Dyadic, Frame, Point, Vector};
@@ -303,24 +304,4 @@ impl BenchmarkMatrices {
             hi,
         )
     }
-}
-
-/// The zero of `f` in `[lo, hi]`, which must bracket a sign change.
-fn bisect(f: impl Fn(f64) -> Result<f64, Error>, mut lo: f64, mut hi: f64) -> Result<f64, Error> {
-    let flo = f(lo)?;
-    if (flo > 0.0) == (f(hi)? > 0.0) {
-        return Err(Error::NoConvergence { what: "bisection (no sign change in the bracket)", iterations: 0 });
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if (f(mid)? > 0.0) == (flo > 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok(0.5 * (lo + hi))
 }

@@ -21,3 +21,28 @@ pub use rolling_disc::{
     RollingDisc, rolling_disc, rolling_disc_in_rates, rolling_disc_rolling, rolling_disc_with_dependent_speeds,
 };
 pub use spinning_top::{SpinningTop, spinning_top};
+
+/// The zero of `f` in `[lo, hi]`, which must bracket a sign change, by bisection to the last bit (for
+/// the critical speeds the models find from eigenvalues).
+pub(crate) fn bisect(
+    f: impl Fn(f64) -> Result<f64, crate::Error>,
+    mut lo: f64,
+    mut hi: f64,
+) -> Result<f64, crate::Error> {
+    let flo = f(lo)?;
+    if (flo > 0.0) == (f(hi)? > 0.0) {
+        return Err(crate::Error::NoConvergence { what: "bisection (no sign change in the bracket)", iterations: 0 });
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if (f(mid)? > 0.0) == (flo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}

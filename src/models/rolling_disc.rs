@@ -14,6 +14,7 @@
 //!   rolling directly, `v_C = w x r l_z`; with auxiliary speeds at the contact point that bring the
 //!   contact force `F1 y_x + F2 y_y + F3 n_z` into evidence.
 
+use super::bisect;
 use crate::Error;
 use crate::dynamics::{Body, Load, Model, ModelBuilder};
 use crate::kinematics::{Dyadic, Frame, Point, Vector};
@@ -237,23 +238,7 @@ impl RollingDisc {
         let indicator = |omega: f64| -> Result<f64, Error> {
             Ok(eigenvalues(&rhs.linearize(0.0, &self.upright(omega), &[], p)?.a)?.iter().map(|l| (l * l).re).sum())
         };
-        let (mut lo, mut hi) = (lo, hi);
-        let flo = indicator(lo)?;
-        if (flo > 0.0) == (indicator(hi)? > 0.0) {
-            return Err(Error::NoConvergence { what: "bisection (no sign change in the bracket)", iterations: 0 });
-        }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if mid <= lo || mid >= hi {
-                break;
-            }
-            if (indicator(mid)? > 0.0) == (flo > 0.0) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Ok(0.5 * (lo + hi))
+        bisect(indicator, lo, hi)
     }
 
     /// `g = 9.81` m/s², `r = 0.26` m, `m = 3.43` kg.

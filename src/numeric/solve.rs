@@ -75,50 +75,34 @@ pub(crate) fn ldlt_in_place<S: Scalar>(
 /// Solves `a x = b` by LU with partial pivoting (row-major `a`, overwritten); `b` becomes `x`.
 /// `None` when a pivot is exactly zero or not finite.
 pub(crate) fn lu_in_place<S: Scalar>(a: &mut [S], n: usize, b: &mut [S]) -> Option<f64> {
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-    for j in 0..n {
-        let mut p = j;
-        for i in j + 1..n {
-            if a[i * n + j].value().abs() > a[p * n + j].value().abs() {
-                p = i;
-            }
-        }
-        if p != j {
-            for k in 0..n {
-                a.swap(j * n + k, p * n + k);
-            }
-            b.swap(j, p);
-        }
-        let piv = a[j * n + j];
-        let pv = piv.value().abs();
-        if pv.is_nan() || pv <= 0.0 || !pv.is_finite() {
-            return None;
-        }
-        lo = lo.min(pv);
-        hi = hi.max(pv);
-        for i in j + 1..n {
-            let f = a[i * n + j] / piv;
-            a[i * n + j] = f;
-            for k in j + 1..n {
-                a[i * n + k] = a[i * n + k] - f * a[j * n + k];
-            }
-            b[i] = b[i] - f * b[j];
-        }
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s = s - a[i * n + k] * b[k];
-        }
-        b[i] = s / a[i * n + i];
-    }
-    Some(hi / lo)
+    let c = factor(a, n, |j, p| b.swap(j, p))?;
+    substitute(a, n, b, 1);
+    Some(c)
 }
 
 /// LU with partial pivoting of the row-major `n x n` matrix `a` in place, the row permutation in
 /// `piv`; `None` when a pivot is exactly zero or not finite, else the pivot-ratio condition estimate.
 /// Pair with [`lu_solve`] for several right-hand sides.
 pub(crate) fn lu_factor<S: Scalar>(a: &mut [S], n: usize, piv: &mut [usize]) -> Option<f64> {
+    factor(a, n, |j, p| piv[j] = p)
+}
+
+/// Solves with the factors of [`lu_factor`]: `b` (row-major `n x k`, `k` right-hand sides as columns)
+/// becomes the solution.
+pub(crate) fn lu_solve<S: Scalar>(a: &[S], n: usize, piv: &[usize], b: &mut [S], k: usize) {
+    for (j, &p) in piv.iter().enumerate().take(n) {
+        if p != j {
+            for c in 0..k {
+                b.swap(j * k + c, p * k + c);
+            }
+        }
+    }
+    substitute(a, n, b, k);
+}
+
+/// The factorization: `L` (unit diagonal, below) and `U` in `a`; `on_pivot(j, p)` is told of each
+/// pivot row `p` chosen for column `j` (also when `p == j`), before the elimination below it.
+fn factor<S: Scalar>(a: &mut [S], n: usize, mut on_pivot: impl FnMut(usize, usize)) -> Option<f64> {
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for j in 0..n {
         let mut p = j;
@@ -127,12 +111,12 @@ pub(crate) fn lu_factor<S: Scalar>(a: &mut [S], n: usize, piv: &mut [usize]) -> 
                 p = i;
             }
         }
-        piv[j] = p;
         if p != j {
             for k in 0..n {
                 a.swap(j * n + k, p * n + k);
             }
         }
+        on_pivot(j, p);
         let pivot = a[j * n + j];
         let pv = pivot.value().abs();
         if pv.is_nan() || pv <= 0.0 || !pv.is_finite() {
@@ -151,16 +135,9 @@ pub(crate) fn lu_factor<S: Scalar>(a: &mut [S], n: usize, piv: &mut [usize]) -> 
     Some(if n == 0 { 1.0 } else { hi / lo })
 }
 
-/// Solves with the factors of [`lu_factor`]: `b` (row-major `n x k`, `k` right-hand sides as columns)
-/// becomes the solution.
-pub(crate) fn lu_solve<S: Scalar>(a: &[S], n: usize, piv: &[usize], b: &mut [S], k: usize) {
-    for j in 0..n {
-        if piv[j] != j {
-            for c in 0..k {
-                b.swap(j * k + c, piv[j] * k + c);
-            }
-        }
-    }
+/// Forward substitution with the unit lower triangle, back substitution with the upper one, on `k`
+/// right-hand sides already permuted.
+fn substitute<S: Scalar>(a: &[S], n: usize, b: &mut [S], k: usize) {
     for i in 0..n {
         for j in 0..i {
             let f = a[i * n + j];
