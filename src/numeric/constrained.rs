@@ -291,7 +291,18 @@ impl ConstrainedStateDerivative {
         Ok(pv)
     }
 
-    fn fill_input<S: Scalar>(&self, ws: &mut ConstrainedWorkspace<S>, t: f64, x: &[f64], r: &[f64], pv: &[f64]) {
+    /// The compiled inputs `[x; r; p; t]` into `ws`; `r = None` leaves the inputs zero (for the
+    /// constraints, which use none).
+    fn fill_input<S: Scalar>(
+        &self,
+        ws: &mut ConstrainedWorkspace<S>,
+        t: f64,
+        x: &[f64],
+        r: Option<&[f64]>,
+        pv: &[f64],
+    ) {
+        let zeros = std::iter::repeat_n(&0.0, if r.is_some() { 0 } else { self.layout.n_inputs() });
+        let r = r.unwrap_or(&[]).iter().chain(zeros);
         for (s, v) in ws.input.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
             *s = S::from_f64(*v);
         }
@@ -323,9 +334,7 @@ impl ConstrainedStateDerivative {
         }
         self.check_workspace(ws)?;
         let pv = self.check_call(t, x, r, p)?;
-        for (s, v) in ws.input.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
-            *s = *v;
-        }
+        self.fill_input(ws, t, x, Some(r), pv);
         let input = std::mem::take(&mut ws.input);
         #[cfg(feature = "jit")]
         let res = match &self.jit {
@@ -470,7 +479,7 @@ impl ConstrainedStateDerivative {
     pub fn reduced(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<(DMatrix<f64>, DVector<f64>), Error> {
         let pv = self.check_call(t, x, r, p)?;
         let mut ws = self.workspace();
-        self.fill_input(&mut ws, t, x, r, pv);
+        self.fill_input(&mut ws, t, x, Some(r), pv);
         let mut dx = vec![0.0; self.layout.n_states()];
         let input = ws.input.clone();
         self.solve_into(&mut ws, &input, &mut dx).map_err(|e| self.with_state(e, x))?;
@@ -532,13 +541,22 @@ impl ConstrainedStateDerivative {
     /// # Errors
     /// Bad lengths, non-finite values, parameters of another layout.
     pub fn residuals(&self, t: f64, x: &[f64], p: &Parameters) -> Result<Residuals, Error> {
+        self.residuals_in(&mut self.workspace(), t, x, p)
+    }
+
+    /// [`Self::residuals`] in the caller's workspace.
+    pub(crate) fn residuals_in(
+        &self,
+        ws: &mut ConstrainedWorkspace<f64>,
+        t: f64,
+        x: &[f64],
+        p: &Parameters,
+    ) -> Result<Residuals, Error> {
+        self.check_workspace(ws)?;
         let pv = self.check_base(t, x, p)?;
-        let r = vec![0.0; self.layout.n_inputs()];
-        let mut ws = self.workspace();
-        self.fill_input(&mut ws, t, x, &r, pv);
-        let input = ws.input.clone();
-        self.constraint.run(&mut ws.constraint, &input);
-        Ok(self.residuals_from(&ws, x))
+        self.fill_input(ws, t, x, None, pv);
+        self.constraint.run(&mut ws.constraint, &ws.input);
+        Ok(self.residuals_from(ws, x))
     }
 
     fn residuals_from(&self, ws: &ConstrainedWorkspace<f64>, x: &[f64]) -> Residuals {
@@ -576,13 +594,8 @@ impl ConstrainedStateDerivative {
         tol: f64,
     ) -> Result<usize, Error> {
         self.check_workspace(ws)?;
-        // The constraints use no inputs: their slots stay zero.
         let pv = self.check_base(t, x, p)?;
-        let nr = self.layout.n_inputs();
-        let zeros = std::iter::repeat_n(&0.0, nr);
-        for (s, v) in ws.input.iter_mut().zip(x.iter().chain(zeros).chain(pv).chain(std::iter::once(&t))) {
-            *s = *v;
-        }
+        self.fill_input(ws, t, x, None, pv);
         let mut input = std::mem::take(&mut ws.input);
         let res = self.project_inputs(ws, &mut input, tol, 50);
         for (xi, v) in x.iter_mut().zip(&input) {

@@ -73,7 +73,8 @@ impl ConstrainedStateDerivative {
                 b[(i, k)] = v;
             }
         }
-        let names = states.iter().map(|&s| l.state_names()[s].clone()).collect();
+        let all_names = l.state_names();
+        let names = states.iter().map(|&s| all_names[s].clone()).collect();
         Ok(ConstrainedLinearization { a, b, states, names, x0: x, xdot0 })
     }
 }

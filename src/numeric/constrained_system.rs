@@ -79,7 +79,8 @@ impl<'a> ConstrainedSystem<'a> {
     /// # Errors
     /// A trajectory of another dimension.
     pub fn residuals_along(&self, traj: &Trajectory) -> Result<Vec<Residuals>, Error> {
-        (0..traj.len()).map(|k| self.rhs.residuals(traj.times()[k], traj.state(k), self.params)).collect()
+        let mut ws = self.rhs.workspace();
+        (0..traj.len()).map(|k| self.rhs.residuals_in(&mut ws, traj.times()[k], traj.state(k), self.params)).collect()
     }
 }
 
