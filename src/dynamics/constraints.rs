@@ -28,6 +28,19 @@ pub struct Constraints {
 }
 
 impl Constraints {
+    /// The same constraints with `pairs` substituted in every expression (the dependent choices kept).
+    pub(crate) fn subs(&self, pairs: &[(Expr, Expr)]) -> Constraints {
+        let all = |v: &[Expr]| crate::symbolic::subs_many(v, pairs);
+        Constraints {
+            configuration: all(&self.configuration),
+            dependent_coordinates: self.dependent_coordinates.clone(),
+            matrix: self.matrix.map(|e| e.subs(pairs)),
+            bias: all(&self.bias),
+            acceleration_bias: all(&self.acceleration_bias),
+            dependent_speeds: self.dependent_speeds.clone(),
+        }
+    }
+
     /// Derives the velocity and acceleration constraints in the speeds `speeds`, given `q'` in terms of
     /// them (`to_speeds`, empty when the speeds are the rates) and the velocity constraints already in
     /// them.

@@ -99,6 +99,53 @@ impl Eom {
         self.auxiliary = auxiliary;
     }
 
+    /// The same equations with `pairs` substituted everywhere (mass matrix, forcing, kinematic
+    /// equations, constraints, auxiliary equations), like sympy's `msubs` over a whole system: for
+    /// instance parameters replaced by their values, as float constants or exact rationals. The
+    /// constants are found again, so a substituted parameter is no longer one.
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::symbolic::Expr;
+    /// let cp = symdyn::models::cart_pole();
+    /// let eom = kane(&cp.model)?;
+    /// let on_earth = eom.subs(&[(cp.g.expr(), Expr::float(9.81))]);
+    /// assert!(eom.constants().contains(&cp.g) && !on_earth.constants().contains(&cp.g));
+    /// assert_eq!(on_earth.constants().len(), eom.constants().len() - 1);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    pub fn subs(&self, pairs: &[(Expr, Expr)]) -> Eom {
+        let kinematic = crate::symbolic::subs_many(&self.kinematic, pairs);
+        let mass_matrix = self.mass_matrix.map(|e| e.subs(pairs));
+        let forcing = self.forcing.map(|e| e.subs(pairs));
+        let constraints = self.constraints.as_ref().map(|c| c.subs(pairs));
+        let auxiliary = crate::symbolic::subs_many(&self.auxiliary, pairs);
+        // The old order of the constants that still occur (`new` keeps declared ones even if absent).
+        let mut all: Vec<Expr> = mass_matrix.iter().chain(forcing.iter()).chain(&kinematic).cloned().collect();
+        if let Some(c) = &constraints {
+            all.extend(c.matrix().iter().chain(c.bias()).chain(c.configuration()).cloned());
+        }
+        let found = free_symbols_many(&all);
+        let still: Vec<Symbol> = self
+            .constants
+            .iter()
+            .filter(|s| found.iter().any(|e| e.as_symbol().is_some_and(|(t, _)| t == *s)))
+            .cloned()
+            .collect();
+        let mut out = Eom::new(
+            self.method,
+            self.coordinates.clone(),
+            self.speeds.clone(),
+            kinematic,
+            mass_matrix,
+            forcing,
+            &still,
+            &self.inputs,
+        );
+        out.set_constraints(constraints, auxiliary);
+        out
+    }
+
     /// The constraints, in this formulation's speeds (`None` for an unconstrained model). With them,
     /// `M u' = f` holds only with constraint forces added: see [`Constraints`].
     pub fn constraints(&self) -> Option<&Constraints> {

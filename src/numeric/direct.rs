@@ -63,9 +63,13 @@ pub(crate) fn lower_direct(
                 };
                 for (base, ex) in factors.iter() {
                     let bv = val[&base.id()];
+                    // A float exponent that is an integer or a half is treated as the exact one.
+                    let ex = ex.to_exact().unwrap_or_else(|| ex.clone());
                     let (v, inverse) = match ex.as_i64() {
-                        Some(n) if n > 0 => (b.powi(bv, n as i32), false),
-                        Some(n) => (b.powi(bv, (-n) as i32), true),
+                        Some(n) if n > 0 => (b.powi_wide(bv, n), false),
+                        // Negative powers go to the one denominator while their negation is an i64.
+                        Some(n) if n != i64::MIN => (b.powi_wide(bv, -n), true),
+                        Some(n) => (b.powi_wide(bv, n), false),
                         None => {
                             let x = ex.to_f64();
                             if x == 0.5 {

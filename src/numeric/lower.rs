@@ -95,8 +95,8 @@ enum ExprVal {
 struct Lowerer {
     atoms: Vec<Atom>,
     atom_ids: HashMap<AtomKey, u32>,
-    monos: Vec<Box<[(u32, i32)]>>,
-    mono_ids: HashMap<Box<[(u32, i32)]>, u32>,
+    monos: Vec<Box<[(u32, i64)]>>,
+    mono_ids: HashMap<Box<[(u32, i64)]>, u32>,
     polys: Vec<PolyRec>,
     poly_ids: HashMap<Poly, u32>,
     index: HashMap<u32, Vec<(u32, Number)>>,
@@ -233,7 +233,7 @@ pub(crate) fn lower(
     Ok(b.finish(&outs))
 }
 
-fn mono_mul(a: &[(u32, i32)], b: &[(u32, i32)]) -> Vec<(u32, i32)> {
+fn mono_mul(a: &[(u32, i64)], b: &[(u32, i64)]) -> Vec<(u32, i64)> {
     let mut out = Vec::with_capacity(a.len() + b.len());
     let (mut i, mut j) = (0, 0);
     while i < a.len() || j < b.len() {
@@ -256,7 +256,7 @@ fn mono_mul(a: &[(u32, i32)], b: &[(u32, i32)]) -> Vec<(u32, i32)> {
 }
 
 impl Lowerer {
-    fn mono(&mut self, m: Vec<(u32, i32)>) -> u32 {
+    fn mono(&mut self, m: Vec<(u32, i64)>) -> u32 {
         let m = m.into_boxed_slice();
         if let Some(&i) = self.mono_ids.get(&m) {
             return i;
@@ -277,7 +277,7 @@ impl Lowerer {
         i
     }
 
-    fn atom_poly(&mut self, a: u32, e: i32) -> Poly {
+    fn atom_poly(&mut self, a: u32, e: i64) -> Poly {
         let m = self.mono(vec![(a, e)]);
         vec![(m, Number::ONE)]
     }
@@ -294,7 +294,7 @@ impl Lowerer {
                     Vec::new()
                 } else {
                     let m = self.mono(Vec::new());
-                    vec![(m, n.clone())]
+                    vec![(m, exact(n))]
                 }
             }
             Node::Sym(..) => {
@@ -313,9 +313,10 @@ impl Lowerer {
                 let mut acc: HashMap<u32, Number> = HashMap::default();
                 if !c.is_zero() {
                     let m = self.mono(Vec::new());
-                    acc.insert(m, c.clone());
+                    acc.insert(m, exact(c));
                 }
                 for (t, k) in ts.iter() {
+                    let k = exact(k);
                     for (m, c) in &self.expansion[&t.id()] {
                         add_term(&mut acc, *m, &k.mul(c));
                     }
@@ -324,9 +325,10 @@ impl Lowerer {
             }
             Node::Mul(c, fs) => {
                 let one = self.mono(Vec::new());
-                let mut acc: Poly = vec![(one, c.clone())];
+                let mut acc: Poly = vec![(one, exact(c))];
                 for (b, k) in fs.iter() {
-                    let int = k.as_i64().filter(|i| i.unsigned_abs() <= i32::MAX as u64).map(|i| i as i32);
+                    let k = &exact(k);
+                    let int = k.as_i64().filter(|i| i.unsigned_abs() <= i32::MAX as u64);
                     let factor: Poly = match (int, b.node()) {
                         (Some(1), Node::Add(..)) => {
                             let p = &self.expansion[&b.id()];
@@ -491,7 +493,7 @@ impl Lowerer {
             for (m, c) in &terms {
                 let mono = &self.monos[*m as usize];
                 if let Some(pos) = mono.iter().position(|(b, e)| *b == a && *e > 0) {
-                    let mut q: Vec<(u32, i32)> = mono.to_vec();
+                    let mut q: Vec<(u32, i64)> = mono.to_vec();
                     q[pos].1 -= 1;
                     if q[pos].1 == 0 {
                         q.remove(pos);
@@ -518,9 +520,11 @@ impl Lowerer {
                 *by_coef.entry(k).or_default() += 1;
             }
         }
+        // A group of every term would be this polynomial again (possible only for a NaN or infinite
+        // coefficient, which no normalization makes one): it would decompose into itself.
         if let Some(k) = by_coef
             .iter()
-            .filter(|(_, n)| **n >= 2)
+            .filter(|(_, n)| **n >= 2 && **n < terms.len())
             .max_by(|x, y| {
                 x.1.cmp(y.1).then_with(|| y.0.cmp_value(x.0)).then_with(|| y.0.to_string().cmp(&x.0.to_string()))
             })
@@ -650,10 +654,14 @@ impl Lowerer {
                                 let s = b.sqrt(x);
                                 b.mul(s, x)
                             }
-                            _ => {
-                                let c = b.constant(k.to_f64());
-                                b.powf(x, c)
-                            }
+                            _ => match k.as_i64() {
+                                // An integer beyond i32 (the Horner path takes the others).
+                                Some(n) => b.powi_wide(x, n),
+                                None => {
+                                    let c = b.constant(k.to_f64());
+                                    b.powf(x, c)
+                                }
+                            },
                         }
                     }
                 },
@@ -664,13 +672,13 @@ impl Lowerer {
                     for (a, e) in mono.iter() {
                         let base = done[&T::Atom(*a)];
                         if *e > 0 {
-                            let f = b.powi(base, *e);
+                            let f = b.powi_wide(base, *e);
                             num = Some(match num {
                                 None => f,
                                 Some(x) => b.mul(x, f),
                             });
                         } else {
-                            let f = b.powi(base, -*e);
+                            let f = b.powi_wide(base, -*e);
                             den = Some(match den {
                                 None => f,
                                 Some(x) => b.mul(x, f),
@@ -710,6 +718,13 @@ impl Lowerer {
             })
             .collect()
     }
+}
+
+/// The exact value of a coefficient or exponent: a float constant becomes the dyadic rational it
+/// stands for, so that the pass's exact equalities (a normalized leading one, equal coefficients
+/// grouped) hold for models written with decimals as they do for rationals. NaN and infinities stay.
+fn exact(n: &Number) -> Number {
+    n.to_exact().unwrap_or_else(|| n.clone())
 }
 
 fn add_term(acc: &mut HashMap<u32, Number>, m: u32, c: &Number) {

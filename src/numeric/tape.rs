@@ -483,6 +483,26 @@ impl Builder {
         }
     }
 
+    /// `a^n` for any `i64` exponent. Beyond `i32` it is `(a^2)^(n/2) * a^(n mod 2)` by a power call:
+    /// the squared base is never negative, so the sign comes from the odd factor alone and stays exact
+    /// even where `n` itself has no exact `f64` (above 2^53), and no exponent is ever truncated.
+    pub(crate) fn powi_wide(&mut self, a: Val, n: i64) -> Val {
+        match i32::try_from(n) {
+            Ok(m) if m != i32::MIN => self.powi(a, m),
+            _ => {
+                let (half, rem) = (n / 2, n % 2);
+                let sq = self.mul(a, a);
+                let e = self.constant(half as f64);
+                let p = self.powf(sq, e);
+                match rem {
+                    0 => p,
+                    1 => self.mul(p, a),
+                    _ => self.div(p, a),
+                }
+            }
+        }
+    }
+
     pub(crate) fn powf(&mut self, a: Val, b: Val) -> Val {
         if let Some(v) = self.fold2(a, b, f64::powf) {
             return v;

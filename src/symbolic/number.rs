@@ -50,6 +50,16 @@ impl Number {
         Number::Float(if x == 0.0 { 0.0 } else { x })
     }
 
+    /// The exact rational value of a finite float (every finite `f64` is a dyadic rational), or the
+    /// number itself when it is already exact; `None` for NaN and the infinities. The compiler works
+    /// on these, so a model written with `0.5` compiles exactly as one written with `1/2`.
+    pub fn to_exact(&self) -> Option<Number> {
+        match self {
+            Number::Float(x) => BigRational::from_float(*x).map(Number::from_big),
+            exact => Some(exact.clone()),
+        }
+    }
+
     fn from_i128(num: i128, den: i128) -> Number {
         debug_assert!(den != 0);
         let g = num.gcd(&den);
