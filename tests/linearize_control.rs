@@ -201,3 +201,75 @@ fn lqr_bad_inputs_are_typed_errors() {
     assert!(matches!(lqr(&a, &b, &DMatrix::identity(3, 3), &r), Err(Error::LengthMismatch { what: "Q size", .. })));
     assert!(matches!(lqr(&a, &DMatrix::zeros(3, 1), &q, &r), Err(Error::LengthMismatch { what: "B rows", .. })));
 }
+
+#[test]
+fn lqr_of_a_system_with_no_state_is_empty() {
+    for m in [0, 2] {
+        let (a, b) = (DMatrix::zeros(0, 0), DMatrix::zeros(0, m));
+        let d = lqr(&a, &b, &DMatrix::zeros(0, 0), &DMatrix::identity(m, m)).unwrap();
+        assert_eq!((d.k.nrows(), d.k.ncols(), d.p.len(), d.closed_loop.len()), (m, 0, 0, 0));
+        assert_eq!(symdyn::numeric::care(&a, &b, &DMatrix::zeros(0, 0), &DMatrix::identity(m, m)).unwrap().len(), 0);
+    }
+}
+
+/// `x_1' = x_2, ..., x_n' = r`: controllable, so a stabilizing solution exists for any n.
+fn integrator_chain(n: usize) -> (DMatrix<f64>, DMatrix<f64>) {
+    let mut a = DMatrix::zeros(n, n);
+    for i in 0..n - 1 {
+        a[(i, i + 1)] = 1.0;
+    }
+    let mut b = DMatrix::zeros(n, 1);
+    b[(n - 1, 0)] = 1.0;
+    (a, b)
+}
+
+#[test]
+fn lqr_of_chains_of_integrators_is_stabilizable() {
+    // Up to 25: beyond, the sign iteration stalls at a relative residual of 1e-5 (n = 30), short of
+    // the 1e-8 the design accepts (the closed loop is a companion matrix with coefficients to 1e11).
+    for n in [1, 2, 10, 20, 25] {
+        let (a, b) = integrator_chain(n);
+        let d =
+            lqr(&a, &b, &DMatrix::identity(n, n), &DMatrix::identity(1, 1)).unwrap_or_else(|e| panic!("n = {n}: {e}"));
+        assert!(d.relative_residual < 1e-8 && d.closed_loop.iter().all(|z| z.re < 0.0), "n = {n}");
+        assert_eq!(d.closed_loop.len(), n);
+    }
+    // n = 1: -P^2 + 1 = 0, P = 1; n = 2 has the closed form of the double-integrator test.
+    let (a, b) = integrator_chain(1);
+    assert!((lqr(&a, &b, &DMatrix::identity(1, 1), &DMatrix::identity(1, 1)).unwrap().p[(0, 0)] - 1.0).abs() < 1e-14);
+}
+
+#[test]
+fn lqr_with_a_heavy_input_weight_mirrors_the_unstable_pole() {
+    let (_, rhs, p) = cart_pole();
+    let l = Linearizer::new(&rhs).linearize(0.0, &[0.0; 4], &[0.0], &p).unwrap();
+    let open = eigenvalues(&l.a).unwrap();
+    let unstable = open.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max);
+    assert!(unstable > 1.0);
+    // Cheap-state limit (R -> infinity): the unstable pole is reflected into the left half-plane and
+    // the rest go to the imaginary axis; at R = 1e10 the reflection holds to a few digits.
+    let d = lqr(&l.a, &l.b, &DMatrix::identity(4, 4), &DMatrix::from_element(1, 1, 1e10)).unwrap();
+    assert!(d.relative_residual < 1e-8 && d.closed_loop.iter().all(|z| z.re < 0.0));
+    let mirrored = d.closed_loop.iter().map(|z| (z.re + unstable).abs() + z.im.abs()).fold(f64::INFINITY, f64::min);
+    assert!(mirrored < 1e-3 * unstable, "{:?} against -{unstable}", d.closed_loop);
+}
+
+#[test]
+fn lqr_of_60_states_solves_its_lyapunov_steps_in_cubic_time() {
+    // A 60-state lattice of coupled unstable oscillators driven at three places.
+    let n = 60;
+    let mut a = DMatrix::zeros(n, n);
+    for i in 0..n {
+        a[(i, i)] = 0.05;
+        if i + 1 < n {
+            a[(i, i + 1)] = 1.0;
+            a[(i + 1, i)] = -1.0;
+        }
+    }
+    let mut b = DMatrix::zeros(n, 3);
+    for (j, i) in [0, 29, 59].into_iter().enumerate() {
+        b[(i, j)] = 1.0;
+    }
+    let d = lqr(&a, &b, &DMatrix::identity(n, n), &DMatrix::identity(3, 3)).unwrap();
+    assert!(d.relative_residual < 1e-10 && d.closed_loop.iter().all(|z| z.re < 0.0));
+}

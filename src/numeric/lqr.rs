@@ -52,8 +52,9 @@ fn check_weights(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatr
     if !sym(r) {
         return Err(Error::InvalidWeight { what: "R must be symmetric".into() });
     }
-    let qmin = q.clone().symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min);
-    if n > 0 && qmin < -1e-12 * (1.0 + frob(q)) {
+    let qmin =
+        if n > 0 { q.clone().symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min) } else { 0.0 };
+    if qmin < -1e-12 * (1.0 + frob(q)) {
         return Err(Error::InvalidWeight { what: format!("Q must be positive semidefinite (eigenvalue {qmin:e})") });
     }
     if m > 0 && r.clone().cholesky().is_none() {
@@ -62,24 +63,146 @@ fn check_weights(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatr
     Ok(())
 }
 
-/// Solves `Aclᵀ X + X Acl = -C` for symmetric `C` by the Kronecker form (sizes up to a few tens).
+/// Solves `Aclᵀ X + X Acl = -C` for a stable `Acl` and symmetric `C` by the matrix sign function
+/// (Newton's iteration `A ← (A/c + c A⁻¹)/2`, `C ← (C/c + c A⁻ᵀ C A⁻¹)/2` with determinant scaling, `A`
+/// tending to `-I` and `C` to `2X`): `O(n³)` per step and a few tens of steps, where the Kronecker
+/// form was an `n² x n²` solve (`n = 60`: 37 s). `None` when `Acl` is singular or the iteration does
+/// not settle (an `Acl` that is not stable).
 fn lyapunov(acl: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let n = acl.nrows();
-    let mut big = DMatrix::zeros(n * n, n * n);
-    // vec(Aᵀ X) = (I ⊗ Aᵀ) vec X, vec(X A) = (Aᵀ ⊗ I) vec X, column-major vec.
-    for i in 0..n {
-        for j in 0..n {
-            let row = i + j * n;
-            for k in 0..n {
-                big[(row, k + j * n)] += acl[(k, i)];
-                big[(row, i + k * n)] += acl[(k, j)];
-            }
+    let mut x = lyapunov_sign(acl, c)?;
+    // Iterative refinement: the closed loops of LQR are far from normal (a chain of integrators),
+    // where the sign iteration alone stalls with a residual well above round-off.
+    let mut res = frob(&(acl.transpose() * &x + &x * acl + c));
+    for _ in 0..3 {
+        let r = acl.transpose() * &x + &x * acl + c;
+        let Some(dx) = lyapunov_sign(acl, &r) else { break };
+        let next = &x + dx;
+        let next_res = frob(&(acl.transpose() * &next + &next * acl + c));
+        if !(next_res < res) {
+            break;
         }
+        (x, res) = (next, next_res);
     }
-    let rhs = DMatrix::from_iterator(n * n, 1, c.iter().map(|v| -v));
-    let x = big.lu().solve(&rhs)?;
-    let x = DMatrix::from_column_slice(n, n, x.as_slice());
-    Some((&x + x.transpose()) * 0.5)
+    Some(x)
+}
+
+fn lyapunov_sign(acl: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = acl.nrows();
+    let id = DMatrix::<f64>::identity(n, n);
+    let (mut a, mut q) = (acl.clone(), c.clone());
+    let mut last = f64::INFINITY;
+    for _ in 0..100 {
+        let lu = a.clone().lu();
+        let det = lu.determinant();
+        let inv = lu.try_inverse()?;
+        let s = if det.is_finite() && det != 0.0 { det.abs().powf(-1.0 / n as f64) } else { 1.0 };
+        let next = (&a * s + &inv / s) * 0.5;
+        q = (&q * s + inv.transpose() * &q * &inv / s) * 0.5;
+        a = next;
+        if !a.iter().chain(q.iter()).all(|v| v.is_finite()) {
+            return None;
+        }
+        // Converged to round-off, or stopped improving once close.
+        let off = frob(&(&a + &id)) / (n as f64).sqrt();
+        if off <= 1e-14 || (off < 1e-3 && off >= last) {
+            let x = q * 0.5;
+            return Some((&x + x.transpose()) * 0.5);
+        }
+        last = off;
+    }
+    None
+}
+
+/// `||AᵀP + PA - PGP + Q|| / (||AᵀP|| + ||PA|| + ||PGP|| + ||Q||)` (Frobenius norms).
+fn riccati_residual(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, p: &DMatrix<f64>) -> f64 {
+    let atp = a.transpose() * p;
+    let pa = p * a;
+    let pgp = p * g * p;
+    let res = &atp + &pa - &pgp + q;
+    frob(&res) / (frob(&atp) + frob(&pa) + frob(&pgp) + frob(q)).max(1e-300)
+}
+
+/// The Riccati solution by the balanced Hamiltonian's sign function polished by Newton-Kleinman, with
+/// its relative residual.
+fn riccati(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    rinv: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, f64), Error> {
+    let n = a.nrows();
+    let g = b * rinv * b.transpose();
+    // Balance the Hamiltonian: with `P = s P'`, P' solves the equation with `Q/s` and `s G`; the `s`
+    // that makes their norms equal keeps the sign iteration well conditioned when the weights differ
+    // by orders of magnitude (R = 1e10 on the cart-pole).
+    let (nq, ng) = (frob(q), frob(&g));
+    let s = if nq > 0.0 && ng > 0.0 { (nq / ng).sqrt() } else { 1.0 };
+    let mut h = DMatrix::zeros(2 * n, 2 * n);
+    h.view_mut((0, 0), (n, n)).copy_from(a);
+    h.view_mut((0, n), (n, n)).copy_from(&(-&g * s));
+    h.view_mut((n, 0), (n, n)).copy_from(&(-q / s));
+    h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    // Matrix sign function by the scaled Newton iteration. It converges quadratically to round-off;
+    // on ill-conditioned problems (a chain of integrators, a heavy input weight) that floor lies above
+    // any fixed threshold, so the iteration also stops where the change stops falling, and
+    // Newton-Kleinman below takes the result the rest of the way.
+    let mut z = h.clone();
+    let mut converged = false;
+    let mut last_change = f64::INFINITY;
+    for _ in 0..100 {
+        let lu = z.clone().lu();
+        let det = lu.determinant();
+        let zinv = lu.try_inverse().ok_or_else(|| Error::NotStabilizable {
+            reason: "the Hamiltonian has eigenvalues on the imaginary axis".into(),
+        })?;
+        let c = if det.is_finite() && det != 0.0 { det.abs().powf(-1.0 / (2 * n) as f64) } else { 1.0 };
+        let next = (&z * c + zinv / c) * 0.5;
+        let change = frob(&(&next - &z)) / frob(&z).max(1e-300);
+        z = next;
+        if !z.iter().all(|v| v.is_finite()) {
+            break;
+        }
+        if change < 1e-13 || (change < 1e-6 && change >= last_change) {
+            converged = true;
+            break;
+        }
+        last_change = change;
+    }
+    if !converged {
+        return Err(Error::NotStabilizable { reason: "the sign iteration of the Hamiltonian did not converge".into() });
+    }
+    // [W12; W22 + I] P = -[W11 + I; W21].
+    let id = DMatrix::<f64>::identity(n, n);
+    let mut lhs = DMatrix::zeros(2 * n, n);
+    lhs.view_mut((0, 0), (n, n)).copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n)).copy_from(&(z.view((n, n), (n, n)) + &id));
+    let mut rhs = DMatrix::zeros(2 * n, n);
+    rhs.view_mut((0, 0), (n, n)).copy_from(&(-(z.view((0, 0), (n, n)) + &id)));
+    rhs.view_mut((n, 0), (n, n)).copy_from(&(-z.view((n, 0), (n, n))));
+    let mut p = lhs
+        .svd(true, true)
+        .solve(&rhs, 1e-14)
+        .map_err(|e| Error::NotStabilizable { reason: format!("no solution from the stable subspace ({e})") })?;
+    p = (&p + p.transpose()) * (0.5 * s);
+    // Newton-Kleinman: each step solves a Lyapunov equation for the closed loop of the last gain and
+    // converges quadratically from a stabilizing start; the best iterate by residual is kept.
+    let mut best = riccati_residual(a, &g, q, &p);
+    for _ in 0..30 {
+        if best < 1e-15 {
+            break;
+        }
+        let k = rinv * b.transpose() * &p;
+        let acl = a - b * &k;
+        let c = q + k.transpose() * r * &k;
+        let Some(next) = lyapunov(&acl, &c).filter(|x| x.iter().all(|v| v.is_finite())) else { break };
+        let res = riccati_residual(a, &g, q, &next);
+        if res >= best {
+            break;
+        }
+        (p, best) = (next, res);
+    }
+    Ok((p, best))
 }
 
 /// The stabilizing solution `P` of the continuous algebraic Riccati equation.
@@ -110,66 +233,45 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
 pub fn lqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<Lqr, Error> {
     check_weights(a, b, q, r)?;
     let n = a.nrows();
+    if n == 0 {
+        // No state: nothing to weigh or to feed back.
+        return Ok(Lqr {
+            k: DMatrix::zeros(b.ncols(), 0),
+            p: DMatrix::zeros(0, 0),
+            closed_loop: Vec::new(),
+            relative_residual: 0.0,
+        });
+    }
     let rinv = r.clone().try_inverse().ok_or_else(|| Error::InvalidWeight { what: "R must be invertible".into() })?;
     let g = b * &rinv * b.transpose();
-    let mut h = DMatrix::zeros(2 * n, 2 * n);
-    h.view_mut((0, 0), (n, n)).copy_from(a);
-    h.view_mut((0, n), (n, n)).copy_from(&(-&g));
-    h.view_mut((n, 0), (n, n)).copy_from(&(-q));
-    h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
-    // Matrix sign function by the scaled Newton iteration.
-    let mut z = h.clone();
-    let mut converged = false;
-    for _ in 0..100 {
-        let lu = z.clone().lu();
-        let det = lu.determinant();
-        let zinv = lu.try_inverse().ok_or_else(|| Error::NotStabilizable {
-            reason: "the Hamiltonian has eigenvalues on the imaginary axis".into(),
-        })?;
-        let c = if det.is_finite() && det != 0.0 { det.abs().powf(-1.0 / (2 * n) as f64) } else { 1.0 };
-        let next = (&z * c + zinv / c) * 0.5;
-        let change = frob(&(&next - &z)) / frob(&z).max(1e-300);
-        z = next;
-        if !z.iter().all(|v| v.is_finite()) {
+    let (mut p, mut best) = riccati(a, b, q, r, &rinv)?;
+    // A badly scaled state (a chain of integrators: P's diagonal spans many decades) leaves the sign
+    // iteration short of round-off. Solving again in the state `x = T x'` with `T = diag(P_ii^-1/2)`
+    // from the last solution (so `P' = T P T` has a unit diagonal) and mapping back recovers it.
+    for _ in 0..4 {
+        if best <= 1e-12 || !p.diagonal().iter().all(|d| d.is_finite() && *d > 0.0) {
             break;
         }
-        if change < 1e-13 {
-            converged = true;
+        let t: Vec<f64> = p.diagonal().iter().map(|d| d.powf(-0.5)).collect();
+        let scaled = |m: &DMatrix<f64>, left: bool, right: bool| {
+            DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| {
+                m[(i, j)] * if left { 1.0 / t[i] } else { 1.0 } * if right { t[j] } else { 1.0 }
+            })
+        };
+        // A' = T⁻¹ A T, B' = T⁻¹ B, Q' = T Q T.
+        let a2 = scaled(a, true, true);
+        let b2 = DMatrix::from_fn(n, b.ncols(), |i, j| b[(i, j)] / t[i]);
+        let q2 = DMatrix::from_fn(n, n, |i, j| q[(i, j)] * t[i] * t[j]);
+        let Ok((p2, _)) = riccati(&a2, &b2, &q2, r, &rinv) else { break };
+        let back = DMatrix::from_fn(n, n, |i, j| p2[(i, j)] / (t[i] * t[j]));
+        let res = riccati_residual(a, &g, q, &back);
+        if !(res < best) {
             break;
         }
-    }
-    if !converged {
-        return Err(Error::NotStabilizable { reason: "the sign iteration of the Hamiltonian did not converge".into() });
-    }
-    // [W12; W22 + I] P = -[W11 + I; W21].
-    let id = DMatrix::<f64>::identity(n, n);
-    let mut lhs = DMatrix::zeros(2 * n, n);
-    lhs.view_mut((0, 0), (n, n)).copy_from(&z.view((0, n), (n, n)));
-    lhs.view_mut((n, 0), (n, n)).copy_from(&(z.view((n, n), (n, n)) + &id));
-    let mut rhs = DMatrix::zeros(2 * n, n);
-    rhs.view_mut((0, 0), (n, n)).copy_from(&(-(z.view((0, 0), (n, n)) + &id)));
-    rhs.view_mut((n, 0), (n, n)).copy_from(&(-z.view((n, 0), (n, n))));
-    let mut p = lhs
-        .svd(true, true)
-        .solve(&rhs, 1e-14)
-        .map_err(|e| Error::NotStabilizable { reason: format!("no solution from the stable subspace ({e})") })?;
-    p = (&p + p.transpose()) * 0.5;
-    // Newton-Kleinman polish.
-    for _ in 0..2 {
-        let k = &rinv * b.transpose() * &p;
-        let acl = a - b * &k;
-        let c = q + k.transpose() * r * &k;
-        match lyapunov(&acl, &c) {
-            Some(next) if next.iter().all(|v| v.is_finite()) => p = next,
-            _ => break,
-        }
+        (p, best) = (back, res);
     }
     let k = &rinv * b.transpose() * &p;
-    let atp = a.transpose() * &p;
-    let pa = &p * a;
-    let pgp = &p * &g * &p;
-    let res = &atp + &pa - &pgp + q;
-    let relative_residual = frob(&res) / (frob(&atp) + frob(&pa) + frob(&pgp) + frob(q)).max(1e-300);
+    let relative_residual = best;
     let closed_loop = eigenvalues(&(a - b * &k))?;
     if relative_residual > 1e-8 || closed_loop.iter().any(|z| z.re >= 0.0) {
         return Err(Error::NotStabilizable {
