@@ -63,7 +63,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let theta = traj.column("theta")?;
     let worst = traj.times().iter().zip(&theta).filter(|(t, _)| **t >= 9.0).map(|(_, v)| v.abs()).fold(0.0, f64::max);
     println!("max |theta| over the last second: {}", c_exp3(worst));
-    let force: Vec<f64> = (0..traj.len()).map(|i| control(traj.state(i))).collect();
+    let force: Vec<f64> = (0..traj.len()).map(|i| control(traj.state(i).unwrap())).collect();
     traj.add_column("F_c", force)?;
     let out = std::path::Path::new("target/cart_pole_lqr");
     std::fs::create_dir_all(out)?;

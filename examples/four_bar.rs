@@ -36,7 +36,7 @@ fn main() -> Result<(), symdyn::Error> {
         ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, h, steps, &Output::every(10), &mut []).map_err(|f| f.error)?;
     let run = t.elapsed();
     let worst = sys.residuals_along(&traj)?.iter().map(|r| r.max()).fold(0.0, f64::max);
-    let last = traj.state(traj.len() - 1);
+    let last = traj.state(traj.len() - 1).unwrap();
     let mut free = ConstrainedSystem::new(&kn, &p).with_drift_control(DriftControl::None);
     let drift =
         ExplicitRk::rk4().integrate(&mut free, 0.0, &x0, h, steps, &Output::every(10), &mut []).map_err(|f| f.error)?;

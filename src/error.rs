@@ -223,6 +223,16 @@ pub enum Error {
         /// The value.
         value: f64,
     },
+    /// The right-hand side of an ODE returned NaN or an infinity for a component.
+    #[error("the right-hand side gave {value} for the derivative of `{name}` at t = {t}")]
+    NonFiniteDerivative {
+        /// The state whose derivative it is.
+        name: String,
+        /// The time of the evaluation.
+        t: f64,
+        /// The value.
+        value: f64,
+    },
     /// The mass matrix is singular (a zero or negative pivot) at a state.
     #[error("the mass matrix is singular at {state}")]
     SingularMassMatrix {

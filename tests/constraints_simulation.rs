@@ -73,8 +73,8 @@ fn bicycle_runs_upright_above_the_weave_speed_and_holds_its_contact() {
     let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).unwrap();
     let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
     assert!(worst <= 1e-11, "{worst:e}");
-    let last = traj.state(traj.len() - 1);
-    let peak = (0..traj.len()).map(|k| traj.state(k)[3].abs()).fold(0.0, f64::max);
+    let last = traj.state(traj.len() - 1).unwrap();
+    let peak = (0..traj.len()).map(|k| traj.state(k).unwrap()[3].abs()).fold(0.0, f64::max);
     // The slowest mode at 5 m/s decays as exp(-0.32 t): after 10 s, a few percent of the peak.
     assert!(last[3].abs() < 0.1 * peak && last[8 + 3].abs() < 0.1 * peak, "roll {} of peak {peak}", last[3]);
     assert!(last[0] > 40.0, "it went forward: {}", last[0]);
@@ -110,7 +110,7 @@ fn bead_on_a_rotating_rod_follows_the_closed_form() {
     let mut sys = ConstrainedSystem::new(&rhs, &p);
     let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 2000, &Output::every(100), &mut []).unwrap();
     for k in 0..traj.len() {
-        let (tk, s) = (traj.times()[k], traj.state(k));
+        let (tk, s) = (traj.times()[k], traj.state(k).unwrap());
         let r = (0.5 * tk).cosh();
         assert!(
             (s[0] - r * (0.5 * tk).cos()).abs() < 1e-10 && (s[1] - r * (0.5 * tk).sin()).abs() < 1e-10,

@@ -75,7 +75,7 @@ fn rk4_is_fourth_order_on_the_cart_pole_against_a_tight_reference() {
     let reference = DormandPrince::new(1e-13, 1e-15)
         .integrate(&mut MechanicalSystem::new(&rhs, &p), 0.0, &x0, 1.0, &Output::at(&[1.0]), &mut [])
         .unwrap();
-    let exact = reference.state(0).to_vec();
+    let exact = reference.state(0).unwrap().to_vec();
     let e = |steps| final_error(&mut MechanicalSystem::new(&rhs, &p), &ExplicitRk::rk4(), &x0, 1.0, steps, &exact);
     let ratio = e(200) / e(400);
     assert!((ratio / 16.0 - 1.0).abs() < 0.1, "ratio {ratio}");
@@ -102,7 +102,7 @@ fn dormand_prince_is_fifth_order_with_fixed_steps() {
         let tr = fixed(h)
             .integrate(&mut MechanicalSystem::new(&rhs, &p), 0.0, &x0, 2.0, &Output::every(1_000_000), &mut [])
             .unwrap();
-        tr.last().unwrap().1.iter().zip(reference.state(0)).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+        tr.last().unwrap().1.iter().zip(reference.state(0).unwrap()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
     };
     let ratio = cp_err(0.01) / cp_err(0.005);
     assert!((ratio / 32.0 - 1.0).abs() < 0.15, "cart-pole ratio {ratio}");
@@ -186,8 +186,8 @@ fn dense_output_matches_steps_taken_to_the_requested_times() {
         let (_, xs) = stepped.last().unwrap();
         for k in 0..2 {
             // Both within the tolerance of the truth, and of each other.
-            assert!((dense.state(i)[k] - exact[k]).abs() < 1e-5, "dense {k} at {t}");
-            assert!((dense.state(i)[k] - xs[k]).abs() < 1e-5, "dense vs stepped {k} at {t}");
+            assert!((dense.state(i).unwrap()[k] - exact[k]).abs() < 1e-5, "dense {k} at {t}");
+            assert!((dense.state(i).unwrap()[k] - xs[k]).abs() < 1e-5, "dense vs stepped {k} at {t}");
         }
         assert_eq!(dense.times()[i], *t);
     }
@@ -198,7 +198,7 @@ fn dense_output_matches_steps_taken_to_the_requested_times() {
     let mid_err = |h: f64| {
         let t = 1.0 + 0.5 * h;
         let tr = fixed(h).integrate(&mut oscillator(), 0.0, &[1.0, 0.0], 2.0, &Output::at(&[t]), &mut []).unwrap();
-        (tr.state(0)[0] - t.cos()).abs()
+        (tr.state(0).unwrap()[0] - t.cos()).abs()
     };
     let ratio = mid_err(0.04) / mid_err(0.02);
     assert!(ratio > 16.0 && ratio < 40.0, "ratio {ratio}");
@@ -213,7 +213,7 @@ fn rk4_output_at_times_is_a_partial_step() {
     assert_eq!(tr.times(), &[0.0, 0.005, 1.0, 2.995]);
     for i in 0..4 {
         let t = tr.times()[i];
-        assert!((tr.state(i)[0] - t.cos()).abs() < 1e-9, "{t}");
+        assert!((tr.state(i).unwrap()[0] - t.cos()).abs() < 1e-9, "{t}");
     }
 }
 

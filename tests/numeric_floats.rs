@@ -14,11 +14,14 @@ fn eval_tape(t: &Tape, input: &[f64]) -> Vec<f64> {
     out
 }
 
+/// The value an expression of `x` and `y` should have, written in plain `f64`.
+type Reference = fn(f64, f64) -> f64;
+
 #[test]
 fn float_constants_compile_like_rationals() {
     let (x, y) = (Symbol::coordinate("x").expr(), Symbol::coordinate("y").expr());
     let leaves = [x.clone(), y.clone()];
-    let cases: [(Expr, fn(f64, f64) -> f64); 3] = [
+    let cases: [(Expr, Reference); 3] = [
         (Expr::float(0.1) * &x + Expr::float(0.1) * &y, |x: f64, y: f64| 0.1 * x + 0.1 * y),
         (Expr::float(0.5) * &x - Expr::float(0.5) * &x * &y, |x: f64, y: f64| 0.5 * x - 0.5 * x * y),
         (Expr::float(0.3) * &x * &x + Expr::float(0.3) * &y - Expr::float(0.7), |x: f64, y: f64| {

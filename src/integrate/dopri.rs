@@ -2,7 +2,7 @@
 //! controller, first-same-as-last stages and the free fourth-order dense output (Hairer, Norsett and
 //! Wanner, Solving ODEs I, II.5 and II.6).
 
-use super::observe::{Event, Output, Stop, fail, refuse};
+use super::observe::{Event, Output, Stop, bisect, check_events, fail, non_finite, refuse};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -64,8 +64,8 @@ impl Tolerance {
 /// // y' = -2 t y, y(0) = 1: y = exp(-t^2).
 /// let mut sys = FnSystem::new(1, |t, y: &[f64], dy: &mut [f64]| { dy[0] = -2.0 * t * y[0]; Ok(()) });
 /// let traj = DormandPrince::new(1e-10, 1e-12).integrate(&mut sys, 0.0, &[1.0], 2.0, &Output::at(&[0.5, 2.0]), &mut [])?;
-/// assert!((traj.state(0)[0] - (-0.25f64).exp()).abs() < 1e-9);
-/// assert!((traj.state(1)[0] - (-4.0f64).exp()).abs() < 1e-9);
+/// assert!((traj.state(0).unwrap()[0] - (-0.25f64).exp()).abs() < 1e-9);
+/// assert!((traj.state(1).unwrap()[0] - (-4.0f64).exp()).abs() < 1e-9);
 /// # Ok::<(), Box<symdyn::integrate::SimulationFailure>>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
@@ -125,16 +125,78 @@ impl DormandPrince {
         self
     }
 
+    /// The controller's settings, each in the range where it means something; the tolerances of each
+    /// component not both zero (no error could ever be accepted there).
+    fn check_settings(&self, n: usize, names: &[String]) -> Result<(), Error> {
+        let bad = |what: String| Err(Error::InvalidOption { what });
+        for i in 0..n {
+            if self.rtol.get(i) == 0.0 && self.atol.get(i) == 0.0 {
+                let name = names.get(i).map(String::as_str).unwrap_or("?");
+                return bad(format!("rtol and atol are both 0 for `{name}`: no step's error could be accepted"));
+            }
+        }
+        if let Some(h0) = self.h0
+            && !(h0.is_finite() && h0 > 0.0)
+        {
+            return bad(format!("first step h0 = {h0} (must be finite and positive)"));
+        }
+        if self.h_max.is_nan() || self.h_max <= 0.0 {
+            return bad(format!("largest step h_max = {} (must be positive)", self.h_max));
+        }
+        let (lo, hi) = self.factors;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo <= 1.0 && 1.0 <= hi) {
+            return bad(format!("step factors ({lo}, {hi}) (need 0 < min <= 1 <= max, both finite)"));
+        }
+        if !(self.safety > 0.0 && self.safety <= 1.0) {
+            return bad(format!("safety factor {} (must be in (0, 1])", self.safety));
+        }
+        if !(self.beta.is_finite() && (0.0..=0.2).contains(&self.beta)) {
+            return bad(format!("PI controller beta {} (must be in [0, 0.2])", self.beta));
+        }
+        if self.max_steps == 0 {
+            return bad("max_steps = 0".into());
+        }
+        Ok(())
+    }
+
+    /// The scaled RMS norm of `err`. A component whose scale is zero (atol = 0 at a state of exactly
+    /// zero) counts as zero error if its error is zero and as infinite otherwise, never as 0/0.
     fn norm(&self, err: &[f64], x: &[f64], xn: &[f64]) -> f64 {
         let n = err.len();
         let s: f64 = (0..n)
             .map(|i| {
                 let sc = self.atol.get(i) + self.rtol.get(i) * x[i].abs().max(xn[i].abs());
-                let r = err[i] / sc;
+                let r = if sc == 0.0 { if err[i] == 0.0 { 0.0 } else { f64::INFINITY } } else { err[i] / sc };
                 r * r
             })
             .sum();
         (s / n.max(1) as f64).sqrt()
+    }
+
+    /// Why a step's error norm could not be accepted, when the reason is not the step size: a stage
+    /// that left the finite numbers, or a component with no tolerance to spare.
+    fn rejection_cause(
+        &self,
+        names: &[String],
+        t: f64,
+        k: &[Vec<f64>],
+        x: &[f64],
+        xn: &[f64],
+        err: &[f64],
+    ) -> Option<Error> {
+        for ks in k {
+            if let Some(i) = ks.iter().position(|v| !v.is_finite()) {
+                return Some(Error::NonFiniteDerivative { name: names[i].clone(), t, value: ks[i] });
+            }
+        }
+        if let Some(e) = non_finite(names, xn) {
+            return Some(e);
+        }
+        (0..x.len())
+            .find(|&i| self.atol.get(i) + self.rtol.get(i) * x[i].abs().max(xn[i].abs()) == 0.0 && err[i] != 0.0)
+            .map(|i| Error::InvalidOption {
+                what: format!("atol = 0 for `{}`, which is exactly 0 here: give it an absolute tolerance", names[i]),
+            })
     }
 
     /// Integrates from `(t0, x0)` to `t1 > t0`, recording as `output` asks and watching `events`.
@@ -164,7 +226,9 @@ impl DormandPrince {
                     Err(Error::InvalidOption { what: format!("final time {t1} (must be after t0 = {t0})") })
                 }
             })
-            .and_then(|_| output.check(t0, t1));
+            .and_then(|_| self.check_settings(n, &sys.state_names()))
+            .and_then(|_| output.check(t0, t1))
+            .and_then(|_| check_events(events));
         if let Err(e) = pre {
             return Err(refuse(e, t0, x0, n, traj));
         }
@@ -176,6 +240,10 @@ impl DormandPrince {
         let mut next_time = output.record_start(&mut traj, t0, &x);
         let mut t = t0;
         if let Err(e) = sys.rhs(t, &x, &mut k[0]) {
+            return Err(fail(e, t, &x, traj));
+        }
+        if let Some(i) = k[0].iter().position(|v| !v.is_finite()) {
+            let e = Error::NonFiniteDerivative { name: traj.state_names()[i].clone(), t, value: k[0][i] };
             return Err(fail(e, t, &x, traj));
         }
         let mut evals = 1usize;
@@ -210,13 +278,26 @@ impl DormandPrince {
         let mut rejected = false;
         let (mut steps, mut accepted, mut rejects) = (0usize, 0usize, 0usize);
         let need_dense = !times.is_empty() || !events.is_empty();
+        let mut cause: Option<Error> = None;
         while t < t1 {
             if steps >= self.max_steps {
                 let e = Error::TooManySteps { t, steps: self.max_steps };
                 return Err(fail(e, t, &x, traj));
             }
             if h < 10.0 * f64::EPSILON * t.abs().max(1e-300) || !h.is_finite() {
-                return Err(fail(Error::StepSizeUnderflow { t, h }, t, &x, traj));
+                // Name the real cause when the steps were refused for something smaller steps cannot mend.
+                let zero_scale =
+                    (0..n).find(|&i| self.atol.get(i) + self.rtol.get(i) * x[i].abs() == 0.0 && k[0][i] != 0.0);
+                let e = cause.take().or_else(|| {
+                    zero_scale.map(|i| Error::InvalidOption {
+                        what: format!(
+                            "atol = 0 for `{}`, which is exactly 0 here: give it an absolute tolerance",
+                            traj.state_names()[i]
+                        ),
+                    })
+                });
+                let e = e.unwrap_or(Error::StepSizeUnderflow { t, h });
+                return Err(fail(e, t, &x, traj));
             }
             let last = t + h >= t1;
             if last {
@@ -281,17 +362,18 @@ impl DormandPrince {
                     let g1 = (ev.g)(tn, &xn);
                     if ev.crossed(g_prev[ke], g1) {
                         let g0 = g_prev[ke];
-                        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                        while (hi - lo) * h > ev.tolerance.max(f64::EPSILON * tn.abs()) {
-                            let mid = 0.5 * (lo + hi);
-                            interp(mid, &mut dense, &rcont);
-                            let gm = (ev.g)(t + mid * h, &dense);
-                            if ev.crossed(g0, gm) {
-                                hi = mid;
-                            } else {
-                                lo = mid;
-                            }
-                        }
+                        let tol = ev.tolerance.max(f64::EPSILON * tn.abs());
+                        let hi = bisect(
+                            0.0,
+                            1.0,
+                            |lo, hi| (hi - lo) * h > tol,
+                            |mid| {
+                                interp(mid, &mut dense, &rcont);
+                                let gm = (ev.g)(t + mid * h, &dense);
+                                Ok(ev.crossed(g0, gm))
+                            },
+                        )
+                        .unwrap_or(1.0);
                         let te = t + hi * h;
                         traj.record_event(ke, te);
                         if hit.is_none_or(|(_, s)| te < s) {
@@ -305,17 +387,17 @@ impl DormandPrince {
                 while next_time < times.len() && times[next_time] <= horizon {
                     let tt = times[next_time];
                     if tt == tn {
-                        traj.push(tn, &xn);
+                        traj.record(tn, &xn);
                     } else {
                         interp((tt - t) / h, &mut dense, &rcont);
-                        traj.push(tt, &dense);
+                        traj.record(tt, &dense);
                     }
                     next_time += 1;
                 }
                 if let Some((ke, te)) = stop_at {
                     interp((te - t) / h, &mut dense, &rcont);
                     traj.retain_events_before(te);
-                    traj.push(te, &dense);
+                    traj.record(te, &dense);
                     traj.set_stop(Stop::Event { index: ke, t: te });
                     traj.set_stats(accepted, rejects, evals);
                     return Ok(traj);
@@ -324,7 +406,7 @@ impl DormandPrince {
                 std::mem::swap(&mut x, &mut xn);
                 k.swap(0, 6);
                 if every > 0 && (accepted % every == 0 || last) {
-                    traj.push(t, &x);
+                    traj.record(t, &x);
                 }
                 let fac = e.max(1e-10).powf(-alpha) * err_prev.powf(self.beta);
                 let mut h_new = h * (self.safety * fac).clamp(self.factors.0, self.factors.1);
@@ -335,6 +417,8 @@ impl DormandPrince {
                 rejected = false;
                 h = h_new.min(self.h_max);
             } else {
+                cause =
+                    if e.is_finite() { None } else { self.rejection_cause(traj.state_names(), t, &k, &x, &xn, &err) };
                 rejects += 1;
                 let fac = if e.is_finite() { (self.safety * e.powf(-0.2)).max(self.factors.0) } else { 0.1 };
                 h *= fac;

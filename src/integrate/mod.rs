@@ -21,7 +21,7 @@
 //!     Ok(())
 //! });
 //! let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0, 0.0], 1e-3, 1000, &Output::every(100), &mut [])?;
-//! let last = traj.state(traj.len() - 1);
+//! let (_, last) = traj.last().expect("a finished run has samples");
 //! assert!((last[0] - 1f64.cos()).abs() < 1e-12);
 //! # Ok::<(), Box<symdyn::integrate::SimulationFailure>>(())
 //! ```

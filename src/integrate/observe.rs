@@ -79,6 +79,18 @@ impl<'a> Event<'a> {
         self.direction = d;
         self
     }
+    /// A tolerance that bisection can work to: finite and not negative (zero asks for the time to the
+    /// resolution of the numbers).
+    pub(crate) fn check(&self, index: usize) -> Result<(), Error> {
+        if self.tolerance.is_finite() && self.tolerance >= 0.0 {
+            Ok(())
+        } else {
+            Err(Error::InvalidOption {
+                what: format!("event {index}: tolerance {} (must be finite and not negative)", self.tolerance),
+            })
+        }
+    }
+
     pub(crate) fn crossed(&self, before: f64, after: f64) -> bool {
         match self.direction {
             Direction::Rising => before < 0.0 && after >= 0.0,
@@ -148,11 +160,11 @@ impl Output {
     pub(crate) fn record_start(&self, traj: &mut Trajectory, t0: f64, x0: &[f64]) -> usize {
         let (every, times) = self.split();
         if every > 0 {
-            traj.push(t0, x0);
+            traj.record(t0, x0);
         }
         let mut next = 0;
         while next < times.len() && times[next] == t0 {
-            traj.push(t0, x0);
+            traj.record(t0, x0);
             next += 1;
         }
         next
@@ -165,6 +177,35 @@ pub(crate) fn refuse(error: Error, t0: f64, x0: &[f64], n: usize, trajectory: Tr
     Box::new(SimulationFailure { error, t: t0, state, trajectory })
 }
 
+/// Checks every event's settings.
+pub(crate) fn check_events(events: &[Event<'_>]) -> Result<(), Error> {
+    events.iter().enumerate().try_for_each(|(i, e)| e.check(i))
+}
+
+/// Bisects `[lo, hi]` (a sign change of `crossed_at` between them) until it is narrower than `width`
+/// or the midpoint no longer differs from an end (the resolution of the numbers): always finite, even
+/// for a zero tolerance at t = 0. Returns the upper end, the first point known to be past the crossing.
+pub(crate) fn bisect(
+    mut lo: f64,
+    mut hi: f64,
+    width: impl Fn(f64, f64) -> bool,
+    mut crossed_at: impl FnMut(f64) -> Result<bool, Error>,
+) -> Result<f64, Error> {
+    // 2100 halvings take any pair of doubles to adjacent ones; the midpoint test stops sooner.
+    for _ in 0..2100 {
+        let mid = 0.5 * (lo + hi);
+        if !width(lo, hi) || mid <= lo.min(hi) || mid >= lo.max(hi) {
+            break;
+        }
+        if crossed_at(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(hi)
+}
+
 /// A step that left the finite numbers: the error naming the first such component.
 pub(crate) fn non_finite(names: &[String], xn: &[f64]) -> Option<Error> {
     let i = xn.iter().position(|v| !v.is_finite())?;
@@ -174,7 +215,7 @@ pub(crate) fn non_finite(names: &[String], xn: &[f64]) -> Option<Error> {
 /// Builds the boxed failure, recording the last good state in the trajectory if it is not there yet.
 pub(crate) fn fail(error: Error, t: f64, x: &[f64], mut trajectory: Trajectory) -> Box<SimulationFailure> {
     if trajectory.last().map(|(tl, _)| tl) != Some(t) {
-        trajectory.push(t, x);
+        trajectory.record(t, x);
     }
     Box::new(SimulationFailure { error, t, state: x.to_vec(), trajectory })
 }

@@ -1,6 +1,6 @@
 //! Fixed-step explicit Runge-Kutta methods from their Butcher tableau.
 
-use super::observe::{Event, Output, Stop, fail, non_finite, refuse};
+use super::observe::{Event, Output, Stop, bisect, check_events, fail, non_finite, refuse};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -25,6 +25,94 @@ pub struct ExplicitRk {
     a: Vec<(usize, usize, f64)>,
     b: Vec<f64>,
     order: usize,
+}
+
+/// Rows reserved for a trajectory up front: enough for most runs, and never the whole of a run of
+/// 10^12 steps (the trajectory grows as steps are taken).
+fn reservation(rows: usize) -> usize {
+    rows.saturating_add(2).min(1 << 16)
+}
+
+/// Refuses a step that the times of the run cannot resolve: at `t0 = 1e17` a step of 1 leaves `t`
+/// unchanged, so samples would repeat times while the state moved on. The spacing of doubles at the
+/// run's largest time must be at most a thousandth of the step (samples then keep distinct times,
+/// each within half a thousandth of a step of the exact one).
+fn time_resolution(t0: f64, h: f64, steps: usize) -> Result<(), Error> {
+    let t_end = t0 + h * steps as f64;
+    let biggest = t0.abs().max(t_end.abs());
+    let spacing = biggest * f64::EPSILON;
+    if !t_end.is_finite() || spacing > 1e-3 * h.abs() {
+        return Err(Error::InvalidOption {
+            what: format!(
+                "step size {h} from t0 = {t0} over {steps} steps: times near {biggest:e} are spaced {spacing:e} apart, \
+                 too coarse to resolve the step (shift the time origin)"
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The highest claimed order whose conditions [`ExplicitRk::new`] verifies (1,205 rooted trees).
+const MAX_CHECKED_ORDER: usize = 10;
+
+/// The first order condition of a tableau that fails, up to `order`: for every rooted tree `τ` with
+/// at most `order` nodes, `bᵀ Φ(τ) = 1/γ(τ)`, where `Φ(leaf) = 1`, `Φ([τ₁..τₘ]) = Π (A Φ(τⱼ))`
+/// elementwise, and `γ(τ) = |τ| Π γ(τⱼ)` (Butcher's conditions). Trees are built order by order as
+/// multisets of smaller ones. Returns the order and the tree in bracket notation.
+fn first_failed_order_condition(a: &[Vec<f64>], b: &[f64], order: usize) -> Option<(usize, String)> {
+    struct Tree {
+        size: usize,
+        phi: Vec<f64>,
+        gamma: f64,
+        text: String,
+    }
+    let s = b.len();
+    let a_times = |v: &[f64]| -> Vec<f64> { (0..s).map(|i| a[i].iter().zip(v).map(|(x, y)| x * y).sum()).collect() };
+    let mut trees: Vec<Tree> = vec![Tree { size: 1, phi: vec![1.0; s], gamma: 1.0, text: "•".into() }];
+    let mut a_phi: Vec<Vec<f64>> = vec![a_times(&trees[0].phi)];
+    let check = |t: &Tree| {
+        let lhs: f64 = b.iter().zip(&t.phi).map(|(x, y)| x * y).sum();
+        (lhs - 1.0 / t.gamma).abs() <= 1e-10 * (1.0 + 1.0 / t.gamma)
+    };
+    if !check(&trees[0]) {
+        return Some((1, trees[0].text.clone()));
+    }
+    for size in 2..=order {
+        // Children multisets: non-increasing tree indices whose sizes sum to size - 1.
+        let mut found: Vec<Tree> = Vec::new();
+        let mut stack: Vec<(Vec<usize>, usize)> = vec![(Vec::new(), 0)];
+        while let Some((kids, total)) = stack.pop() {
+            if total == size - 1 {
+                let mut phi = vec![1.0; s];
+                let mut gamma = size as f64;
+                for &k in &kids {
+                    for i in 0..s {
+                        phi[i] *= a_phi[k][i];
+                    }
+                    gamma *= trees[k].gamma;
+                }
+                let text = format!("[{}]", kids.iter().map(|&k| trees[k].text.as_str()).collect::<Vec<_>>().join(","));
+                found.push(Tree { size, phi, gamma, text });
+                continue;
+            }
+            let max_index = kids.last().copied().unwrap_or(trees.len() - 1);
+            for k in 0..=max_index {
+                if total + trees[k].size < size {
+                    let mut next = kids.clone();
+                    next.push(k);
+                    stack.push((next, total + trees[k].size));
+                }
+            }
+        }
+        if let Some(t) = found.iter().find(|t| !check(t)) {
+            return Some((size, t.text.clone()));
+        }
+        for t in found {
+            a_phi.push(a_times(&t.phi));
+            trees.push(t);
+        }
+    }
+    None
 }
 
 /// The most stages of a method the fixed-size path takes.
@@ -64,6 +152,19 @@ impl ExplicitRk {
         }
         if c.iter().chain(&b).any(|v| !v.is_finite()) || (b.iter().sum::<f64>() - 1.0).abs() > 1e-12 {
             return bad("weights must be finite and sum to 1".into());
+        }
+        // Each node is its row's sum (the stages are then evaluated at the times they approximate).
+        for (i, row) in a.iter().enumerate() {
+            let sum: f64 = row.iter().sum();
+            if (sum - c[i]).abs() > 1e-12 * (1.0 + c[i].abs()) {
+                return bad(format!("c[{i}] = {} but row {i} of A sums to {sum}", c[i]));
+            }
+        }
+        if order == 0 || order > MAX_CHECKED_ORDER {
+            return bad(format!("claimed order {order} (orders 1 to {MAX_CHECKED_ORDER} are checked)"));
+        }
+        if let Some((p, tree)) = first_failed_order_condition(&a, &b, order) {
+            return bad(format!("claimed order {order}, but the order-{p} condition of tree {tree} fails"));
         }
         Ok(ExplicitRk { name: name.to_string(), c, a: nz, b, order })
     }
@@ -208,12 +309,12 @@ impl ExplicitRk {
         let mut x: [f64; N] = x0.try_into().expect("the dimension was checked");
         let mut xn = [0.0; N];
         let mut k = [[0.0; N]; MAX_FIXED_STAGES];
-        traj.reserve(steps / every + 2);
-        traj.push(t0, &x);
+        traj.reserve(reservation(steps / every));
+        traj.record(t0, &x);
         for step in 0..steps {
             let t = t0 + h * step as f64;
             let t1 = t0 + h * (step + 1) as f64;
-            if let Err(e) = self.step_fixed(sys, t, &x, t1 - t, &mut k, &mut xn) {
+            if let Err(e) = self.step_fixed(sys, t, &x, h, &mut k, &mut xn) {
                 return Err(fail(e, t, &x, traj));
             }
             if let Some(e) = non_finite(traj.state_names(), &xn) {
@@ -224,7 +325,7 @@ impl ExplicitRk {
             }
             x = xn;
             if (step + 1) % every == 0 || step + 1 == steps {
-                traj.push(t1, &x);
+                traj.record(t1, &x);
             }
         }
         traj.set_stop(Stop::Finished);
@@ -259,7 +360,9 @@ impl ExplicitRk {
                     Err(Error::InvalidOption { what: format!("step size {h}") })
                 }
             })
-            .and_then(|_| output.check(t0, t0 + h * steps as f64));
+            .and_then(|_| time_resolution(t0, h, steps))
+            .and_then(|_| output.check(t0, t0 + h * steps as f64))
+            .and_then(|_| check_events(events));
         if let Err(e) = pre {
             return Err(refuse(e, t0, x0, n, traj));
         }
@@ -280,13 +383,13 @@ impl ExplicitRk {
         }
         let mut st = Stages { k: vec![0.0; n * self.b.len()], y: vec![0.0; n] };
         let (mut x, mut xn, mut part) = (x0.to_vec(), vec![0.0; n], vec![0.0; n]);
-        traj.reserve(steps.checked_div(every).map(|k| k + 2).unwrap_or(times.len()));
+        traj.reserve(reservation(steps.checked_div(every).unwrap_or(times.len())));
         let mut next_time = output.record_start(&mut traj, t0, &x);
         let mut g_prev: Vec<f64> = events.iter_mut().map(|e| (e.g)(t0, &x)).collect();
         for step in 0..steps {
             let t = t0 + h * step as f64;
             let t1 = t0 + h * (step + 1) as f64;
-            if let Err(e) = self.step(sys, t, &x, t1 - t, &mut st, &mut xn) {
+            if let Err(e) = self.step(sys, t, &x, h, &mut st, &mut xn) {
                 return Err(fail(e, t, &x, traj));
             }
             if let Some(e) = non_finite(traj.state_names(), &xn) {
@@ -300,20 +403,22 @@ impl ExplicitRk {
             for (k, ev) in events.iter_mut().enumerate() {
                 let g1 = (ev.g)(t1, &xn);
                 if ev.crossed(g_prev[k], g1) {
-                    let (mut lo, mut hi) = (0.0, t1 - t);
                     let g0 = g_prev[k];
-                    while (hi - lo).abs() > ev.tolerance.max(f64::EPSILON * t1.abs()) {
-                        let mid = 0.5 * (lo + hi);
-                        if let Err(e) = self.step(sys, t, &x, mid, &mut st, &mut part) {
-                            return Err(fail(e, t, &x, traj));
-                        }
-                        let gm = (ev.g)(t + mid, &part);
-                        if ev.crossed(g0, gm) {
-                            hi = mid;
-                        } else {
-                            lo = mid;
-                        }
-                    }
+                    let tol = ev.tolerance.max(f64::EPSILON * t1.abs());
+                    let located = bisect(
+                        0.0,
+                        h,
+                        |lo, hi| (hi - lo).abs() > tol,
+                        |mid| {
+                            self.step(sys, t, &x, mid, &mut st, &mut part)?;
+                            let gm = (ev.g)(t + mid, &part);
+                            Ok(ev.crossed(g0, gm))
+                        },
+                    );
+                    let hi = match located {
+                        Ok(hi) => hi,
+                        Err(e) => return Err(fail(e, t, &x, traj)),
+                    };
                     if hit.is_none_or(|(_, s)| hi < s) {
                         hit = Some((k, hi));
                     }
@@ -328,27 +433,27 @@ impl ExplicitRk {
                     return Err(fail(e, t, &x, traj));
                 }
                 traj.retain_events_before(t + s);
-                traj.push(t + s, &part);
+                traj.record(t + s, &part);
                 traj.set_stop(Stop::Event { index: k, t: t + s });
                 return Ok(traj);
             }
-            while next_time < times.len() && times[next_time] <= t1 && (t1 - t) > 0.0
-                || next_time < times.len() && times[next_time] >= t1 && (t1 - t) < 0.0
+            while next_time < times.len() && times[next_time] <= t1 && h > 0.0
+                || next_time < times.len() && times[next_time] >= t1 && h < 0.0
             {
                 let s = times[next_time] - t;
-                if s == t1 - t {
-                    traj.push(t1, &xn);
+                if times[next_time] == t1 {
+                    traj.record(t1, &xn);
                 } else {
                     if let Err(e) = self.step(sys, t, &x, s, &mut st, &mut part) {
                         return Err(fail(e, t, &x, traj));
                     }
-                    traj.push(times[next_time], &part);
+                    traj.record(times[next_time], &part);
                 }
                 next_time += 1;
             }
             std::mem::swap(&mut x, &mut xn);
             if every > 0 && ((step + 1) % every == 0 || step + 1 == steps) {
-                traj.push(t1, &x);
+                traj.record(t1, &x);
             }
         }
         traj.set_stop(Stop::Finished);

@@ -59,8 +59,25 @@ impl Trajectory {
         self.x.reserve(n * self.names.len());
     }
     /// Appends a sample.
-    pub fn push(&mut self, t: f64, x: &[f64]) {
-        debug_assert_eq!(x.len(), self.names.len());
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] for a state of another length than the names (it would shift every
+    /// later row).
+    pub fn push(&mut self, t: f64, x: &[f64]) -> Result<(), Error> {
+        if x.len() != self.names.len() {
+            return Err(Error::LengthMismatch { what: "trajectory row", expected: self.names.len(), got: x.len() });
+        }
+        if !self.extra.is_empty() {
+            return Err(Error::InvalidOption {
+                what: "a row pushed after extra columns were added (they would lose a value)".into(),
+            });
+        }
+        self.record(t, x);
+        Ok(())
+    }
+    /// Appends a sample whose length the caller guarantees (the integrators, from the system's `dim`).
+    pub(crate) fn record(&mut self, t: f64, x: &[f64]) {
+        assert_eq!(x.len(), self.names.len(), "an integrator's state has the system's dimension");
         self.t.push(t);
         self.x.extend_from_slice(x);
     }
@@ -80,14 +97,21 @@ impl Trajectory {
     pub fn times(&self) -> &[f64] {
         &self.t
     }
-    /// Sample `i`'s state.
-    pub fn state(&self, i: usize) -> &[f64] {
+    /// Sample `i`'s state; `None` past the last sample (like `slice::get`).
+    pub fn state(&self, i: usize) -> Option<&[f64]> {
+        (i < self.len()).then(|| self.row(i))
+    }
+    /// Every sample as `(t, state)`, in order.
+    pub fn samples(&self) -> impl ExactSizeIterator<Item = (f64, &[f64])> + '_ {
+        (0..self.len()).map(|i| (self.t[i], self.row(i)))
+    }
+    fn row(&self, i: usize) -> &[f64] {
         let n = self.names.len();
         &self.x[i * n..(i + 1) * n]
     }
     /// The last state, if any.
     pub fn last(&self) -> Option<(f64, &[f64])> {
-        (!self.is_empty()).then(|| (self.t[self.len() - 1], self.state(self.len() - 1)))
+        (!self.is_empty()).then(|| (self.t[self.len() - 1], self.row(self.len() - 1)))
     }
     /// Adds a named column with one value per sample.
     ///
@@ -120,7 +144,7 @@ impl Trajectory {
             return Ok(self.t.clone());
         }
         if let Some(k) = self.names.iter().position(|n| n == name) {
-            return Ok((0..self.len()).map(|i| self.state(i)[k]).collect());
+            return Ok((0..self.len()).map(|i| self.row(i)[k]).collect());
         }
         self.extra
             .iter()
@@ -142,7 +166,7 @@ impl Trajectory {
         for i in 0..self.len() {
             line.clear();
             line.push_str(&self.t[i].to_string());
-            for v in self.state(i).iter().chain(self.extra.iter().map(|(_, c)| &c[i])) {
+            for v in self.row(i).iter().chain(self.extra.iter().map(|(_, c)| &c[i])) {
                 line.push(',');
                 line.push_str(&v.to_string());
             }
@@ -162,7 +186,7 @@ impl Trajectory {
             Some(l) => split(&l.map_err(|e| Error::Io { reason: e.to_string() })?, 1)?,
             None => return Err(Error::Parse { line: 1, reason: "no header row".into() }),
         };
-        if header.first().map(String::as_str) != Some("t") || header.len() < 1 + n_states {
+        if header.first().map(String::as_str) != Some("t") || n_states >= header.len() {
             return Err(Error::Parse { line: 1, reason: format!("expected `t` and {n_states} state columns") });
         }
         let mut tr = Trajectory::new(header[1..1 + n_states].to_vec());
@@ -187,7 +211,7 @@ impl Trajectory {
                 })
                 .collect();
             let nums = nums?;
-            tr.push(nums[0], &nums[1..1 + n_states]);
+            tr.record(nums[0], &nums[1..1 + n_states]);
             for (c, v) in extra.iter_mut().zip(&nums[1 + n_states..]) {
                 c.1.push(*v);
             }
@@ -232,8 +256,8 @@ mod tests {
     #[test]
     fn csv_round_trips_exactly_with_awkward_names() {
         let mut tr = Trajectory::new(vec!["x".into(), "theta'".into(), "a,b".into(), "say \"hi\"".into()]);
-        tr.push(0.0, &[1.0, -2.5e-300, std::f64::consts::PI, 1.0 / 3.0]);
-        tr.push(1e-3, &[f64::MAX, f64::MIN_POSITIVE, -0.0, 123456789.12345679]);
+        tr.push(0.0, &[1.0, -2.5e-300, std::f64::consts::PI, 1.0 / 3.0]).unwrap();
+        tr.push(1e-3, &[f64::MAX, f64::MIN_POSITIVE, -0.0, 123456789.12345679]).unwrap();
         tr.add_column("energy", vec![0.1, 0.2]).unwrap();
         let mut buf = Vec::new();
         tr.write_csv(&mut buf).unwrap();
@@ -246,8 +270,8 @@ mod tests {
     #[test]
     fn columns_and_their_errors() {
         let mut tr = Trajectory::new(vec!["x".into()]);
-        tr.push(0.0, &[1.0]);
-        tr.push(0.5, &[2.0]);
+        tr.push(0.0, &[1.0]).unwrap();
+        tr.push(0.5, &[2.0]).unwrap();
         assert_eq!(tr.column("x").unwrap(), vec![1.0, 2.0]);
         assert_eq!(tr.column("t").unwrap(), vec![0.0, 0.5]);
         assert!(matches!(tr.column("y"), Err(Error::UnboundSymbol { .. })));

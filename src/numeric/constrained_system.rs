@@ -80,7 +80,7 @@ impl<'a> ConstrainedSystem<'a> {
     /// A trajectory of another dimension.
     pub fn residuals_along(&self, traj: &Trajectory) -> Result<Vec<Residuals>, Error> {
         let mut ws = self.rhs.workspace();
-        (0..traj.len()).map(|k| self.rhs.residuals_in(&mut ws, traj.times()[k], traj.state(k), self.params)).collect()
+        traj.samples().map(|(t, x)| self.rhs.residuals_in(&mut ws, t, x, self.params)).collect()
     }
 }
 

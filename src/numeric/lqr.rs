@@ -78,7 +78,7 @@ fn lyapunov(acl: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
         let Some(dx) = lyapunov_sign(acl, &r) else { break };
         let next = &x + dx;
         let next_res = frob(&(acl.transpose() * &next + &next * acl + c));
-        if !(next_res < res) {
+        if next_res.is_nan() || next_res >= res {
             break;
         }
         (x, res) = (next, next_res);
@@ -265,7 +265,7 @@ pub fn lqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64
         let Ok((p2, _)) = riccati(&a2, &b2, &q2, r, &rinv) else { break };
         let back = DMatrix::from_fn(n, n, |i, j| p2[(i, j)] / (t[i] * t[j]));
         let res = riccati_residual(a, &g, q, &back);
-        if !(res < best) {
+        if res.is_nan() || res >= best {
             break;
         }
         (p, best) = (back, res);

@@ -143,11 +143,6 @@ impl Energy {
     ) -> Result<Vec<f64>, Error> {
         let mut ws = self.tape.workspace();
         let mut input = Vec::with_capacity(self.layout.n_compiled_inputs());
-        (0..traj.len())
-            .map(|i| {
-                let (t, x) = (traj.times()[i], traj.state(i));
-                self.eval(&mut ws, &mut input, t, x, &inputs(t, x), p)
-            })
-            .collect()
+        traj.samples().map(|(t, x)| self.eval(&mut ws, &mut input, t, x, &inputs(t, x), p)).collect()
     }
 }
