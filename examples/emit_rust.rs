@@ -22,7 +22,7 @@ fn source(model: &str, links: usize) -> Result<String, symdyn::Error> {
         "cart_pole" => kane(&models::cart_pole().model)?,
         _ => kane(&models::n_pendulum_cart(links.max(1)).model)?,
     };
-    Ok(StateDerivative::new(&eom)?.emit_rust("rhs"))
+    StateDerivative::new(&eom)?.emit_rust("rhs")
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

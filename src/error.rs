@@ -215,6 +215,21 @@ pub enum Error {
     /// Values bound for one layout were passed to a function compiled with another.
     #[error("the parameters were bound for a different layout: bind them with this function's layout")]
     LayoutMismatch,
+    /// A symbol's name cannot be printed or read back unambiguously.
+    #[error("the name `{name}` cannot be used: {why}")]
+    InvalidName {
+        /// The name, escaped.
+        name: String,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// A workspace made by another compiled function was passed: its slots hold the other function's
+    /// constants, so the answer would be the other's.
+    #[error("this workspace was made by another {what}: make one with this {what}'s `workspace()`")]
+    ForeignWorkspace {
+        /// The kind of compiled function.
+        what: &'static str,
+    },
     /// A state component is NaN or infinite.
     #[error("state `{name}` is not finite ({value})")]
     NonFiniteState {
@@ -232,6 +247,16 @@ pub enum Error {
         t: f64,
         /// The value.
         value: f64,
+    },
+    /// Nothing of the kind asked for has that name (a layout's state, a trajectory's column).
+    #[error("no {what} is named `{name}` (the names: {known})")]
+    UnknownName {
+        /// What was looked up: "state", "column".
+        what: &'static str,
+        /// The name asked for.
+        name: String,
+        /// The names there are.
+        known: String,
     },
     /// The mass matrix is singular (a zero or negative pivot) at a state.
     #[error("the mass matrix is singular at {state}")]

@@ -138,7 +138,7 @@ fn bad_states_and_lengths_are_refused() {
     let disc = rolling_disc();
     let other = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let e = rhs.eval(&mut other.workspace(), 0.0, &[1.0; 6], &[], &p, &mut dx).unwrap_err();
-    assert!(matches!(e, Error::LengthMismatch { .. }), "{e}");
+    assert!(matches!(e, Error::ForeignWorkspace { .. }), "{e}");
 }
 
 #[test]

@@ -183,6 +183,6 @@ fn compiling_is_deterministic() {
         let a = StateDerivative::new(&eom).unwrap();
         let b = StateDerivative::new(&eom).unwrap();
         assert_eq!(a.tape().instructions(), b.tape().instructions(), "n = {n}");
-        assert_eq!(a.emit_rust("f"), b.emit_rust("f"), "n = {n}");
+        assert_eq!(a.emit_rust("f").unwrap(), b.emit_rust("f").unwrap(), "n = {n}");
     }
 }

@@ -50,7 +50,7 @@ fn generated_files_are_current() {
         "n_pendulum_cart_10",
         "n_pendulum_cart_20",
     ] {
-        let src = rhs_of(name).emit_rust("rhs");
+        let src = rhs_of(name).emit_rust("rhs").unwrap();
         let path = dir.join(format!("{name}.rs"));
         let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
         assert!(

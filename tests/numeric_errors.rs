@@ -213,10 +213,7 @@ fn compiling_with_a_leaf_outside_the_layout() {
         Error::LengthMismatch { what: "tape outputs", expected: 1, got: 2 }
     );
     let other = Tape::compile(&[x.expr().sin() + 1], &[x.expr()]).unwrap();
-    assert!(matches!(
-        other.eval(&mut ws, &[1.0], &mut [0.0]),
-        Err(Error::LengthMismatch { what: "tape workspace", .. })
-    ));
+    assert!(matches!(other.eval(&mut ws, &[1.0], &mut [0.0]), Err(Error::ForeignWorkspace { what: "tape" })));
 }
 
 #[test]
@@ -250,7 +247,7 @@ fn layout_orders_are_chosen_explicitly() {
     b.eval(&mut b.workspace(), 0.0, &x, &[], &bind(&re), &mut db).unwrap();
     assert_eq!(da, db);
     assert_eq!(layout.state_index("q2'").unwrap(), 3);
-    assert!(matches!(layout.state_index("nope"), Err(Error::UnboundSymbol { .. })));
+    assert!(matches!(layout.state_index("nope"), Err(Error::UnknownName { what: "state", .. })));
 }
 
 #[test]
@@ -262,8 +259,43 @@ fn a_workspace_of_another_function_is_refused() {
     let mut foreign = other.workspace();
     assert!(matches!(
         rhs.eval(&mut foreign, 0.0, &[0.0; 4], &[0.0], &p, &mut [0.0; 4]),
-        Err(Error::LengthMismatch { what: "workspace (made by another function)", .. })
+        Err(Error::ForeignWorkspace { what: "state derivative" })
     ));
+}
+
+/// Regression: `2x + 1` evaluated in the workspace of `3x + 5` (same size) gave 35, with the other
+/// tape's constants; the same for state derivatives of one model compiled twice and for projection.
+#[test]
+fn a_workspace_of_the_same_size_from_another_function_is_refused() {
+    let x = symdyn::symbolic::Symbol::coordinate("x").expr();
+    let (a, b) = (
+        Tape::compile(&[&x * 2 + 1], std::slice::from_ref(&x)).unwrap(),
+        Tape::compile(&[&x * 3 + 5], std::slice::from_ref(&x)).unwrap(),
+    );
+    let mut wb = b.workspace::<f64>();
+    let mut out = [0.0];
+    assert_eq!(a.eval(&mut wb, &[10.0], &mut out), Err(Error::ForeignWorkspace { what: "tape" }));
+    // A clone is the same program with the same constants: its workspaces serve both.
+    let mut wa = a.clone().workspace::<f64>();
+    a.eval(&mut wa, &[10.0], &mut out).unwrap();
+    assert_eq!(out, [21.0]);
+    let (cp, rhs) = cart_pole_rhs();
+    let twin = StateDerivative::new(&kane(&cp.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
+    let mut w = twin.workspace();
+    assert!(matches!(rhs.eval(&mut w, 0.0, &[0.0; 4], &[0.0], &p, &mut [0.0; 4]), Err(Error::ForeignWorkspace { .. })));
+    let fb = symdyn::models::four_bar();
+    let eom = kane(&fb.model).unwrap();
+    let (c1, c2) = (
+        symdyn::numeric::ConstrainedStateDerivative::new(&eom).unwrap(),
+        symdyn::numeric::ConstrainedStateDerivative::new(&eom).unwrap(),
+    );
+    let pf = c1.layout().parameters_from(&fb.parameters()).unwrap();
+    let mut x0 = fb.initial_guess();
+    let mut w2 = c2.workspace();
+    assert!(matches!(c1.project(&mut w2, 0.0, &mut x0, &pf, 1e-12), Err(Error::ForeignWorkspace { .. })));
+    let mut dx = vec![0.0; x0.len()];
+    assert!(matches!(c1.eval(&mut w2, 0.0, &x0, &[], &pf, &mut dx), Err(Error::ForeignWorkspace { .. })));
 }
 
 #[test]

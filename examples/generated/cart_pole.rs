@@ -27,12 +27,12 @@ pub fn rhs(t: f64, x: &[f64; 4], r: &[f64; 1], p: &[f64; 5], dx: &mut [f64; 4]) 
         let v11: f64 = v1 * v10;
         let v12: f64 = p[0] + p[1];
         s[2] = v12;
-        let v13: f64 = 1.0 / v12;
+        let v13: f64 = 1.0f64 / v12;
         let v14: f64 = v11 * v13;
         let v15: f64 = v11 * v14;
         let v16: f64 = v9 - v15;
         s[3] = v16;
-        let v17: f64 = 1.0 / v16;
+        let v17: f64 = 1.0f64 / v16;
         let v18: f64 = v6 * v14;
         let v19: f64 = v3 - v18;
         let v20: f64 = v6 * v13;

@@ -361,6 +361,22 @@ impl ModelBuilder {
             }
             dep_q.push(i);
         }
+        // The configuration constraints must determine the dependent coordinates: their Jacobian in
+        // them regular at a generic configuration (a constraint without its dependent coordinate
+        // built, then failed at every state in the projection's Newton step).
+        let p = self.configuration.len();
+        if p > 0 {
+            let mut block = Vec::with_capacity(p * p);
+            for h in &self.configuration {
+                for &j in &dep_q {
+                    block.push(h.diff(&self.coordinates[j].expr())?);
+                }
+            }
+            if !super::constraints::generic_rank_full(&block, p) {
+                let names = dep_q.iter().map(|&j| self.coordinates[j].name().to_string()).collect::<Vec<_>>();
+                return Err(Error::DependentBlockSingular { what: "coordinates", names: names.join(", ") });
+            }
+        }
         let mut dep_u = Vec::new();
         for u in &self.dependent_speeds {
             let i = speeds.iter().position(|c| c == u).ok_or_else(|| Error::NotASpeed { name: u.to_string() })?;
@@ -424,6 +440,24 @@ fn check_time_functions(bodies: &[Body], leaves: &[Vec<Expr>], coords: &[Symbol]
     Ok(())
 }
 
+/// A symbol's name must print as one unambiguous token: not empty, no control characters (a newline
+/// would split a CSV header and the printed equations), and no trailing `'`, which is how time
+/// derivatives print (a coordinate `x'` beside `x` made the state names `x, x', x', x''`).
+fn check_name(name: &str) -> Result<(), Error> {
+    let why = if name.is_empty() {
+        "it is empty"
+    } else if name.chars().any(char::is_control) {
+        "it holds a control character (a newline, a tab)"
+    } else if name.ends_with('\'') {
+        "a trailing `'` marks a time derivative"
+    } else if name.chars().any(char::is_whitespace) {
+        "it holds white space"
+    } else {
+        return Ok(());
+    };
+    Err(Error::InvalidName { name: name.escape_debug().to_string(), why })
+}
+
 /// Two different symbols that print alike would be indistinguishable in printed equations and in
 /// binding by name: refused at build.
 fn check_names(m: &ModelBuilder, mut leaves: Vec<Expr>, speeds: &[Expr]) -> Result<(), Error> {
@@ -439,6 +473,7 @@ fn check_names(m: &ModelBuilder, mut leaves: Vec<Expr>, speeds: &[Expr]) -> Resu
     let mut by_name: std::collections::HashMap<String, u64> = std::collections::HashMap::new();
     for leaf in leaves {
         let (s, _) = leaf.as_symbol().expect("free symbols are leaves");
+        check_name(s.name())?;
         if let Some(id) = by_name.insert(s.name().to_string(), s.id())
             && id != s.id()
         {

@@ -138,7 +138,7 @@ impl Trajectory {
     /// One column by name (`t`, a state's name, or an extra column).
     ///
     /// # Errors
-    /// [`Error::UnboundSymbol`] when no column has that name.
+    /// [`Error::UnknownName`] when no column has that name.
     pub fn column(&self, name: &str) -> Result<Vec<f64>, Error> {
         if name == "t" {
             return Ok(self.t.clone());
@@ -146,11 +146,11 @@ impl Trajectory {
         if let Some(k) = self.names.iter().position(|n| n == name) {
             return Ok((0..self.len()).map(|i| self.row(i)[k]).collect());
         }
-        self.extra
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.clone())
-            .ok_or_else(|| Error::UnboundSymbol { name: name.to_string() })
+        self.extra.iter().find(|(n, _)| n == name).map(|(_, v)| v.clone()).ok_or_else(|| Error::UnknownName {
+            what: "column",
+            name: name.to_string(),
+            known: self.column_names().join(", "),
+        })
     }
 
     /// Writes CSV: a header row naming every column, then one row per sample. Numbers are written in the
@@ -181,9 +181,29 @@ impl Trajectory {
     /// # Errors
     /// [`Error::Io`]; [`Error::Parse`] naming the line of a malformed row or number.
     pub fn read_csv(r: impl BufRead, n_states: usize) -> Result<Trajectory, Error> {
-        let mut lines = r.lines();
-        let header = match lines.next() {
-            Some(l) => split(&l.map_err(|e| Error::Io { reason: e.to_string() })?, 1)?,
+        let mut lines = r.lines().enumerate();
+        // One record: a line, joined with the next ones while a quoted field is open (a name holding
+        // a newline is written quoted, across lines); with the number of its first line.
+        let mut next_record = || -> Option<Result<(usize, String), Error>> {
+            let (k, first) = lines.next()?;
+            let mut rec = match first {
+                Ok(l) => l,
+                Err(e) => return Some(Err(Error::Io { reason: e.to_string() })),
+            };
+            while rec.matches('"').count() % 2 == 1 {
+                match lines.next() {
+                    Some((_, Ok(l))) => {
+                        rec.push('\n');
+                        rec.push_str(&l);
+                    }
+                    Some((_, Err(e))) => return Some(Err(Error::Io { reason: e.to_string() })),
+                    None => break,
+                }
+            }
+            Some(Ok((k + 1, rec)))
+        };
+        let header = match next_record() {
+            Some(rec) => split(&rec?.1, 1)?,
             None => return Err(Error::Parse { line: 1, reason: "no header row".into() }),
         };
         if header.first().map(String::as_str) != Some("t") || n_states >= header.len() {
@@ -192,22 +212,23 @@ impl Trajectory {
         let mut tr = Trajectory::new(header[1..1 + n_states].to_vec());
         let mut extra: Vec<(String, Vec<f64>)> =
             header[1 + n_states..].iter().map(|n| (n.clone(), Vec::new())).collect();
-        for (k, line) in lines.enumerate() {
-            let line = line.map_err(|e| Error::Io { reason: e.to_string() })?;
+        while let Some(rec) = next_record() {
+            let (lineno, line) = rec?;
             if line.is_empty() {
                 continue;
             }
-            let fields = split(&line, k + 2)?;
+            let fields = split(&line, lineno)?;
             if fields.len() != header.len() {
                 return Err(Error::Parse {
-                    line: k + 2,
+                    line: lineno,
                     reason: format!("{} fields for {} columns", fields.len(), header.len()),
                 });
             }
             let nums: Result<Vec<f64>, Error> = fields
                 .iter()
                 .map(|f| {
-                    f.parse::<f64>().map_err(|_| Error::Parse { line: k + 2, reason: format!("`{f}` is not a number") })
+                    f.parse::<f64>()
+                        .map_err(|_| Error::Parse { line: lineno, reason: format!("`{f}` is not a number") })
                 })
                 .collect();
             let nums = nums?;
@@ -222,7 +243,7 @@ impl Trajectory {
 }
 
 fn quote(s: &str) -> String {
-    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+    if s.contains([',', '"', '\n', '\r']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
 }
 
 fn split(line: &str, lineno: usize) -> Result<Vec<String>, Error> {
@@ -274,7 +295,7 @@ mod tests {
         tr.push(0.5, &[2.0]).unwrap();
         assert_eq!(tr.column("x").unwrap(), vec![1.0, 2.0]);
         assert_eq!(tr.column("t").unwrap(), vec![0.0, 0.5]);
-        assert!(matches!(tr.column("y"), Err(Error::UnboundSymbol { .. })));
+        assert!(matches!(tr.column("y"), Err(Error::UnknownName { what: "column", .. })));
         assert!(matches!(tr.add_column("e", vec![1.0]), Err(Error::LengthMismatch { .. })));
         assert!(matches!(tr.add_column("x", vec![1.0, 2.0]), Err(Error::DefinedTwice { .. })));
         assert!(matches!(Trajectory::read_csv(&b"t,x\n0,zz\n"[..], 1), Err(Error::Parse { line: 2, .. })));

@@ -355,6 +355,9 @@ impl ConstrainedStateDerivative {
     }
 
     fn check_workspace<S>(&self, ws: &ConstrainedWorkspace<S>) -> Result<(), Error> {
+        if !ws.dynamics.belongs_to(&self.dynamics) || !ws.constraint.belongs_to(&self.constraint) {
+            return Err(Error::ForeignWorkspace { what: "constrained state derivative" });
+        }
         let want = self.dynamics.n_slots();
         if ws.dynamics.len() != want
             || ws.constraint.len() != self.constraint.n_slots()

@@ -74,7 +74,8 @@ impl ConstrainedStateDerivative {
             }
         }
         let all_names = l.state_names();
-        let names = states.iter().map(|&s| all_names[s].clone()).collect();
+        let names: Vec<String> = states.iter().map(|&s| all_names[s].clone()).collect();
+        super::linearize::check_finite_jacobians(&a, &b, &names, &l.describe_state(&x))?;
         Ok(ConstrainedLinearization { a, b, states, names, x0: x, xdot0 })
     }
 }

@@ -115,3 +115,35 @@ pub(crate) fn lower_direct(
     let outs: Vec<Val> = roots.iter().map(|r| val[&r.id()]).collect();
     Ok(b.finish(&outs))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::symbolic::Symbol;
+
+    /// `e`, a function of one symbol, at `x`.
+    fn value(e: &Expr, x: f64) -> f64 {
+        let tape = lower_direct(std::slice::from_ref(e), 1, &|_| Ok(0)).unwrap();
+        let mut ws = tape.workspace::<f64>();
+        let mut out = [0.0];
+        tape.eval(&mut ws, &[x], &mut out).unwrap();
+        out[0]
+    }
+
+    #[test]
+    fn integer_powers_beyond_i32_keep_their_exponent() {
+        let x = Symbol::coordinate("x").expr();
+        // Cast to i32, 4294967298 was 2 and 2147483648 was -2147483648.
+        assert_eq!(value(&x.powi(4_294_967_298), 0.5), 0.0);
+        assert_eq!(value(&x.powi(2_147_483_648), 0.5), 0.0);
+        assert_eq!(value(&x.powi(2_147_483_648), 2.0), f64::INFINITY);
+        assert_eq!(value(&x.powi(-2_147_483_649), 2.0), 0.0);
+        assert_eq!(value(&x.powi((1 << 62) + 1), -1.0), -1.0);
+        // The most negative exponent: its negation overflowed.
+        assert_eq!(value(&x.powi(i64::MIN), -1.0), 1.0);
+        assert_eq!(value(&x.powi(i64::MIN), 2.0), 0.0);
+        // Small ones as before.
+        assert_eq!(value(&x.powi(-3), 2.0), 0.125);
+        assert_eq!(value(&x.powi(5), 2.0), 32.0);
+    }
+}

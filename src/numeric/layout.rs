@@ -127,13 +127,13 @@ impl Layout {
     /// The index in the state of the entry printed `name`.
     ///
     /// # Errors
-    /// [`Error::UnboundSymbol`] when no state has that name, [`Error::AmbiguousName`] when two do.
+    /// [`Error::UnknownName`] when no state has that name, [`Error::AmbiguousName`] when two do.
     pub fn state_index(&self, name: &str) -> Result<usize, Error> {
-        let hits: Vec<usize> =
-            self.state_names().iter().enumerate().filter(|(_, n)| *n == name).map(|(i, _)| i).collect();
+        let names = self.state_names();
+        let hits: Vec<usize> = names.iter().enumerate().filter(|(_, n)| *n == name).map(|(i, _)| i).collect();
         match hits.as_slice() {
             [i] => Ok(*i),
-            [] => Err(Error::UnboundSymbol { name: name.to_string() }),
+            [] => Err(Error::UnknownName { what: "state", name: name.to_string(), known: names.join(", ") }),
             _ => Err(Error::AmbiguousName { name: name.to_string() }),
         }
     }

@@ -70,14 +70,8 @@ impl<'a> Linearizer<'a> {
     pub fn linearize(&mut self, t: f64, x0: &[f64], r0: &[f64], p: &Parameters) -> Result<Linearization, Error> {
         let l = self.rhs.layout();
         let (ns, nr) = (l.n_states(), l.n_inputs());
-        l.check_state(x0)?;
-        if r0.len() != nr {
-            return Err(Error::LengthMismatch { what: "inputs", expected: nr, got: r0.len() });
-        }
-        if let Some(i) = r0.iter().position(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteValue { what: "inputs", index: i, value: r0[i] });
-        }
-        let pv = p.check(l)?;
+        // The checks `eval` makes (time included: t = NaN gave A full of NaN with `Ok`).
+        let pv = self.rhs.check_call(t, x0, r0, p, ns)?;
         for (slot, v) in self.input.iter_mut().zip(x0.iter().chain(r0).chain(pv).chain(std::iter::once(&t))) {
             *slot = Dual::constant(*v);
         }
@@ -98,8 +92,34 @@ impl<'a> Linearizer<'a> {
                 xdot0[i] = self.out[i].re;
             }
         }
+        if let Some(i) = xdot0.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                value: xdot0[i],
+                expr: format!("d/dt {} at {}", l.state_names()[i], l.describe_state(x0)),
+            });
+        }
+        check_finite_jacobians(&a, &b, &l.state_names(), &l.describe_state(x0))?;
         Ok(Linearization { a, b, x0: x0.to_vec(), r0: r0.to_vec(), xdot0 })
     }
+}
+
+/// `A` and `B` finite, or the first entry that is not, named by its row state and column.
+pub(crate) fn check_finite_jacobians(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    row_names: &[String],
+    at: &str,
+) -> Result<(), Error> {
+    for (m, which) in [(a, "A"), (b, "B")] {
+        if let Some(k) = m.iter().position(|v| !v.is_finite()) {
+            let (i, j) = (k % m.nrows(), k / m.nrows());
+            return Err(Error::NonFinite {
+                value: m[(i, j)],
+                expr: format!("{which}[{i}, {j}] (the derivative of {}') at {at}", row_names[i]),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Stable eigenvalues, then the others.

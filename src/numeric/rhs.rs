@@ -272,6 +272,9 @@ impl StateDerivative {
     fn check_workspace<S>(&self, ws: &RhsWorkspace<S>) -> Result<(), Error> {
         let n = self.n;
         let want = self.interpreted.n_slots();
+        if !ws.tape.belongs_to(&self.interpreted) {
+            return Err(Error::ForeignWorkspace { what: "state derivative" });
+        }
         if ws.tape.len() != want || ws.a.len() != n * n || ws.b.len() != n || ws.w.len() != n * n || ws.d.len() != n {
             return Err(Error::LengthMismatch {
                 what: "workspace (made by another function)",

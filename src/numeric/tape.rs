@@ -91,6 +91,16 @@ pub struct Tape {
     pub(crate) outputs: Vec<u32>,
     /// Maximal runs `(start, end)` of one kind of instruction: the interpreter dispatches once per run.
     pub(crate) runs: Vec<(u32, u32)>,
+    /// This program's identity, given by [`Tape::validated`]: a workspace holds its tape's constants,
+    /// so one made by another tape of the same size would evaluate with the wrong ones. A clone keeps
+    /// the id (same program, same constants).
+    pub(crate) id: u64,
+}
+
+/// The next tape identity (process-wide, never reused).
+fn next_tape_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 fn runs_of(code: &[Instr]) -> Vec<(u32, u32)> {
@@ -111,9 +121,16 @@ fn runs_of(code: &[Instr]) -> Vec<(u32, u32)> {
 #[derive(Clone, Debug)]
 pub struct Workspace<S> {
     slots: Vec<S>,
+    /// The id of the tape that made it.
+    owner: u64,
 }
 
 impl<S> Workspace<S> {
+    /// Whether `tape` made this workspace (so its constants are the ones in the slots).
+    pub(crate) fn belongs_to(&self, tape: &Tape) -> bool {
+        self.owner == tape.id && self.slots.len() == tape.n_slots()
+    }
+
     /// Number of slots.
     pub(crate) fn len(&self) -> usize {
         self.slots.len()
@@ -166,7 +183,7 @@ impl Tape {
         for (i, c) in self.constants.iter().enumerate() {
             slots[self.n_inputs + i] = S::from_f64(*c);
         }
-        Workspace { slots }
+        Workspace { slots, owner: self.id }
     }
 
     /// Evaluates into `out`, with no allocation.
@@ -180,9 +197,8 @@ impl Tape {
         if out.len() != self.outputs.len() {
             return Err(Error::LengthMismatch { what: "tape outputs", expected: self.outputs.len(), got: out.len() });
         }
-        let needed = self.first_result_slot() + self.code.len();
-        if ws.slots.len() != needed {
-            return Err(Error::LengthMismatch { what: "tape workspace", expected: needed, got: ws.slots.len() });
+        if !ws.belongs_to(self) {
+            return Err(Error::ForeignWorkspace { what: "tape" });
         }
         self.run(ws, inputs);
         for (o, &s) in out.iter_mut().zip(&self.outputs) {
@@ -247,7 +263,8 @@ impl Tape {
 
     /// Checks the invariant the interpreter relies on: instruction `i` reads only slots below
     /// `first_result_slot() + i`, and outputs name existing slots. Every constructor ends here.
-    fn validated(self) -> Tape {
+    fn validated(mut self) -> Tape {
+        self.id = next_tape_id();
         let base = self.first_result_slot();
         for (i, ins) in self.code.iter().enumerate() {
             for s in ins.operands().into_iter().flatten() {
@@ -584,6 +601,7 @@ impl Builder {
             runs: runs_of(&code),
             code,
             outputs: outputs.iter().map(|v| slot(*v)).collect(),
+            id: 0,
         }
         .validated()
     }
@@ -725,6 +743,7 @@ impl Tape {
             runs: runs_of(&code),
             code,
             outputs: self.outputs.iter().map(|&s| remap(s)).collect(),
+            id: 0,
         }
         .validated()
     }
@@ -794,6 +813,7 @@ impl Tape {
             runs: runs_of(&code),
             code,
             outputs: self.outputs.iter().map(|&s| remap(s)).collect(),
+            id: 0,
         };
         fused.level_scheduled()
     }

@@ -1,0 +1,171 @@
+//! Regression tests for the numeric layer's hardening findings, each named after what a user hit:
+//! answers that were silently wrong, panics, and errors that named the wrong cause.
+
+use symdyn::Error;
+use symdyn::dynamics::{Body, ModelBuilder, kane};
+use symdyn::kinematics::{Frame, Point};
+use symdyn::numeric::{ConstrainedStateDerivative, EmitOptions, Linearizer, StateDerivative, Tape, emit_rust};
+use symdyn::symbolic::{Expr, Symbol};
+
+/// A particle on a surface `y = x^k` in the plane (a configuration constraint with a power).
+fn on_power_curve(k: i64) -> ConstrainedStateDerivative {
+    let (x, y) = (Symbol::coordinate("x"), Symbol::coordinate("y"));
+    let n = Frame::newtonian("N");
+    let p = Point::fixed_in("O", &n).locate("P", &(n.x() * x.expr()) + &(n.y() * y.expr()));
+    let model = ModelBuilder::new(&n)
+        .coordinates(&[x.clone(), y.clone()])
+        .body(Body::particle("P", &p, Symbol::constant("m").expr()))
+        .configuration_constraints(&[y.expr() - x.expr().powi(k)])
+        .dependent_coordinates(std::slice::from_ref(&y))
+        .dependent_speeds(&[y.dt_n(1)])
+        .build()
+        .unwrap();
+    ConstrainedStateDerivative::new(&kane(&model).unwrap()).unwrap()
+}
+
+#[test]
+fn powers_beyond_i32_in_a_constrained_model_are_not_truncated() {
+    // x^4294967298 at x = 0.5 underflows to 0; cast to i32 it was x^2 = 0.25.
+    let rhs = on_power_curve(4_294_967_298);
+    let p = rhs.layout().bind().set("m", 1.0).finish().unwrap();
+    let r = rhs.residuals(0.0, &[0.5, 0.25, 0.0, 0.0], &p).unwrap();
+    assert_eq!(r.configuration, 0.25);
+    // x^2147483648 at x = 0.5 is 0, not 2^2147483648 (the i32 cast made the exponent negative).
+    let rhs = on_power_curve(2_147_483_648);
+    let p = rhs.layout().bind().set("m", 1.0).finish().unwrap();
+    assert_eq!(rhs.residuals(0.0, &[0.5, 0.0, 0.0, 0.0], &p).unwrap().configuration, 0.0);
+    // Odd exponents keep their sign: (-0.5)^(2^33 + 1) is -0 after underflow; (-1)^(2^62 + 1) = -1.
+    let rhs = on_power_curve((1 << 62) + 1);
+    let p = rhs.layout().bind().set("m", 1.0).finish().unwrap();
+    assert_eq!(rhs.residuals(0.0, &[-1.0, -1.0, 0.0, 0.0], &p).unwrap().configuration, 0.0);
+    assert_eq!(rhs.residuals(0.0, &[-1.0, 1.0, 0.0, 0.0], &p).unwrap().configuration, 2.0);
+}
+
+#[test]
+fn the_most_negative_power_in_a_constrained_model_does_not_overflow() {
+    let rhs = on_power_curve(i64::MIN);
+    let p = rhs.layout().bind().set("m", 1.0).finish().unwrap();
+    // 2^(i64::MIN) = 0, and (-1)^(even) = 1.
+    assert_eq!(rhs.residuals(0.0, &[2.0, 0.0, 0.0, 0.0], &p).unwrap().configuration, 0.0);
+    assert_eq!(rhs.residuals(0.0, &[-1.0, 1.0, 0.0, 0.0], &p).unwrap().configuration, 0.0);
+    // And through the sharing pass of a plain tape.
+    let x = Symbol::coordinate("x").expr();
+    for k in [i64::MIN, i64::MAX, 1 << 40, -(1 << 40) - 1] {
+        let t = Tape::compile(&[x.powi(k)], std::slice::from_ref(&x)).unwrap();
+        let mut ws = t.workspace::<f64>();
+        let mut out = [0.0];
+        t.eval(&mut ws, &[-1.0], &mut out).unwrap();
+        assert_eq!(out[0], if k % 2 == 0 { 1.0 } else { -1.0 }, "(-1)^{k}");
+    }
+}
+
+#[test]
+fn linearizing_at_a_non_finite_time_or_an_overflowing_state_is_refused() {
+    let cp = symdyn::models::cart_pole();
+    let rhs = StateDerivative::new(&kane(&cp.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
+    let mut lin = Linearizer::new(&rhs);
+    for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert!(matches!(lin.linearize(t, &[0.0; 4], &[0.0], &p), Err(Error::NonFiniteValue { what: "t", .. })), "{t}");
+    }
+    // theta' = 1e200: the centripetal term overflows; eval refuses, and so must linearize.
+    let x = [0.0, 0.3, 0.0, 1e200];
+    let mut dx = [0.0; 4];
+    assert!(rhs.eval(&mut rhs.workspace(), 0.0, &x, &[0.0], &p, &mut dx).is_err());
+    assert!(matches!(lin.linearize(0.0, &x, &[0.0], &p), Err(Error::NonFinite { .. })));
+    // A finite point still linearizes.
+    assert!(lin.linearize(0.0, &[0.0; 4], &[0.0], &p).is_ok());
+}
+
+fn particle_with(names: [&str; 2]) -> Result<symdyn::dynamics::Model, Error> {
+    let (x, y) = (Symbol::coordinate(names[0]), Symbol::coordinate(names[1]));
+    let n = Frame::newtonian("N");
+    let p = Point::fixed_in("O", &n).locate("P", &(n.x() * x.expr()) + &(n.y() * y.expr()));
+    ModelBuilder::new(&n).coordinates(&[x, y]).body(Body::particle("P", &p, Symbol::constant("m").expr())).build()
+}
+
+#[test]
+fn state_names_that_clash_or_cannot_be_read_back_are_refused() {
+    // Coordinates `x` and `x'` printed the states as x, x', x', x''.
+    assert!(matches!(particle_with(["x", "x'"]), Err(Error::InvalidName { .. })));
+    for bad in ["a\nb", "", "tab\there", "two words"] {
+        assert!(matches!(particle_with(["x", bad]), Err(Error::InvalidName { .. })), "{bad:?}");
+    }
+    assert!(particle_with(["x", "y_2"]).is_ok());
+}
+
+#[test]
+fn a_state_name_with_a_newline_reads_back_from_csv() {
+    let mut tr = symdyn::integrate::Trajectory::new(vec!["a\nb".into(), "c".into()]);
+    tr.push(0.0, &[1.0, 2.0]).unwrap();
+    tr.push(0.5, &[3.0, 4.0]).unwrap();
+    let mut buf = Vec::new();
+    tr.write_csv(&mut buf).unwrap();
+    let back = symdyn::integrate::Trajectory::read_csv(&buf[..], 2).unwrap();
+    assert_eq!(back, tr);
+}
+
+#[test]
+fn state_index_names_the_states_it_has() {
+    let cp = symdyn::models::cart_pole();
+    let rhs = StateDerivative::new(&kane(&cp.model).unwrap()).unwrap();
+    let e = rhs.layout().state_index("q1").unwrap_err();
+    assert!(matches!(e, Error::UnknownName { what: "state", .. }), "{e}");
+    assert!(e.to_string().contains("theta") && !e.to_string().contains("bind"), "{e}");
+}
+
+#[test]
+fn a_configuration_constraint_without_its_dependent_coordinate_is_refused_at_build() {
+    let (x, y, z) = (Symbol::coordinate("x"), Symbol::coordinate("y"), Symbol::coordinate("z"));
+    let n = Frame::newtonian("N");
+    let p = Point::fixed_in("O", &n).locate("P", &(&(n.x() * x.expr()) + &(n.y() * y.expr())) + &(n.z() * z.expr()));
+    let e = ModelBuilder::new(&n)
+        .coordinates(&[x.clone(), y.clone(), z.clone()])
+        .body(Body::particle("P", &p, Symbol::constant("m").expr()))
+        .configuration_constraints(&[x.expr() - y.expr()])
+        .dependent_coordinates(std::slice::from_ref(&z))
+        .dependent_speeds(&[z.dt_n(1)])
+        .build()
+        .unwrap_err();
+    assert!(matches!(&e, Error::DependentBlockSingular { what: "coordinates", names } if names == "z"), "{e}");
+}
+
+/// Compiles Rust source as a library with the toolchain's `rustc`; the compiler's complaint if any.
+fn rustc_accepts(src: &str, tag: &str) -> Result<(), String> {
+    let dir = std::env::temp_dir().join(format!("symdyn-emit-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("lib.rs");
+    std::fs::write(&file, src).unwrap();
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let out = std::process::Command::new(rustc)
+        .args(["--edition", "2021", "--crate-type", "lib", "--emit", "metadata", "-o"])
+        .arg(dir.join("lib.rmeta"))
+        .arg(&file)
+        .output()
+        .expect("rustc runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    if out.status.success() { Ok(()) } else { Err(String::from_utf8_lossy(&out.stderr).into_owned()) }
+}
+
+#[test]
+fn emitted_rust_compiles_with_constant_operands_and_refuses_bad_names() {
+    let x = Symbol::coordinate("x");
+    // atan2 with a constant first argument printed `1.0.atan2(input[0])`, which does not compile.
+    let roots = [Expr::int(1).atan2(&x.expr()), Expr::float(-2.5).atan2(&x.expr()), Expr::int(3).pow_expr(&x.expr())];
+    let tape = Tape::compile(&roots, &[x.expr()]).unwrap();
+    let opts = |name: &str| EmitOptions {
+        name: name.into(),
+        input_names: vec!["x\npub fn evil() {}".into()],
+        output_names: vec![],
+    };
+    let src = emit_rust(&tape, &opts("f")).unwrap();
+    assert!(!src.lines().any(|l| l.trim_start().starts_with("pub fn evil")), "{src}");
+    rustc_accepts(&src, "tape").unwrap();
+    for bad in ["my-rhs", "fn", "", "9lives", "_", "a b", "évite"] {
+        assert!(matches!(emit_rust(&tape, &opts(bad)), Err(Error::InvalidName { .. })), "{bad:?}");
+    }
+    let cp = symdyn::models::cart_pole();
+    let rhs = StateDerivative::new(&kane(&cp.model).unwrap()).unwrap();
+    assert!(matches!(rhs.emit_rust("self"), Err(Error::InvalidName { .. })));
+    rustc_accepts(&rhs.emit_rust("cart_pole_rhs").unwrap(), "rhs").unwrap();
+}
