@@ -105,3 +105,13 @@ pub mod plot;
 pub mod symbolic;
 
 pub use error::Error;
+
+/// The nalgebra this crate is built with (its matrices are in the API: `A`, `B`, `Q`, `R`, `M`), so
+/// that a user builds them and reads them without matching its version by hand.
+///
+/// ```
+/// use symdyn::nalgebra::DMatrix;
+/// let q = DMatrix::<f64>::identity(4, 4);
+/// assert_eq!(q.nrows(), 4);
+/// ```
+pub use nalgebra;

@@ -169,3 +169,54 @@ fn emitted_rust_compiles_with_constant_operands_and_refuses_bad_names() {
     assert!(matches!(rhs.emit_rust("self"), Err(Error::InvalidName { .. })));
     rustc_accepts(&rhs.emit_rust("cart_pole_rhs").unwrap(), "rhs").unwrap();
 }
+
+#[test]
+fn projection_with_a_nan_or_negative_tolerance_is_refused() {
+    let fb = symdyn::models::four_bar();
+    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
+    let mut ws = rhs.workspace();
+    for tol in [f64::NAN, -1.0, -0.0 - 1e-300] {
+        // Infeasible: a crank angle the coupler cannot reach is still refused for its tolerance first.
+        let mut x = vec![25.0; rhs.layout().n_states()];
+        let e = rhs.project(&mut ws, 0.0, &mut x, &p, tol).unwrap_err();
+        assert!(matches!(e, Error::InvalidOption { .. }), "{tol}: {e}");
+    }
+    // And through a simulation's drift control.
+    let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
+    let mut sys = symdyn::numeric::ConstrainedSystem::new(&rhs, &p)
+        .with_drift_control(symdyn::numeric::DriftControl::Projection { tol: f64::NAN });
+    let r = symdyn::integrate::ExplicitRk::rk4().integrate(
+        &mut sys,
+        0.0,
+        &x0,
+        1e-3,
+        10,
+        &symdyn::integrate::Output::every(1),
+        &mut [],
+    );
+    assert!(matches!(r.unwrap_err().error, Error::InvalidOption { .. }));
+}
+
+#[test]
+fn constrained_evaluation_at_a_violating_state_has_a_checked_form() {
+    let fb = symdyn::models::four_bar();
+    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
+    let mut ws = rhs.workspace();
+    let mut dx = vec![0.0; rhs.layout().n_states()];
+    let bad = vec![1.0; rhs.layout().n_states()];
+    let res = rhs.residuals(0.0, &bad, &p).unwrap().max();
+    assert!(res > 0.1);
+    let e = rhs.eval_checked(&mut ws, 0.0, &bad, &[], &p, &mut dx, 1e-9).unwrap_err();
+    assert!(matches!(e, Error::InconsistentConstraints { residual, .. } if residual == res), "{e}");
+    assert!(matches!(
+        rhs.eval_checked(&mut ws, 0.0, &bad, &[], &p, &mut dx, f64::NAN),
+        Err(Error::InvalidOption { .. })
+    ));
+    let x = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
+    rhs.eval_checked(&mut ws, 0.0, &x, &[], &p, &mut dx, 1e-9).unwrap();
+    let mut plain = vec![0.0; dx.len()];
+    rhs.eval(&mut ws, 0.0, &x, &[], &p, &mut plain).unwrap();
+    assert_eq!(dx, plain);
+}

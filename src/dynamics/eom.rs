@@ -253,10 +253,11 @@ impl Eom {
                 });
             }
             let f = &self.forcing[r];
+            let lhs = join_signed(&lhs);
             if latex {
-                s.push_str(&format!("{} &= {} \\\\\n", lhs.join(" + "), f.latex()));
+                s.push_str(&format!("{lhs} &= {} \\\\\n", f.latex()));
             } else {
-                s.push_str(&format!("{} = {}\n", lhs.join(" + "), f));
+                s.push_str(&format!("{lhs} = {f}\n"));
             }
         }
         if let (Some(c), false) = (&self.constraints, latex) {
@@ -278,5 +279,40 @@ impl Eom {
 impl fmt::Display for Eom {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.render(false))
+    }
+}
+
+/// Terms joined as a sum, a term printed with a leading minus written as a subtraction
+/// (`a - b*c`, never `a + -b*c`).
+fn join_signed(terms: &[String]) -> String {
+    let mut out = String::new();
+    for (i, t) in terms.iter().enumerate() {
+        match (i, t.strip_prefix('-')) {
+            (0, _) => out.push_str(t),
+            (_, Some(rest)) => {
+                out.push_str(" - ");
+                out.push_str(rest.trim_start());
+            }
+            (_, None) => {
+                out.push_str(" + ");
+                out.push_str(t);
+            }
+        }
+    }
+    if out.is_empty() { "0".into() } else { out }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn printed_equations_subtract_rather_than_add_negatives() {
+        let chain = crate::models::n_pendulum_cart(2);
+        let text = crate::dynamics::kane(&chain.model).unwrap().to_string();
+        assert!(!text.contains("+ -"), "{text}");
+        assert!(text.contains(" - "), "{text}");
+        assert_eq!(join_signed(&["a".into(), "-b*c".into(), "d".into()]), "a - b*c + d");
+        assert_eq!(join_signed(&["-a".into(), "-b".into()]), "-a - b");
     }
 }

@@ -312,6 +312,11 @@ impl ConstrainedStateDerivative {
     /// The state should satisfy the constraints ([`Self::project`]); the result is the motion that
     /// keeps satisfying them.
     ///
+    /// This form does not check that assumption (an integrator calls it at stage states that are off
+    /// the constraints by the local error, and checking costs a second program): at a state that
+    /// violates them it answers for the dependent speeds it solves from the independent ones, a
+    /// motion of another, inconsistent state. [`Self::eval_checked`] refuses such states.
+    ///
     /// # Errors
     /// [`Error::LengthMismatch`], [`Error::NonFiniteState`], [`Error::LayoutMismatch`];
     /// [`Error::ConstraintSingular`] where the dependent speeds cannot be solved for;
@@ -547,6 +552,45 @@ impl ConstrainedStateDerivative {
         self.residuals_in(&mut self.workspace(), t, x, p)
     }
 
+    /// [`Self::eval`] after checking that `x` satisfies the constraints to `tol` (both the
+    /// configuration and the velocity residuals of [`Self::residuals`]).
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::numeric::ConstrainedStateDerivative;
+    /// let fb = symdyn::models::four_bar();
+    /// let rhs = ConstrainedStateDerivative::new(&kane(&fb.model)?)?;
+    /// let p = rhs.layout().parameters_from(&fb.parameters())?;
+    /// let (mut ws, mut dx) = (rhs.workspace(), vec![0.0; rhs.layout().n_states()]);
+    /// let guess = fb.initial_guess(); // not on the loop
+    /// assert!(rhs.eval_checked(&mut ws, 0.0, &guess, &[], &p, &mut dx, 1e-9).is_err());
+    /// let x = rhs.make_consistent(0.0, &guess, &p)?;
+    /// rhs.eval_checked(&mut ws, 0.0, &x, &[], &p, &mut dx, 1e-9)?;
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::InconsistentConstraints`] (with no iterations) when a residual exceeds `tol`;
+    /// [`Error::InvalidOption`] for a `tol` that is NaN or negative; then as for [`Self::eval`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn eval_checked(
+        &self,
+        ws: &mut ConstrainedWorkspace<f64>,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+        dx: &mut [f64],
+        tol: f64,
+    ) -> Result<(), Error> {
+        check_tolerance(tol)?;
+        let res = self.residuals_in(ws, t, x, p)?.max();
+        if res.is_nan() || res > tol {
+            return Err(Error::InconsistentConstraints { residual: res, iterations: 0 });
+        }
+        self.eval(ws, t, x, r, p, dx)
+    }
+
     /// [`Self::residuals`] in the caller's workspace.
     pub(crate) fn residuals_in(
         &self,
@@ -587,7 +631,9 @@ impl ConstrainedStateDerivative {
     /// # Errors
     /// [`Error::InconsistentConstraints`] when Newton's method does not converge;
     /// [`Error::ConstraintSingular`] at a configuration where the dependent block is singular; bad
-    /// lengths, non-finite values, parameters of another layout.
+    /// lengths, non-finite values, parameters of another layout; [`Error::InvalidOption`] for a `tol`
+    /// that is NaN or negative (NaN compared false and the projection reported success at any
+    /// residual). A `tol` of 0 asks for the residual to round-off.
     pub fn project(
         &self,
         ws: &mut ConstrainedWorkspace<f64>,
@@ -596,6 +642,7 @@ impl ConstrainedStateDerivative {
         p: &Parameters,
         tol: f64,
     ) -> Result<usize, Error> {
+        check_tolerance(tol)?;
         self.check_workspace(ws)?;
         let pv = self.check_base(t, x, p)?;
         self.fill_input(ws, t, x, None, pv);
@@ -701,5 +748,14 @@ impl ConstrainedStateDerivative {
         let mut x = guess.to_vec();
         self.project(&mut self.workspace(), t, &mut x, p, 1e-13)?;
         Ok(x)
+    }
+}
+
+/// A residual tolerance: finite or infinite, but not NaN and not negative.
+fn check_tolerance(tol: f64) -> Result<(), Error> {
+    if tol >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidOption { what: format!("constraint tolerance {tol} (must be a number, not negative)") })
     }
 }
