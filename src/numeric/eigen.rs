@@ -32,12 +32,33 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, Error> {
     if let Some(i) = a.iter().position(|v| !v.is_finite()) {
         return Err(Error::NonFiniteValue { what: "matrix", index: i, value: a[i] });
     }
-    let mut h: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| a[(i, j)]).collect()).collect();
+    // Scale by a power of two (exact) so the largest entry is near one, and scale the eigenvalues
+    // back: the iteration squares entries, so 1e155 overflowed to [NaN, inf] and 1e-200 underflowed
+    // to [0, 0] (LAPACK's dgeev scales the same way).
+    let amax = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if amax == 0.0 {
+        return Ok(vec![Complex::new(0.0, 0.0); n]);
+    }
+    let k = -(amax.log2().round() as i32);
+    let mut h: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| scale2(a[(i, j)], k)).collect()).collect();
     balance(&mut h);
     hessenberg(&mut h);
     let mut ev = hqr(&mut h)?;
+    for z in &mut ev {
+        *z = Complex::new(scale2(z.re, -k), scale2(z.im, -k));
+    }
     ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     Ok(ev)
+}
+
+/// `x * 2^k`, exact unless it leaves the normal range; in steps that never overflow the factor.
+fn scale2(mut x: f64, mut k: i32) -> f64 {
+    while k != 0 {
+        let step = k.clamp(-1000, 1000);
+        x *= 2f64.powi(step);
+        k -= step;
+    }
+    x
 }
 
 /// Scales rows and columns by powers of two so that each row and its column have similar norms
@@ -334,6 +355,77 @@ mod tests {
             let det: Complex<f64> = ev.iter().product();
             assert!((tr.re - a.trace()).abs() < 1e-12 && tr.im.abs() < 1e-12);
             assert!((det.re - a.determinant()).abs() < 1e-12 && det.im.abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn huge_and_tiny_matrices_are_scaled() {
+        // [[0, s], [s, 0]]: ±s; [[s, s], [s, s]]: 0 and 2s; [[0, e], [-e, 0]]: ±e i.
+        for s in [1e155, 1e200, 1e300, 1e-200, 1e-300] {
+            let ev = eigenvalues(&DMatrix::from_row_slice(2, 2, &[0.0, s, s, 0.0])).unwrap();
+            assert!(((ev[0].re + s) / s).abs() < 1e-15 && ((ev[1].re - s) / s).abs() < 1e-15, "{s}: {ev:?}");
+            let ev = eigenvalues(&DMatrix::from_row_slice(2, 2, &[s, s, s, s])).unwrap();
+            assert!(ev[0].norm() <= 1e-15 * s && ((ev[1].re - 2.0 * s) / s).abs() < 1e-15, "{s}: {ev:?}");
+            let ev = eigenvalues(&DMatrix::from_row_slice(2, 2, &[0.0, s, -s, 0.0])).unwrap();
+            assert!(ev[0].re.abs() <= 1e-15 * s && ((ev[0].im + s) / s).abs() < 1e-15, "{s}: {ev:?}");
+            assert!(((ev[1].im - s) / s).abs() < 1e-15, "{s}: {ev:?}");
+        }
+    }
+
+    /// The exact eigenvalues of a 2x2 matrix, computed in scaled form (a reference independent of the
+    /// QR iteration).
+    fn two_by_two(a: f64, b: f64, c: f64, d: f64) -> [Complex<f64>; 2] {
+        let s = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+        let (a, b, c, d) = (a / s, b / s, c / s, d / s);
+        let (m, h) = ((a + d) / 2.0, (a - d) / 2.0);
+        let disc = h * h + b * c;
+        if disc >= 0.0 {
+            let r = disc.sqrt();
+            [Complex::new((m - r) * s, 0.0), Complex::new((m + r) * s, 0.0)]
+        } else {
+            let r = (-disc).sqrt();
+            [Complex::new(m * s, -r * s), Complex::new(m * s, r * s)]
+        }
+    }
+
+    #[test]
+    fn fuzzed_wide_range_matrices_have_finite_eigenvalues_matching_references() {
+        let mut seed = 11u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..4000 {
+            // One scale for the whole matrix, from 1e-300 to 1e300, and entries within it.
+            let e = (next() * 1990.0 - 995.0) as i32;
+            let scale = scale2(1.0, e);
+            let mut entry = || scale2((next() - 0.5) * 2.0 * scale, 0);
+            let (a, b, c, d) = (entry(), entry(), entry(), entry());
+            let ev = eigenvalues(&DMatrix::from_row_slice(2, 2, &[a, b, c, d])).unwrap();
+            let want = two_by_two(a, b, c, d);
+            let size = a.abs().max(b.abs()).max(c.abs()).max(d.abs());
+            for (z, w) in ev.iter().zip(&want) {
+                assert!(z.re.is_finite() && z.im.is_finite(), "{a} {b} {c} {d}: {ev:?}");
+                // Eigenvalues of a 2x2 are well conditioned away from a double root: loose where close.
+                assert!((z - w).norm() <= 1e-6 * size, "{a} {b} {c} {d}: {ev:?} against {want:?}");
+            }
+            // Upper triangular 4x4 at the same scale: the diagonal.
+            let mut t = DMatrix::zeros(4, 4);
+            for i in 0..4 {
+                for j in i..4 {
+                    t[(i, j)] = entry();
+                }
+            }
+            let mut diag: Vec<f64> = (0..4).map(|i| t[(i, i)]).collect();
+            diag.sort_by(f64::total_cmp);
+            let ev = eigenvalues(&t).unwrap();
+            let tmax = t.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (z, w) in ev.iter().zip(&diag) {
+                assert!(
+                    z.re.is_finite() && (z.re - w).abs() <= 1e-6 * tmax && z.im.abs() <= 1e-6 * tmax,
+                    "{t}: {ev:?}"
+                );
+            }
         }
     }
 
