@@ -220,3 +220,65 @@ fn constrained_evaluation_at_a_violating_state_has_a_checked_form() {
     rhs.eval(&mut ws, 0.0, &x, &[], &p, &mut plain).unwrap();
     assert_eq!(dx, plain);
 }
+
+/// Regression: N outputs `k x + y` took 85 s at N = 100,000 (every output's contained-sum search
+/// scanned every other's postings). Not a timing assertion: the work is bounded by the structure, and
+/// 20,000 outputs compile to their 3 operations each, checked against direct evaluation.
+#[test]
+fn many_linear_outputs_compile_each_to_its_own_few_operations() {
+    let (x, y) = (Symbol::coordinate("x").expr(), Symbol::coordinate("y").expr());
+    let n = 20_000;
+    let roots: Vec<Expr> = (0..n).map(|k| Expr::int(k as i64 + 2) * &x + &y).collect();
+    let t = Tape::compile(&roots, &[x, y]).unwrap();
+    assert!(t.operation_count() <= 3 * n, "{}", t.operation_count());
+    let mut ws = t.workspace::<f64>();
+    let mut out = vec![0.0; n];
+    t.eval(&mut ws, &[0.5, -1.0], &mut out).unwrap();
+    assert!(out.iter().enumerate().all(|(k, v)| *v == (k as f64 + 2.0) * 0.5 - 1.0));
+}
+
+/// Regression: `e_k = (e_{k-1} + a)(e_{k-2} + b)` to depth 1,600 took 42 s and 11.5 GB in the
+/// sharing pass (every node carried a 4,096-term expansion); past the pass's budget it lowers directly.
+#[test]
+fn a_deep_dag_of_products_of_sums_compiles_in_proportion() {
+    let (a, b) = (Symbol::coordinate("a").expr(), Symbol::coordinate("b").expr());
+    let mut e = vec![a.clone(), b.clone()];
+    for k in 2..1600 {
+        let v = (&e[k - 1] + &a) * (&e[k - 2] + &b);
+        e.push(v);
+    }
+    let t = Tape::compile(&[e[1599].clone(), e[30].clone()], &[a.clone(), b.clone()]).unwrap();
+    // Three operations a level: two additions and a product.
+    assert!(t.operation_count() <= 3 * 1600, "{}", t.operation_count());
+    let mut ws = t.workspace::<f64>();
+    let mut out = [0.0; 2];
+    // At a = -1, b = 0: e_k = (e_{k-1} - 1) e_{k-2}, from e_0 = -1, e_1 = 0: e_2 = 1, e_3 = 0, ...
+    let (mut p, mut q) = (-1.0f64, 0.0f64);
+    let mut want30 = 0.0;
+    for k in 2..1600 {
+        let next = (q - 1.0) * p;
+        (p, q) = (q, next);
+        if k == 30 {
+            want30 = q;
+        }
+    }
+    t.eval(&mut ws, &[-1.0, 0.0], &mut out).unwrap();
+    assert_eq!(out, [q, want30]);
+}
+
+/// Regression: sin and cos of a sum of N symbols were split by the addition formulas down to single
+/// terms (2N calls and 8x the operations; 24 s at N = 1,000 from trying every split): a lone sum's
+/// sine stays one call.
+#[test]
+fn the_sine_of_a_long_sum_stays_one_call() {
+    let syms: Vec<Expr> = (0..1000).map(|k| Symbol::coordinate(&format!("q{k}")).expr()).collect();
+    let s = Expr::sum(&syms);
+    let t = Tape::compile(&[s.sin(), s.cos()], &syms).unwrap();
+    assert_eq!(t.operation_count(), 999 + 2);
+    let x: Vec<f64> = (0..1000).map(|k| 1e-3 * k as f64).collect();
+    let mut ws = t.workspace::<f64>();
+    let mut out = [0.0; 2];
+    t.eval(&mut ws, &x, &mut out).unwrap();
+    let total: f64 = x.iter().sum();
+    assert!((out[0] - total.sin()).abs() < 1e-12 && (out[1] - total.cos()).abs() < 1e-12);
+}

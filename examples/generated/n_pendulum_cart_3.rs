@@ -15,10 +15,10 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
     {
         let v0: f64 = x[3].cos();
         let v1: f64 = x[3].sin();
-        let v2: f64 = x[1].cos();
-        let v3: f64 = x[1].sin();
-        let v4: f64 = x[2].cos();
-        let v5: f64 = x[2].sin();
+        let v2: f64 = x[2].cos();
+        let v3: f64 = x[2].sin();
+        let v4: f64 = x[1].cos();
+        let v5: f64 = x[1].sin();
         let v6: f64 = v2 * v4;
         let v7: f64 = v3 * v5;
         let v8: f64 = v6 - v7;
@@ -29,8 +29,8 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
         let v13: f64 = v1 * v8;
         let v14: f64 = v12 + v13;
         let v15: f64 = p[1] * v14;
-        let v16: f64 = v0 * v5;
-        let v17: f64 = v1 * v4;
+        let v16: f64 = v0 * v3;
+        let v17: f64 = v1 * v2;
         let v18: f64 = v16 + v17;
         let v19: f64 = x[5] * x[5];
         let v20: f64 = p[5] * v19;
@@ -44,7 +44,7 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
         let v28: f64 = p[7] * v27;
         let v29: f64 = p[4] * v28;
         let v30: f64 = p[1] * v11;
-        let v31: f64 = v5 * v20;
+        let v31: f64 = v3 * v20;
         let v32: f64 = v31 - v30;
         let v33: f64 = p[3] * v32;
         let v34: f64 = -v33;
@@ -58,10 +58,10 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
         let v42: f64 = v34 + v41;
         let v43: f64 = p[6] * v42;
         let v44: f64 = v29 - v43;
-        let v45: f64 = p[2] * v3;
+        let v45: f64 = p[2] * v5;
         let v46: f64 = p[1] * v45;
-        let v47: f64 = p[1] * v3;
-        let v48: f64 = v5 * v24;
+        let v47: f64 = p[1] * v5;
+        let v48: f64 = v3 * v24;
         let v49: f64 = 2.0f64 * v47;
         let v50: f64 = v48 + v49;
         let v51: f64 = p[3] * v50;
@@ -76,10 +76,10 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
         let v60: f64 = v59 - v44;
         let v61: f64 = p[2] * p[5];
         let v62: f64 = v19 * v61;
-        let v63: f64 = v3 * v62;
+        let v63: f64 = v5 * v62;
         let v64: f64 = 0.5f64 * v63;
         let v65: f64 = r[0] + v64;
-        let v66: f64 = v3 * v20;
+        let v66: f64 = v5 * v20;
         let v67: f64 = p[6] * v11;
         let v68: f64 = v23 * v67;
         let v69: f64 = 2.0f64 * v66;
@@ -102,8 +102,8 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
         let v86: f64 = p[7] + v85;
         let v87: f64 = p[7] * v86;
         let v88: f64 = p[4] * v87;
-        let v89: f64 = v0 * v4;
-        let v90: f64 = v1 * v5;
+        let v89: f64 = v0 * v2;
+        let v90: f64 = v1 * v3;
         let v91: f64 = v89 - v90;
         let v92: f64 = p[4] * p[7];
         let v93: f64 = p[5] * v92;
@@ -125,8 +125,8 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
         let v109: f64 = 3.0f64 * v108;
         let v110: f64 = v102 + v109;
         let v111: f64 = p[3] * p[6];
-        let v112: f64 = v4 * v111;
-        let v113: f64 = p[6] * v4;
+        let v112: f64 = v2 * v111;
+        let v113: f64 = p[6] * v2;
         let v114: f64 = p[7] * v91;
         let v115: f64 = 2.0f64 * v113;
         let v116: f64 = v114 + v115;
@@ -153,7 +153,7 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
         let v137: f64 = v110 + v136;
         let v138: f64 = 2.0f64 * v130;
         let v139: f64 = p[2] + v138;
-        let v140: f64 = v2 * v139;
+        let v140: f64 = v4 * v139;
         let v141: f64 = p[5] * v140;
         let v142: f64 = v129 + v141;
         let v143: f64 = p[2] + p[3];

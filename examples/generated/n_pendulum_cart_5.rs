@@ -56,8 +56,8 @@ pub fn rhs(t: f64, x: &[f64; 12], r: &[f64; 1], p: &[f64; 12], dx: &mut [f64; 12
         let v33: f64 = v5 * v7;
         let v34: f64 = v32 - v33;
         s[12] = v34;
-        let v35: f64 = v5 * v6;
-        let v36: f64 = v4 * v7;
+        let v35: f64 = v4 * v7;
+        let v36: f64 = v5 * v6;
         let v37: f64 = v35 + v36;
         let v38: f64 = v2 * v34;
         let v39: f64 = v3 * v37;

@@ -55,6 +55,15 @@ type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<FxHasher
 /// Terms beyond which a product of sums is not expanded (its sums stay atoms).
 const EXPAND_LIMIT: usize = 4096;
 
+/// The size of all expansions of one compilation together, counted as terms times (1 + monomial
+/// length): past it the sharing pass gives up for direct lowering. Each product's own limit does not
+/// bound a DAG whose every node multiplies two sums (`e_k = (e_{k-1} + a)(e_{k-2} + b)`: each node
+/// carried a 4,096-term polynomial of degree k, 42 s and 11.5 GB at depth 1,600); this does. Measured
+/// on the n-link chain's Kane equations: 6.7 M at n = 30, 25 M at n = 40 (17 s, 21,131 operations),
+/// beyond it at n = 60 (direct lowering then, in seconds, to a tape some 30 times longer); Lagrange's
+/// at n = 20 use 11.4 M.
+const EXPANSION_BUDGET: usize = 1 << 25;
+
 type Poly = Vec<(u32, Number)>;
 
 #[derive(Clone, Debug)]
@@ -99,11 +108,16 @@ struct Lowerer {
     mono_ids: HashMap<Box<[(u32, i64)]>, u32>,
     polys: Vec<PolyRec>,
     poly_ids: HashMap<Poly, u32>,
-    index: HashMap<u32, Vec<(u32, Number)>>,
+    /// For each monomial, the registered polynomials holding it with its coefficient there, grouped by
+    /// the polynomials' sizes: the contained-sum search wants only those smaller than the one it
+    /// decomposes, and scanning every posting (N outputs `k x + y` all post on `x`) was quadratic.
+    index: HashMap<u32, std::collections::BTreeMap<usize, Vec<(u32, Number)>>>,
     expansion: HashMap<u64, Poly>,
     values: HashMap<u64, ExprVal>,
     /// `sin(A + B)` and `cos(A + B)` nodes computed from `[sin A, cos A, sin B, cos B]`.
     trig: HashMap<u64, [Expr; 4]>,
+    /// The size of the expansions so far (bounded by [`EXPANSION_BUDGET`]).
+    expanded: usize,
 }
 
 /// Choices of the lowering.
@@ -122,27 +136,33 @@ impl Default for TapeOptions {
     }
 }
 
+/// Sums with at most this many terms try every split of a trigonometric call; longer ones a few.
+const MAX_SPLIT_TRIES: usize = 64;
+
 /// The trigonometric calls on sums reachable from `roots`, each with the four values its addition
 /// formula needs (found iteratively: `A` may be a sum again).
 fn trig_splits(roots: &[Expr]) -> Vec<(u64, [Expr; 4])> {
     let refs: Vec<&Expr> = roots.iter().collect();
-    let mut work: Vec<Expr> = crate::symbolic::postorder(&refs, |_| true)
+    let calls: Vec<Expr> = crate::symbolic::postorder(&refs, |_| true)
         .into_iter()
-        .filter(
-            |e| matches!(e.node(), Node::Fun(Func::Sin | Func::Cos, args) if matches!(args[0].node(), Node::Add(..))),
-        )
+        .filter(|e| matches!(e.node(), Node::Fun(Func::Sin | Func::Cos, _)))
         .collect();
-    let mut out: Vec<(u64, [Expr; 4])> = Vec::new();
-    let mut done: std::collections::HashSet<u64> = std::collections::HashSet::new();
-    let mut by_arg: HashMap<u64, [Expr; 4]> = HashMap::default();
-    // Arguments already needed: splitting `A + b` so that `A` is one of them shares its sine and cosine.
-    let mut known: std::collections::HashSet<u64> = work
+    // Arguments already needed (of any call, a sum or not): splitting `A + b` so that `A` is one of
+    // them shares its sine and cosine.
+    let mut known: std::collections::HashSet<u64> = calls
         .iter()
         .filter_map(|e| match e.node() {
             Node::Fun(_, args) => Some(args[0].id()),
             _ => None,
         })
         .collect();
+    let mut work: Vec<Expr> = calls
+        .into_iter()
+        .filter(|e| matches!(e.node(), Node::Fun(_, args) if matches!(args[0].node(), Node::Add(..))))
+        .collect();
+    let mut out: Vec<(u64, [Expr; 4])> = Vec::new();
+    let mut done: std::collections::HashSet<u64> = std::collections::HashSet::new();
+    let mut by_arg: HashMap<u64, [Expr; 4]> = HashMap::default();
     while let Some(e) = work.pop() {
         if !done.insert(e.id()) {
             continue;
@@ -157,12 +177,13 @@ fn trig_splits(roots: &[Expr]) -> Vec<(u64, [Expr; 4])> {
                     let b = t.scale(k);
                     (arg.sub_expr(&b), b)
                 };
-                let (a, b) = ts
-                    .iter()
-                    .rev()
-                    .map(split)
-                    .find(|(a, _)| known.contains(&a.id()))
-                    .unwrap_or_else(|| split(&ts[ts.len() - 1]));
+                // Only a split whose rest `A` is needed anyway saves calls; splitting a lone sum of N
+                // terms would cost 2N calls where 2 do (and trying every term of every nested sum
+                // was cubic in N): such a call stays a call. Long sums try their last terms only.
+                let tries = if ts.len() <= MAX_SPLIT_TRIES { ts.len() } else { MAX_SPLIT_TRIES / 8 };
+                let Some((a, b)) = ts.iter().rev().take(tries).map(split).find(|(a, _)| known.contains(&a.id())) else {
+                    continue;
+                };
                 known.insert(a.id());
                 let f = [a.sin(), a.cos(), b.sin(), b.cos()];
                 for x in &f {
@@ -181,13 +202,28 @@ fn trig_splits(roots: &[Expr]) -> Vec<(u64, [Expr; 4])> {
     out
 }
 
-/// Compiles `roots` with the symbol leaves resolved to input slots by `leaf`.
+/// Compiles `roots` with the symbol leaves resolved to input slots by `leaf`: by the sharing pass,
+/// or, when its expansion would exceed [`EXPANSION_BUDGET`], by direct lowering (linear in the DAG),
+/// so that compilation stays in proportion to its input whatever the input.
 pub(crate) fn lower(
     roots: &[Expr],
     n_inputs: usize,
     leaf: &dyn Fn(&Expr) -> Result<usize, Error>,
     options: &TapeOptions,
 ) -> Result<Tape, Error> {
+    match lower_shared(roots, n_inputs, leaf, options)? {
+        Some(tape) => Ok(tape),
+        None => super::direct::lower_direct(roots, n_inputs, leaf),
+    }
+}
+
+/// The sharing pass; `None` when its expansion exceeds the budget.
+pub(crate) fn lower_shared(
+    roots: &[Expr],
+    n_inputs: usize,
+    leaf: &dyn Fn(&Expr) -> Result<usize, Error>,
+    options: &TapeOptions,
+) -> Result<Option<Tape>, Error> {
     let mut lw = Lowerer::default();
     let mut all: Vec<Expr> = roots.to_vec();
     if options.expand_trig_sums {
@@ -201,6 +237,10 @@ pub(crate) fn lower(
     let order = crate::symbolic::postorder(&refs, |_| true);
     for e in &order {
         let p = lw.expand(e, leaf)?;
+        lw.expanded += p.iter().map(|(m, _)| 1 + lw.monos[*m as usize].len()).sum::<usize>();
+        if lw.expanded > EXPANSION_BUDGET {
+            return Ok(None);
+        }
         lw.expansion.insert(e.id(), p);
     }
     // The expressions whose values the tape needs: the roots and every atom's inner expressions.
@@ -230,7 +270,7 @@ pub(crate) fn lower(
     let mut b = Builder::new(n_inputs);
     let outs = lw.emit(&mut b, roots);
     drop(all);
-    Ok(b.finish(&outs))
+    Ok(Some(b.finish(&outs)))
 }
 
 fn mono_mul(a: &[(u32, i64)], b: &[(u32, i64)]) -> Vec<(u32, i64)> {
@@ -332,7 +372,8 @@ impl Lowerer {
                     let factor: Poly = match (int, b.node()) {
                         (Some(1), Node::Add(..)) => {
                             let p = &self.expansion[&b.id()];
-                            if p.len() * acc.len() <= EXPAND_LIMIT {
+                            let terms = p.len() * acc.len();
+                            if terms <= EXPAND_LIMIT {
                                 p.clone()
                             } else {
                                 let a = self.opaque(b);
@@ -390,7 +431,7 @@ impl Lowerer {
         }
         let id = self.polys.len() as u32;
         for (m, c) in &norm {
-            self.index.entry(*m).or_default().push((id, c.clone()));
+            self.index.entry(*m).or_default().entry(norm.len()).or_default().push((id, c.clone()));
         }
         self.poly_ids.insert(norm.clone(), id);
         self.polys.push(PolyRec { terms: norm, decomp: None });
@@ -430,13 +471,10 @@ impl Lowerer {
         //    of large compilations); the chosen candidate is then verified exactly.
         let mut seen: HashMap<u32, (usize, f64, bool)> = HashMap::default();
         for (m, c) in &terms {
-            if let Some(list) = self.index.get(m) {
+            if let Some(by_size) = self.index.get(m) {
                 let cf = c.to_f64();
-                for (q, cq) in list {
-                    // Only a smaller polynomial can be properly contained.
-                    if *q == p || self.polys[*q as usize].terms.len() >= terms.len() {
-                        continue;
-                    }
+                // Only a smaller polynomial can be properly contained.
+                for (q, cq) in by_size.range(..terms.len()).flat_map(|(_, list)| list) {
                     let ratio = cf / cq.to_f64();
                     match seen.get_mut(q) {
                         None => {
