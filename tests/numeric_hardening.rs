@@ -271,7 +271,7 @@ fn a_deep_dag_of_products_of_sums_compiles_in_proportion() {
 /// sine stays one call.
 #[test]
 fn the_sine_of_a_long_sum_stays_one_call() {
-    let syms: Vec<Expr> = (0..1000).map(|k| Symbol::coordinate(&format!("q{k}")).expr()).collect();
+    let syms: Vec<Expr> = (0..1000).map(|k| Symbol::coordinate(format!("q{k}")).expr()).collect();
     let s = Expr::sum(&syms);
     let t = Tape::compile(&[s.sin(), s.cos()], &syms).unwrap();
     assert_eq!(t.operation_count(), 999 + 2);
