@@ -122,3 +122,55 @@ fn constrained_bicycle_in_machine_code_matches_the_interpreter() {
         }
     }
 }
+
+/// `n` outputs `k x + y`, each an independent short computation.
+fn many_outputs(n: usize) -> Tape {
+    let (x, y) = (Symbol::coordinate("x").expr(), Symbol::coordinate("y").expr());
+    let roots: Vec<symdyn::symbolic::Expr> =
+        (0..n).map(|k| symdyn::symbolic::Expr::int(k as i64 + 2) * &x + &y).collect();
+    Tape::compile(&roots, &[x, y]).unwrap()
+}
+
+/// Regression: every output was stored at the end of the function, so all were live across it and
+/// register allocation was quadratic in their number (40,000: 56 s). Values are checked; the size
+/// is one that took seconds before.
+#[test]
+fn jit_with_many_outputs_compiles_and_agrees() {
+    let tape = many_outputs(20_000);
+    let jit = JitFunction::compile(&tape).unwrap();
+    let mut out = vec![0.0; 20_000];
+    jit.call(&[0.5, -1.0], &mut out).unwrap();
+    assert!(out.iter().enumerate().all(|(k, v)| *v == (k as f64 + 2.0) * 0.5 - 1.0));
+}
+
+/// The child of `jit_on_a_small_stack_reports_an_overflow_or_runs`: a JIT function with 10,000
+/// outputs called on a 64 KiB thread stack.
+#[test]
+#[ignore = "run by jit_on_a_small_stack_reports_an_overflow_or_runs in a child process"]
+fn jit_small_stack_child() {
+    let jit = JitFunction::compile(&many_outputs(10_000)).unwrap();
+    let ok = std::thread::Builder::new()
+        .stack_size(64 * 1024)
+        .spawn(move || {
+            let mut out = vec![0.0; 10_000];
+            jit.call(&[0.5, -1.0], &mut out).unwrap();
+            out.iter().enumerate().all(|(k, v)| *v == (k as f64 + 2.0) * 0.5 - 1.0)
+        })
+        .unwrap()
+        .join()
+        .unwrap();
+    assert!(ok);
+}
+
+/// Regression: the call segfaulted with no message (no stack probes: the frame jumped the guard
+/// page). Now it either runs (outputs stored as computed keep the frame small) or, should a frame
+/// outgrow the stack, Rust reports the overflow; never a bare segmentation fault.
+#[test]
+fn jit_on_a_small_stack_reports_an_overflow_or_runs() {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args(["--ignored", "--exact", "jit_small_stack_child", "--nocapture", "--test-threads", "1"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() || stderr.contains("overflowed its stack"), "status {:?}: {stderr}", out.status);
+}

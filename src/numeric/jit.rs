@@ -95,6 +95,11 @@ impl JitFunction {
         flags.set("opt_level", "speed").map_err(jit_error)?;
         flags.set("use_colocated_libcalls", "false").map_err(jit_error)?;
         flags.set("is_pic", "false").map_err(jit_error)?;
+        // Stack probes, inline (no runtime helper): a tape with thousands of spilled values has a
+        // frame larger than a guard page, and without probes a call on a small thread stack
+        // (64 KiB) jumped past the guard and crashed without Rust's stack-overflow message.
+        flags.set("enable_probestack", "true").map_err(jit_error)?;
+        flags.set("probestack_strategy", "inline").map_err(jit_error)?;
         let isa =
             cranelift_native::builder().map_err(jit_error)?.finish(settings::Flags::new(flags)).map_err(jit_error)?;
         let mut jb = JITBuilder::with_isa(isa, default_libcall_names());
@@ -163,11 +168,27 @@ impl JitFunction {
                 .collect();
             let flags = MemFlags::trusted();
             let mut vals = Vec::with_capacity(tape.first_result_slot() + tape.instructions().len());
+            // Each output is stored as soon as its value exists: stored at the end, every output was
+            // live across the whole function (40,000 outputs: 56 s in the register allocator).
+            let mut outputs_of: Vec<Vec<usize>> =
+                vec![Vec::new(); tape.first_result_slot() + tape.instructions().len()];
+            for (k, s) in tape.output_slots().iter().enumerate() {
+                outputs_of[*s as usize].push(k);
+            }
+            let store_outputs = |b: &mut FunctionBuilder, slot: usize, v: cranelift_codegen::ir::Value| {
+                for &k in &outputs_of[slot] {
+                    b.ins().store(flags, v, pout, (8 * k) as i32);
+                }
+            };
             for i in 0..tape.n_inputs() {
-                vals.push(b.ins().load(types::F64, flags, pin, (8 * i) as i32));
+                let v = b.ins().load(types::F64, flags, pin, (8 * i) as i32);
+                store_outputs(&mut b, vals.len(), v);
+                vals.push(v);
             }
             for c in tape.constants() {
-                vals.push(b.ins().f64const(*c));
+                let v = b.ins().f64const(*c);
+                store_outputs(&mut b, vals.len(), v);
+                vals.push(v);
             }
             for ins in tape.instructions() {
                 let v = |s: u32| vals[s as usize];
@@ -194,7 +215,9 @@ impl JitFunction {
                             Func::Abs => unreachable!("handled above"),
                             Func::Atan2 => {
                                 let one = b.ins().f64const(1.0);
-                                vals.push(call(8, &[v(a), one], &mut b));
+                                let r = call(8, &[v(a), one], &mut b);
+                                store_outputs(&mut b, vals.len(), r);
+                                vals.push(r);
                                 continue;
                             }
                         };
@@ -219,10 +242,8 @@ impl JitFunction {
                         b.ins().fsub(p, v(d))
                     }
                 };
+                store_outputs(&mut b, vals.len(), r);
                 vals.push(r);
-            }
-            for (k, s) in tape.output_slots().iter().enumerate() {
-                b.ins().store(flags, vals[*s as usize], pout, (8 * k) as i32);
             }
             b.ins().return_(&[]);
             b.seal_all_blocks();
