@@ -17,6 +17,28 @@ fn register_font() {
     });
 }
 
+/// The largest magnitude an axis reaches.
+const AXIS_LIMIT: f64 = 1e300;
+
+/// A tick label with as many digits as the axis's span needs: fixed notation for ordinary ranges,
+/// scientific where the span is tiny or the values huge (the cart-pole's energy panel, spanning
+/// 1e-9, was labelled only "0.0" and "-0.0"); never a negative zero.
+fn tick_label(v: f64, span: f64, magnitude: f64) -> String {
+    let span = if span > 0.0 && span.is_finite() { span } else { 1.0 };
+    if v == 0.0 || v.abs() < 1e-12 * span {
+        return "0".into();
+    }
+    let text = if magnitude >= 1e5 || span < 1e-3 {
+        // Enough significant digits to tell ticks apart across the span.
+        let digits = ((magnitude / span).log10().ceil() as i64 + 1).clamp(1, 8) as usize;
+        format!("{v:.digits$e}")
+    } else {
+        let decimals = ((-span.log10()).ceil() as i64 + 1).clamp(0, 8) as usize;
+        format!("{v:.decimals$}")
+    };
+    if text.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') { "0".into() } else { text }
+}
+
 fn plot_error(e: impl std::fmt::Display) -> Error {
     Error::Io { reason: format!("plotting: {e}") }
 }
@@ -36,12 +58,17 @@ fn plot_error(e: impl std::fmt::Display) -> Error {
 /// ```
 ///
 /// # Errors
-/// [`Error::UnboundSymbol`] for a column the trajectory does not have; [`Error::InvalidOption`] for an
-/// extension other than `svg` or `png`, no columns, or an empty trajectory; [`Error::Io`] when drawing
-/// or writing fails.
+/// [`Error::UnknownName`] for a column the trajectory does not have; [`Error::InvalidOption`] for an
+/// extension other than `svg` or `png`, no columns, or an empty trajectory; [`Error::NonFiniteValue`]
+/// for a time that is NaN or infinite; [`Error::Io`] when drawing or writing fails. Values that are
+/// not finite are left out of the curves; values beyond ±1e300 are drawn clipped to that range.
 pub fn plot_columns(traj: &Trajectory, columns: &[&str], path: &Path, title: &str) -> Result<(), Error> {
     if columns.is_empty() || traj.is_empty() {
         return Err(Error::InvalidOption { what: "a plot needs at least one column and one sample".into() });
+    }
+    // A NaN time tripped an assertion inside plotters and an infinite one made it loop for ever.
+    if let Some(i) = traj.times().iter().position(|t| !t.is_finite()) {
+        return Err(Error::NonFiniteValue { what: "plotted time", index: i, value: traj.times()[i] });
     }
     let data: Vec<Vec<f64>> = columns.iter().map(|c| traj.column(c)).collect::<Result<_, _>>()?;
     register_font();
@@ -79,25 +106,32 @@ where
         if !lo.is_finite() {
             (lo, hi) = (-1.0, 1.0);
         }
-        let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+        // The axis stays well inside the doubles (at 1e308 its span overflowed and plotters' tick
+        // search never returned); the pad is computed without forming `hi - lo`.
+        let (lo, hi) = (lo.clamp(-AXIS_LIMIT, AXIS_LIMIT), hi.clamp(-AXIS_LIMIT, AXIS_LIMIT));
+        let pad = if hi > lo { 0.05 * hi - 0.05 * lo } else { 0.5 * lo.abs().max(f64::MIN_POSITIVE.sqrt()) };
+        let (y0, y1) = (lo - pad, hi + pad);
         let mut chart = ChartBuilder::on(panel)
             .margin(10)
+            .margin_right(40)
             .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+            .y_label_area_size(90)
+            .build_cartesian_2d(t0..t1, y0..y1)
             .map_err(plot_error)?;
+        let (xspan, yspan) = (t1 - t0, y1 - y0);
         chart
             .configure_mesh()
             .x_desc("t")
             .y_desc(*name)
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 18))
+            .x_label_formatter(&|v: &f64| tick_label(*v, xspan, t0.abs().max(t1.abs())))
+            .y_label_formatter(&|v: &f64| tick_label(*v, yspan, y0.abs().max(y1.abs())))
             .draw()
             .map_err(plot_error)?;
         let color = colors[k % colors.len()];
-        chart
-            .draw_series(LineSeries::new(t.iter().zip(ys).map(|(a, b)| (*a, *b)), color.stroke_width(2)))
-            .map_err(plot_error)?;
+        let points = t.iter().zip(ys).filter(|(_, b)| b.is_finite()).map(|(a, b)| (*a, b.clamp(y0, y1)));
+        chart.draw_series(LineSeries::new(points, color.stroke_width(2))).map_err(plot_error)?;
     }
     root.present().map_err(plot_error)?;
     Ok(())

@@ -44,7 +44,7 @@ fn bad_plot_requests_are_errors() {
     let tmp = std::env::temp_dir();
     assert!(matches!(
         symdyn::plot::plot_columns(&tr, &["phi"], &tmp.join("x.svg"), ""),
-        Err(Error::UnboundSymbol { name }) if name == "phi"
+        Err(Error::UnknownName { name, .. }) if name == "phi"
     ));
     assert!(matches!(
         symdyn::plot::plot_columns(&tr, &["theta"], &tmp.join("x.pdf"), ""),
@@ -55,4 +55,49 @@ fn bad_plot_requests_are_errors() {
         symdyn::plot::plot_columns(&tr, &["theta"], std::path::Path::new("/nonexistent-dir/x.png"), ""),
         Err(Error::Io { .. })
     ));
+}
+
+fn with_column(times: &[f64], values: &[f64]) -> symdyn::integrate::Trajectory {
+    let mut tr = symdyn::integrate::Trajectory::new(vec!["e".into()]);
+    for (t, v) in times.iter().zip(values) {
+        tr.push(*t, &[*v]).unwrap();
+    }
+    tr
+}
+
+fn svg_of(tr: &symdyn::integrate::Trajectory, tag: &str) -> Result<String, Error> {
+    let path = std::env::temp_dir().join(format!("symdyn-plot-{tag}-{}.svg", std::process::id()));
+    symdyn::plot::plot_columns(tr, &["e"], &path, tag)?;
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    Ok(text)
+}
+
+#[test]
+fn plot_with_a_nan_or_infinite_time_is_refused() {
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let tr = with_column(&[0.0, bad, 2.0], &[1.0, 2.0, 3.0]);
+        assert!(matches!(svg_of(&tr, "nan-time"), Err(Error::NonFiniteValue { what: "plotted time", .. })), "{bad}");
+    }
+}
+
+#[test]
+fn plot_of_huge_values_finishes() {
+    // Values of 1e308 made the axis span overflow and plotters' tick search loop for ever.
+    let tr = with_column(&[0.0, 1.0, 2.0, 3.0], &[1e308, -1e308, f64::MAX, 0.0]);
+    assert!(svg_of(&tr, "huge").unwrap().contains("<svg"));
+    let tr = with_column(&[0.0, 1.0, 2.0], &[f64::NAN, f64::INFINITY, 1.0]);
+    assert!(svg_of(&tr, "nonfinite").unwrap().contains("<svg"));
+}
+
+#[test]
+fn tick_labels_of_a_small_range_are_scientific_and_never_negative_zero() {
+    // An energy drift of a few 1e-9: labelled only "0.0" and "-0.0" before.
+    let times: Vec<f64> = (0..50).map(|k| 0.2 * k as f64).collect();
+    let values: Vec<f64> = times.iter().map(|t| 3e-9 * (t * 1.3).sin()).collect();
+    let text = svg_of(&with_column(&times, &values), "small").unwrap();
+    // plotters writes each label on a line of its own.
+    let labels: Vec<&str> = text.lines().map(str::trim).collect();
+    assert!(labels.iter().any(|l| l.ends_with("e-9")), "no scientific labels");
+    assert!(!labels.iter().any(|l| *l == "-0.0" || *l == "0.0" || *l == "-0"), "a zero label with a sign or digits");
 }
