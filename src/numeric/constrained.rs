@@ -652,7 +652,15 @@ impl ConstrainedStateDerivative {
             *xi = *v;
         }
         ws.input = input;
-        res.map_err(|e| self.with_state(e, x))
+        let iterations = res.map_err(|e| self.with_state(e, x))?;
+        // Dependent speeds solved from huge independent ones can overflow: never a success then.
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                value: x[i],
+                expr: format!("the projected state `{}`", self.layout.state_names()[i]),
+            });
+        }
+        Ok(iterations)
     }
 
     /// Projection on any scalar, on the compiled inputs: `newton` iterations at most, stopping early

@@ -23,7 +23,8 @@ const MAX_ITERATIONS: usize = 60;
 ///
 /// # Errors
 /// [`Error::NotSquare`] for a matrix that is not square, [`Error::NonFiniteValue`] for a NaN or
-/// infinite entry, [`Error::NoConvergence`] if the QR iteration does not converge.
+/// infinite entry, [`Error::NonFinite`] for an eigenvalue beyond the largest double (`[[M, M], [M, 0]]`
+/// with `M = f64::MAX`), [`Error::NoConvergence`] if the QR iteration does not converge.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, Error> {
     let n = a.nrows();
     if a.ncols() != n {
@@ -40,12 +41,38 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, Error> {
         return Ok(vec![Complex::new(0.0, 0.0); n]);
     }
     let k = -(amax.log2().round() as i32);
-    let mut h: Vec<Vec<f64>> = (0..n).map(|i| (0..n).map(|j| scale2(a[(i, j)], k)).collect()).collect();
-    balance(&mut h);
-    hessenberg(&mut h);
-    let mut ev = hqr(&mut h)?;
+    let scaled = |flush: bool| -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| {
+                        let v = scale2(a[(i, j)], k);
+                        if flush && v.abs() < f64::EPSILON * f64::MIN_POSITIVE.sqrt() { 0.0 } else { v }
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let solve = |mut h: Vec<Vec<f64>>| {
+        balance(&mut h);
+        hessenberg(&mut h);
+        hqr(&mut h)
+    };
+    // Entries some 300 decades below the largest become subnormal when scaled, where the QR
+    // iteration's convergence tests fail; flushing them to zero changes the matrix by far less than
+    // its norm times the rounding unit, so the eigenvalues stay backward stable.
+    let mut ev = match solve(scaled(false)) {
+        Ok(ev) => ev,
+        Err(e) => solve(scaled(true)).map_err(|_| e)?,
+    };
     for z in &mut ev {
         *z = Complex::new(scale2(z.re, -k), scale2(z.im, -k));
+        if !(z.re.is_finite() && z.im.is_finite()) {
+            return Err(Error::NonFinite {
+                value: z.re + z.im,
+                expr: "an eigenvalue (beyond the largest double)".into(),
+            });
+        }
     }
     ev.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     Ok(ev)

@@ -423,9 +423,20 @@ impl Lowerer {
 
     /// Registers `p` (non-empty) normalized; returns its id and the scale with `p = scale * entry`.
     fn register(&mut self, p: Poly) -> (u32, Number) {
-        let scale = p[0].1.clone();
+        let mut scale = p[0].1.clone();
         let inv = scale.recip().unwrap_or(Number::ONE);
-        let norm: Poly = p.into_iter().map(|(m, c)| (m, c.mul(&inv))).collect();
+        let mut norm: Poly = p.iter().map(|(m, c)| (*m, c.mul(&inv))).collect();
+        // Normalizing is exact, but the tape computes `scale * (normalized sum)` in floating point: a
+        // ratio of coefficients beyond the normal doubles (0.4 x - 1.8e308 normalized to
+        // 1 - 2.4e-309 x) would lose its digits or overflow. Such polynomials stay as given.
+        let representable = |c: &Number| {
+            let v = c.to_f64().abs();
+            (1e-250..=1e250).contains(&v)
+        };
+        if !norm.iter().all(|(_, c)| representable(c)) || !representable(&scale) {
+            scale = Number::ONE;
+            norm = p;
+        }
         if let Some(&id) = self.poly_ids.get(&norm) {
             return (id, scale);
         }
