@@ -282,3 +282,36 @@ fn the_sine_of_a_long_sum_stays_one_call() {
     let total: f64 = x.iter().sum();
     assert!((out[0] - total.sin()).abs() < 1e-12 && (out[1] - total.cos()).abs() < 1e-12);
 }
+
+/// Regression (issue 16's finding): constants that cancel out of the equations (I_xx of a body that
+/// only turns about z) were no parameters, so binding the model's own parameter set failed with
+/// UnknownParameter. Every constant the model mentions is bindable; one it never mentions is an error
+/// naming the known ones.
+#[test]
+fn constants_that_cancel_out_are_still_parameters() {
+    let q = Symbol::coordinate("q");
+    let (m, ixx, izz) = (Symbol::constant("m"), Symbol::constant("I_xx"), Symbol::constant("I_zz"));
+    let n = Frame::newtonian("N");
+    let b = n.orient_axis("B", &n.z(), &q.expr()).unwrap();
+    let o = Point::fixed_in("O", &n);
+    let inertia = symdyn::kinematics::Dyadic::inertia(
+        &b,
+        [ixx.expr(), ixx.expr(), izz.expr(), Expr::zero(), Expr::zero(), Expr::zero()],
+    );
+    let model = ModelBuilder::new(&n)
+        .coordinates(std::slice::from_ref(&q))
+        .body(Body::rigid("B", &b, &o, m.expr(), inertia))
+        .load(symdyn::dynamics::Load::torque(&b, n.z() * Symbol::constant("T").expr()))
+        .build()
+        .unwrap();
+    assert!(model.constants().contains(&ixx) && model.constants().contains(&m));
+    for eom in [kane(&model).unwrap(), symdyn::dynamics::lagrange(&model, symdyn::dynamics::Gravity::Load).unwrap()] {
+        let rhs = StateDerivative::new(&eom).unwrap();
+        let p = rhs.layout().bind().set("m", 2.0).set("I_xx", 0.3).set("I_zz", 0.5).set("T", 1.0).finish().unwrap();
+        let mut dx = [0.0; 2];
+        rhs.eval(&mut rhs.workspace(), 0.0, &[0.0, 0.0], &[], &p, &mut dx).unwrap();
+        assert!((dx[1] - 2.0).abs() < 1e-15, "q'' = T / I_zz: {dx:?}");
+        let e = rhs.layout().bind().set("A_yy", 1.0).finish().unwrap_err();
+        assert!(matches!(&e, Error::UnknownParameter { known, .. } if known.contains("I_xx")), "{e}");
+    }
+}

@@ -79,6 +79,15 @@ impl Eom {
         }
     }
 
+    /// Appends the model's constants that the equations do not mention (they stay parameters).
+    pub(crate) fn add_constants(&mut self, extra: &[Symbol]) {
+        for c in extra {
+            if !self.constants.contains(c) {
+                self.constants.push(c.clone());
+            }
+        }
+    }
+
     /// Attaches constraints (their constants join the equations' constants) and auxiliary equations.
     pub(crate) fn set_constraints(&mut self, constraints: Option<Constraints>, auxiliary: Vec<Expr>) {
         if let Some(c) = &constraints {
@@ -126,12 +135,10 @@ impl Eom {
             all.extend(c.matrix().iter().chain(c.bias()).chain(c.configuration()).cloned());
         }
         let found = free_symbols_many(&all);
-        let still: Vec<Symbol> = self
-            .constants
-            .iter()
-            .filter(|s| found.iter().any(|e| e.as_symbol().is_some_and(|(t, _)| t == *s)))
-            .cloned()
-            .collect();
+        // Constants substituted away are gone; the others stay, used or not.
+        let substituted = |s: &Symbol| pairs.iter().any(|(k, _)| k.as_symbol().is_some_and(|(t, _)| t == s));
+        let occurs = |s: &Symbol| found.iter().any(|e| e.as_symbol().is_some_and(|(t, _)| t == s));
+        let still: Vec<Symbol> = self.constants.iter().filter(|s| occurs(s) || !substituted(s)).cloned().collect();
         let mut out = Eom::new(
             self.method,
             self.coordinates.clone(),

@@ -61,7 +61,7 @@ pub(crate) fn assemble(
     let (rest, coeffs) = linear_decompose(lhs, &ud)?;
     let m = DMatrix::from_fn(n, n, |r, s| coeffs[r][s].clone());
     let f = DVector::from_iterator(n, rhs.iter().zip(&rest).map(|(a, b)| a - b));
-    Ok(Eom::new(
+    let mut eom = Eom::new(
         method,
         model.coordinates().to_vec(),
         speeds,
@@ -70,5 +70,7 @@ pub(crate) fn assemble(
         f,
         model.declared_constants(),
         model.declared_inputs(),
-    ))
+    );
+    eom.add_constants(model.constants());
+    Ok(eom)
 }

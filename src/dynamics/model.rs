@@ -109,6 +109,8 @@ pub struct Model {
     loads: Vec<Load>,
     gravity: Option<Vector>,
     constants: Vec<Symbol>,
+    /// Every constant the model mentions (declared ones first, then the others canonically).
+    mentioned: Vec<Symbol>,
     inputs: Vec<Symbol>,
     auxiliary: Vec<Expr>,
     constraints: ConstraintSpec,
@@ -293,6 +295,23 @@ impl ModelBuilder {
         let constraints = self.constraint_spec(&speeds, &kinematic, rates)?;
         let mut leaves: Vec<Expr> = leaves_by_body.into_iter().flatten().collect();
         leaves.extend(load_leaves);
+        // Every constant the model mentions is one of its parameters, whether or not it survives into
+        // the equations (a moment of inertia about an axis the body never turns about cancels out, and
+        // binding the model's own parameter set then failed with UnknownParameter).
+        let mut all_leaves = leaves.clone();
+        if let Some(g) = &self.gravity {
+            all_leaves.extend(vector_leaves(g));
+        }
+        all_leaves.extend(self.configuration.iter().chain(&self.velocity_constraints).flat_map(Expr::free_symbols));
+        let mut mentioned: Vec<Symbol> = self.constants.clone();
+        for leaf in crate::symbolic::free_symbols_many(&all_leaves) {
+            if let Some((s, 0)) = leaf.as_symbol()
+                && s.kind() == SymbolKind::Constant
+                && !mentioned.contains(s)
+            {
+                mentioned.push(s.clone());
+            }
+        }
         check_names(&self, leaves, &speeds)?;
         let model = Model {
             newtonian: n,
@@ -309,6 +328,7 @@ impl ModelBuilder {
             loads: self.loads,
             gravity: self.gravity,
             constants: self.constants,
+            mentioned,
             inputs: self.inputs,
             auxiliary: aux,
             constraints,
@@ -604,6 +624,11 @@ impl Model {
     /// The declared order of constants.
     pub fn declared_constants(&self) -> &[Symbol] {
         &self.constants
+    }
+    /// Every constant the model mentions, declared ones first: each is a parameter of its equations
+    /// (bindable by name) even where it cancels out of them.
+    pub fn constants(&self) -> &[Symbol] {
+        &self.mentioned
     }
     /// The declared order of inputs.
     pub fn declared_inputs(&self) -> &[Symbol] {

@@ -130,7 +130,7 @@ pub fn kane_reduced(model: &Model) -> Result<Eom, Error> {
     let mt = DMatrix::from_fn(ni, ni, |a, b| Expr::sum(&(0..n).map(|r| nmat(r, a) * &mn[r][b]).collect::<Vec<_>>()));
     let ft = DVector::from_fn(ni, |a, _| Expr::sum(&(0..n).map(|r| nmat(r, a) * &g[r]).collect::<Vec<_>>()));
     let kinematic = subs_many(full.kinematic_equations(), &to_ind);
-    Ok(Eom::new(
+    let mut eom = Eom::new(
         Method::Kane,
         full.coordinates().to_vec(),
         el.independent,
@@ -139,7 +139,9 @@ pub fn kane_reduced(model: &Model) -> Result<Eom, Error> {
         ft,
         model.declared_constants(),
         model.declared_inputs(),
-    ))
+    );
+    eom.add_constants(model.constants());
+    Ok(eom)
 }
 
 /// One body's constrained partial velocities: with respect to each independent speed `u_i`, its mass
