@@ -315,3 +315,45 @@ fn constants_that_cancel_out_are_still_parameters() {
         assert!(matches!(&e, Error::UnknownParameter { known, .. } if known.contains("I_xx")), "{e}");
     }
 }
+
+/// Regression (issue 16's finding): a load written with q' in a model with defined speeds left `q'`
+/// in Kane's equations (`symbol q' has no value`), and one written with the speed broke Lagrange's.
+/// Both are rewritten now, and the two methods agree with each other and with the closed form.
+#[test]
+fn loads_in_rates_or_in_speeds_work_for_kane_and_lagrange() {
+    let (q, u) = (Symbol::coordinate("q"), Symbol::speed("u"));
+    let (c, izz) = (Symbol::constant("c"), Symbol::constant("I_zz"));
+    let n = Frame::newtonian("N");
+    let b = n.orient_axis("B", &n.z(), &q.expr()).unwrap();
+    let o = Point::fixed_in("O", &n);
+    let inertia = symdyn::kinematics::Dyadic::inertia(
+        &b,
+        [Expr::zero(), Expr::zero(), izz.expr(), Expr::zero(), Expr::zero(), Expr::zero()],
+    );
+    // u = 2 q' (a scaled speed, so that writing the damper in q' or in u differs symbolically).
+    for damper in [-(c.expr() * q.dt_n(1)), -(c.expr() * u.expr()) / 2] {
+        let model = ModelBuilder::new(&n)
+            .coordinates(std::slice::from_ref(&q))
+            .speeds(&[(u.clone(), q.dt_n(1) * 2)])
+            .body(Body::rigid("B", &b, &o, Expr::int(1), inertia.clone()))
+            .load(symdyn::dynamics::Load::torque(&b, n.z() * damper.clone()))
+            .build()
+            .unwrap();
+        let mut answers = Vec::new();
+        for eom in [kane(&model).unwrap(), symdyn::dynamics::lagrange(&model, symdyn::dynamics::Gravity::Load).unwrap()]
+        {
+            let rhs = StateDerivative::new(&eom).unwrap();
+            let p = rhs.layout().bind().set("c", 0.6).set("I_zz", 0.3).finish().unwrap();
+            // q' = 0.5: in the speeds u = 1.
+            let x = if eom.method() == symdyn::dynamics::Method::Kane { [0.2, 1.0] } else { [0.2, 0.5] };
+            let mut dx = [0.0; 2];
+            rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx).unwrap();
+            // q'' = -c q' / I = -1, so u' = -2.
+            let qdd = if eom.method() == symdyn::dynamics::Method::Kane { dx[1] / 2.0 } else { dx[1] };
+            answers.push(qdd);
+        }
+        for a in answers {
+            assert!((a + 1.0).abs() < 1e-14, "{damper}: q'' = {a}");
+        }
+    }
+}

@@ -20,13 +20,20 @@ pub fn generalized_active_forces(model: &Model) -> Result<Vec<Expr>, Error> {
     let k = model.kinematics()?;
     let n = model.speeds().len() + model.auxiliary_speeds().len();
     let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
+    // A load written with the coordinate rates (a damper `-c q'`) is rewritten in the speeds: the
+    // equations are in `u`, and a `q'` left in them had no value at evaluation.
+    let to_speeds: Vec<(Expr, Expr)> = if model.speeds_are_rates() {
+        Vec::new()
+    } else {
+        model.coordinate_rates().iter().cloned().zip(model.kinematic_equations().iter().cloned()).collect()
+    };
     for l in &k.loads {
         let v = match &l.load {
             Load::Force { force, .. } => force,
             Load::Torque { torque, .. } => torque,
         };
         for (r, d) in v.dot_many(&l.partials)?.into_iter().enumerate() {
-            out[r].push(d);
+            out[r].push(if to_speeds.is_empty() { d } else { d.subs(&to_speeds) });
         }
     }
     if let Some(g) = model.gravity() {
@@ -46,6 +53,12 @@ pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Resul
     let nf = model.newtonian();
     let qd = model.coordinate_rates();
     let mut out: Vec<Vec<Expr>> = vec![Vec::new(); qd.len()];
+    // A load written with the model's speeds is rewritten in the rates Lagrange's equations are in.
+    let to_rates: Vec<(Expr, Expr)> = if model.speeds_are_rates() {
+        Vec::new()
+    } else {
+        model.speeds().iter().cloned().zip(model.speed_definitions().iter().cloned()).collect()
+    };
     for l in model.loads() {
         let (v, vel) = match l {
             Load::Force { force, point } => (force, point.vel(nf)?),
@@ -53,7 +66,7 @@ pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Resul
         };
         let partials = crate::kinematics::partial_velocities(&vel, qd, nf)?;
         for (r, d) in v.dot_many(&partials)?.into_iter().enumerate() {
-            out[r].push(d);
+            out[r].push(if to_rates.is_empty() { d } else { d.subs(&to_rates) });
         }
     }
     if let (Some(g), true) = (model.gravity(), with_gravity) {
