@@ -108,9 +108,9 @@ pub struct Model {
     bodies: Vec<Body>,
     loads: Vec<Load>,
     gravity: Option<Vector>,
-    constants: Vec<Symbol>,
+    declared_constants: Vec<Symbol>,
     /// Every constant the model mentions (declared ones first, then the others canonically).
-    mentioned: Vec<Symbol>,
+    constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
     auxiliary: Vec<Expr>,
     constraints: ConstraintSpec,
@@ -327,8 +327,8 @@ impl ModelBuilder {
             bodies: self.bodies,
             loads: self.loads,
             gravity: self.gravity,
-            constants: self.constants,
-            mentioned,
+            declared_constants: self.constants,
+            constants: mentioned,
             inputs: self.inputs,
             auxiliary: aux,
             constraints,
@@ -623,12 +623,12 @@ impl Model {
     }
     /// The declared order of constants.
     pub fn declared_constants(&self) -> &[Symbol] {
-        &self.constants
+        &self.declared_constants
     }
     /// Every constant the model mentions, declared ones first: each is a parameter of its equations
     /// (bindable by name) even where it cancels out of them.
     pub fn constants(&self) -> &[Symbol] {
-        &self.mentioned
+        &self.constants
     }
     /// The declared order of inputs.
     pub fn declared_inputs(&self) -> &[Symbol] {
