@@ -154,7 +154,7 @@ fn run(ops: &[Op]) -> Result<(), TestCaseError> {
                 let q = DMatrix::identity(n, n);
                 let r = DMatrix::from_element(1, 1, 10f64.powi((*byte % 13) as i32 - 6));
                 if let Ok(d) = lqr(&a, &b, &q, &r) {
-                    prop_assert!(d.closed_loop.iter().all(|z| z.re < 0.0) && d.relative_residual <= 1e-8);
+                    prop_assert!(d.closed_loop.iter().all(|z| z.re < 0.0) && d.relative_residual <= 1e-6);
                 }
             }
             // Random tableaus: refused, or integrate an oscillator without panicking.

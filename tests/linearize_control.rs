@@ -224,14 +224,20 @@ fn integrator_chain(n: usize) -> (DMatrix<f64>, DMatrix<f64>) {
 }
 
 #[test]
-fn lqr_of_chains_of_integrators_is_stabilizable() {
-    // Up to 25: beyond, the sign iteration stalls at a relative residual of 1e-5 (n = 30), short of
-    // the 1e-8 the design accepts (the closed loop is a companion matrix with coefficients to 1e11).
-    for n in [1, 2, 10, 20, 25] {
+fn lqr_of_chains_of_integrators_up_to_30_is_stabilizable() {
+    // The closed loop is a companion matrix with coefficients growing with n: past 20 the residual
+    // reached is well above round-off, and reported. At n = 40 it stops at 2.5e-7, where the gain's
+    // closed loop is no longer certified stable: refused (the figure this test does not reach yet).
+    for n in [1, 2, 10, 20, 25, 30] {
         let (a, b) = integrator_chain(n);
         let d =
             lqr(&a, &b, &DMatrix::identity(n, n), &DMatrix::identity(1, 1)).unwrap_or_else(|e| panic!("n = {n}: {e}"));
-        assert!(d.relative_residual < 1e-8 && d.closed_loop.iter().all(|z| z.re < 0.0), "n = {n}");
+        let tol = if n <= 20 { 1e-12 } else { 1e-6 };
+        assert!(
+            d.relative_residual < tol && d.closed_loop.iter().all(|z| z.re < 0.0),
+            "n = {n}: {}",
+            d.relative_residual
+        );
         assert_eq!(d.closed_loop.len(), n);
     }
     // n = 1: -P^2 + 1 = 0, P = 1; n = 2 has the closed form of the double-integrator test.

@@ -19,9 +19,16 @@ pub struct Lqr {
     pub p: DMatrix<f64>,
     /// The eigenvalues of `A - B K`.
     pub closed_loop: Vec<Complex<f64>>,
-    /// `||AᵀP + PA - PGP + Q|| / (||AᵀP|| + ||PA|| + ||PGP|| + ||Q||)` (Frobenius norms).
+    /// `||AᵀP + PA - PGP + Q|| / (||AᵀP|| + ||PA|| + ||PGP|| + ||Q||)` (Frobenius norms): at
+    /// round-off for well-conditioned problems, at most 1e-6 for any design returned.
     pub relative_residual: f64,
 }
+
+/// The largest relative Riccati residual a design is returned with. Well-conditioned problems reach
+/// round-off (1e-16 to 1e-14); badly conditioned ones stop above it (a chain of 40 integrators, whose
+/// closed loop is a companion matrix with coefficients to 1e11, at a few 1e-7), and a stabilizing gain
+/// is still worth having there: [`Lqr::relative_residual`] says how well `P` solves the equation.
+const RESIDUAL_LIMIT: f64 = 1e-6;
 
 fn frob(m: &DMatrix<f64>) -> f64 {
     m.iter().map(|v| v * v).sum::<f64>().sqrt()
@@ -69,13 +76,16 @@ fn check_weights(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatr
 /// form was an `n² x n²` solve (`n = 60`: 37 s). `None` when `Acl` is singular or the iteration does
 /// not settle (an `Acl` that is not stable).
 fn lyapunov(acl: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let mut x = lyapunov_sign(acl, c)?;
+    // Bartels-Stewart on the real Schur form first (backward stable however far from normal the
+    // closed loop is); the sign iteration where the Schur iteration does not return.
+    let solve = |rhs: &DMatrix<f64>| lyapunov_schur(acl, rhs).or_else(|| lyapunov_sign(acl, rhs));
+    let mut x = solve(c)?;
     // Iterative refinement: the closed loops of LQR are far from normal (a chain of integrators),
     // where the sign iteration alone stalls with a residual well above round-off.
     let mut res = frob(&(acl.transpose() * &x + &x * acl + c));
     for _ in 0..3 {
         let r = acl.transpose() * &x + &x * acl + c;
-        let Some(dx) = lyapunov_sign(acl, &r) else { break };
+        let Some(dx) = solve(&r) else { break };
         let next = &x + dx;
         let next_res = frob(&(acl.transpose() * &next + &next * acl + c));
         if next_res.is_nan() || next_res >= res {
@@ -84,6 +94,61 @@ fn lyapunov(acl: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
         (x, res) = (next, next_res);
     }
     Some(x)
+}
+
+/// `Aᵀ X + X A = -C` by Bartels and Stewart: `A = U T Uᵀ` (real Schur form, `T` quasi-triangular),
+/// `Tᵀ Y + Y T = -Uᵀ C U` solved block by block (1x1 and 2x2 diagonal blocks, each a Kronecker system
+/// of at most 4 unknowns), `X = U Y Uᵀ`. `None` when the Schur iteration does not converge or a block
+/// system is singular (eigenvalues `λ_i + λ_j = 0`).
+fn lyapunov_schur(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = a.nrows();
+    let (u, t) = a.clone().try_schur(1e-15, 100 * n.max(10))?.unpack();
+    let f = -(u.transpose() * c * &u);
+    // Diagonal blocks of T: (start, size).
+    let mut blocks = Vec::new();
+    let mut k = 0;
+    while k < n {
+        let size = if k + 1 < n && t[(k + 1, k)].abs() > 0.0 { 2 } else { 1 };
+        blocks.push((k, size));
+        k += size;
+    }
+    let mut y = DMatrix::<f64>::zeros(n, n);
+    for &(i0, p) in &blocks {
+        for &(j0, q) in &blocks {
+            // R = F_ij - sum_{k < i0} T_ki^T Y_kj - sum_{k < j0} Y_ik T_kj.
+            let mut r = f.view((i0, j0), (p, q)).into_owned();
+            if i0 > 0 {
+                r -= t.view((0, i0), (i0, p)).transpose() * y.view((0, j0), (i0, q));
+            }
+            if j0 > 0 {
+                r -= y.view((i0, 0), (p, j0)) * t.view((0, j0), (j0, q));
+            }
+            // T_ii^T Y + Y T_jj = R, column-major vec: (I_q ⊗ T_iiᵀ + T_jjᵀ ⊗ I_p) vec Y = vec R.
+            let (tii, tjj) = (t.view((i0, i0), (p, p)), t.view((j0, j0), (q, q)));
+            let mut k = DMatrix::<f64>::zeros(p * q, p * q);
+            for col in 0..q {
+                for row in 0..p {
+                    let eq = row + col * p;
+                    for m in 0..p {
+                        k[(eq, m + col * p)] += tii[(m, row)];
+                    }
+                    for m in 0..q {
+                        k[(eq, row + m * p)] += tjj[(m, col)];
+                    }
+                }
+            }
+            let rhs = DMatrix::from_column_slice(p * q, 1, r.as_slice());
+            let sol = k.lu().solve(&rhs)?;
+            for col in 0..q {
+                for row in 0..p {
+                    y[(i0 + row, j0 + col)] = sol[row + col * p];
+                }
+            }
+        }
+    }
+    let x = &u * y * u.transpose();
+    let x = (&x + x.transpose()) * 0.5;
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 fn lyapunov_sign(acl: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
@@ -187,20 +252,33 @@ fn riccati(
     p = (&p + p.transpose()) * (0.5 * s);
     // Newton-Kleinman: each step solves a Lyapunov equation for the closed loop of the last gain and
     // converges quadratically from a stabilizing start; the best iterate by residual is kept.
+    // Newton-Kleinman makes P decrease monotonically from a stabilizing start, not the residual: it
+    // may rise for steps before the quadratic phase, so the iteration runs on past rises (six at most
+    // in a row) and the best iterate is kept.
     let mut best = riccati_residual(a, &g, q, &p);
-    for _ in 0..30 {
+    let (mut current, mut rises) = (p.clone(), 0);
+    for _ in 0..60 {
         if best < 1e-15 {
             break;
         }
-        let k = rinv * b.transpose() * &p;
+        let k = rinv * b.transpose() * &current;
         let acl = a - b * &k;
         let c = q + k.transpose() * r * &k;
         let Some(next) = lyapunov(&acl, &c).filter(|x| x.iter().all(|v| v.is_finite())) else { break };
         let res = riccati_residual(a, &g, q, &next);
-        if res >= best {
+        let change = frob(&(&next - &current)) / frob(&next).max(1e-300);
+        current = next;
+        if res < best {
+            (p, best, rises) = (current.clone(), res, 0);
+        } else {
+            rises += 1;
+            if rises > 6 {
+                break;
+            }
+        }
+        if change < 1e-15 {
             break;
         }
-        (p, best) = (next, res);
     }
     Ok((p, best))
 }
@@ -273,7 +351,12 @@ pub fn lqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64
     let k = &rinv * b.transpose() * &p;
     let relative_residual = best;
     let closed_loop = eigenvalues(&(a - b * &k))?;
-    if relative_residual > 1e-8 || closed_loop.iter().any(|z| z.re >= 0.0) {
+    // Stability certified twice: every eigenvalue in the left half-plane, and the closed loop's
+    // Lyapunov equation with `C = I` solved by a positive definite `X` (eigenvalues of a closed loop
+    // far from normal are themselves uncertain).
+    let acl = a - b * &k;
+    let certified = lyapunov(&acl, &DMatrix::identity(n, n)).is_some_and(|x| x.cholesky().is_some());
+    if relative_residual > RESIDUAL_LIMIT || closed_loop.iter().any(|z| z.re >= 0.0) || !certified {
         return Err(Error::NotStabilizable {
             reason: format!("residual {relative_residual:.1e}, closed-loop eigenvalues {closed_loop:?}"),
         });
