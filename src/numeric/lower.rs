@@ -111,7 +111,9 @@ struct Lowerer {
     /// For each monomial, the registered polynomials holding it with its coefficient there, grouped by
     /// the polynomials' sizes: the contained-sum search wants only those smaller than the one it
     /// decomposes, and scanning every posting (N outputs `k x + y` all post on `x`) was quadratic.
-    index: HashMap<u32, std::collections::BTreeMap<usize, Vec<(u32, Number)>>>,
+    /// Each list is kept sorted by size (`(size, polynomial, coefficient)`), so the scan stops at the
+    /// first that is not smaller.
+    index: HashMap<u32, Vec<(u32, u32, Number)>>,
     expansion: HashMap<u64, Poly>,
     values: HashMap<u64, ExprVal>,
     /// `sin(A + B)` and `cos(A + B)` nodes computed from `[sin A, cos A, sin B, cos B]`.
@@ -423,26 +425,29 @@ impl Lowerer {
 
     /// Registers `p` (non-empty) normalized; returns its id and the scale with `p = scale * entry`.
     fn register(&mut self, p: Poly) -> (u32, Number) {
-        let mut scale = p[0].1.clone();
-        let inv = scale.recip().unwrap_or(Number::ONE);
-        let mut norm: Poly = p.iter().map(|(m, c)| (*m, c.mul(&inv))).collect();
         // Normalizing is exact, but the tape computes `scale * (normalized sum)` in floating point: a
         // ratio of coefficients beyond the normal doubles (0.4 x - 1.8e308 normalized to
-        // 1 - 2.4e-309 x) would lose its digits or overflow. Such polynomials stay as given.
-        let representable = |c: &Number| {
-            let v = c.to_f64().abs();
-            (1e-250..=1e250).contains(&v)
+        // 1 - 2.4e-309 x) would lose its digits or overflow. Such polynomials stay as given. (The
+        // range test is on the doubles, conservative where a coefficient is beyond them.)
+        let first = p[0].1.to_f64();
+        let representable = |v: f64| (1e-250..=1e250).contains(&v.abs());
+        let normalize = representable(first) && p.iter().all(|(_, c)| representable(c.to_f64() / first));
+        let (scale, norm): (Number, Poly) = if normalize {
+            let scale = p[0].1.clone();
+            let inv = scale.recip().unwrap_or(Number::ONE);
+            (scale, p.into_iter().map(|(m, c)| (m, c.mul(&inv))).collect())
+        } else {
+            (Number::ONE, p)
         };
-        if !norm.iter().all(|(_, c)| representable(c)) || !representable(&scale) {
-            scale = Number::ONE;
-            norm = p;
-        }
         if let Some(&id) = self.poly_ids.get(&norm) {
             return (id, scale);
         }
         let id = self.polys.len() as u32;
         for (m, c) in &norm {
-            self.index.entry(*m).or_default().entry(norm.len()).or_default().push((id, c.clone()));
+            let list = self.index.entry(*m).or_default();
+            let size = norm.len() as u32;
+            let at = list.partition_point(|e| e.0 <= size);
+            list.insert(at, (size, id, c.clone()));
         }
         self.poly_ids.insert(norm.clone(), id);
         self.polys.push(PolyRec { terms: norm, decomp: None });
@@ -482,10 +487,11 @@ impl Lowerer {
         //    of large compilations); the chosen candidate is then verified exactly.
         let mut seen: HashMap<u32, (usize, f64, bool)> = HashMap::default();
         for (m, c) in &terms {
-            if let Some(by_size) = self.index.get(m) {
+            if let Some(list) = self.index.get(m) {
                 let cf = c.to_f64();
                 // Only a smaller polynomial can be properly contained.
-                for (q, cq) in by_size.range(..terms.len()).flat_map(|(_, list)| list) {
+                let smaller = list.partition_point(|e| (e.0 as usize) < terms.len());
+                for (_, q, cq) in &list[..smaller] {
                     let ratio = cf / cq.to_f64();
                     match seen.get_mut(q) {
                         None => {
