@@ -108,11 +108,9 @@ struct Lowerer {
     mono_ids: HashMap<Box<[(u32, i64)]>, u32>,
     polys: Vec<PolyRec>,
     poly_ids: HashMap<Poly, u32>,
-    /// For each monomial, the registered polynomials holding it with its coefficient there, grouped by
-    /// the polynomials' sizes: the contained-sum search wants only those smaller than the one it
-    /// decomposes, and scanning every posting (N outputs `k x + y` all post on `x`) was quadratic.
-    /// Each list is kept sorted by size (`(size, polynomial, coefficient)`), so the scan stops at the
-    /// first that is not smaller.
+    /// For each monomial, the registered polynomials holding it, as `(size, polynomial, coefficient)`
+    /// sorted by size: the contained-sum search wants only those smaller than the one it decomposes,
+    /// and scanning every posting (N outputs `k x + y` all post on `x`) was quadratic.
     index: HashMap<u32, Vec<(u32, u32, Number)>>,
     expansion: HashMap<u64, Poly>,
     values: HashMap<u64, ExprVal>,
@@ -138,8 +136,10 @@ impl Default for TapeOptions {
     }
 }
 
-/// Sums with at most this many terms try every split of a trigonometric call; longer ones a few.
+/// Sums with at most this many terms try every split of a trigonometric call...
 const MAX_SPLIT_TRIES: usize = 64;
+/// ...longer ones only this many, from their last terms.
+const LONG_SUM_TRIES: usize = 8;
 
 /// The trigonometric calls on sums reachable from `roots`, each with the four values its addition
 /// formula needs (found iteratively: `A` may be a sum again).
@@ -182,7 +182,7 @@ fn trig_splits(roots: &[Expr]) -> Vec<(u64, [Expr; 4])> {
                 // Only a split whose rest `A` is needed anyway saves calls; splitting a lone sum of N
                 // terms would cost 2N calls where 2 do (and trying every term of every nested sum
                 // was cubic in N): such a call stays a call. Long sums try their last terms only.
-                let tries = if ts.len() <= MAX_SPLIT_TRIES { ts.len() } else { MAX_SPLIT_TRIES / 8 };
+                let tries = if ts.len() <= MAX_SPLIT_TRIES { ts.len() } else { LONG_SUM_TRIES };
                 let Some((a, b)) = ts.iter().rev().take(tries).map(split).find(|(a, _)| known.contains(&a.id())) else {
                     continue;
                 };
@@ -374,8 +374,7 @@ impl Lowerer {
                     let factor: Poly = match (int, b.node()) {
                         (Some(1), Node::Add(..)) => {
                             let p = &self.expansion[&b.id()];
-                            let terms = p.len() * acc.len();
-                            if terms <= EXPAND_LIMIT {
+                            if p.len() * acc.len() <= EXPAND_LIMIT {
                                 p.clone()
                             } else {
                                 let a = self.opaque(b);
