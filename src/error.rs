@@ -446,4 +446,72 @@ pub enum Error {
         /// Speeds.
         speeds: usize,
     },
+    /// A potential energy depends on something other than the configuration.
+    #[error("a potential energy must be a function of constants, time and the coordinates; it holds `{leaf}`")]
+    InvalidPotential {
+        /// The offending leaf as printed.
+        leaf: String,
+    },
+    /// A joint joins a body to itself.
+    #[error("joint `{joint}` joins body `{body}` to itself")]
+    JointToItself {
+        /// The joint.
+        joint: String,
+        /// The body.
+        body: String,
+    },
+    /// A body is used before a joint attaches it to the ground (through other bodies).
+    #[error("body `{body}` is not attached yet: join it to an attached body first (needed by {needed_by})")]
+    NotAttached {
+        /// The body.
+        body: String,
+        /// What needed it.
+        needed_by: String,
+    },
+    /// A joint's child is already attached and the joint constrains nothing that closes a loop.
+    #[error("body `{body}` is already attached, and joint `{joint}` constrains no direction, so it closes no loop")]
+    AttachedTwice {
+        /// The body.
+        body: String,
+        /// The joint.
+        joint: String,
+    },
+    /// A pathway whose ends coincide: its direction is undefined.
+    #[error("the pathway {what} has zero length: its ends `{a}` and `{b}` coincide")]
+    ZeroLengthPathway {
+        /// The pathway kind.
+        what: &'static str,
+        /// One end.
+        a: String,
+        /// The other end.
+        b: String,
+    },
+    /// A force element's parameter is outside what the element allows.
+    #[error("{element}: {why} (given `{value}`)")]
+    InvalidElement {
+        /// The element.
+        element: &'static str,
+        /// What is required.
+        why: &'static str,
+        /// The value as printed.
+        value: String,
+    },
+    /// A body, joint or coordinate index that the system does not hold.
+    #[error("the system has no {what} {index} (it holds {count})")]
+    UnknownIndex {
+        /// What was looked up.
+        what: &'static str,
+        /// The index.
+        index: usize,
+        /// How many there are.
+        count: usize,
+    },
+    /// A kinematic loop whose constraints cannot be solved for any choice of dependent coordinates.
+    #[error("the loop closed by joint `{joint}` cannot be solved: {why}")]
+    LoopUnsolvable {
+        /// The loop-closing joint.
+        joint: String,
+        /// Why.
+        why: String,
+    },
 }

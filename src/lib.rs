@@ -103,6 +103,7 @@ pub mod numeric;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod symbolic;
+pub mod system;
 
 pub use error::Error;
 

@@ -48,7 +48,7 @@ pub fn generalized_active_forces(model: &Model) -> Result<Vec<Expr>, Error> {
 }
 
 /// The generalized active forces with respect to the coordinate rates `q'` (Lagrange's `F_r`), with or
-/// without gravity, from the model's definitions.
+/// without the conservative forces (gravity and the elements' loads), from the model's definitions.
 pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Result<Vec<Expr>, Error> {
     let nf = model.newtonian();
     let qd = model.coordinate_rates();
@@ -59,10 +59,13 @@ pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Resul
     } else {
         model.speeds().iter().cloned().zip(model.speed_definitions().iter().cloned()).collect()
     };
-    for l in model.loads() {
+    for (i, l) in model.loads().iter().enumerate() {
+        if !with_gravity && model.is_conservative_load(i) {
+            continue;
+        }
         let (v, vel) = match l {
-            Load::Force { force, point } => (force, point.vel(nf)?),
-            Load::Torque { torque, frame } => (torque, frame.ang_vel_in(nf)?),
+            Load::Force { force, point } => (force, model.in_rates(&point.vel(nf)?)),
+            Load::Torque { torque, frame } => (torque, model.in_rates(&frame.ang_vel_in(nf)?)),
         };
         let partials = crate::kinematics::partial_velocities(&vel, qd, nf)?;
         for (r, d) in v.dot_many(&partials)?.into_iter().enumerate() {
@@ -72,7 +75,8 @@ pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Resul
     if let (Some(g), true) = (model.gravity(), with_gravity) {
         for b in model.bodies() {
             let w = g.scale(b.mass());
-            let partials = crate::kinematics::partial_velocities(&b.mass_center().vel(nf)?, qd, nf)?;
+            let vel = model.in_rates(&b.mass_center().vel(nf)?);
+            let partials = crate::kinematics::partial_velocities(&vel, qd, nf)?;
             for (r, d) in w.dot_many(&partials)?.into_iter().enumerate() {
                 out[r].push(d);
             }

@@ -13,13 +13,13 @@ use super::model::Model;
 use crate::Error;
 use crate::symbolic::{Expr, diff_many, dt_many, subs_many};
 
-/// How gravity enters Lagrange's equations.
+/// How gravity and the conservative elements (springs) enter Lagrange's equations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Gravity {
-    /// Through the potential energy `V` (needs the model's origin).
+    /// Through the potential energy `V` (gravity's needs the model's origin).
     #[default]
     Potential,
-    /// As applied forces `m g` at the mass centers.
+    /// As applied forces: `m g` at the mass centers, the elements' loads where they act.
     Load,
 }
 
@@ -38,7 +38,7 @@ pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
         k = k.subs(&zero);
         rhs = subs_many(&rhs, &zero);
     }
-    if gravity == Gravity::Potential && model.gravity().is_some() {
+    if gravity == Gravity::Potential && (model.gravity().is_some() || !model.element_potentials().is_empty()) {
         let v = model.potential_energy()?;
         for (r, qr) in q.iter().enumerate() {
             let (s, o) = qr.as_symbol().expect("coordinates are leaves");

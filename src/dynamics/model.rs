@@ -40,6 +40,7 @@ pub struct ModelBuilder {
     speeds: Option<Vec<(Symbol, Expr)>>,
     bodies: Vec<Body>,
     loads: Vec<Load>,
+    conservative: Vec<(Expr, Vec<Load>)>,
     gravity: Option<Vector>,
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
@@ -107,6 +108,9 @@ pub struct Model {
     speeds_are_rates: bool,
     bodies: Vec<Body>,
     loads: Vec<Load>,
+    /// The conservative elements: each one's potential energy and the range of `loads` that are its
+    /// forces (the negative gradient of that energy).
+    conservative: Vec<(Expr, std::ops::Range<usize>)>,
     gravity: Option<Vector>,
     declared_constants: Vec<Symbol>,
     /// Every constant the model mentions (declared ones first, then the others canonically).
@@ -128,6 +132,7 @@ impl ModelBuilder {
             speeds: None,
             bodies: Vec::new(),
             loads: Vec::new(),
+            conservative: Vec::new(),
             gravity: None,
             constants: Vec::new(),
             inputs: Vec::new(),
@@ -168,6 +173,14 @@ impl ModelBuilder {
     /// Adds an applied load.
     pub fn load(mut self, l: Load) -> ModelBuilder {
         self.loads.push(l);
+        self
+    }
+    /// Adds a conservative force element: the loads it applies and the potential energy `V(q, t)` they
+    /// derive from (a spring's `k (L - L0)^2 / 2`). Kane's method and Newton-Euler take the loads;
+    /// Lagrange's method takes either `-dV/dq` or the loads ([`crate::dynamics::Gravity`]), and
+    /// [`Model::total_energy`] includes `V`.
+    pub fn conservative(mut self, potential: Expr, loads: Vec<Load>) -> ModelBuilder {
+        self.conservative.push((potential, loads));
         self
     }
     /// Uniform gravity: the acceleration vector `g`, applied to every body as `m g` at its mass center.
@@ -228,8 +241,15 @@ impl ModelBuilder {
     /// [`Error::KinematicEquationsSingular`], the kinematics errors of any body or load whose velocity
     /// or angular velocity in N cannot be found; for constraints [`Error::ConstraintCountMismatch`],
     /// [`Error::InvalidConstraint`] and [`Error::DependentBlockSingular`].
-    pub fn build(self) -> Result<Model, Error> {
+    pub fn build(mut self) -> Result<Model, Error> {
         let n = self.newtonian.clone();
+        let mut conservative = Vec::with_capacity(self.conservative.len());
+        for (v, loads) in std::mem::take(&mut self.conservative) {
+            check_potential(&v, &self.coordinates)?;
+            let start = self.loads.len();
+            self.loads.extend(loads);
+            conservative.push((v, start..self.loads.len()));
+        }
         let mut seen = HashSet::new();
         for q in &self.coordinates {
             if q.kind() != SymbolKind::Coordinate {
@@ -299,6 +319,7 @@ impl ModelBuilder {
         // the equations (a moment of inertia about an axis the body never turns about cancels out, and
         // binding the model's own parameter set then failed with UnknownParameter).
         let mut all_leaves = leaves.clone();
+        all_leaves.extend(conservative.iter().flat_map(|(v, _)| v.free_symbols()));
         if let Some(g) = &self.gravity {
             all_leaves.extend(vector_leaves(g));
         }
@@ -326,6 +347,7 @@ impl ModelBuilder {
             speeds_are_rates: rates,
             bodies: self.bodies,
             loads: self.loads,
+            conservative,
             gravity: self.gravity,
             declared_constants: self.constants,
             constants: mentioned,
@@ -455,6 +477,23 @@ fn check_time_functions(bodies: &[Body], leaves: &[Vec<Expr>], coords: &[Symbol]
             if s.kind().is_function_of_time() && !coords.contains(s) && !(k == 0 && aux.contains(leaf)) {
                 return Err(Error::UndeclaredTimeFunction { name: leaf.to_string(), body: b.name().into() });
             }
+        }
+    }
+    Ok(())
+}
+
+/// A potential energy is a function of the configuration: constants, time and the model's coordinates.
+fn check_potential(v: &Expr, coords: &[Symbol]) -> Result<(), Error> {
+    for leaf in v.free_symbols() {
+        let (s, k) = leaf.as_symbol().expect("free symbols are leaves");
+        let ok = k == 0
+            && match s.kind() {
+                SymbolKind::Constant | SymbolKind::Time => true,
+                SymbolKind::Coordinate => coords.contains(s),
+                _ => false,
+            };
+        if !ok {
+            return Err(Error::InvalidPotential { leaf: leaf.to_string() });
         }
     }
     Ok(())
@@ -613,9 +652,18 @@ impl Model {
     pub fn bodies(&self) -> &[Body] {
         &self.bodies
     }
-    /// The applied loads, as defined.
+    /// The applied loads, as defined, then those of the conservative elements.
     pub fn loads(&self) -> &[Load] {
         &self.loads
+    }
+    /// The loads of the conservative elements ([`ModelBuilder::conservative`]): the indices into
+    /// [`Model::loads`] that are theirs.
+    pub fn is_conservative_load(&self, index: usize) -> bool {
+        self.conservative.iter().any(|(_, r)| r.contains(&index))
+    }
+    /// The conservative elements' potential energies, one per element, in the order they were added.
+    pub fn element_potentials(&self) -> Vec<Expr> {
+        self.conservative.iter().map(|(v, _)| v.clone()).collect()
     }
     /// Uniform gravity, if any.
     pub fn gravity(&self) -> Option<&Vector> {
@@ -815,22 +863,42 @@ impl Model {
         let n = &self.newtonian;
         let mut parts = Vec::new();
         for b in &self.bodies {
-            let v = b.mass_center().vel(n)?;
+            let v = self.in_rates(&b.mass_center().vel(n)?);
             parts.push(b.mass() * v.dot(&v)? / 2);
             if let Body::Rigid(r) = b {
-                let w = r.frame.ang_vel_in(n)?;
+                let w = self.in_rates(&r.frame.ang_vel_in(n)?);
                 parts.push(w.dot(&r.inertia.dot(&w)?)? / 2);
             }
         }
         Ok(Expr::sum(&parts))
     }
 
-    /// The gravitational potential energy `-sum m g . r^{cm/O}` from the model's origin (zero without
-    /// gravity).
+    /// A vector written with the speeds (a frame whose angular velocity was given as `u1 b_x + ...`)
+    /// rewritten in the coordinate rates, through the speeds' definitions.
+    pub(crate) fn in_rates(&self, v: &Vector) -> Vector {
+        if self.speeds_are_rates {
+            return v.clone();
+        }
+        let to_defs: Vec<(Expr, Expr)> =
+            self.speeds.iter().cloned().zip(self.speed_definitions.iter().cloned()).collect();
+        v.subs(&to_defs)
+    }
+
+    /// The potential energy: the conservative elements' ([`ModelBuilder::conservative`]) plus gravity's
+    /// `-sum m g . r^{cm/O}` from the model's origin.
     ///
     /// # Errors
     /// [`Error::NoOrigin`] when the model has gravity but no origin; kinematics errors.
     pub fn potential_energy(&self) -> Result<Expr, Error> {
+        let elements: Vec<Expr> = self.conservative.iter().map(|(v, _)| v.clone()).collect();
+        Ok(self.gravity_potential()? + Expr::sum(&elements))
+    }
+
+    /// Gravity's potential energy alone, `-sum m g . r^{cm/O}` (zero without gravity).
+    ///
+    /// # Errors
+    /// As for [`Model::potential_energy`].
+    pub fn gravity_potential(&self) -> Result<Expr, Error> {
         let Some(g) = &self.gravity else { return Ok(Expr::zero()) };
         let o = self.origin.as_ref().ok_or(Error::NoOrigin)?;
         let mut parts = Vec::new();
@@ -841,7 +909,7 @@ impl Model {
         Ok(Expr::sum(&parts))
     }
 
-    /// The total mechanical energy, kinetic plus gravitational potential.
+    /// The total mechanical energy, kinetic plus potential (gravity's and the conservative elements').
     ///
     /// # Errors
     /// As for [`Model::kinetic_energy`] and [`Model::potential_energy`].

@@ -11,6 +11,7 @@ mod point;
 mod vector;
 
 pub use dyadic::Dyadic;
+pub(crate) use frame::mat_mul as frame_mat_mul;
 pub use frame::{AngularVelocity, Frame, Mat3, Orientation, parse_sequence};
 pub use partials::partial_velocities;
 pub use point::{Point, PointBuilder};

@@ -427,6 +427,24 @@ impl Mul<&Vector> for &Expr {
         v.scale(self)
     }
 }
+impl Mul<&crate::symbolic::Symbol> for Vector {
+    type Output = Vector;
+    fn mul(self, s: &crate::symbolic::Symbol) -> Vector {
+        self.scale(&s.expr())
+    }
+}
+impl Mul<&crate::symbolic::Symbol> for &Vector {
+    type Output = Vector;
+    fn mul(self, s: &crate::symbolic::Symbol) -> Vector {
+        self.scale(&s.expr())
+    }
+}
+impl Mul<i64> for Vector {
+    type Output = Vector;
+    fn mul(self, s: i64) -> Vector {
+        self.scale(&Expr::from(s))
+    }
+}
 impl std::iter::Sum for Vector {
     fn sum<I: Iterator<Item = Vector>>(it: I) -> Vector {
         it.fold(Vector::zero(), |a, b| &a + &b)

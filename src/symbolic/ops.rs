@@ -213,3 +213,65 @@ mod tests {
         assert_send_sync::<Symbol>();
     }
 }
+
+// Symbols take part in arithmetic as the expressions they stand for: `&m * &l` rather than
+// `m.expr() * l.expr()`.
+macro_rules! symbol_binop {
+    ($tr:ident, $m:ident, $f:ident) => {
+        impl<T: Into<Expr>> $tr<T> for &Symbol {
+            type Output = Expr;
+            fn $m(self, o: T) -> Expr {
+                self.expr().$f(&o.into())
+            }
+        }
+        impl<T: Into<Expr>> $tr<T> for Symbol {
+            type Output = Expr;
+            fn $m(self, o: T) -> Expr {
+                self.expr().$f(&o.into())
+            }
+        }
+        impl $tr<&Symbol> for Expr {
+            type Output = Expr;
+            fn $m(self, o: &Symbol) -> Expr {
+                self.$f(&o.expr())
+            }
+        }
+        impl $tr<&Symbol> for &Expr {
+            type Output = Expr;
+            fn $m(self, o: &Symbol) -> Expr {
+                self.$f(&o.expr())
+            }
+        }
+        impl $tr<&Symbol> for i64 {
+            type Output = Expr;
+            fn $m(self, o: &Symbol) -> Expr {
+                Expr::from(self).$f(&o.expr())
+            }
+        }
+        impl $tr<&Symbol> for f64 {
+            type Output = Expr;
+            fn $m(self, o: &Symbol) -> Expr {
+                Expr::from(self).$f(&o.expr())
+            }
+        }
+    };
+}
+
+symbol_binop!(Add, add, add_expr);
+symbol_binop!(Sub, sub, sub_expr);
+symbol_binop!(Mul, mul, mul_expr);
+symbol_binop!(Div, div, div_expr);
+
+impl Neg for &Symbol {
+    type Output = Expr;
+    fn neg(self) -> Expr {
+        self.expr().neg()
+    }
+}
+
+impl Neg for Symbol {
+    type Output = Expr;
+    fn neg(self) -> Expr {
+        self.expr().neg()
+    }
+}

@@ -1,0 +1,286 @@
+//! What a joint adds to a model when it attaches a child: the parent's joint frame and point, the
+//! child's joint frame (with its angular velocity written in the joint's speeds), the child's joint
+//! point, its body frame and mass centre, the coordinates, the speeds and their definitions.
+
+use super::{Joint, JointFrame, JointKind, JointPoint, JointSpeeds};
+use crate::Error;
+use crate::kinematics::{AngularVelocity, Frame, Mat3, Orientation, Point, Vector};
+use crate::symbolic::{Expr, Symbol, SymbolKind};
+
+/// The direction a joint coordinate's generalized force acts along: a torque between two frames or a
+/// force between two points, whose power is the coordinate's rate times the load's measure number.
+#[derive(Clone, Debug)]
+pub(crate) enum DofAxis {
+    /// A rotation of `on` relative to `against` about `axis` (fixed in both).
+    Rotation { axis: Vector, on: Frame, against: Frame },
+    /// A translation of `at` relative to `from` along `direction`, both fixed in the parent's joint
+    /// `frame`.
+    Translation { direction: Vector, at: Point, from: Point, frame: Frame },
+}
+
+/// Everything a joint that attaches its child makes.
+#[derive(Clone, Debug)]
+pub(crate) struct Motion {
+    pub coordinates: Vec<Symbol>,
+    pub speeds: Vec<Symbol>,
+    /// `u_r` in the coordinates' rates.
+    pub speed_definitions: Vec<Expr>,
+    pub parent_frame: Frame,
+    pub parent_point: Point,
+    pub child_joint_frame: Frame,
+    pub child_joint_point: Point,
+    pub body_frame: Frame,
+    pub mass_center: Point,
+    /// One per coordinate: `None` where no single load is conjugate to it (a spherical joint's angles).
+    pub axes: Vec<Option<DofAxis>>,
+}
+
+/// `l / |l|`, refusing the zero vector.
+pub(crate) fn unit(l: &[Expr; 3], what: &str) -> Result<[Expr; 3], Error> {
+    if l.iter().any(Expr::is_time_dependent) {
+        return Err(Error::InvalidName { name: what.to_string(), why: "an axis must not change with time" });
+    }
+    let n2 = Expr::sum(&[l[0].powi(2), l[1].powi(2), l[2].powi(2)]).simplify()?;
+    if n2.is_zero() || l.iter().all(Expr::is_zero) {
+        return Err(Error::ZeroVector { what: what.to_string() });
+    }
+    if n2.is_one() {
+        return Ok(l.clone());
+    }
+    let inv = n2.powr(-1, 2);
+    Ok(std::array::from_fn(|i| (&l[i] * &inv).simplify().unwrap_or_else(|_| &l[i] * &inv)))
+}
+
+/// `^J R^B` of the frame whose `x` axis is along `v` (measure numbers in B), by the smallest rotation
+/// taking `b_x` onto it: `R = I + [k]x + [k]x^2 / (1 + c)` with `k = b_x x v`, `c = b_x . v`.
+pub(crate) fn align_x(v: &[Expr; 3], what: &str) -> Result<Mat3, Error> {
+    let v = unit(v, what)?;
+    if v[0].as_number().is_some_and(|c| c.to_f64() == -1.0) {
+        // Opposite to b_x: half a turn about b_z.
+        let m1 = -Expr::one();
+        return Ok(Mat3::new(
+            m1.clone(),
+            Expr::zero(),
+            Expr::zero(),
+            Expr::zero(),
+            m1,
+            Expr::zero(),
+            Expr::zero(),
+            Expr::zero(),
+            Expr::one(),
+        ));
+    }
+    let (c, k) = (v[0].clone(), [Expr::zero(), -&v[2], v[1].clone()]);
+    let skew = Mat3::new(
+        Expr::zero(),
+        -&k[2],
+        k[1].clone(),
+        k[2].clone(),
+        Expr::zero(),
+        -&k[0],
+        -&k[1],
+        k[0].clone(),
+        Expr::zero(),
+    );
+    let sq = crate::kinematics::frame_mat_mul(&skew, &skew);
+    let inv = (Expr::one() + &c).powi(-1);
+    let r = Mat3::from_fn(|i, j| {
+        let id = if i == j { Expr::one() } else { Expr::zero() };
+        (id + &skew[(i, j)] + &sq[(i, j)] * &inv).simplify().unwrap_or_else(|_| Expr::zero())
+    });
+    // Row i of ^J R^B is J's i-th unit vector in B: the i-th column of R.
+    Ok(r.transpose())
+}
+
+fn joint_frame(body: &Frame, f: &JointFrame, name: String) -> Result<Frame, Error> {
+    match f {
+        JointFrame::Body => Ok(body.clone()),
+        JointFrame::Dcm(m) => body.orient(name, Orientation::Dcm(m.clone())),
+        JointFrame::AlignX(v) => body.orient(name.clone(), Orientation::Dcm(align_x(v, &name)?)),
+    }
+}
+
+fn identity() -> Mat3 {
+    Mat3::from_fn(|i, j| if i == j { Expr::one() } else { Expr::zero() })
+}
+
+/// The joint's coordinates and speeds: the user's, checked, or named from the joint.
+fn symbols(joint: &Joint, dof: usize) -> Result<(Vec<Symbol>, Vec<Symbol>), Error> {
+    let names = |p: &str| -> Vec<String> {
+        if dof == 1 {
+            vec![format!("{p}_{}", joint.name)]
+        } else {
+            (0..dof).map(|i| format!("{p}{i}_{}", joint.name)).collect()
+        }
+    };
+    let q = match &joint.coordinates {
+        Some(q) => q.clone(),
+        None => names("q").into_iter().map(Symbol::coordinate).collect(),
+    };
+    let u = match &joint.speeds {
+        Some(u) => u.clone(),
+        None => names("u").into_iter().map(Symbol::speed).collect(),
+    };
+    if q.len() != dof {
+        return Err(Error::LengthMismatch { what: "joint coordinates", expected: dof, got: q.len() });
+    }
+    if u.len() != dof {
+        return Err(Error::LengthMismatch { what: "joint speeds", expected: dof, got: u.len() });
+    }
+    for s in &q {
+        if s.kind() != SymbolKind::Coordinate {
+            return Err(Error::NotACoordinate { name: s.name().into() });
+        }
+    }
+    for s in &u {
+        if !s.kind().is_function_of_time() || matches!(s.kind(), SymbolKind::Coordinate | SymbolKind::Input) {
+            return Err(Error::NotASpeed { name: s.name().into() });
+        }
+    }
+    Ok((q, u))
+}
+
+/// Attaches `joint`'s child to a parent with frame `parent_frame` and mass centre `parent_cm`.
+pub(crate) fn joint_motion(
+    joint: &Joint,
+    parent_frame: &Frame,
+    parent_cm: &Point,
+    child_name: &str,
+) -> Result<Motion, Error> {
+    let jn = &joint.name;
+    let p = joint_frame(parent_frame, &joint.parent_frame, format!("{jn}_P"))?;
+    let pp = match &joint.parent_point {
+        JointPoint::MassCenter => parent_cm.clone(),
+        JointPoint::Offset(o) => parent_cm.locate(format!("{jn}_Pp"), Vector::new(parent_frame, o.clone())),
+        JointPoint::Point(pt) => pt.clone(),
+    };
+    let (q, u) = symbols(joint, joint.kind.dof())?;
+    let qe: Vec<Expr> = q.iter().map(Symbol::expr).collect();
+    let ue: Vec<Expr> = u.iter().map(Symbol::expr).collect();
+    let rates: Vec<Expr> = q.iter().map(|s| s.dt_n(1)).collect();
+    let child_is_joint_frame = matches!(joint.child_frame, JointFrame::Body);
+    let c_name = if child_is_joint_frame { child_name.to_string() } else { format!("{jn}_C") };
+    // A rotation about a unit axis `a` (measure numbers in `from`), its angular velocity `u a`.
+    let turn = |from: &Frame, name: String, a: &[Expr; 3], angle: &Expr, speed: &Expr| -> Result<Frame, Error> {
+        let axis = Vector::new(from, a.clone());
+        from.orient_with_ang_vel(
+            name,
+            Orientation::Axis { axis: axis.clone(), angle: angle.clone() },
+            AngularVelocity::Vector(axis * speed),
+        )
+    };
+    let axis_what = format!("the axis of joint `{jn}`");
+    let mut defs = rates.clone();
+    let (c, pc, axes) = match &joint.kind {
+        JointKind::Pin { axis } => {
+            let a = unit(axis, &axis_what)?;
+            let c = turn(&p, c_name, &a, &qe[0], &ue[0])?;
+            let ax = DofAxis::Rotation { axis: Vector::new(&p, a), on: c.clone(), against: p.clone() };
+            (c, pp.clone(), vec![Some(ax)])
+        }
+        JointKind::Prismatic { axis } => {
+            let a = unit(axis, &axis_what)?;
+            let c = p.orient(c_name, Orientation::Dcm(identity()))?;
+            let dir = Vector::new(&p, a);
+            let pc = pp.locate(format!("{jn}_Pc"), dir.clone() * &qe[0]);
+            (
+                c,
+                pc.clone(),
+                vec![Some(DofAxis::Translation { direction: dir, at: pc, from: pp.clone(), frame: p.clone() })],
+            )
+        }
+        JointKind::Cylindrical { axis } => {
+            let a = unit(axis, &axis_what)?;
+            let c = turn(&p, c_name, &a, &qe[0], &ue[0])?;
+            let dir = Vector::new(&p, a);
+            let pc = pp.locate(format!("{jn}_Pc"), dir.clone() * &qe[1]);
+            let axes = vec![
+                Some(DofAxis::Rotation { axis: dir.clone(), on: c.clone(), against: p.clone() }),
+                Some(DofAxis::Translation { direction: dir, at: pc.clone(), from: pp.clone(), frame: p.clone() }),
+            ];
+            (c, pc, axes)
+        }
+        JointKind::Planar => {
+            let x = [Expr::one(), Expr::zero(), Expr::zero()];
+            let c = turn(&p, c_name, &x, &qe[0], &ue[0])?;
+            let pc = pp.locate(format!("{jn}_Pc"), &(p.y() * &qe[1]) + &(p.z() * &qe[2]));
+            let axes = vec![
+                Some(DofAxis::Rotation { axis: p.x(), on: c.clone(), against: p.clone() }),
+                Some(DofAxis::Translation { direction: p.y(), at: pc.clone(), from: pp.clone(), frame: p.clone() }),
+                Some(DofAxis::Translation { direction: p.z(), at: pc.clone(), from: pp.clone(), frame: p.clone() }),
+            ];
+            (c, pc, axes)
+        }
+        JointKind::Spherical { sequence, space_fixed } => {
+            let angles = [qe[0].clone(), qe[1].clone(), qe[2].clone()];
+            let orientation = if *space_fixed {
+                Orientation::SpaceFixed { sequence: *sequence, angles }
+            } else {
+                Orientation::BodyFixed { sequence: *sequence, angles }
+            };
+            let c = match joint.speed_choice {
+                JointSpeeds::Rates => {
+                    let scratch = p.orient(format!("{jn}_rates"), orientation.clone())?;
+                    let w = scratch.ang_vel_in(&p)?;
+                    let to_u: Vec<(Expr, Expr)> = rates.iter().cloned().zip(ue.iter().cloned()).collect();
+                    let w_c = w.components_in(&scratch)?.map(|e| e.subs(&to_u));
+                    p.orient_with_ang_vel(c_name, orientation, AngularVelocity::InChild(w_c))?
+                }
+                JointSpeeds::AngularVelocity => {
+                    let scratch = p.orient(format!("{jn}_rates"), orientation.clone())?;
+                    let w = scratch.ang_vel_in(&p)?.components_in(&scratch)?;
+                    defs = w.iter().map(|e| e.simplify()).collect::<Result<Vec<_>, _>>()?;
+                    p.orient_with_ang_vel(
+                        c_name,
+                        orientation,
+                        AngularVelocity::InChild(ue.clone().try_into().expect("3")),
+                    )?
+                }
+            };
+            (c, pp.clone(), vec![None, None, None])
+        }
+        JointKind::Weld => (p.orient(c_name, Orientation::Dcm(identity()))?, pp.clone(), Vec::new()),
+        JointKind::Universal { first, second } => {
+            let a1 = unit(first, &axis_what)?;
+            let a2 = unit(second, &format!("the second axis of joint `{jn}`"))?;
+            let mid = turn(&p, format!("{jn}_I"), &a1, &qe[0], &ue[0])?;
+            let c = turn(&mid, c_name, &a2, &qe[1], &ue[1])?;
+            let axes = vec![
+                Some(DofAxis::Rotation { axis: Vector::new(&p, a1), on: mid.clone(), against: p.clone() }),
+                Some(DofAxis::Rotation { axis: Vector::new(&mid, a2), on: c.clone(), against: mid.clone() }),
+            ];
+            (c, pp.clone(), axes)
+        }
+    };
+    let body_frame = match &joint.child_frame {
+        JointFrame::Body => c.clone(),
+        JointFrame::Dcm(m) => c.orient(child_name, Orientation::Dcm(m.transpose()))?,
+        JointFrame::AlignX(v) => {
+            let m = align_x(v, &format!("the child frame of joint `{jn}`"))?;
+            c.orient(child_name, Orientation::Dcm(m.transpose()))?
+        }
+    };
+    let mass_center = match &joint.child_point {
+        JointPoint::MassCenter => pc.locate(format!("{child_name}_cm"), Vector::zero()),
+        JointPoint::Offset(o) => pc.locate(format!("{child_name}_cm"), -Vector::new(&body_frame, o.clone())),
+        JointPoint::Point(pt) => {
+            return Err(Error::InvalidName {
+                name: pt.name().to_string(),
+                why: "a child's joint point is placed by an offset from its mass centre (the child has no frame yet)",
+            });
+        }
+    };
+    let _ = &pc;
+    Ok(Motion {
+        coordinates: q,
+        speeds: u,
+        speed_definitions: defs,
+        parent_frame: p,
+        parent_point: pp,
+        child_joint_frame: c,
+        child_joint_point: pc,
+        body_frame,
+        mass_center,
+        axes,
+    })
+}
