@@ -187,7 +187,7 @@ fn obstacle_set_length_and_power() {
         let (a, b) = (at(&power, &vals, &[(&f, 1.3)]), at(&rate, &vals, &[(&f, 1.3)]));
         assert!((a - b).abs() < 1e-13, "{a} vs {b}");
     }
-    assert!(matches!(Pathway::obstacle_set(&[o.clone()]), Err(symdyn::Error::LengthMismatch { .. })));
+    assert!(matches!(Pathway::obstacle_set(std::slice::from_ref(&o)), Err(symdyn::Error::LengthMismatch { .. })));
 }
 
 #[test]

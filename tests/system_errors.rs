@@ -178,7 +178,7 @@ fn a_potential_that_depends_on_a_speed() {
     let p = o.locate("P", n.x() * x.expr());
     let e = ModelBuilder::new(&n)
         .origin(&o)
-        .coordinates(&[x.clone()])
+        .coordinates(std::slice::from_ref(&x))
         .body(symdyn::dynamics::Body::particle("P", &p, c("m").expr()))
         .conservative(x.dt_n(1), Vec::new())
         .build()
