@@ -332,7 +332,7 @@ fn weld_with_a_turned_joint_frame_carries_the_second_body_rigidly() {
     // are its transpose.
     let b = a.orient("lump", symdyn::kinematics::Orientation::Dcm(quarter.transpose())).unwrap();
     let rod_cm = o.locate("rod_cm", -(a.y() * &l));
-    let tip = o.locate("tip", -(a.y() * Expr::from(&l * 2)));
+    let tip = o.locate("tip", -(a.y() * (&l * 2)));
     let lump_cm = tip.locate("lump_cm", -(b.x() * &d));
     let hand = ModelBuilder::new(&n)
         .origin(&o)
