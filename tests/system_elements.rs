@@ -255,3 +255,26 @@ fn cylinder_pathway_is_a_helix_wound_about_the_axis() {
         assert!((p - w).abs() < 1e-10 * (1.0 + w.abs()), "{p} vs {w}");
     }
 }
+
+/// The three-link spatial arm against sympy 1.14's `System.form_eoms()` for the same mechanism
+/// (`compare/sympy_system.py`, which printed these accelerations at this state).
+#[test]
+fn spatial_arm_matches_sympy_system_form_eoms() {
+    let arm = symdyn::models::spatial_arm().unwrap();
+    let rhs = StateDerivative::new(&kane(&arm.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&arm.parameters()).unwrap();
+    let x = [0.3, -0.4, 0.7, 0.5, -0.2, 0.9];
+    let mut dx = [0.0; 6];
+    rhs.eval(&mut rhs.workspace(), 0.0, &x, &[0.1, -0.2, 0.05], &p, &mut dx).unwrap();
+    let sympy = [0.5, -0.2, 0.9, -4.687157755222452, 8.168107947848588, 93.18640354047369];
+    for (a, b) in dx.iter().zip(&sympy) {
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{dx:?} against sympy's {sympy:?}");
+    }
+    // Lagrange's, with the spring as a potential, agrees too.
+    let l = StateDerivative::new(&lagrange(&arm.model, Gravity::Potential).unwrap()).unwrap();
+    let pl = l.layout().parameters_from(&arm.parameters()).unwrap();
+    l.eval(&mut l.workspace(), 0.0, &x, &[0.1, -0.2, 0.05], &pl, &mut dx).unwrap();
+    for (a, b) in dx.iter().zip(&sympy) {
+        assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "Lagrange {dx:?} against sympy's {sympy:?}");
+    }
+}

@@ -1,6 +1,6 @@
 //! Models built on the layers: the chapter's cart-pole, the anchors' n-link pendulum on a cart, a double
 //! pendulum, and two 3D rigid bodies (a spinning top, and a body in free rotation with speeds that are
-//! not coordinate rates).
+//! not coordinate rates); a three-link spatial arm built from joints and force elements.
 
 mod bicycle;
 mod cart_pole;
@@ -9,6 +9,7 @@ mod four_bar;
 mod free_body;
 mod n_pendulum_cart;
 mod rolling_disc;
+mod spatial_arm;
 mod spinning_top;
 
 pub use bicycle::{BENCHMARK_PARAMETERS, BenchmarkMatrices, Bicycle, bicycle};
@@ -20,6 +21,7 @@ pub use n_pendulum_cart::{NPendulumCart, n_pendulum_cart};
 pub use rolling_disc::{
     RollingDisc, rolling_disc, rolling_disc_in_rates, rolling_disc_rolling, rolling_disc_with_dependent_speeds,
 };
+pub use spatial_arm::{SpatialArm, spatial_arm};
 pub use spinning_top::{SpinningTop, spinning_top};
 
 /// The zero of `f` in `[lo, hi]`, which must bracket a sign change, by bisection to the last bit (for

@@ -1,0 +1,34 @@
+//! Mechanisms described with joints and force elements: from the definition (bodies, joints, the
+//! elements, gravity) through Kane's equations to a compiled state derivative, with fresh symbols every
+//! iteration. The three-link spatial arm is issue 16's benchmark against sympy's `System.form_eoms()`
+//! (`python3 compare/sympy_system.py` times sympy's side); the Furuta pendulum is `examples/furuta_pendulum`.
+//!
+//! `cargo bench --bench system`
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use symdyn::dynamics::{Gravity, kane, lagrange};
+use symdyn::models::spatial_arm;
+use symdyn::numeric::StateDerivative;
+
+fn bench_spatial_arm(c: &mut Criterion) {
+    let mut g = c.benchmark_group("spatial_arm");
+    g.sample_size(50);
+    g.bench_function("definition_to_compiled_kane", |b| {
+        b.iter(|| {
+            let arm = spatial_arm().expect("builds");
+            black_box(StateDerivative::new(&kane(&arm.model).expect("derives")).expect("compiles"))
+        })
+    });
+    g.bench_function("definition_to_kane", |b| {
+        b.iter(|| black_box(kane(&spatial_arm().expect("builds").model).expect("derives")))
+    });
+    g.bench_function("definition_to_lagrange", |b| {
+        b.iter(|| black_box(lagrange(&spatial_arm().expect("builds").model, Gravity::Potential).expect("derives")))
+    });
+    g.bench_function("definition", |b| b.iter(|| black_box(spatial_arm().expect("builds"))));
+    g.finish();
+}
+
+criterion_group!(benches, bench_spatial_arm);
+criterion_main!(benches);
