@@ -514,4 +514,14 @@ pub enum Error {
         /// Why.
         why: String,
     },
+    /// Lagrange's method was asked of a model with no definitions of its speeds in the rates.
+    #[error(
+        "Lagrange's method needs the speeds defined from the coordinate rates; this model gives q' = N(q) u directly ({coordinates} coordinates, {speeds} speeds, as a free joint's quaternion does): use Kane's method"
+    )]
+    LagrangeNeedsRates {
+        /// Coordinates.
+        coordinates: usize,
+        /// Speeds.
+        speeds: usize,
+    },
 }

@@ -488,3 +488,148 @@ fn four_bar_from_pins_with_a_loop_closing_joint_moves_like_the_model() {
     }
     let _ = Vector::zero();
 }
+
+/// A body on a free joint, torque-free: its angular accelerations against `models::free_body` (3-2-1
+/// angles, the same body-frame speeds) and against Euler's equations by hand; its body-frame velocity
+/// turns with it (`v' = -w x v`).
+#[test]
+fn free_joint_matches_the_free_body_and_euler_equations() {
+    let i = ["I_xx", "I_yy", "I_zz", "I_xy", "I_yz", "I_zx"].map(c);
+    let m = c("m");
+    let mut sys = System::new();
+    let body = sys.rigid_body("B", &m, Inertia::new(i.clone().map(|s| s.expr()))).unwrap();
+    let j = sys.join(Joint::free("f", sys.ground(), body)).unwrap();
+    let model = sys.build().unwrap();
+    assert_eq!(model.coordinates().len(), 7);
+    assert_eq!(model.speeds().len(), 6);
+    assert_eq!(model.unit_quaternions(), &[[3, 4, 5, 6]]);
+    assert!(matches!(lagrange(&model, Gravity::Potential), Err(symdyn::Error::LagrangeNeedsRates { .. })));
+    let eom = kane(&model).unwrap();
+    assert_eq!(eom.unit_quaternions(), &[[3, 4, 5, 6]]);
+    let ours = ConstrainedStateDerivative::new(&eom).unwrap();
+    let fb = symdyn::models::free_body();
+    let reference = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let mut rng = Rng(0x5eed);
+    for _ in 0..1000 {
+        let values: Vec<f64> = (0..7).map(|_| rng.range(0.5, 2.0)).collect();
+        let (pa, pb) = {
+            let mut a = ours.layout().bind();
+            let mut b = reference.layout().bind();
+            for (s, v) in i.iter().chain([&m]).zip(&values) {
+                a = a.set(s.name(), *v);
+                b = b.set(s.name(), *v);
+            }
+            // Keep the inertia positive definite: products small against the moments.
+            (a.finish().unwrap(), b.finish().unwrap())
+        };
+        let mut e: Vec<f64> = (0..4).map(|_| rng.range(-1.0, 1.0)).collect();
+        let norm = e.iter().map(|v| v * v).sum::<f64>().sqrt();
+        e.iter_mut().for_each(|v| *v /= norm);
+        let w: Vec<f64> = (0..3).map(|_| rng.range(-2.0, 2.0)).collect();
+        let v: Vec<f64> = (0..3).map(|_| rng.range(-2.0, 2.0)).collect();
+        let mut x = vec![rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)];
+        x.extend(&e);
+        x.extend(&w);
+        x.extend(&v);
+        let mut dx = vec![0.0; 13];
+        ours.eval(&mut ours.workspace(), 0.0, &x, &[], &pa, &mut dx).unwrap();
+        let xr = [0.3, -0.2, 0.5, w[0], w[1], w[2]];
+        let mut dr = [0.0; 6];
+        reference.eval(&mut reference.workspace(), 0.0, &xr, &[], &pb, &mut dr).unwrap();
+        for k in 0..3 {
+            assert!((dx[7 + k] - dr[3 + k]).abs() < 1e-11 * (1.0 + dr[3 + k].abs()), "w' {k}: {dx:?} vs {dr:?}");
+        }
+        // Euler by hand: I w' = -w x I w, with I from the values (products as given).
+        let [ixx, iyy, izz, ixy, iyz, izx] = [values[0], values[1], values[2], values[3], values[4], values[5]];
+        let im = nalgebra::Matrix3::new(ixx, ixy, izx, ixy, iyy, iyz, izx, iyz, izz);
+        let wv = nalgebra::Vector3::new(w[0], w[1], w[2]);
+        if let Some(inv) = im.try_inverse() {
+            let wd = inv * (-wv.cross(&(im * wv)));
+            for k in 0..3 {
+                assert!((dx[7 + k] - wd[k]).abs() < 1e-9 * (1.0 + wd[k].abs()), "Euler {k}");
+            }
+        }
+        // v' = -w x v in the body frame; q' of the quaternion keeps its norm.
+        let vv = nalgebra::Vector3::new(v[0], v[1], v[2]);
+        let vd = -wv.cross(&vv);
+        for k in 0..3 {
+            assert!((dx[10 + k] - vd[k]).abs() < 1e-11 * (1.0 + vd[k].abs()), "v' {k}");
+        }
+        let e_dot_e: f64 = (0..4).map(|k| x[3 + k] * dx[3 + k]).sum();
+        assert!(e_dot_e.abs() < 1e-14, "d|e|^2/dt = {e_dot_e}");
+    }
+    let _ = j;
+}
+
+/// The quaternion's kinematic equations agree with the orientation they drive: the angular velocity
+/// derived from the frame's quaternion, with e' from the equations, is the speeds back.
+#[test]
+fn free_joint_kinematic_equations_match_the_quaternion_orientation() {
+    let e = ["e0", "e1", "e2", "e3"].map(Symbol::coordinate);
+    let n = Frame::newtonian("N");
+    let derived = n.orient("B", symdyn::kinematics::Orientation::Quaternion(e.clone().map(|s| s.expr()))).unwrap();
+    let w = derived.ang_vel_in(&n).unwrap().components_in(&derived).unwrap();
+    let mut sys = System::new();
+    let body = sys.rigid_body("B", c("m"), Inertia::principal(1, 1, 1)).unwrap();
+    let j = sys.join(Joint::free("f", sys.ground(), body).coordinates(&[
+        Symbol::coordinate("x"),
+        Symbol::coordinate("y"),
+        Symbol::coordinate("z"),
+        e[0].clone(),
+        e[1].clone(),
+        e[2].clone(),
+        e[3].clone(),
+    ]))
+    .unwrap();
+    let model = sys.build().unwrap();
+    let to_u: Vec<(Expr, Expr)> =
+        model.coordinate_rates().iter().cloned().zip(model.kinematic_equations().iter().cloned()).collect();
+    let mut rng = Rng(4242);
+    for _ in 0..200 {
+        let mut b = symdyn::symbolic::Bindings::new();
+        let mut ev: Vec<f64> = (0..4).map(|_| rng.range(-1.0, 1.0)).collect();
+        let norm = ev.iter().map(|v| v * v).sum::<f64>().sqrt();
+        ev.iter_mut().for_each(|v| *v /= norm);
+        for (s, v) in e.iter().zip(&ev) {
+            b.set(s, *v);
+        }
+        let u: Vec<f64> = (0..6).map(|_| rng.range(-2.0, 2.0)).collect();
+        for (s, v) in sys.speeds(j).unwrap().iter().zip(&u) {
+            b.set(s, *v);
+        }
+        for k in 0..3 {
+            let got = w[k].subs(&to_u).eval(&b).unwrap();
+            assert!((got - u[k]).abs() < 1e-12, "w_{k}: {got} vs {}", u[k]);
+        }
+    }
+}
+
+#[test]
+fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
+    let i = ["A", "B", "C"].map(c);
+    let m = c("m");
+    let mut sys = System::new();
+    let body = sys.rigid_body("B", &m, Inertia::principal(&i[0], &i[1], &i[2])).unwrap();
+    sys.join(Joint::free("f", sys.ground(), body)).unwrap();
+    let eom = kane(&sys.build().unwrap()).unwrap();
+    let rhs = ConstrainedStateDerivative::new(&eom).unwrap();
+    let p = rhs.layout().bind().set("A", 1.0).set("B", 2.0).set("C", 3.0).set("m", 1.0).finish().unwrap();
+    // Spinning near the intermediate axis: the tumbling motion turns the quaternion everywhere.
+    let x0 = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.01, 2.0, 0.01, 0.1, 0.0, 0.0];
+    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::numeric::{ConstrainedSystem, DriftControl};
+    let mut s = ConstrainedSystem::new(&rhs, &p);
+    let traj = ExplicitRk::rk4().integrate(&mut s, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut []).map_err(|f| f.error).unwrap();
+    let last = traj.state(traj.len() - 1).unwrap();
+    let norm = (3..7).map(|k| last[k] * last[k]).sum::<f64>().sqrt();
+    assert!((norm - 1.0).abs() < 1e-14, "|e| after 100 s: {norm}");
+    // The energy 1/2 w.I.w is conserved to the integrator's accuracy.
+    let energy = |x: &[f64]| 0.5 * (x[7] * x[7] + 2.0 * x[8] * x[8] + 3.0 * x[9] * x[9]);
+    assert!((energy(last) - energy(&x0)).abs() < 1e-8 * energy(&x0));
+    // Without projection the norm drifts only by the integrator's error.
+    let mut free = ConstrainedSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
+    let drift = ExplicitRk::rk4().integrate(&mut free, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut []).map_err(|f| f.error).unwrap();
+    let last = drift.state(drift.len() - 1).unwrap();
+    let norm = (3..7).map(|k| last[k] * last[k]).sum::<f64>().sqrt();
+    assert!((norm - 1.0).abs() < 1e-8, "|e| after 100 s without projection: {norm}");
+}

@@ -31,6 +31,7 @@ pub struct Eom {
     constants: Vec<Symbol>,
     constraints: Option<Constraints>,
     auxiliary: Vec<Expr>,
+    unit_quaternions: Vec<[usize; 4]>,
 }
 
 /// Orders `found` symbols of a kind: declared ones first, in their order, then the rest canonically.
@@ -76,7 +77,19 @@ impl Eom {
             constants: ordered(&found, SymbolKind::Constant, declared_constants),
             constraints: None,
             auxiliary: Vec::new(),
+            unit_quaternions: Vec::new(),
         }
+    }
+
+    /// Marks groups of four coordinates (by index) as unit quaternions.
+    pub(crate) fn set_unit_quaternions(&mut self, groups: Vec<[usize; 4]>) {
+        self.unit_quaternions = groups;
+    }
+
+    /// The groups of four coordinates (indices into [`Eom::coordinates`]) that are unit quaternions (a
+    /// free joint's orientation): simulation projects each back to unit norm after every step.
+    pub fn unit_quaternions(&self) -> &[[usize; 4]] {
+        &self.unit_quaternions
     }
 
     /// Appends the model's constants that the equations do not mention (they stay parameters).
@@ -150,6 +163,7 @@ impl Eom {
             &self.inputs,
         );
         out.set_constraints(constraints, auxiliary);
+        out.unit_quaternions = self.unit_quaternions.clone();
         out
     }
 

@@ -72,5 +72,6 @@ pub(crate) fn assemble(
         model.declared_inputs(),
     );
     eom.add_constants(model.constants());
+    eom.set_unit_quaternions(model.unit_quaternions().to_vec());
     Ok(eom)
 }

@@ -26,8 +26,13 @@ pub enum Gravity {
 /// Lagrange's equations of motion of `model`.
 ///
 /// # Errors
-/// [`Error::NoOrigin`] for gravity as a potential without an origin; kinematics errors.
+/// [`Error::NoOrigin`] for gravity as a potential without an origin; [`Error::LagrangeNeedsRates`] for
+/// a model whose kinematic equations were given directly (`q' = N(q) u`, a free joint's quaternion);
+/// kinematics errors.
 pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
+    if model.speed_definitions().is_empty() && !model.coordinates().is_empty() {
+        return Err(Error::LagrangeNeedsRates { coordinates: model.coordinates().len(), speeds: model.speeds().len() });
+    }
     let q = model.coordinates();
     let qd = model.coordinate_rates();
     let aux = model.auxiliary_speeds();

@@ -38,6 +38,8 @@ pub struct ModelBuilder {
     origin: Option<Point>,
     coordinates: Vec<Symbol>,
     speeds: Option<Vec<(Symbol, Expr)>>,
+    direct: Option<(Vec<Symbol>, Vec<Expr>)>,
+    unit_quaternions: Vec<[Symbol; 4]>,
     bodies: Vec<Body>,
     loads: Vec<Load>,
     conservative: Vec<(Expr, Vec<Load>)>,
@@ -106,6 +108,7 @@ pub struct Model {
     speed_derivatives: Vec<Expr>,
     kinematic: Vec<Expr>,
     speeds_are_rates: bool,
+    unit_quaternions: Vec<[usize; 4]>,
     bodies: Vec<Body>,
     loads: Vec<Load>,
     /// The conservative elements: each one's potential energy and the range of `loads` that are its
@@ -130,6 +133,8 @@ impl ModelBuilder {
             origin: None,
             coordinates: Vec::new(),
             speeds: None,
+            direct: None,
+            unit_quaternions: Vec::new(),
             bodies: Vec::new(),
             loads: Vec::new(),
             conservative: Vec::new(),
@@ -158,6 +163,21 @@ impl ModelBuilder {
     /// this, the speeds are the coordinate rates themselves (`u = q'`).
     pub fn speeds(mut self, defs: &[(Symbol, Expr)]) -> ModelBuilder {
         self.speeds = Some(defs.to_vec());
+        self
+    }
+    /// The kinematic differential equations given directly, `q'_r = qdot[r]`, each linear in the
+    /// `speeds` (`q' = N(q, t) u + n(q, t)`): for speeds that are not as many as the coordinates (a
+    /// unit quaternion's four rates from three angular velocity components). Instead of
+    /// [`ModelBuilder::speeds`]; Lagrange's method then refuses the model (its speeds have no
+    /// definitions in the rates).
+    pub fn kinematic_equations(mut self, speeds: &[Symbol], qdot: &[Expr]) -> ModelBuilder {
+        self.direct = Some((speeds.to_vec(), qdot.to_vec()));
+        self
+    }
+    /// Declares four coordinates a unit quaternion (the kinematic equations keep its norm; simulation
+    /// projects it back to one after every step).
+    pub fn unit_quaternion(mut self, e: [Symbol; 4]) -> ModelBuilder {
+        self.unit_quaternions.push(e);
         self
     }
     /// Adds a body.
@@ -267,13 +287,30 @@ impl ModelBuilder {
         }
         let q: Vec<Expr> = self.coordinates.iter().map(Symbol::expr).collect();
         let qdot: Vec<Expr> = self.coordinates.iter().map(|s| s.dt_n(1)).collect();
-        let (speeds, kinematic, definitions, rates) = match &self.speeds {
-            None => (qdot.clone(), qdot.clone(), qdot.clone(), true),
-            Some(defs) => {
+        let (speeds, kinematic, definitions, rates) = match (&self.speeds, &self.direct) {
+            (Some(_), Some(_)) => return Err(Error::DefinedTwice { what: "speeds", name: "(definitions and kinematic equations both given)".into() }),
+            (None, None) => (qdot.clone(), qdot.clone(), qdot.clone(), true),
+            (Some(defs), None) => {
                 let (u, k) = solve_speed_definitions(&self.coordinates, &qdot, defs)?;
                 (u, k, defs.iter().map(|(_, d)| d.clone()).collect(), false)
             }
+            (None, Some((u, k))) => {
+                let u = check_direct_kinematics(&self.coordinates, u, k)?;
+                (u, k.clone(), Vec::new(), false)
+            }
         };
+        let mut unit_quaternions = Vec::with_capacity(self.unit_quaternions.len());
+        for group in &self.unit_quaternions {
+            let mut idx = [0; 4];
+            for (k, s) in group.iter().enumerate() {
+                idx[k] = self
+                    .coordinates
+                    .iter()
+                    .position(|c| c == s)
+                    .ok_or_else(|| Error::NotACoordinate { name: s.name().into() })?;
+            }
+            unit_quaternions.push(idx);
+        }
         for a in &self.auxiliary {
             if !a.kind().is_function_of_time() || matches!(a.kind(), SymbolKind::Coordinate | SymbolKind::Input) {
                 return Err(Error::NotASpeed { name: a.name().into() });
@@ -345,6 +382,7 @@ impl ModelBuilder {
             speed_derivatives,
             kinematic,
             speeds_are_rates: rates,
+            unit_quaternions,
             bodies: self.bodies,
             loads: self.loads,
             conservative,
@@ -542,8 +580,47 @@ fn check_names(m: &ModelBuilder, mut leaves: Vec<Expr>, speeds: &[Expr]) -> Resu
     Ok(())
 }
 
+/// Kinematic equations given directly: one per coordinate, each in constants, time, coordinates and
+/// the speeds, linear in the speeds; returns the speeds as expressions.
+fn check_direct_kinematics(coords: &[Symbol], speeds: &[Symbol], qdot: &[Expr]) -> Result<Vec<Expr>, Error> {
+    if qdot.len() != coords.len() {
+        return Err(Error::LengthMismatch { what: "kinematic equations", expected: coords.len(), got: qdot.len() });
+    }
+    let mut seen = HashSet::new();
+    for u in speeds {
+        if !u.kind().is_function_of_time() || matches!(u.kind(), SymbolKind::Coordinate | SymbolKind::Input) {
+            return Err(Error::NotASpeed { name: u.name().into() });
+        }
+        if !seen.insert(u.id()) {
+            return Err(Error::DefinedTwice { what: "speed", name: u.name().into() });
+        }
+    }
+    let u: Vec<Expr> = speeds.iter().map(Symbol::expr).collect();
+    for (r, e) in qdot.iter().enumerate() {
+        for leaf in e.free_symbols() {
+            let (s, k) = leaf.as_symbol().expect("free symbols are leaves");
+            let ok = k == 0
+                && match s.kind() {
+                    SymbolKind::Constant | SymbolKind::Time => true,
+                    SymbolKind::Coordinate => coords.contains(s),
+                    _ => u.contains(&leaf),
+                };
+            if !ok {
+                return Err(Error::InvalidSpeedDefinition { speed: coords[r].name().into(), leaf: leaf.to_string() });
+            }
+        }
+        for v in &u {
+            let d = e.diff(v)?;
+            if u.iter().any(|w| d.contains(w)) {
+                return Err(Error::NotLinear { var: v.to_string() });
+            }
+        }
+    }
+    Ok(u)
+}
+
 /// Solves `u_r = W(q) q' + g(q)` for `q'`; returns the speed leaves and `q'` in terms of them.
-fn solve_speed_definitions(
+pub(crate) fn solve_speed_definitions(
     coords: &[Symbol],
     qdot: &[Expr],
     defs: &[(Symbol, Expr)],
@@ -628,7 +705,8 @@ impl Model {
     pub fn speeds(&self) -> &[Expr] {
         &self.speeds
     }
-    /// The speeds' definitions in the coordinate rates (`u_r = W q' + g`; `q'` itself when `u = q'`).
+    /// The speeds' definitions in the coordinate rates (`u_r = W q' + g`; `q'` itself when `u = q'`;
+    /// empty when the kinematic equations were given directly).
     pub fn speed_definitions(&self) -> &[Expr] {
         &self.speed_definitions
     }
@@ -639,6 +717,10 @@ impl Model {
     /// The kinematic differential equations: `q'_r = kinematic_equations()[r]`, in terms of the speeds.
     pub fn kinematic_equations(&self) -> &[Expr] {
         &self.kinematic
+    }
+    /// The groups of four coordinates (indices) declared unit quaternions.
+    pub fn unit_quaternions(&self) -> &[[usize; 4]] {
+        &self.unit_quaternions
     }
     /// True when the speeds are the coordinate rates (`u = q'`).
     pub fn speeds_are_rates(&self) -> bool {

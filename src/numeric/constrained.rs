@@ -53,6 +53,8 @@ pub struct ConstrainedStateDerivative {
     /// `h` (mh), `dh/dq_d` (mh x mh), `A` (m x nu), `b` (m).
     constraint: Tape,
     condition_limit: f64,
+    /// Coordinates that are unit quaternions, normalized by [`Self::project`].
+    quaternions: Vec<[usize; 4]>,
     /// The dynamics program as machine code, when asked for.
     #[cfg(feature = "jit")]
     jit: Option<std::sync::Arc<super::jit::JitFunction>>,
@@ -202,6 +204,7 @@ impl ConstrainedStateDerivative {
             dynamics,
             constraint,
             condition_limit: super::rhs::DEFAULT_CONDITION_LIMIT,
+            quaternions: eom.unit_quaternions().to_vec(),
             #[cfg(feature = "jit")]
             jit: None,
         })
@@ -645,6 +648,18 @@ impl ConstrainedStateDerivative {
         check_tolerance(tol)?;
         self.check_workspace(ws)?;
         let pv = self.check_base(t, x, p)?;
+        // Unit quaternions back to unit norm (their kinematic equations keep it; the integrator's
+        // error does not).
+        for g in &self.quaternions {
+            let norm = g.iter().map(|&i| x[i] * x[i]).sum::<f64>().sqrt();
+            if norm == 0.0 || !norm.is_finite() {
+                let names = self.layout.state_names();
+                return Err(Error::ZeroVector {
+                    what: format!("the unit quaternion ({}) (norm {norm})", g.map(|i| names[i].clone()).join(", ")),
+                });
+            }
+            g.iter().for_each(|&i| x[i] /= norm);
+        }
         self.fill_input(ws, t, x, None, pv);
         let mut input = std::mem::take(&mut ws.input);
         let res = self.project_inputs(ws, &mut input, tol, 50);

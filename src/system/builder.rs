@@ -175,7 +175,7 @@ impl System {
             self.configuration.extend(residuals);
             self.joints.push(JointRecord { joint, motion: None });
         } else {
-            let motion = joint_motion(&joint, &pf, &pcm, &child_name)?;
+            let motion = joint_motion(&joint, &pf, &pcm, &child_name, &self.newtonian)?;
             let c = &mut self.bodies[joint.child.0];
             c.frame = Some(motion.body_frame.clone());
             c.mass_center = Some(motion.mass_center.clone());
@@ -320,9 +320,23 @@ impl System {
     fn model_builder(&self) -> Result<ModelBuilder, Error> {
         let mut coordinates = Vec::new();
         let mut defs = Vec::new();
+        let (mut speeds, mut qdot) = (Vec::new(), Vec::new());
+        let direct = self.motions().any(|m| m.kinematics.is_some());
         for m in self.motions() {
             coordinates.extend(m.coordinates.iter().cloned());
             defs.extend(m.speeds.iter().cloned().zip(m.speed_definitions.iter().cloned()));
+            speeds.extend(m.speeds.iter().cloned());
+            match &m.kinematics {
+                Some(k) => qdot.extend(k.iter().cloned()),
+                None if direct => {
+                    // A joint with definitions, beside a free joint: its own q' solved from them.
+                    let rates: Vec<Expr> = m.coordinates.iter().map(|s| s.dt_n(1)).collect();
+                    let pairs: Vec<(Symbol, Expr)> =
+                        m.speeds.iter().cloned().zip(m.speed_definitions.iter().cloned()).collect();
+                    qdot.extend(crate::dynamics::solve_speed_definitions(&m.coordinates, &rates, &pairs)?.1);
+                }
+                None => {}
+            }
         }
         let mut bodies = Vec::new();
         for (i, b) in self.bodies.iter().enumerate().skip(1) {
@@ -332,10 +346,14 @@ impl System {
                 _ => Body::particle(&b.name, p, b.mass.clone()),
             });
         }
-        let mut mb = ModelBuilder::new(&self.newtonian)
-            .origin(&self.origin)
-            .coordinates(&coordinates)
-            .speeds(&defs)
+        let mut mb = ModelBuilder::new(&self.newtonian).origin(&self.origin).coordinates(&coordinates);
+        mb = if direct { mb.kinematic_equations(&speeds, &qdot) } else { mb.speeds(&defs) };
+        for m in self.motions() {
+            if let Some(e) = &m.quaternion {
+                mb = mb.unit_quaternion(e.clone());
+            }
+        }
+        let mut mb = mb
             .bodies(bodies)
             .constants(&self.constants)
             .inputs(&self.inputs);

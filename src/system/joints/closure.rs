@@ -104,6 +104,7 @@ pub(crate) fn loop_residuals(
             out.push(dot(&c.x(), &p.z())?);
         }
         JointKind::Spherical { .. } => out.extend(r.iter().cloned()),
+        JointKind::Free => {}
         JointKind::Weld => {
             out.extend(r.iter().cloned());
             out.push(dot(&c.y(), &p.z())?);

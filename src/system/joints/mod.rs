@@ -94,6 +94,11 @@ pub enum JointKind {
     },
     /// No relative motion.
     Weld,
+    /// Six degrees of freedom: the child's position in the parent's joint frame (`x, y, z`) and its
+    /// orientation as a unit quaternion (`e0` scalar first, then `e1, e2, e3`); the speeds are the
+    /// child's angular velocity and its joint point's velocity relative to the parent, both by their
+    /// measure numbers in the child's joint frame. Seven coordinates, six speeds, no gimbal lock.
+    Free,
     /// A rotation about `first` (default `x`) then one about `second` (default `y`) of the frame between.
     Universal {
         /// The first axis, in the parent's joint frame.
@@ -111,7 +116,12 @@ impl JointKind {
             JointKind::Cylindrical { .. } | JointKind::Universal { .. } => 2,
             JointKind::Planar | JointKind::Spherical { .. } => 3,
             JointKind::Weld => 0,
+            JointKind::Free => 6,
         }
+    }
+    /// Number of coordinates (the degrees of freedom, but seven for a free joint's quaternion).
+    pub fn n_coordinates(&self) -> usize {
+        if matches!(self, JointKind::Free) { 7 } else { self.dof() }
     }
     /// The kind's name, for messages.
     pub fn name(&self) -> &'static str {
@@ -122,6 +132,7 @@ impl JointKind {
             JointKind::Planar => "planar",
             JointKind::Spherical { .. } => "spherical",
             JointKind::Weld => "weld",
+            JointKind::Free => "free",
             JointKind::Universal { .. } => "universal",
         }
     }
@@ -201,6 +212,12 @@ impl Joint {
     /// A weld: the child fixed to the parent.
     pub fn weld(name: impl Into<String>, parent: BodyId, child: BodyId) -> Joint {
         Joint::new(name, JointKind::Weld, parent, child)
+    }
+    /// A free joint (a floating body): position and unit quaternion, with the body-frame angular
+    /// velocity and velocity as speeds. Coordinates `x_J, y_J, z_J, e0_J, e1_J, e2_J, e3_J` and speeds
+    /// `wx_J, wy_J, wz_J, vx_J, vy_J, vz_J` unless named.
+    pub fn free(name: impl Into<String>, parent: BodyId, child: BodyId) -> Joint {
+        Joint::new(name, JointKind::Free, parent, child)
     }
     /// A universal (Hooke) joint: rotations about two axes (default `x`, then `y` of the frame between).
     pub fn universal(name: impl Into<String>, parent: BodyId, child: BodyId) -> Joint {

@@ -33,6 +33,11 @@ pub(crate) struct Motion {
     pub mass_center: Point,
     /// One per coordinate: `None` where no single load is conjugate to it (a spherical joint's angles).
     pub axes: Vec<Option<DofAxis>>,
+    /// The kinematic equations `q' = N(q) u`, for a joint whose speeds have no definitions in the
+    /// rates (a free joint); `None` where `speed_definitions` holds.
+    pub kinematics: Option<Vec<Expr>>,
+    /// A free joint's quaternion coordinates.
+    pub quaternion: Option<[Symbol; 4]>,
 }
 
 /// `l / |l|`, refusing the zero vector.
@@ -105,24 +110,25 @@ fn identity() -> Mat3 {
 }
 
 /// The joint's coordinates and speeds: the user's, checked, or named from the joint.
-fn symbols(joint: &Joint, dof: usize) -> Result<(Vec<Symbol>, Vec<Symbol>), Error> {
+fn symbols(joint: &Joint) -> Result<(Vec<Symbol>, Vec<Symbol>), Error> {
+    let (nq, dof) = (joint.kind.n_coordinates(), joint.kind.dof());
+    let jn = &joint.name;
     let names = |p: &str| -> Vec<String> {
-        if dof == 1 {
-            vec![format!("{p}_{}", joint.name)]
-        } else {
-            (0..dof).map(|i| format!("{p}{i}_{}", joint.name)).collect()
-        }
+        if dof == 1 { vec![format!("{p}_{jn}")] } else { (0..dof).map(|i| format!("{p}{i}_{jn}")).collect() }
     };
+    let free = matches!(joint.kind, JointKind::Free);
     let q = match &joint.coordinates {
         Some(q) => q.clone(),
+        None if free => ["x", "y", "z", "e0", "e1", "e2", "e3"].map(|p| Symbol::coordinate(format!("{p}_{jn}"))).to_vec(),
         None => names("q").into_iter().map(Symbol::coordinate).collect(),
     };
     let u = match &joint.speeds {
         Some(u) => u.clone(),
+        None if free => ["wx", "wy", "wz", "vx", "vy", "vz"].map(|p| Symbol::speed(format!("{p}_{jn}"))).to_vec(),
         None => names("u").into_iter().map(Symbol::speed).collect(),
     };
-    if q.len() != dof {
-        return Err(Error::LengthMismatch { what: "joint coordinates", expected: dof, got: q.len() });
+    if q.len() != nq {
+        return Err(Error::LengthMismatch { what: "joint coordinates", expected: nq, got: q.len() });
     }
     if u.len() != dof {
         return Err(Error::LengthMismatch { what: "joint speeds", expected: dof, got: u.len() });
@@ -146,6 +152,7 @@ pub(crate) fn joint_motion(
     parent_frame: &Frame,
     parent_cm: &Point,
     child_name: &str,
+    n: &Frame,
 ) -> Result<Motion, Error> {
     let jn = &joint.name;
     let p = joint_frame(parent_frame, &joint.parent_frame, format!("{jn}_P"))?;
@@ -154,7 +161,7 @@ pub(crate) fn joint_motion(
         JointPoint::Offset(o) => parent_cm.locate(format!("{jn}_Pp"), Vector::new(parent_frame, o.clone())),
         JointPoint::Point(pt) => pt.clone(),
     };
-    let (q, u) = symbols(joint, joint.kind.dof())?;
+    let (q, u) = symbols(joint)?;
     let qe: Vec<Expr> = q.iter().map(Symbol::expr).collect();
     let ue: Vec<Expr> = u.iter().map(Symbol::expr).collect();
     let rates: Vec<Expr> = q.iter().map(|s| s.dt_n(1)).collect();
@@ -171,6 +178,8 @@ pub(crate) fn joint_motion(
     };
     let axis_what = format!("the axis of joint `{jn}`");
     let mut defs = rates.clone();
+    let mut kinematics = None;
+    let mut quaternion = None;
     let (c, pc, axes) = match &joint.kind {
         JointKind::Pin { axis } => {
             let a = unit(axis, &axis_what)?;
@@ -240,6 +249,29 @@ pub(crate) fn joint_motion(
             (c, pp.clone(), vec![None, None, None])
         }
         JointKind::Weld => (p.orient(c_name, Orientation::Dcm(identity()))?, pp.clone(), Vec::new()),
+        JointKind::Free => {
+            let e: [Expr; 4] = [qe[3].clone(), qe[4].clone(), qe[5].clone(), qe[6].clone()];
+            let w = [ue[0].clone(), ue[1].clone(), ue[2].clone()];
+            let c = p.orient_with_ang_vel(c_name, Orientation::Quaternion(e.clone()), AngularVelocity::InChild(w.clone()))?;
+            let r = &(&(p.x() * &qe[0]) + &(p.y() * &qe[1])) + &(p.z() * &qe[2]);
+            let v_rel = Vector::new(&c, [ue[3].clone(), ue[4].clone(), ue[5].clone()]);
+            let v = &(&pp.vel(n)? + &v_rel) + &p.ang_vel_in(n)?.cross(&r)?;
+            let pc = Point::builder(format!("{jn}_Pc")).from(&pp, r).velocity(n, v).build();
+            // x', y', z': the relative velocity in the parent's joint frame; e' = e (x) (0, w) / 2 for
+            // the body-frame w, which keeps |e| constant.
+            let mut k = v_rel.components_in(&p)?.to_vec();
+            let half = Expr::rational(1, 2);
+            let [e0, e1, e2, e3] = &e;
+            let [w1, w2, w3] = &w;
+            k.push(-(&half * (e1 * w1 + e2 * w2 + e3 * w3)));
+            k.push(&half * (e0 * w1 + e2 * w3 - e3 * w2));
+            k.push(&half * (e0 * w2 + e3 * w1 - e1 * w3));
+            k.push(&half * (e0 * w3 + e1 * w2 - e2 * w1));
+            kinematics = Some(k);
+            defs = Vec::new();
+            quaternion = Some([q[3].clone(), q[4].clone(), q[5].clone(), q[6].clone()]);
+            (c, pc, vec![None; 7])
+        }
         JointKind::Universal { first, second } => {
             let a1 = unit(first, &axis_what)?;
             let a2 = unit(second, &format!("the second axis of joint `{jn}`"))?;
@@ -282,5 +314,7 @@ pub(crate) fn joint_motion(
         body_frame,
         mass_center,
         axes,
+        kinematics,
+        quaternion,
     })
 }
