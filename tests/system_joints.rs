@@ -571,16 +571,17 @@ fn free_joint_kinematic_equations_match_the_quaternion_orientation() {
     let w = derived.ang_vel_in(&n).unwrap().components_in(&derived).unwrap();
     let mut sys = System::new();
     let body = sys.rigid_body("B", c("m"), Inertia::principal(1, 1, 1)).unwrap();
-    let j = sys.join(Joint::free("f", sys.ground(), body).coordinates(&[
-        Symbol::coordinate("x"),
-        Symbol::coordinate("y"),
-        Symbol::coordinate("z"),
-        e[0].clone(),
-        e[1].clone(),
-        e[2].clone(),
-        e[3].clone(),
-    ]))
-    .unwrap();
+    let j = sys
+        .join(Joint::free("f", sys.ground(), body).coordinates(&[
+            Symbol::coordinate("x"),
+            Symbol::coordinate("y"),
+            Symbol::coordinate("z"),
+            e[0].clone(),
+            e[1].clone(),
+            e[2].clone(),
+            e[3].clone(),
+        ]))
+        .unwrap();
     let model = sys.build().unwrap();
     let to_u: Vec<(Expr, Expr)> =
         model.coordinate_rates().iter().cloned().zip(model.kinematic_equations().iter().cloned()).collect();
@@ -619,7 +620,10 @@ fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
     use symdyn::integrate::{ExplicitRk, Output};
     use symdyn::numeric::{ConstrainedSystem, DriftControl};
     let mut s = ConstrainedSystem::new(&rhs, &p);
-    let traj = ExplicitRk::rk4().integrate(&mut s, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut []).map_err(|f| f.error).unwrap();
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut s, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut [])
+        .map_err(|f| f.error)
+        .unwrap();
     let last = traj.state(traj.len() - 1).unwrap();
     let norm = (3..7).map(|k| last[k] * last[k]).sum::<f64>().sqrt();
     assert!((norm - 1.0).abs() < 1e-14, "|e| after 100 s: {norm}");
@@ -628,7 +632,10 @@ fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
     assert!((energy(last) - energy(&x0)).abs() < 1e-8 * energy(&x0));
     // Without projection the norm drifts only by the integrator's error.
     let mut free = ConstrainedSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
-    let drift = ExplicitRk::rk4().integrate(&mut free, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut []).map_err(|f| f.error).unwrap();
+    let drift = ExplicitRk::rk4()
+        .integrate(&mut free, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut [])
+        .map_err(|f| f.error)
+        .unwrap();
     let last = drift.state(drift.len() - 1).unwrap();
     let norm = (3..7).map(|k| last[k] * last[k]).sum::<f64>().sqrt();
     assert!((norm - 1.0).abs() < 1e-8, "|e| after 100 s without projection: {norm}");

@@ -19,8 +19,8 @@ pub use generalized::{generalized_active_forces, generalized_effective_forces};
 pub use kane::kane;
 pub use lagrange::{Gravity, lagrange};
 pub use load::Load;
-pub use model::{BodyKinematics, LoadKinematics, Model, ModelBuilder, SpeedKinematics};
 pub(crate) use model::solve_speed_definitions;
+pub use model::{BodyKinematics, LoadKinematics, Model, ModelBuilder, SpeedKinematics};
 pub use newton_euler::{FreeBodyEquation, FreeBodySystem, NewtonEuler, PreparedFreeBody};
 pub use reduced::{
     ConstrainedPartials, SpeedElimination, constrained_partial_velocities, eliminate_dependent_speeds, kane_reduced,

@@ -288,7 +288,12 @@ impl ModelBuilder {
         let q: Vec<Expr> = self.coordinates.iter().map(Symbol::expr).collect();
         let qdot: Vec<Expr> = self.coordinates.iter().map(|s| s.dt_n(1)).collect();
         let (speeds, kinematic, definitions, rates) = match (&self.speeds, &self.direct) {
-            (Some(_), Some(_)) => return Err(Error::DefinedTwice { what: "speeds", name: "(definitions and kinematic equations both given)".into() }),
+            (Some(_), Some(_)) => {
+                return Err(Error::DefinedTwice {
+                    what: "speeds",
+                    name: "(definitions and kinematic equations both given)".into(),
+                });
+            }
             (None, None) => (qdot.clone(), qdot.clone(), qdot.clone(), true),
             (Some(defs), None) => {
                 let (u, k) = solve_speed_definitions(&self.coordinates, &qdot, defs)?;

@@ -353,10 +353,7 @@ impl System {
                 mb = mb.unit_quaternion(e.clone());
             }
         }
-        let mut mb = mb
-            .bodies(bodies)
-            .constants(&self.constants)
-            .inputs(&self.inputs);
+        let mut mb = mb.bodies(bodies).constants(&self.constants).inputs(&self.inputs);
         for l in &self.loads {
             mb = mb.load(l.clone());
         }

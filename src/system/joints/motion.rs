@@ -119,7 +119,9 @@ fn symbols(joint: &Joint) -> Result<(Vec<Symbol>, Vec<Symbol>), Error> {
     let free = matches!(joint.kind, JointKind::Free);
     let q = match &joint.coordinates {
         Some(q) => q.clone(),
-        None if free => ["x", "y", "z", "e0", "e1", "e2", "e3"].map(|p| Symbol::coordinate(format!("{p}_{jn}"))).to_vec(),
+        None if free => {
+            ["x", "y", "z", "e0", "e1", "e2", "e3"].map(|p| Symbol::coordinate(format!("{p}_{jn}"))).to_vec()
+        }
         None => names("q").into_iter().map(Symbol::coordinate).collect(),
     };
     let u = match &joint.speeds {
@@ -252,7 +254,8 @@ pub(crate) fn joint_motion(
         JointKind::Free => {
             let e: [Expr; 4] = [qe[3].clone(), qe[4].clone(), qe[5].clone(), qe[6].clone()];
             let w = [ue[0].clone(), ue[1].clone(), ue[2].clone()];
-            let c = p.orient_with_ang_vel(c_name, Orientation::Quaternion(e.clone()), AngularVelocity::InChild(w.clone()))?;
+            let c =
+                p.orient_with_ang_vel(c_name, Orientation::Quaternion(e.clone()), AngularVelocity::InChild(w.clone()))?;
             let r = &(&(p.x() * &qe[0]) + &(p.y() * &qe[1])) + &(p.z() * &qe[2]);
             let v_rel = Vector::new(&c, [ue[3].clone(), ue[4].clone(), ue[5].clone()]);
             let v = &(&pp.vel(n)? + &v_rel) + &p.ang_vel_in(n)?.cross(&r)?;
