@@ -105,6 +105,11 @@ pub mod plot;
 pub mod symbolic;
 pub mod system;
 
+/// The README's code, run as doctests so that what a newcomer reads first stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 pub use error::Error;
 
 /// The nalgebra this crate is built with (its matrices are in the API: `A`, `B`, `Q`, `R`, `M`), so

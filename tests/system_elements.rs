@@ -243,12 +243,8 @@ fn cylinder_pathway_is_a_helix_wound_about_the_axis() {
         let d: Vec<f64> = (0..4).map(|_| rng.range(-1.0, 1.0)).collect();
         let vals: Vec<(&Symbol, f64, f64)> = (0..4).map(|i| (&q[i], v[i], d[i])).collect();
         let consts = [(&r, 0.4), (&f, 1.5)];
-        // Wound right-handed about z from a to b: the angle from q1 to q3 in (0, 2 pi].
-        let tau = 2.0 * std::f64::consts::PI;
-        let mut angle = (v[2] - v[0]).rem_euclid(tau);
-        if angle == 0.0 {
-            angle = tau;
-        }
+        // Wound right-handed about z from a to b: the angle from q1 to q3 in [0, 2 pi).
+        let angle = (v[2] - v[0]).rem_euclid(2.0 * std::f64::consts::PI);
         let expect = ((0.4 * angle).powi(2) + (v[3] - v[1]).powi(2)).sqrt();
         assert!((at(&len, &vals, &consts) - expect).abs() < 1e-12, "{} vs {expect}", at(&len, &vals, &consts));
         let (p, w) = (at(&power, &vals, &consts), at(&rate, &vals, &consts));
@@ -276,5 +272,51 @@ fn spatial_arm_matches_sympy_system_form_eoms() {
     l.eval(&mut l.workspace(), 0.0, &x, &[0.1, -0.2, 0.05], &pl, &mut dx).unwrap();
     for (a, b) in dx.iter().zip(&sympy) {
         assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "Lagrange {dx:?} against sympy's {sympy:?}");
+    }
+}
+
+/// The geodesic lengths that sympy's `test_wrapping_geometry.py` publishes for its `WrappingSphere`
+/// and `WrappingCylinder` (pairs of points on the surface and the expected length), evaluated at
+/// `r = 0.7`, `x = 1.3`, `q = 0.9`. The pairs of coincident points are left out: a pathway refuses them.
+#[test]
+fn wrapping_lengths_match_sympys_published_values() {
+    use std::f64::consts::PI;
+    let (r, xv, qv): (f64, f64, f64) = (0.7, 1.3, 0.9);
+    let n = Frame::newtonian("N");
+    let o = Point::fixed_in("O", &n);
+    let at = |name: &str, v: [f64; 3]| {
+        o.locate(name, &(&(n.x() * Expr::float(v[0])) + &(n.y() * Expr::float(v[1]))) + &(n.z() * Expr::float(v[2])))
+    };
+    let h2 = 0.5f64.sqrt();
+    let t3 = (1.0f64 / 3.0).sqrt();
+    let sphere: [([f64; 3], [f64; 3], f64); 5] = [
+        ([r, 0.0, 0.0], [0.0, r, 0.0], PI * r / 2.0),
+        ([r, 0.0, 0.0], [-r, 0.0, 0.0], PI * r),
+        ([-r, 0.0, 0.0], [r, 0.0, 0.0], PI * r),
+        ([r, 0.0, 0.0], [r * h2, r * h2, 0.0], PI * r / 4.0),
+        ([r * h2, r * h2, 0.0], [r * t3, r * t3, r * t3], r * (6.0f64.sqrt() / 3.0).acos()),
+    ];
+    for (k, (a, b, expect)) in sphere.iter().enumerate() {
+        let path = Pathway::sphere(&at("a", *a), &at("b", *b), &o, Expr::float(r)).unwrap();
+        let got = path.length().unwrap().eval(&Bindings::new()).unwrap();
+        assert!((got - expect).abs() < 1e-12, "sphere case {k}: {got} against {expect}");
+    }
+    // (axis sign, p1, p2, expected) with the axis along +-n_x.
+    let cylinder: [(f64, [f64; 3], [f64; 3], f64); 9] = [
+        (1.0, [0.0, r, 0.0], [1.0, r, 0.0], 1.0),
+        (1.0, [0.0, r, 0.0], [-xv, r, 0.0], xv),
+        (-1.0, [0.0, r, 0.0], [xv, r, 0.0], xv),
+        (1.0, [0.0, r, 0.0], [0.0, 0.0, r], PI / 2.0 * r),
+        (-1.0, [0.0, r, 0.0], [0.0, 0.0, r], 3.0 * PI / 2.0 * r),
+        (1.0, [0.0, 0.0, r], [0.0, r, 0.0], 3.0 * PI / 2.0 * r),
+        (-1.0, [0.0, 0.0, r], [0.0, r, 0.0], PI / 2.0 * r),
+        (1.0, [0.0, r, 0.0], [0.0, r * qv.cos(), r * qv.sin()], r * qv),
+        (-1.0, [0.0, r, 0.0], [0.0, r * qv.cos(), r * qv.sin()], r * (2.0 * PI - qv)),
+    ];
+    for (k, (sense, a, b, expect)) in cylinder.iter().enumerate() {
+        let axis = n.x() * Expr::float(*sense);
+        let path = Pathway::cylinder(&at("a", *a), &at("b", *b), &o, &axis, Expr::float(r)).unwrap();
+        let got = path.length().unwrap().eval(&Bindings::new()).unwrap();
+        assert!((got - expect).abs() < 1e-12, "cylinder case {k}: {got} against {expect}");
     }
 }

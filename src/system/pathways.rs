@@ -236,7 +236,7 @@ struct Helix {
     /// The ends' positions from the axis, across it.
     p1: Vector,
     p2: Vector,
-    /// The angle wound about the axis from `a` to `b`, in (0, 2 pi].
+    /// The angle wound about the axis from `a` to `b`, in [0, 2 pi).
     angle: Expr,
     /// The distance along the axis from `a` to `b`.
     rise: Expr,
@@ -249,7 +249,8 @@ fn cylinder_geometry(a: &Point, b: &Point, center: &Point, axis: &Vector) -> Res
     let p2 = &r2 - &axis.scale(&h2);
     let cos = p1.dot(&p2)?;
     let sin = p1.cross(&p2)?.dot(axis)?;
-    // atan2(-s, -c) + pi is the angle right-handed about the axis, in (0, 2 pi].
-    let angle = (-&sin).atan2(&-&cos) + Expr::float(std::f64::consts::PI);
+    // pi - atan2(s, -c) is the angle right-handed about the axis, in [0, 2 pi) (sympy's choice: ends
+    // at the same angle wind not at all).
+    let angle = Expr::float(std::f64::consts::PI) - sin.atan2(&-&cos);
     Ok(Helix { p1, p2, angle, rise: h2 - h1 })
 }
