@@ -804,8 +804,17 @@ impl Model {
         // After the substitution, each measure number is simplified: w = W(q) W(q)^-1 u must come out as u.
         // A simplification that hits its limit is reported, not swallowed: the unsimplified form would
         // still be right, but `w = u` would silently not come out and every later step would pay for it.
+        // Where every q' is one speed (joints' `u = q'`), the substitution renames leaves and brings in
+        // no quotient to cancel: the trigonometric normal form is all that simplification would do.
+        let renames = to_u.iter().all(|(_, k)| k.as_symbol().is_some_and(|(_, order)| order == 0));
         let in_u = |v: &Vector| -> Result<Vector, Error> {
-            if to_u.is_empty() { Ok(v.clone()) } else { v.subs(&to_u).try_map(|e| e.simplify()) }
+            if to_u.is_empty() {
+                Ok(v.clone())
+            } else if renames {
+                v.subs(&to_u).try_map(|e| e.trig_reduce())
+            } else {
+                v.subs(&to_u).try_map(|e| e.simplify())
+            }
         };
         let mut bodies = Vec::with_capacity(self.bodies.len());
         for b in &self.bodies {

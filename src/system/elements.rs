@@ -64,7 +64,11 @@ impl Site {
     /// The displacement the element measures (a length, or a joint coordinate) and its rate.
     fn measure(&self, sys: &System) -> Result<(Expr, Expr), Error> {
         match self {
-            Site::Path(p) => Ok((p.length()?, p.extension_velocity()?)),
+            Site::Path(p) => {
+                let length = p.length()?;
+                let rate = length.dt();
+                Ok((length, rate))
+            }
             Site::Joint(j, i) => {
                 let q = sys.coordinates(*j)?.get(*i).cloned().ok_or(Error::UnknownIndex {
                     what: "joint coordinate",
@@ -77,9 +81,10 @@ impl Site {
     }
 
     /// The loads of an effort `f` (a force along a pathway, a generalized force on a coordinate).
-    fn loads(&self, sys: &System, f: &Expr) -> Result<Vec<Load>, Error> {
+    /// `measured` is the length already found by [`Site::measure`], if it was.
+    fn loads(&self, sys: &System, f: &Expr, measured: Option<&Expr>) -> Result<Vec<Load>, Error> {
         match self {
-            Site::Path(p) => p.loads(f),
+            Site::Path(p) => p.loads_with(f, measured),
             Site::Joint(j, i) => match sys.joint_axis(*j, *i)? {
                 DofAxis::Rotation { axis, on, against } => {
                     Ok(vec![Load::torque(&on, axis.scale(f)), Load::torque(&against, axis.scale(&-f))])
@@ -143,9 +148,13 @@ impl ForceElement for LinearSpring {
             not_negative("linear spring", "a free length must not be negative", &self.free_length)?;
         }
         let (x, _) = self.site.measure(sys)?;
-        let stretch = x - &self.free_length;
+        let measured = Some(&x);
+        let stretch = &x - &self.free_length;
         let f = -(&self.stiffness * &stretch);
-        Ok(Applied { loads: self.site.loads(sys, &f)?, potential: Some(&self.stiffness * stretch.powi(2) / 2) })
+        Ok(Applied {
+            loads: self.site.loads(sys, &f, measured)?,
+            potential: Some(&self.stiffness * stretch.powi(2) / 2),
+        })
     }
 }
 
@@ -175,10 +184,11 @@ impl ForceElement for DuffingSpring {
     fn apply(&self, sys: &System) -> Result<Applied, Error> {
         not_negative("Duffing spring", "the linear stiffness must not be negative", &self.linear)?;
         let (x, _) = self.site.measure(sys)?;
-        let d = x - &self.free_length;
+        let measured = Some(&x);
+        let d = &x - &self.free_length;
         let f = -(&self.linear * &d + &self.cubic * d.powi(3));
         let v = &self.linear * d.powi(2) / 2 + &self.cubic * d.powi(4) / 4;
-        Ok(Applied { loads: self.site.loads(sys, &f)?, potential: Some(v) })
+        Ok(Applied { loads: self.site.loads(sys, &f, measured)?, potential: Some(v) })
     }
 }
 
@@ -199,8 +209,9 @@ impl LinearDamper {
 impl ForceElement for LinearDamper {
     fn apply(&self, sys: &System) -> Result<Applied, Error> {
         not_negative("linear damper", "the damping must not be negative", &self.damping)?;
-        let (_, v) = self.site.measure(sys)?;
-        Ok(Applied { loads: self.site.loads(sys, &-(&self.damping * v))?, potential: None })
+        let (length, v) = self.site.measure(sys)?;
+        let measured = Some(&length);
+        Ok(Applied { loads: self.site.loads(sys, &-(&self.damping * v), measured)?, potential: None })
     }
 }
 
@@ -222,7 +233,7 @@ impl Actuator {
 
 impl ForceElement for Actuator {
     fn apply(&self, sys: &System) -> Result<Applied, Error> {
-        Ok(Applied { loads: self.site.loads(sys, &self.effort)?, potential: None })
+        Ok(Applied { loads: self.site.loads(sys, &self.effort, None)?, potential: None })
     }
 }
 
@@ -332,7 +343,8 @@ impl ForceElement for CoulombFriction {
     fn apply(&self, sys: &System) -> Result<Applied, Error> {
         let el = "Coulomb friction";
         not_negative(el, "the kinetic coefficient must not be negative", &self.kinetic)?;
-        let (_, v) = self.site.measure(sys)?;
+        let (length, v) = self.site.measure(sys)?;
+        let measured = Some(&length);
         let sign = match &self.sign {
             FrictionSign::Smooth(s) => {
                 not_negative(el, "the sharpness must be positive", s)?;
@@ -358,6 +370,6 @@ impl ForceElement for CoulombFriction {
             not_negative(el, "the viscous coefficient must not be negative", sigma)?;
             f -= sigma * &v;
         }
-        Ok(Applied { loads: self.site.loads(sys, &f)?, potential: None })
+        Ok(Applied { loads: self.site.loads(sys, &f, measured)?, potential: None })
     }
 }

@@ -175,12 +175,17 @@ impl Pathway {
     /// # Errors
     /// As for [`Pathway::length`].
     pub fn loads(&self, force: &Expr) -> Result<Vec<Load>, Error> {
+        self.loads_with(force, None)
+    }
+
+    /// [`Pathway::loads`], with the length when the caller has found it already.
+    pub(crate) fn loads_with(&self, force: &Expr, length: Option<&Expr>) -> Result<Vec<Load>, Error> {
         let mut out = Vec::new();
         match self {
-            Pathway::Linear { a, b } => segment(a, b, force, &mut out)?,
+            Pathway::Linear { a, b } => segment(a, b, force, length, &mut out)?,
             Pathway::ObstacleSet { points } => {
                 for w in points.windows(2) {
-                    segment(&w[0], &w[1], force, &mut out)?;
+                    segment(&w[0], &w[1], force, None, &mut out)?;
                 }
             }
             Pathway::Sphere { a, b, center, radius } => {
@@ -196,7 +201,10 @@ impl Pathway {
             }
             Pathway::Cylinder { a, b, center, axis, radius } => {
                 let h = cylinder_geometry(a, b, center, axis)?;
-                let len = self.length()?;
+                let len = match length {
+                    Some(l) => l.clone(),
+                    None => self.length()?,
+                };
                 let inv = len.powi(-1);
                 let e1 = axis.cross(&h.p1)?.scale(&radius.powi(-1));
                 let e2 = axis.cross(&h.p2)?.scale(&radius.powi(-1));
@@ -210,10 +218,14 @@ impl Pathway {
     }
 }
 
-/// `F e` on `b`, `-F e` on `a`, `e` the unit vector from `a` to `b`.
-fn segment(a: &Point, b: &Point, force: &Expr, out: &mut Vec<Load>) -> Result<(), Error> {
+/// `F e` on `b`, `-F e` on `a`, `e` the unit vector from `a` to `b` (of the given length, if known).
+fn segment(a: &Point, b: &Point, force: &Expr, length: Option<&Expr>, out: &mut Vec<Load>) -> Result<(), Error> {
     let r = b.pos_from(a)?;
-    let e = r.scale(&r.magnitude()?.powi(-1));
+    let len = match length {
+        Some(l) => l.clone(),
+        None => r.magnitude()?,
+    };
+    let e = r.scale(&len.powi(-1));
     out.push(Load::force(b, e.scale(force)));
     out.push(Load::force(a, e.scale(&-force)));
     Ok(())
