@@ -524,4 +524,12 @@ pub enum Error {
         /// Speeds.
         speeds: usize,
     },
+    /// A first-order state (a muscle's activation) that cannot be one.
+    #[error("first-order state `{name}`: {why}")]
+    InvalidFirstOrderState {
+        /// The state.
+        name: String,
+        /// What is wrong.
+        why: &'static str,
+    },
 }

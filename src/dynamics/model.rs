@@ -40,6 +40,7 @@ pub struct ModelBuilder {
     speeds: Option<Vec<(Symbol, Expr)>>,
     direct: Option<(Vec<Symbol>, Vec<Expr>)>,
     unit_quaternions: Vec<[Symbol; 4]>,
+    first_order: Vec<(Symbol, Expr)>,
     bodies: Vec<Body>,
     loads: Vec<Load>,
     conservative: Vec<(Expr, Vec<Load>)>,
@@ -135,6 +136,7 @@ impl ModelBuilder {
             speeds: None,
             direct: None,
             unit_quaternions: Vec::new(),
+            first_order: Vec::new(),
             bodies: Vec::new(),
             loads: Vec::new(),
             conservative: Vec::new(),
@@ -172,6 +174,17 @@ impl ModelBuilder {
     /// definitions in the rates).
     pub fn kinematic_equations(mut self, speeds: &[Symbol], qdot: &[Expr]) -> ModelBuilder {
         self.direct = Some((speeds.to_vec(), qdot.to_vec()));
+        self
+    }
+    /// First-order states beside the mechanical ones (a muscle's activation): each `(a, a')` with its
+    /// rate in constants, time, inputs, the coordinates, the speeds and these states. They follow the
+    /// coordinates in the state (`x = [q; a; u]`) with `a'` among the kinematic equations, so the
+    /// evaluators that take any numbers of coordinates and speeds
+    /// ([`crate::numeric::ConstrainedStateDerivative`], its system and linearization) integrate and
+    /// linearize them; the model needs its speeds defined ([`ModelBuilder::speeds`] or
+    /// [`ModelBuilder::kinematic_equations`]), and Lagrange's method refuses it.
+    pub fn first_order_states(mut self, states: &[(Symbol, Expr)]) -> ModelBuilder {
+        self.first_order.extend_from_slice(states);
         self
     }
     /// Declares four coordinates a unit quaternion (the kinematic equations keep its norm; simulation
@@ -304,6 +317,54 @@ impl ModelBuilder {
                 (u, k.clone(), Vec::new(), false)
             }
         };
+        let (mut q, mut qdot) = (q, qdot);
+        let (mut kinematic, mut definitions) = (kinematic, definitions);
+        if !self.first_order.is_empty() {
+            if rates {
+                return Err(Error::InvalidFirstOrderState {
+                    name: self.first_order[0].0.name().into(),
+                    why: "the model's speeds must be defined (ModelBuilder::speeds), not the rates themselves",
+                });
+            }
+            let states: Vec<Symbol> = self.first_order.iter().map(|(a, _)| a.clone()).collect();
+            for (a, rate) in &self.first_order {
+                if !a.kind().is_function_of_time()
+                    || matches!(a.kind(), SymbolKind::Coordinate | SymbolKind::Input)
+                    || speeds.contains(&a.expr())
+                {
+                    return Err(Error::InvalidFirstOrderState {
+                        name: a.name().into(),
+                        why: "a state is a function of time that is not a coordinate, speed or input",
+                    });
+                }
+                if !seen.insert(a.id()) {
+                    return Err(Error::DefinedTwice { what: "first-order state", name: a.name().into() });
+                }
+                for leaf in rate.free_symbols() {
+                    let (s, k) = leaf.as_symbol().expect("free symbols are leaves");
+                    let ok = k == 0
+                        && match s.kind() {
+                            SymbolKind::Constant | SymbolKind::Time | SymbolKind::Input => true,
+                            SymbolKind::Coordinate => self.coordinates.contains(s),
+                            _ => speeds.contains(&leaf) || states.contains(s),
+                        };
+                    if !ok {
+                        return Err(Error::InvalidFirstOrderState {
+                            name: a.name().into(),
+                            why: "its rate may hold constants, time, inputs, coordinates, speeds and first-order states",
+                        });
+                    }
+                }
+            }
+            for (a, rate) in &self.first_order {
+                self.coordinates.push(a.clone());
+                q.push(a.expr());
+                qdot.push(a.dt_n(1));
+                kinematic.push(rate.clone());
+            }
+            // Lagrange's method would take the states for coordinates: it has no definitions to use.
+            definitions = Vec::new();
+        }
         let mut unit_quaternions = Vec::with_capacity(self.unit_quaternions.len());
         for group in &self.unit_quaternions {
             let mut idx = [0; 4];

@@ -51,6 +51,7 @@ pub struct System {
     velocity: Vec<Expr>,
     dependent_coordinates: Vec<Symbol>,
     dependent_speeds: Vec<Symbol>,
+    first_order: Vec<(Symbol, Expr)>,
 }
 
 impl Default for System {
@@ -89,6 +90,7 @@ impl System {
             velocity: Vec::new(),
             dependent_coordinates: Vec::new(),
             dependent_speeds: Vec::new(),
+            first_order: Vec::new(),
         }
     }
 
@@ -302,6 +304,12 @@ impl System {
         self.velocity.extend_from_slice(c);
         self
     }
+    /// A first-order state beside the mechanical ones, `a' = rate` (a muscle's activation:
+    /// [`super::FirstOrderActivation::rate`]); see [`ModelBuilder::first_order_states`].
+    pub fn first_order_state(&mut self, a: &Symbol, rate: Expr) -> &mut System {
+        self.first_order.push((a.clone(), rate));
+        self
+    }
     /// Names the dependent coordinates (one per configuration constraint) instead of choosing them.
     pub fn dependent_coordinates(&mut self, q: &[Symbol]) -> &mut System {
         self.dependent_coordinates.extend_from_slice(q);
@@ -363,7 +371,7 @@ impl System {
         if let Some(g) = &self.gravity {
             mb = mb.gravity(g.clone());
         }
-        Ok(mb)
+        Ok(mb.first_order_states(&self.first_order))
     }
 
     /// The model: coordinates and speeds in joint order, bodies in the order added.

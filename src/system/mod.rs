@@ -6,7 +6,8 @@
 //! their mass and central inertia; each [`Joint`] attaches a child to its parent, creating the child's
 //! frame, mass centre, coordinates and speeds; force elements ([`LinearSpring`], [`LinearDamper`],
 //! [`DuffingSpring`], [`Actuator`], [`TorqueActuator`], [`CoulombFriction`]) act along a [`Pathway`]
-//! or on a joint coordinate. [`System::build`] gives the model, for Kane's method, Lagrange's and
+//! or on a joint coordinate; muscles ([`Musculotendon`], [`FirstOrderActivation`]) add activation
+//! states. [`System::build`] gives the model, for Kane's method, Lagrange's and
 //! Newton-Euler alike. `docs/joints.md` sets out the conventions.
 //!
 //! ```
@@ -29,6 +30,7 @@ mod body;
 mod builder;
 mod elements;
 mod joints;
+mod muscles;
 mod pathways;
 
 pub use body::{BodyId, Inertia};
@@ -38,6 +40,10 @@ pub use elements::{
     TorqueActuator,
 };
 pub use joints::{Joint, JointFrame, JointId, JointKind, JointPoint, JointSpeeds};
+pub use muscles::{
+    FirstOrderActivation, Musculotendon, fiber_force_length_active, fiber_force_length_passive, fiber_force_velocity,
+    tendon_force_length,
+};
 pub use pathways::Pathway;
 
 use crate::symbolic::Expr;
