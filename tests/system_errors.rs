@@ -185,3 +185,39 @@ fn a_potential_that_depends_on_a_speed() {
         .unwrap_err();
     assert_eq!(e, Error::InvalidPotential { leaf: "x'".into() });
 }
+
+#[test]
+fn non_finite_axes_are_refused_and_non_finite_offsets_fail_at_evaluation() {
+    for bad in [f64::NAN, f64::INFINITY] {
+        let mut sys = System::new();
+        let a = sys.particle("a", c("m")).unwrap();
+        // An axis with a non-finite measure number is refused.
+        let e = sys.join(Joint::pin("j", sys.ground(), a).axis(xyz(bad, 0, 1))).unwrap_err();
+        assert!(matches!(e, Error::NonFiniteValue { what: "axis measure numbers", index: 0, .. }), "{e}");
+        // A non-finite offset builds (it is a number like any other) and evaluation refuses it.
+        let mut sys = System::new();
+        let a = sys.particle("a", c("m")).unwrap();
+        sys.join(Joint::pin("j", sys.ground(), a).axis(xyz(0, 0, 1)).child_point(xyz(bad, 0, 0))).unwrap();
+        sys.gravity(-(sys.newtonian().y() * &c("g")));
+        let eom = symdyn::dynamics::kane(&sys.build().unwrap()).unwrap();
+        let rhs = symdyn::numeric::StateDerivative::new(&eom).unwrap();
+        let p = rhs.layout().bind().set("m", 1.0).set("g", 9.81).finish().unwrap();
+        let mut dx = [0.0; 2];
+        assert!(rhs.eval(&mut rhs.workspace(), 0.0, &[0.1, 0.0], &[], &p, &mut dx).is_err());
+    }
+}
+
+#[test]
+fn names_that_would_print_ambiguously_are_refused_at_build() {
+    let mut sys = System::new();
+    let a = sys.particle("a", c("m")).unwrap();
+    sys.join(Joint::pin("two words", sys.ground(), a)).unwrap();
+    assert!(matches!(sys.build(), Err(Error::InvalidName { .. })));
+    // Two joints naming their coordinates alike.
+    let mut sys = System::new();
+    let a = sys.particle("a", c("m")).unwrap();
+    let b = sys.particle("b", c("m2")).unwrap();
+    sys.join(Joint::pin("j", sys.ground(), a).coordinates(&[Symbol::coordinate("q")])).unwrap();
+    sys.join(Joint::pin("k", a, b).coordinates(&[Symbol::coordinate("q")])).unwrap();
+    assert!(matches!(sys.build(), Err(Error::AmbiguousName { .. })));
+}

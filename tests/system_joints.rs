@@ -640,3 +640,34 @@ fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
     let norm = (3..7).map(|k| last[k] * last[k]).sum::<f64>().sqrt();
     assert!((norm - 1.0).abs() < 1e-8, "|e| after 100 s without projection: {norm}");
 }
+
+/// `models::double_pendulum` (built by hand) and the same pendulum from two pins: with the same
+/// coordinate symbols, Lagrange's equations of both (in the rates) give the same accelerations.
+#[test]
+fn double_pendulum_from_pins_matches_the_hand_built_model() {
+    let dp = symdyn::models::double_pendulum();
+    let mut sys = System::new();
+    let p1 = sys.particle("P1", &dp.m1).unwrap();
+    let p2 = sys.particle("P2", &dp.m2).unwrap();
+    let z = xyz(0, 0, 1);
+    sys.join(
+        Joint::pin("j1", sys.ground(), p1).axis(z.clone()).child_point(xyz(0, &dp.l1, 0)).coordinates(&[dp.q1.clone()]),
+    )
+    .unwrap();
+    sys.join(Joint::pin("j2", p1, p2).axis(z).child_point(xyz(0, &dp.l2, 0)).coordinates(&[dp.q2.clone()])).unwrap();
+    sys.gravity(-(sys.newtonian().y() * &dp.g));
+    let joints = sys.build().unwrap();
+    let a = compile(&lagrange(&joints, Gravity::Potential).unwrap());
+    let b = compile(&lagrange(&dp.model, Gravity::Potential).unwrap());
+    assert_eq!(a.layout().state_names(), b.layout().state_names());
+    let mut rng = Rng(31337);
+    for _ in 0..1000 {
+        let params: HashMap<String, f64> =
+            b.layout().parameter_names().into_iter().map(|p| (p, rng.range(0.5, 2.0))).collect();
+        let x = [rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)];
+        let (da, db) = (eval(&a, &x, &params), eval(&b, &x, &params));
+        for (u, v) in da.iter().zip(&db) {
+            assert!((u - v).abs() <= 1e-12 * (1.0 + v.abs()), "{da:?} vs {db:?} at {x:?}");
+        }
+    }
+}

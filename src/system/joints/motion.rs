@@ -42,6 +42,16 @@ pub(crate) struct Motion {
 
 /// `l / |l|`, refusing the zero vector.
 pub(crate) fn unit(l: &[Expr; 3], what: &str) -> Result<[Expr; 3], Error> {
+    for (index, e) in l.iter().enumerate() {
+        if let Some(v) = e.as_number().map(|n| n.to_f64())
+            && !v.is_finite()
+        {
+            return Err(Error::NonFiniteValue { what: "axis measure numbers", index, value: v });
+        }
+        if e.is_undefined() {
+            return Err(Error::NonFiniteValue { what: "axis measure numbers", index, value: f64::NAN });
+        }
+    }
     if l.iter().any(Expr::is_time_dependent) {
         return Err(Error::InvalidName { name: what.to_string(), why: "an axis must not change with time" });
     }
