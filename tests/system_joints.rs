@@ -651,10 +651,14 @@ fn double_pendulum_from_pins_matches_the_hand_built_model() {
     let p2 = sys.particle("P2", &dp.m2).unwrap();
     let z = xyz(0, 0, 1);
     sys.join(
-        Joint::pin("j1", sys.ground(), p1).axis(z.clone()).child_point(xyz(0, &dp.l1, 0)).coordinates(&[dp.q1.clone()]),
+        Joint::pin("j1", sys.ground(), p1)
+            .axis(z.clone())
+            .child_point(xyz(0, &dp.l1, 0))
+            .coordinates(std::slice::from_ref(&dp.q1)),
     )
     .unwrap();
-    sys.join(Joint::pin("j2", p1, p2).axis(z).child_point(xyz(0, &dp.l2, 0)).coordinates(&[dp.q2.clone()])).unwrap();
+    sys.join(Joint::pin("j2", p1, p2).axis(z).child_point(xyz(0, &dp.l2, 0)).coordinates(std::slice::from_ref(&dp.q2)))
+        .unwrap();
     sys.gravity(-(sys.newtonian().y() * &dp.g));
     let joints = sys.build().unwrap();
     let a = compile(&lagrange(&joints, Gravity::Potential).unwrap());
