@@ -26,12 +26,16 @@ fn pin_joint_double_pendulum() {
         Joint::pin("J1", sys.ground(), p)
             .axis(z.clone())
             .child_point(xyz(-&l, 0, 0))
-            .coordinates(&[q1.clone()])
-            .speeds(&[u1.clone()]),
+            .coordinates(std::slice::from_ref(&q1))
+            .speeds(std::slice::from_ref(&u1)),
     )
     .unwrap();
     sys.join(
-        Joint::pin("J2", p, r).axis(z).child_point(xyz(-&l, 0, 0)).coordinates(&[q2.clone()]).speeds(&[u2.clone()]),
+        Joint::pin("J2", p, r)
+            .axis(z)
+            .child_point(xyz(-&l, 0, 0))
+            .coordinates(std::slice::from_ref(&q2))
+            .speeds(std::slice::from_ref(&u2)),
     )
     .unwrap();
     let (n, a, b) = (sys.newtonian().clone(), sys.frame(p).unwrap(), sys.frame(r).unwrap());
