@@ -21,9 +21,10 @@ fn bench_cart_pole(c: &mut Criterion) {
 
 fn bench_n_pendulum(c: &mut Criterion) {
     let mut g = c.benchmark_group("n_pendulum_cart");
-    for n in [1usize, 2, 4, 6, 8, 10] {
+    // n = 10 and 20 are issue 17's figures (derivation at scale): regressions there show here.
+    for n in [1usize, 2, 4, 6, 8, 10, 20] {
         if n >= 8 {
-            g.sample_size(20);
+            g.sample_size(if n >= 20 { 10 } else { 20 });
         }
         g.bench_with_input(BenchmarkId::new("kane", n), &n, |b, &n| {
             b.iter(|| kane(&n_pendulum_cart(black_box(n)).model).expect("derives"))
