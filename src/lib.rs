@@ -7,8 +7,9 @@
 //! The crate is built in layers, each knowing only the ones before it:
 //! [`symbolic`] (canonical shared scalar expressions) -> [`kinematics`] (frames, vectors, dyadics,
 //! points) -> [`dynamics`] (bodies, loads, models, Kane, Lagrange, Newton-Euler) -> [`numeric`]
-//! (explicit layouts, compiled tapes, the state derivative, emitted Rust, a JIT). [`models`] holds
-//! ready-made systems.
+//! (explicit layouts, compiled tapes, the state derivative, emitted Rust, a JIT). [`system`] describes
+//! a mechanism by bodies, joints and force elements and builds its [`dynamics::Model`]; [`models`]
+//! holds ready-made systems.
 //!
 //! ## The cart-pole of the textbook chapter, end to end
 //!
