@@ -436,16 +436,6 @@ pub enum Error {
         /// Iterations taken.
         iterations: usize,
     },
-    /// A function that needs as many speeds as coordinates was given equations with other numbers.
-    #[error(
-        "{coordinates} coordinates and {speeds} speeds: use numeric::ConstrainedStateDerivative, which takes any numbers of each"
-    )]
-    UnequalStateCounts {
-        /// Coordinates.
-        coordinates: usize,
-        /// Speeds.
-        speeds: usize,
-    },
     /// A potential energy depends on something other than the configuration.
     #[error("a potential energy must be a function of constants, time and the coordinates; it holds `{leaf}`")]
     InvalidPotential {

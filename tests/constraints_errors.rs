@@ -142,9 +142,28 @@ fn bad_states_and_lengths_are_refused() {
 }
 
 #[test]
-fn unconstrained_evaluators_refuse_constrained_or_reduced_equations() {
+fn unconstrained_evaluators_refuse_constrained_equations_and_take_reduced_ones() {
     let e = StateDerivative::new(&kane(&four_bar().model).unwrap()).unwrap_err();
     assert!(matches!(e, Error::ConstrainedEquations { .. }), "{e}");
-    let e = StateDerivative::new(&kane_reduced(&rolling_disc().model).unwrap()).unwrap_err();
-    assert!(matches!(e, Error::UnequalStateCounts { coordinates: 5, speeds: 3 }), "{e}");
+    // Kane's equations in the independent speeds (five coordinates, three speeds) are an ODE of their
+    // own: the unconstrained evaluator takes them and agrees with the constrained one.
+    let disc = rolling_disc();
+    let reduced = StateDerivative::new(&kane_reduced(&disc.model).unwrap()).unwrap();
+    assert_eq!((reduced.layout().dof(), reduced.dof()), (5, 3));
+    let full = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let pr = reduced.layout().parameters_from(&disc.parameters()).unwrap();
+    let pf = full.layout().parameters_from(&disc.parameters()).unwrap();
+    let x = full.make_consistent(0.0, &[0.0, 0.0, 0.3, 0.4, 0.5, 0.6, -0.2, 1.1, 0.0, 0.0], &pf).unwrap();
+    let ind = full.independent_speeds().to_vec();
+    let mut xr: Vec<f64> = x[..5].to_vec();
+    xr.extend(ind.iter().map(|&i| x[5 + i]));
+    let (mut dr, mut df) = (vec![0.0; 8], vec![0.0; 10]);
+    reduced.eval(&mut reduced.workspace(), 0.0, &xr, &[], &pr, &mut dr).unwrap();
+    full.eval(&mut full.workspace(), 0.0, &x, &[], &pf, &mut df).unwrap();
+    for k in 0..5 {
+        assert!((dr[k] - df[k]).abs() < 1e-10 * (1.0 + df[k].abs()), "q'_{k}: {dr:?} vs {df:?}");
+    }
+    for (j, &i) in ind.iter().enumerate() {
+        assert!((dr[5 + j] - df[5 + i]).abs() < 1e-10 * (1.0 + df[5 + i].abs()), "u'_{i}: {dr:?} vs {df:?}");
+    }
 }

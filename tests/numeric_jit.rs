@@ -174,3 +174,43 @@ fn jit_on_a_small_stack_reports_an_overflow_or_runs() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success() || stderr.contains("overflowed its stack"), "status {:?}: {stderr}", out.status);
 }
+
+/// More coordinates than speeds (a free joint's quaternion, seven and six): the JIT's state derivative
+/// and the emitted Rust's layout follow the interpreter's.
+#[test]
+fn jit_of_a_free_body_with_seven_coordinates_and_six_speeds() {
+    use symdyn::system::{Inertia, Joint, System, xyz};
+    let c = Symbol::constant;
+    let mut sys = System::new();
+    let body = sys.rigid_body("B", c("m"), Inertia::principal(c("A"), c("Bb"), c("C"))).unwrap();
+    sys.join(Joint::free("f", sys.ground(), body).child_point(xyz(0, 0, c("h")))).unwrap();
+    sys.gravity(-(sys.newtonian().z() * &c("g")));
+    let rhs = StateDerivative::new(&kane(&sys.build().unwrap()).unwrap()).unwrap();
+    let mut jit = JitStateDerivative::compile(&rhs).unwrap();
+    let p = rhs
+        .layout()
+        .bind()
+        .set("m", 1.2)
+        .set("A", 0.3)
+        .set("Bb", 0.5)
+        .set("C", 0.7)
+        .set("h", 0.2)
+        .set("g", 9.81)
+        .finish()
+        .unwrap();
+    let mut ws = rhs.workspace();
+    let mut seed = 5u64;
+    for _ in 0..1000 {
+        let mut x: Vec<f64> = (0..13).map(|_| 2.0 * lcg(&mut seed) - 1.0).collect();
+        let norm = x[3..7].iter().map(|v| v * v).sum::<f64>().sqrt();
+        x[3..7].iter_mut().for_each(|v| *v /= norm);
+        let (mut a, mut b) = ([0.0; 13], [0.0; 13]);
+        jit.eval(0.0, &x, &[], &p, &mut a).unwrap();
+        rhs.eval(&mut ws, 0.0, &x, &[], &p, &mut b).unwrap();
+        for k in 0..13 {
+            assert!((a[k] - b[k]).abs() <= 1e-12 * (1.0 + b[k].abs()), "{k}: {} vs {}", a[k], b[k]);
+        }
+    }
+    let source = rhs.emit_rust("free_body").unwrap();
+    assert!(source.contains("x: &[f64; 13]") && source.contains("let d: [f64; 6]"));
+}

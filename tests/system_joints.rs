@@ -675,3 +675,44 @@ fn double_pendulum_from_pins_matches_the_hand_built_model() {
         }
     }
 }
+
+/// The unconstrained evaluator takes seven coordinates and six speeds: a free body's state derivative
+/// from `StateDerivative` equals `ConstrainedStateDerivative`'s, `MechanicalSystem` keeps its
+/// quaternion at unit norm, and `Linearizer` gives the 13-state linearization.
+#[test]
+fn free_joint_through_the_unconstrained_evaluator_system_and_linearizer() {
+    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::numeric::{Linearizer, MechanicalSystem};
+    let mut sys = System::new();
+    let body = sys.rigid_body("B", c("m"), Inertia::principal(c("A"), c("Bb"), c("C"))).unwrap();
+    sys.join(Joint::free("f", sys.ground(), body).child_point(xyz(0, 0, c("h")))).unwrap();
+    sys.gravity(-(sys.newtonian().z() * &c("g")));
+    let eom = kane(&sys.build().unwrap()).unwrap();
+    let plain = StateDerivative::new(&eom).unwrap();
+    let constrained = ConstrainedStateDerivative::new(&eom).unwrap();
+    assert_eq!((plain.layout().dof(), plain.dof(), plain.layout().n_states()), (7, 6, 13));
+    let bind = |l: &symdyn::numeric::Layout| {
+        l.bind().set("m", 1.2).set("A", 0.3).set("Bb", 0.5).set("C", 0.7).set("h", 0.2).set("g", 9.81).finish().unwrap()
+    };
+    let (pp, pc) = (bind(plain.layout()), bind(constrained.layout()));
+    let s = 0.5f64.sqrt();
+    let x = [0.1, -0.2, 0.3, s, 0.5 * s, -0.5 * s, 0.0, 0.4, -1.1, 2.0, 0.3, 0.1, -0.5];
+    let (mut a, mut b) = (vec![0.0; 13], vec![0.0; 13]);
+    plain.eval(&mut plain.workspace(), 0.0, &x, &[], &pp, &mut a).unwrap();
+    constrained.eval(&mut constrained.workspace(), 0.0, &x, &[], &pc, &mut b).unwrap();
+    for (u, v) in a.iter().zip(&b) {
+        assert!((u - v).abs() < 1e-13 * (1.0 + v.abs()), "{a:?} vs {b:?}");
+    }
+    let mut ms = MechanicalSystem::new(&plain, &pp);
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut ms, 0.0, &x, 1e-3, 20_000, &Output::every(1000), &mut [])
+        .map_err(|f| f.error)
+        .unwrap();
+    let last = traj.state(traj.len() - 1).unwrap();
+    let norm = (3..7).map(|k| last[k] * last[k]).sum::<f64>().sqrt();
+    assert!((norm - 1.0).abs() < 1e-14, "|e| after 20 s: {norm}");
+    let lin = Linearizer::new(&plain).linearize(0.0, &x, &[], &pp).unwrap();
+    assert_eq!((lin.a.nrows(), lin.a.ncols()), (13, 13));
+    // Gravity's row: the body-frame velocity's rate depends on the attitude (the quaternion's columns).
+    assert!((3..7).any(|j| (10..13).any(|i| lin.a[(i, j)].abs() > 1e-6)));
+}

@@ -179,9 +179,8 @@ impl ModelBuilder {
     /// First-order states beside the mechanical ones (a muscle's activation): each `(a, a')` with its
     /// rate in constants, time, inputs, the coordinates, the speeds and these states. They follow the
     /// coordinates in the state (`x = [q; a; u]`) with `a'` among the kinematic equations, so the
-    /// evaluators that take any numbers of coordinates and speeds
-    /// ([`crate::numeric::ConstrainedStateDerivative`], its system and linearization) integrate and
-    /// linearize them; the model needs its speeds defined ([`ModelBuilder::speeds`] or
+    /// evaluators (which take any numbers of coordinates and speeds), their systems and linearizations
+    /// integrate and linearize them; the model needs its speeds defined ([`ModelBuilder::speeds`] or
     /// [`ModelBuilder::kinematic_equations`]), and Lagrange's method refuses it.
     pub fn first_order_states(mut self, states: &[(Symbol, Expr)]) -> ModelBuilder {
         self.first_order.extend_from_slice(states);

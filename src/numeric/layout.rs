@@ -80,9 +80,14 @@ impl Layout {
         Ok(self)
     }
 
-    /// Degrees of freedom `n` (the state has `2 n` entries).
+    /// The number of coordinates `nq` (the speeds follow them in the state; a free joint's quaternion
+    /// or a muscle's activation makes them more than the speeds).
     pub fn dof(&self) -> usize {
         self.coordinates.len()
+    }
+    /// The number of speeds `nu`.
+    pub fn n_speeds(&self) -> usize {
+        self.speeds.len()
     }
     /// Length of the state `x = [q; u]`.
     pub fn n_states(&self) -> usize {

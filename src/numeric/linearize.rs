@@ -154,16 +154,13 @@ pub fn split_modes(a: &DMatrix<f64>) -> Result<Modes, Error> {
 /// # Errors
 /// [`Error::Singular`] when `M` is singular symbolically; [`Error::LimitExceeded`] from the exact solve;
 /// [`Error::ConstrainedEquations`] for equations with constraints (linearize those with
-/// [`super::ConstrainedStateDerivative::linearize`], in the independent states);
-/// [`Error::UnequalStateCounts`] for more coordinates than speeds.
+/// [`super::ConstrainedStateDerivative::linearize`], in the independent states).
 pub fn symbolic_linearization(eom: &Eom) -> Result<(DMatrix<Expr>, DMatrix<Expr>), Error> {
     if eom.constraints().is_some() {
         return Err(Error::ConstrainedEquations { instead: "numeric::ConstrainedStateDerivative::linearize" });
     }
     let n = eom.speeds().len();
-    if eom.coordinates().len() != n {
-        return Err(Error::UnequalStateCounts { coordinates: eom.coordinates().len(), speeds: n });
-    }
+    let ns = eom.coordinates().len() + n;
     let m = eom.mass_matrix();
     let f = eom.forcing();
     let states: Vec<Expr> = eom.coordinates().iter().chain(eom.speeds()).cloned().collect();
@@ -188,13 +185,13 @@ pub fn symbolic_linearization(eom: &Eom) -> Result<(DMatrix<Expr>, DMatrix<Expr>
         col.extend(solve_linear(m, &rhs)?);
         Ok(col)
     };
-    let mut a = DMatrix::from_element(2 * n, states.len(), Expr::zero());
+    let mut a = DMatrix::from_element(ns, states.len(), Expr::zero());
     for (j, v) in states.iter().enumerate() {
         for (i, e) in column(v)?.into_iter().enumerate() {
             a[(i, j)] = e;
         }
     }
-    let mut b = DMatrix::from_element(2 * n, inputs.len(), Expr::zero());
+    let mut b = DMatrix::from_element(ns, inputs.len(), Expr::zero());
     for (j, v) in inputs.iter().enumerate() {
         for (i, e) in column(v)?.into_iter().enumerate() {
             b[(i, j)] = e;

@@ -1,4 +1,5 @@
-//! The compiled state derivative `x' = [q'; u']` of an [`Eom`], with `M u' = f` solved in place.
+//! The compiled state derivative `x' = [q'; u']` of an [`Eom`], with `M u' = f` solved in place (any
+//! numbers of coordinates and speeds).
 
 use super::layout::{Layout, Parameters};
 use super::lower::TapeOptions;
@@ -34,8 +35,11 @@ pub const DEFAULT_CONDITION_LIMIT: f64 = 1e12;
 #[derive(Clone, Debug)]
 pub struct StateDerivative {
     layout: Layout,
+    /// Speeds (the size of `M`).
     n: usize,
-    /// Outputs: `M` row-major (n*n), `f` (n), `q'` (n).
+    /// Coordinates (a unit quaternion's four, a muscle's activation among them).
+    nq: usize,
+    /// Outputs: `M` row-major (n*n), `f` (n), `q'` (nq).
     tape: Tape,
     /// The same, scheduled for the interpreter.
     interpreted: Tape,
@@ -43,6 +47,8 @@ pub struct StateDerivative {
     mass_matrix: Vec<Expr>,
     forcing: Vec<Expr>,
     kinematic: Vec<Expr>,
+    /// Coordinates that are unit quaternions (normalized by [`StateDerivative::project`]).
+    quaternions: Vec<[usize; 4]>,
 }
 
 /// `M` (row-major), `f` and `q'` as numbers.
@@ -88,17 +94,16 @@ impl StateDerivative {
     ///
     /// # Errors
     /// As for [`StateDerivative::with_layout`]; [`Error::ConstrainedEquations`] for equations with
-    /// constraints, [`Error::UnequalStateCounts`] for more coordinates than speeds.
+    /// constraints. Coordinates and speeds need not be as many (a free joint's quaternion, a muscle's
+    /// activation state): `x = [q; u]` with `q' = N(q) u + n` from the kinematic equations.
     pub fn with_options(eom: &Eom, layout: Layout, options: &TapeOptions) -> Result<StateDerivative, Error> {
         if eom.constraints().is_some() {
             return Err(Error::ConstrainedEquations { instead: "numeric::ConstrainedStateDerivative" });
         }
         let n = eom.speeds().len();
-        if eom.coordinates().len() != n {
-            return Err(Error::UnequalStateCounts { coordinates: eom.coordinates().len(), speeds: n });
-        }
+        let nq = eom.coordinates().len();
         if layout.coordinates() != eom.coordinates() || layout.speeds() != eom.speeds() {
-            return Err(Error::LengthMismatch { what: "layout states", expected: 2 * n, got: layout.n_states() });
+            return Err(Error::LengthMismatch { what: "layout states", expected: nq + n, got: layout.n_states() });
         }
         let mass_matrix: Vec<Expr> =
             (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| eom.mass_matrix()[(i, j)].clone()).collect();
@@ -112,12 +117,14 @@ impl StateDerivative {
         Ok(StateDerivative {
             layout,
             n,
+            nq,
             tape,
             interpreted,
             condition_limit: DEFAULT_CONDITION_LIMIT,
             mass_matrix,
             forcing,
             kinematic,
+            quaternions: eom.unit_quaternions().to_vec(),
         })
     }
 
@@ -132,9 +139,32 @@ impl StateDerivative {
     pub fn layout(&self) -> &Layout {
         &self.layout
     }
-    /// Degrees of freedom.
+    /// Degrees of freedom: the number of speeds (the size of `M`).
     pub fn dof(&self) -> usize {
         self.n
+    }
+
+    /// Puts every unit quaternion of the state back to unit norm (integrators call this after each step
+    /// through [`super::MechanicalSystem`]); returns whether there were any.
+    ///
+    /// # Errors
+    /// [`Error::LengthMismatch`] for a state of another length; [`Error::ZeroVector`] for a quaternion
+    /// of zero (or non-finite) norm.
+    pub fn project(&self, x: &mut [f64]) -> Result<bool, Error> {
+        if x.len() != self.layout.n_states() {
+            return Err(Error::LengthMismatch { what: "state", expected: self.layout.n_states(), got: x.len() });
+        }
+        for g in &self.quaternions {
+            let norm = g.iter().map(|&i| x[i] * x[i]).sum::<f64>().sqrt();
+            if norm == 0.0 || !norm.is_finite() {
+                let names = self.layout.state_names();
+                return Err(Error::ZeroVector {
+                    what: format!("the unit quaternion ({}) (norm {norm})", g.map(|i| names[i].clone()).join(", ")),
+                });
+            }
+            g.iter().for_each(|&i| x[i] /= norm);
+        }
+        Ok(!self.quaternions.is_empty())
     }
     /// The tape of `M` (row-major), `f` and `q'`.
     pub fn tape(&self) -> &Tape {
@@ -248,13 +278,14 @@ impl StateDerivative {
         if input.len() != ni {
             return Err(Error::LengthMismatch { what: "compiled inputs", expected: ni, got: input.len() });
         }
-        if dx.len() != 2 * self.n {
-            return Err(Error::LengthMismatch { what: "state derivative", expected: 2 * self.n, got: dx.len() });
+        let ns = self.nq + self.n;
+        if dx.len() != ns {
+            return Err(Error::LengthMismatch { what: "state derivative", expected: ns, got: dx.len() });
         }
         self.check_workspace(ws)?;
         ws.tape.inputs_mut(ni).copy_from_slice(input);
         self.solve_into(ws, dx).map_err(|e| {
-            let x: Vec<f64> = input[..2 * self.n].iter().map(|v| v.value()).collect();
+            let x: Vec<f64> = input[..ns].iter().map(|v| v.value()).collect();
             self.with_state(e, &x)
         })
     }
@@ -299,7 +330,8 @@ impl StateDerivative {
             }
         };
         load(ws);
-        for k in 0..n {
+        let nq = self.nq;
+        for k in 0..nq {
             dx[k] = tape.output(&ws.tape, n * n + n + k);
         }
         let info = match ldlt_in_place(&mut ws.a, n, &mut ws.b, &mut ws.w, &mut ws.d) {
@@ -320,7 +352,7 @@ impl StateDerivative {
                 state: String::new(),
             });
         }
-        dx[n..2 * n].copy_from_slice(&ws.b);
+        dx[nq..nq + n].copy_from_slice(&ws.b);
         Ok(())
     }
 

@@ -68,6 +68,9 @@ impl OdeSystem for MechanicalSystem<'_> {
     fn state_names(&self) -> Vec<String> {
         self.rhs.layout().state_names()
     }
+    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<bool, Error> {
+        self.rhs.project(x)
+    }
 }
 
 /// The total mechanical energy `K + V` of a model compiled over a layout's `[x; r; p; t]`.
