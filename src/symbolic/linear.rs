@@ -71,13 +71,23 @@ pub fn linear_decompose(exprs: &[Expr], vars: &[Expr]) -> Result<(Vec<Expr>, Vec
                 Node::Mul(c, fs) => {
                     let linear: Vec<usize> =
                         (0..fs.len()).filter(|j| !memo[&fs[*j].0.id()].coeffs.is_empty()).collect();
+                    // A factor can hold a variable whose coefficients cancel inside it (a sum not
+                    // canonicalized to show the cancellation): its remainder, not the factor, goes on.
+                    let changed = fs.iter().any(|(b, _)| memo[&b.id()].rest != *b);
                     match linear[..] {
-                        [] => plain(e),
+                        [] if !changed => plain(e),
+                        [] => {
+                            let mut p = ProductBuilder::with_coeff(c.clone());
+                            for (b, k) in fs.iter() {
+                                p.push(&memo[&b.id()].rest, k);
+                            }
+                            plain(&p.finish())
+                        }
                         [j] if fs[j].1.is_one() => {
                             let mut others = ProductBuilder::with_coeff(c.clone());
                             for (i, (b, k)) in fs.iter().enumerate() {
                                 if i != j {
-                                    others.push(b, k);
+                                    others.push(&memo[&b.id()].rest, k);
                                 }
                             }
                             let p = others.finish();
@@ -90,9 +100,13 @@ pub fn linear_decompose(exprs: &[Expr], vars: &[Expr]) -> Result<(Vec<Expr>, Vec
                         _ => return Err(not_linear(vars, &memo[&fs[linear[0]].0.id()])),
                     }
                 }
-                Node::Fun(_, args) => match args.iter().find(|a| !memo[&a.id()].coeffs.is_empty()) {
+                Node::Fun(f, args) => match args.iter().find(|a| !memo[&a.id()].coeffs.is_empty()) {
                     Some(a) => return Err(not_linear(vars, &memo[&a.id()])),
-                    None => plain(e),
+                    None if args.iter().all(|a| memo[&a.id()].rest == *a) => plain(e),
+                    None => {
+                        let rests: Vec<Expr> = args.iter().map(|a| memo[&a.id()].rest.clone()).collect();
+                        plain(&Expr::apply(*f, &rests))
+                    }
                 },
                 _ => plain(e),
             }
@@ -138,5 +152,20 @@ mod tests {
         assert!(matches!(linear_decompose(&[xd.powi(2)], std::slice::from_ref(&xd)), Err(Error::NotLinear { .. })));
         assert!(matches!(linear_decompose(&[&xd * &yd], &[xd.clone(), yd.clone()]), Err(Error::NotLinear { .. })));
         assert!(matches!(linear_decompose(&[xd.sin()], std::slice::from_ref(&xd)), Err(Error::NotLinear { .. })));
+    }
+
+    #[test]
+    fn a_variable_whose_coefficients_cancel_inside_a_factor_leaves_no_trace() {
+        // (x'' (1 + a) - x'' - a x'' + b) is b, but its terms are kept apart by the product structure
+        // (not expanded): the remainder must not carry x'' (compiled, it was an unbound leaf).
+        let (a, b, x) = (Symbol::constant("a"), Symbol::constant("b"), Symbol::coordinate("x"));
+        let xd = x.dt_n(2);
+        let inner = &xd * (a.expr() + 1) - &xd - a.expr() * &xd + b.expr();
+        let e = x.expr().cos() * (&inner * &inner) + (inner.clone() * 2).sin();
+        let (rest, c) = linear_decompose(std::slice::from_ref(&e), std::slice::from_ref(&xd)).unwrap();
+        assert!(c[0][0].is_zero());
+        assert!(!rest[0].contains(&xd), "{}", rest[0]);
+        let b2 = b.expr().powi(2);
+        assert_eq!(rest[0], x.expr().cos() * b2 + (b.expr() * 2).sin());
     }
 }
