@@ -77,14 +77,45 @@ impl<'m> NewtonEuler<'m> {
     }
 
     /// The body an applied load of the model acts on: the particle at its point or the rigid body whose
-    /// mass center is its point (forces), or the rigid body fixed in its frame (torques).
-    fn owner(&self, load: &Load) -> Result<usize, Error> {
+    /// mass center is its point (forces), or the rigid body fixed in its frame (torques); failing those,
+    /// the rigid body in whose frame the point (or the frame) is fixed (a joint point, a joint frame).
+    /// `None` for a load on the ground (a point or frame fixed in N): the ground is no body.
+    fn owner(&self, load: &Load) -> Result<Option<usize>, Error> {
         let bodies = self.model.bodies();
-        let found = match load {
-            Load::Force { point, .. } => bodies.iter().position(|b| b.mass_center() == point),
-            Load::Torque { frame, .. } => bodies.iter().position(|b| matches!(b, Body::Rigid(r) if &r.frame == frame)),
+        let n = self.model.newtonian();
+        let fixed_point = |p: &Point, f: &Frame| p.vel(f).is_ok_and(|v| v.is_zero());
+        // Fixed in a body: its position from the mass centre does not change in the body's frame.
+        let fixed_in = |p: &Point, b: &Body| match b {
+            Body::Rigid(r) => p.pos_from(&r.mass_center).and_then(|v| v.dt(&r.frame)).is_ok_and(|v| v.is_zero()),
+            Body::Particle(_) => false,
         };
-        found.ok_or_else(|| Error::UnassignedLoad {
+        let fixed_frame = |a: &Frame, f: &Frame| a.ang_vel_in(f).is_ok_and(|w| w.is_zero());
+        let found = match load {
+            Load::Force { point, .. } => bodies.iter().position(|b| b.mass_center() == point).or_else(|| {
+                if fixed_point(point, n) {
+                    return None;
+                }
+                bodies.iter().position(|b| fixed_in(point, b))
+            }),
+            Load::Torque { frame, .. } => {
+                bodies.iter().position(|b| matches!(b, Body::Rigid(r) if &r.frame == frame)).or_else(|| {
+                    if fixed_frame(frame, n) {
+                        return None;
+                    }
+                    bodies.iter().position(|b| matches!(b, Body::Rigid(r) if fixed_frame(frame, &r.frame)))
+                })
+            }
+        };
+        if found.is_none() {
+            let on_ground = match load {
+                Load::Force { point, .. } => fixed_point(point, n),
+                Load::Torque { frame, .. } => fixed_frame(frame, n),
+            };
+            if on_ground {
+                return Ok(None);
+            }
+        }
+        found.map(Some).ok_or_else(|| Error::UnassignedLoad {
             point: match load {
                 Load::Force { point, .. } => point.name().to_string(),
                 Load::Torque { frame, .. } => format!("(torque on {})", frame.name()),
@@ -103,7 +134,9 @@ impl<'m> NewtonEuler<'m> {
         let bodies = &self.model.kinematics()?.bodies;
         let mut per_body: Vec<Vec<Load>> = vec![Vec::new(); bodies.len()];
         for l in self.model.loads() {
-            per_body[self.owner(l)?].push(l.clone());
+            if let Some(i) = self.owner(l)? {
+                per_body[i].push(l.clone());
+            }
         }
         for (i, l) in &self.extra {
             per_body[*i].push(l.clone());

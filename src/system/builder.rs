@@ -321,6 +321,16 @@ impl System {
         self
     }
 
+    /// Every joint with what it made (`None` for a loop-closing joint), its parent's and child's body
+    /// names (`None` for the ground), and whether the child is a particle.
+    pub(crate) fn joint_records(&self) -> impl Iterator<Item = (&Joint, Option<&Motion>, Option<&str>, &str, bool)> {
+        self.joints.iter().map(|r| {
+            let parent = (r.joint.parent.0 != 0).then(|| self.bodies[r.joint.parent.0].name.as_str());
+            let child = &self.bodies[r.joint.child.0];
+            (&r.joint, r.motion.as_ref(), parent, child.name.as_str(), matches!(child.kind, BodyKind::Particle))
+        })
+    }
+
     fn motions(&self) -> impl Iterator<Item = &Motion> {
         self.joints.iter().filter_map(|r| r.motion.as_ref())
     }

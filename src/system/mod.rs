@@ -32,6 +32,7 @@ mod elements;
 mod joints;
 mod muscles;
 mod pathways;
+mod reactions;
 
 pub use body::{BodyId, Inertia};
 pub use builder::System;

@@ -8,7 +8,7 @@ use crate::kinematics::{Frame, Orientation, Point, Vector};
 use crate::symbolic::{Evaluator, Expr};
 
 /// Two unit vectors completing the unit `a` to an orthogonal triad (measure numbers in the same frame).
-fn perpendiculars(a: &[Expr; 3]) -> Result<[[Expr; 3]; 2], Error> {
+pub(crate) fn perpendiculars(a: &[Expr; 3]) -> Result<[[Expr; 3]; 2], Error> {
     let e = |i: usize| -> [Expr; 3] { std::array::from_fn(|k| if k == i { Expr::one() } else { Expr::zero() }) };
     let nonzero: Vec<usize> = (0..3).filter(|&i| !a[i].is_zero()).collect();
     if let [i] = nonzero[..] {

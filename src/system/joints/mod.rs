@@ -9,9 +9,9 @@
 //! [`Joint::child_point`] places it.
 
 mod closure;
-mod motion;
+pub(crate) mod motion;
 
-pub(crate) use closure::loop_residuals;
+pub(crate) use closure::{loop_residuals, perpendiculars};
 pub(crate) use motion::{DofAxis, Motion, joint_motion};
 
 use super::body::BodyId;
