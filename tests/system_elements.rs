@@ -13,18 +13,8 @@ use symdyn::system::{
     Actuator, CoulombFriction, DuffingSpring, Inertia, Joint, LinearDamper, LinearSpring, Pathway, System, xyz,
 };
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-}
+mod common;
+use common::Rng;
 
 fn c(name: &str) -> Symbol {
     Symbol::constant(name)

@@ -10,19 +10,8 @@ use symdyn::numeric::{ConstrainedStateDerivative, StateDerivative};
 use symdyn::symbolic::{Expr, Symbol};
 use symdyn::system::{Inertia, Joint, JointFrame, JointSpeeds, System, xyz};
 
-/// A small deterministic generator (xorshift), so every run draws the same states.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.next()
-    }
-}
+mod common;
+use common::Rng;
 
 fn compile(eom: &Eom) -> StateDerivative {
     StateDerivative::new(eom).unwrap()

@@ -9,15 +9,8 @@ use symdyn::system::{
     Actuator, Inertia, Joint, JointSpeeds, LinearDamper, LinearSpring, Pathway, System, TorqueActuator, xyz,
 };
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod common;
+use common::Rng;
 
 /// Kane's u' against Newton-Euler's at `states` random states.
 fn agree(sys: &System, model: &Model, states: usize) {

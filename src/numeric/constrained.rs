@@ -648,18 +648,7 @@ impl ConstrainedStateDerivative {
         check_tolerance(tol)?;
         self.check_workspace(ws)?;
         let pv = self.check_base(t, x, p)?;
-        // Unit quaternions back to unit norm (their kinematic equations keep it; the integrator's
-        // error does not).
-        for g in &self.quaternions {
-            let norm = g.iter().map(|&i| x[i] * x[i]).sum::<f64>().sqrt();
-            if norm == 0.0 || !norm.is_finite() {
-                let names = self.layout.state_names();
-                return Err(Error::ZeroVector {
-                    what: format!("the unit quaternion ({}) (norm {norm})", g.map(|i| names[i].clone()).join(", ")),
-                });
-            }
-            g.iter().for_each(|&i| x[i] /= norm);
-        }
+        super::layout::normalize_quaternions(&self.quaternions, &self.layout, x)?;
         self.fill_input(ws, t, x, None, pv);
         let mut input = std::mem::take(&mut ws.input);
         let res = self.project_inputs(ws, &mut input, tol, 50);

@@ -332,3 +332,22 @@ impl Parameters {
         Ok(&self.values)
     }
 }
+
+/// Puts each group of four state entries (a unit quaternion, by index) back to unit norm: the kinematic
+/// equations keep the norm, an integrator's error does not. Shared by both evaluators' projections.
+///
+/// # Errors
+/// [`Error::ZeroVector`] naming the quaternion's states when its norm is zero or not finite.
+pub(crate) fn normalize_quaternions(groups: &[[usize; 4]], layout: &Layout, x: &mut [f64]) -> Result<(), Error> {
+    for g in groups {
+        let norm = g.iter().map(|&i| x[i] * x[i]).sum::<f64>().sqrt();
+        if norm == 0.0 || !norm.is_finite() {
+            let names = layout.state_names();
+            return Err(Error::ZeroVector {
+                what: format!("the unit quaternion ({}) (norm {norm})", g.map(|i| names[i].clone()).join(", ")),
+            });
+        }
+        g.iter().for_each(|&i| x[i] /= norm);
+    }
+    Ok(())
+}

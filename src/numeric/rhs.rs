@@ -154,16 +154,7 @@ impl StateDerivative {
         if x.len() != self.layout.n_states() {
             return Err(Error::LengthMismatch { what: "state", expected: self.layout.n_states(), got: x.len() });
         }
-        for g in &self.quaternions {
-            let norm = g.iter().map(|&i| x[i] * x[i]).sum::<f64>().sqrt();
-            if norm == 0.0 || !norm.is_finite() {
-                let names = self.layout.state_names();
-                return Err(Error::ZeroVector {
-                    what: format!("the unit quaternion ({}) (norm {norm})", g.map(|i| names[i].clone()).join(", ")),
-                });
-            }
-            g.iter().for_each(|&i| x[i] /= norm);
-        }
+        super::layout::normalize_quaternions(&self.quaternions, &self.layout, x)?;
         Ok(!self.quaternions.is_empty())
     }
     /// The tape of `M` (row-major), `f` and `q'`.
