@@ -5,7 +5,7 @@
 
 use super::body::Body;
 use super::load::Load;
-use super::model::Model;
+use super::model::{Model, in_rates};
 use crate::Error;
 use crate::symbolic::Expr;
 
@@ -54,18 +54,14 @@ pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Resul
     let qd = model.coordinate_rates();
     let mut out: Vec<Vec<Expr>> = vec![Vec::new(); qd.len()];
     // A load written with the model's speeds is rewritten in the rates Lagrange's equations are in.
-    let to_rates: Vec<(Expr, Expr)> = if model.speeds_are_rates() {
-        Vec::new()
-    } else {
-        model.speeds().iter().cloned().zip(model.speed_definitions().iter().cloned()).collect()
-    };
+    let to_rates = model.speeds_to_rates();
     for (i, l) in model.loads().iter().enumerate() {
         if !with_gravity && model.is_conservative_load(i) {
             continue;
         }
         let (v, vel) = match l {
-            Load::Force { force, point } => (force, model.in_rates(&point.vel(nf)?)),
-            Load::Torque { torque, frame } => (torque, model.in_rates(&frame.ang_vel_in(nf)?)),
+            Load::Force { force, point } => (force, in_rates(&point.vel(nf)?, &to_rates)),
+            Load::Torque { torque, frame } => (torque, in_rates(&frame.ang_vel_in(nf)?, &to_rates)),
         };
         let partials = crate::kinematics::partial_velocities(&vel, qd, nf)?;
         for (r, d) in v.dot_many(&partials)?.into_iter().enumerate() {
@@ -75,7 +71,7 @@ pub(crate) fn active_forces_in_rates(model: &Model, with_gravity: bool) -> Resul
     if let (Some(g), true) = (model.gravity(), with_gravity) {
         for b in model.bodies() {
             let w = g.scale(b.mass());
-            let vel = model.in_rates(&b.mass_center().vel(nf)?);
+            let vel = in_rates(&b.mass_center().vel(nf)?, &to_rates);
             let partials = crate::kinematics::partial_velocities(&vel, qd, nf)?;
             for (r, d) in w.dot_many(&partials)?.into_iter().enumerate() {
                 out[r].push(d);

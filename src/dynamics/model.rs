@@ -585,6 +585,12 @@ fn check_time_functions(bodies: &[Body], leaves: &[Vec<Expr>], coords: &[Symbol]
     Ok(())
 }
 
+/// A vector written with the speeds (a frame whose angular velocity was given as `u1 b_x + ...`)
+/// rewritten in the coordinate rates, through [`Model::speeds_to_rates`].
+pub(crate) fn in_rates(v: &Vector, to_rates: &[(Expr, Expr)]) -> Vector {
+    if to_rates.is_empty() { v.clone() } else { v.subs(to_rates) }
+}
+
 /// A potential energy is a function of the configuration: constants, time and the model's coordinates.
 fn check_potential(v: &Expr, coords: &[Symbol]) -> Result<(), Error> {
     for leaf in v.free_symbols() {
@@ -962,11 +968,7 @@ impl Model {
             return Ok(None);
         }
         let c = &self.constraints;
-        let to_defs: Vec<(Expr, Expr)> = if self.speeds_are_rates {
-            Vec::new()
-        } else {
-            self.speeds.iter().cloned().zip(self.speed_definitions.iter().cloned()).collect()
-        };
+        let to_defs = self.speeds_to_rates();
         let velocity = if to_defs.is_empty() { c.velocity.clone() } else { subs_many(&c.velocity, &to_defs) };
         // Preferred dependent rates: the rate each dependent speed is a multiple of (when it is one),
         // then the dependent coordinates' rates; the first that the constraints determine are chosen.
@@ -1017,27 +1019,26 @@ impl Model {
     /// The kinetic energy in terms of the coordinate rates (Lagrange's), from the definitions.
     pub(crate) fn kinetic_energy_in_rates(&self) -> Result<Expr, Error> {
         let n = &self.newtonian;
+        let to_rates = self.speeds_to_rates();
         let mut parts = Vec::new();
         for b in &self.bodies {
-            let v = self.in_rates(&b.mass_center().vel(n)?);
+            let v = in_rates(&b.mass_center().vel(n)?, &to_rates);
             parts.push(b.mass() * v.dot(&v)? / 2);
             if let Body::Rigid(r) = b {
-                let w = self.in_rates(&r.frame.ang_vel_in(n)?);
+                let w = in_rates(&r.frame.ang_vel_in(n)?, &to_rates);
                 parts.push(w.dot(&r.inertia.dot(&w)?)? / 2);
             }
         }
         Ok(Expr::sum(&parts))
     }
 
-    /// A vector written with the speeds (a frame whose angular velocity was given as `u1 b_x + ...`)
-    /// rewritten in the coordinate rates, through the speeds' definitions.
-    pub(crate) fn in_rates(&self, v: &Vector) -> Vector {
+    /// Each speed and its definition in the coordinate rates (empty when the speeds are the rates):
+    /// what rewrites a load or a velocity written with the speeds for Lagrange's method.
+    pub(crate) fn speeds_to_rates(&self) -> Vec<(Expr, Expr)> {
         if self.speeds_are_rates {
-            return v.clone();
+            return Vec::new();
         }
-        let to_defs: Vec<(Expr, Expr)> =
-            self.speeds.iter().cloned().zip(self.speed_definitions.iter().cloned()).collect();
-        v.subs(&to_defs)
+        self.speeds.iter().cloned().zip(self.speed_definitions.iter().cloned()).collect()
     }
 
     /// The potential energy: the conservative elements' ([`ModelBuilder::conservative`]) plus gravity's

@@ -228,11 +228,7 @@ impl System {
     /// # Errors
     /// [`Error::UnknownIndex`]; [`Error::NotAttached`] for a loop-closing joint (it made no frames).
     pub fn joint_frames(&self, j: JointId) -> Result<(Frame, Frame), Error> {
-        let r = self.record(j)?;
-        let m = r.motion.as_ref().ok_or_else(|| Error::NotAttached {
-            body: self.bodies[r.joint.child.0].name.clone(),
-            needed_by: format!("the frames of loop-closing joint `{}`", r.joint.name),
-        })?;
+        let m = self.motion(j, "frames")?;
         Ok((m.parent_frame.clone(), m.child_joint_frame.clone()))
     }
     /// The joint points of a joint: the parent's and the child's (the same point for rotational joints).
@@ -240,12 +236,16 @@ impl System {
     /// # Errors
     /// As for [`System::joint_frames`].
     pub fn joint_points(&self, j: JointId) -> Result<(Point, Point), Error> {
-        let r = self.record(j)?;
-        let m = r.motion.as_ref().ok_or_else(|| Error::NotAttached {
-            body: self.bodies[r.joint.child.0].name.clone(),
-            needed_by: format!("the points of loop-closing joint `{}`", r.joint.name),
-        })?;
+        let m = self.motion(j, "points")?;
         Ok((m.parent_point.clone(), m.child_joint_point.clone()))
+    }
+    /// What joint `j` made when it attached its child; a loop-closing joint made none of its `what`.
+    fn motion(&self, j: JointId, what: &str) -> Result<&Motion, Error> {
+        let r = self.record(j)?;
+        r.motion.as_ref().ok_or_else(|| Error::NotAttached {
+            body: self.bodies[r.joint.child.0].name.clone(),
+            needed_by: format!("the {what} of loop-closing joint `{}`", r.joint.name),
+        })
     }
     pub(crate) fn joint_axis(&self, j: JointId, i: usize) -> Result<DofAxis, Error> {
         let r = self.record(j)?;

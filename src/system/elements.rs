@@ -104,8 +104,17 @@ impl Site {
     }
 }
 
+/// A parameter that is a number must be finite and not negative (a symbol is the user's to keep so).
 fn not_negative(element: &'static str, what: &'static str, e: &Expr) -> Result<(), Error> {
     if e.as_number().is_some_and(|n| n.to_f64() < 0.0 || !n.to_f64().is_finite()) {
+        return Err(Error::InvalidElement { element, why: what, value: e.to_string() });
+    }
+    Ok(())
+}
+
+/// A parameter that is a number must be finite and positive.
+pub(crate) fn positive(element: &'static str, what: &'static str, e: &Expr) -> Result<(), Error> {
+    if e.as_number().is_some_and(|n| n.to_f64() <= 0.0 || !n.to_f64().is_finite()) {
         return Err(Error::InvalidElement { element, why: what, value: e.to_string() });
     }
     Ok(())
@@ -347,14 +356,7 @@ impl ForceElement for CoulombFriction {
         let measured = Some(&length);
         let sign = match &self.sign {
             FrictionSign::Smooth(s) => {
-                not_negative(el, "the sharpness must be positive", s)?;
-                if s.is_zero() {
-                    return Err(Error::InvalidElement {
-                        element: el,
-                        why: "the sharpness must be positive",
-                        value: "0".into(),
-                    });
-                }
+                positive(el, "the sharpness must be positive", s)?;
                 tanh(&(s * &v))
             }
             FrictionSign::Exact => v.sign(),

@@ -5,6 +5,7 @@
 //! spring stretched past its free length pulls them together with a negative force `-k (L - L0)`. The
 //! power a force `F` puts into the system is `F L'`.
 
+use super::elements::positive;
 use crate::Error;
 use crate::dynamics::Load;
 use crate::kinematics::{Point, Vector};
@@ -74,13 +75,6 @@ fn distinct(what: &'static str, a: &Point, b: &Point) -> Result<(), Error> {
     Ok(())
 }
 
-fn positive(what: &'static str, r: &Expr) -> Result<(), Error> {
-    if r.as_number().is_some_and(|n| n.to_f64() <= 0.0 || !n.to_f64().is_finite()) {
-        return Err(Error::InvalidElement { element: what, why: "the radius must be positive", value: r.to_string() });
-    }
-    Ok(())
-}
-
 impl Pathway {
     /// The straight line from `a` to `b`.
     ///
@@ -116,7 +110,7 @@ impl Pathway {
     pub fn sphere(a: &Point, b: &Point, center: &Point, radius: impl Into<Expr>) -> Result<Pathway, Error> {
         let radius = radius.into();
         distinct("over a sphere", a, b)?;
-        positive("sphere pathway", &radius)?;
+        positive("sphere pathway", "the radius must be positive", &radius)?;
         Ok(Pathway::Sphere { a: a.clone(), b: b.clone(), center: center.clone(), radius })
     }
     /// Over a cylinder of `radius` about `axis` through `center`, from `a` to `b` (both on its surface).
@@ -132,7 +126,7 @@ impl Pathway {
     ) -> Result<Pathway, Error> {
         let radius = radius.into();
         distinct("over a cylinder", a, b)?;
-        positive("cylinder pathway", &radius)?;
+        positive("cylinder pathway", "the radius must be positive", &radius)?;
         if axis.is_zero() {
             return Err(Error::ZeroVector { what: "the axis of a cylinder pathway".into() });
         }

@@ -4,7 +4,7 @@
 //! equations are as many as their unknowns.
 
 use super::System;
-use super::joints::{JointKind, motion::unit};
+use super::joints::{JointKind, motion::unit, perpendiculars};
 use crate::Error;
 use crate::dynamics::{Load, Model, NewtonEuler};
 use crate::kinematics::{Frame, Vector};
@@ -13,11 +13,6 @@ use crate::symbolic::{Expr, Symbol};
 /// A joint's constrained directions: force directions (measure numbers in the parent's joint frame)
 /// and torque axes (a frame and measure numbers in it).
 type Constrained = (Vec<[Expr; 3]>, Vec<(Frame, [Expr; 3])>);
-
-/// Unit directions completing the unit `a` (measure numbers) to an orthogonal triad.
-fn across(a: &[Expr; 3]) -> Result<[[Expr; 3]; 2], Error> {
-    super::joints::perpendiculars(a)
-}
 
 impl System {
     /// The free-body analysis of `model` (this system's) with every joint's reaction named:
@@ -61,15 +56,15 @@ impl System {
             // (force directions in P, torque directions: (frame, measure numbers)).
             let (forces, torques): Constrained = match joint.kind() {
                 JointKind::Pin { axis } => {
-                    let [b, c] = across(&axis_of(axis)?)?;
+                    let [b, c] = perpendiculars(&axis_of(axis)?)?;
                     (all(), vec![(p.clone(), b), (p.clone(), c)])
                 }
                 JointKind::Prismatic { axis } => {
-                    let [b, c] = across(&axis_of(axis)?)?;
+                    let [b, c] = perpendiculars(&axis_of(axis)?)?;
                     (vec![b, c], all().into_iter().map(|d| (p.clone(), d)).collect())
                 }
                 JointKind::Cylindrical { axis } => {
-                    let [b, c] = across(&axis_of(axis)?)?;
+                    let [b, c] = perpendiculars(&axis_of(axis)?)?;
                     (vec![b.clone(), c.clone()], vec![(p.clone(), b), (p.clone(), c)])
                 }
                 JointKind::Planar => (vec![e(0)], vec![(p.clone(), e(1)), (p.clone(), e(2))]),

@@ -1,10 +1,10 @@
 //! A joint that closes a kinematic loop adds no coordinates: the directions it constrains become
 //! configuration constraints `h(q) = 0` between the parent's joint point and frame and the child's.
 
-use super::motion::{align_x, unit};
-use super::{Joint, JointFrame, JointKind, JointPoint};
+use super::motion::{joint_frame, joint_point, unit};
+use super::{Joint, JointKind};
 use crate::Error;
-use crate::kinematics::{Frame, Orientation, Point, Vector};
+use crate::kinematics::{Frame, Point, Vector};
 use crate::symbolic::{Evaluator, Expr};
 
 /// Two unit vectors completing the unit `a` to an orthogonal triad (measure numbers in the same frame).
@@ -56,24 +56,10 @@ pub(crate) fn loop_residuals(
     child_cm: &Point,
 ) -> Result<Vec<Expr>, Error> {
     let jn = &joint.name;
-    let fixed = |body: &Frame, f: &JointFrame, name: String| -> Result<Frame, Error> {
-        match f {
-            JointFrame::Body => Ok(body.clone()),
-            JointFrame::Dcm(m) => body.orient(name, Orientation::Dcm(m.clone())),
-            JointFrame::AlignX(v) => body.orient(name.clone(), Orientation::Dcm(align_x(v, &name)?)),
-        }
-    };
-    let p = fixed(parent_frame, &joint.parent_frame, format!("{jn}_P"))?;
-    let c = fixed(child_frame, &joint.child_frame, format!("{jn}_C"))?;
-    let at = |cm: &Point, body: &Frame, jp: &JointPoint, name: String| -> Point {
-        match jp {
-            JointPoint::MassCenter => cm.clone(),
-            JointPoint::Offset(o) => cm.locate(name, Vector::new(body, o.clone())),
-            JointPoint::Point(pt) => pt.clone(),
-        }
-    };
-    let pp = at(parent_cm, parent_frame, &joint.parent_point, format!("{jn}_Pp"));
-    let pc = at(child_cm, child_frame, &joint.child_point, format!("{jn}_Pc"));
+    let p = joint_frame(parent_frame, &joint.parent_frame, format!("{jn}_P"))?;
+    let c = joint_frame(child_frame, &joint.child_frame, format!("{jn}_C"))?;
+    let pp = joint_point(parent_cm, parent_frame, &joint.parent_point, format!("{jn}_Pp"));
+    let pc = joint_point(child_cm, child_frame, &joint.child_point, format!("{jn}_Pc"));
     let r = pc.pos_from(&pp)?.components_in(&p)?;
     let along = |d: &[Expr; 3]| Expr::sum(&[&r[0] * &d[0], &r[1] * &d[1], &r[2] * &d[2]]);
     let dot = |a: &Vector, b: &Vector| a.dot(b);

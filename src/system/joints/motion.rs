@@ -107,7 +107,18 @@ pub(crate) fn align_x(v: &[Expr; 3], what: &str) -> Result<Mat3, Error> {
     Ok(r.transpose())
 }
 
-fn joint_frame(body: &Frame, f: &JointFrame, name: String) -> Result<Frame, Error> {
+/// A point fixed in a body where a joint sits: its mass centre, an offset from it in its frame, or a
+/// point the user gave.
+pub(crate) fn joint_point(cm: &Point, body: &Frame, jp: &JointPoint, name: String) -> Point {
+    match jp {
+        JointPoint::MassCenter => cm.clone(),
+        JointPoint::Offset(o) => cm.locate(name, Vector::new(body, o.clone())),
+        JointPoint::Point(pt) => pt.clone(),
+    }
+}
+
+/// The frame fixed in a body that a joint relates.
+pub(crate) fn joint_frame(body: &Frame, f: &JointFrame, name: String) -> Result<Frame, Error> {
     match f {
         JointFrame::Body => Ok(body.clone()),
         JointFrame::Dcm(m) => body.orient(name, Orientation::Dcm(m.clone())),
@@ -168,11 +179,7 @@ pub(crate) fn joint_motion(
 ) -> Result<Motion, Error> {
     let jn = &joint.name;
     let p = joint_frame(parent_frame, &joint.parent_frame, format!("{jn}_P"))?;
-    let pp = match &joint.parent_point {
-        JointPoint::MassCenter => parent_cm.clone(),
-        JointPoint::Offset(o) => parent_cm.locate(format!("{jn}_Pp"), Vector::new(parent_frame, o.clone())),
-        JointPoint::Point(pt) => pt.clone(),
-    };
+    let pp = joint_point(parent_cm, parent_frame, &joint.parent_point, format!("{jn}_Pp"));
     let (q, u) = symbols(joint)?;
     let qe: Vec<Expr> = q.iter().map(Symbol::expr).collect();
     let ue: Vec<Expr> = u.iter().map(Symbol::expr).collect();
