@@ -4,7 +4,7 @@ Rod i is frame B_i, B_{i-1} rotated by -q_i about n_z (relative angles, all zero
 P_i = P_{i-1} + l_i b_i,y; mass centers at mid-rod; central inertia m_i l_i^2 / 12 about b_x and b_z; the
 cart a particle of mass m_A at x n_x with the force F n_x; gravity -g n_y. Speeds u = q'.
 
-Usage: python compare/sympy_nlink.py [--linearize] 1 2 4 6 8 10
+Usage: python compare/sympy_nlink.py [--linearize] [--derive-only] 1 2 4 6 8 10
 Each n runs in a fresh process; prints the Kane derivation seconds (model building included) and the
 count_ops of the (n+1)^2 entries of M and the n+1 of f, before and after sympy's cse.
 """
@@ -49,6 +49,9 @@ def derive(n):
     kane.kanes_equations(bodies, loads)
     mass, forcing = kane.mass_matrix, kane.forcing
     seconds = time.perf_counter() - t0
+    if DERIVE_ONLY:
+        print(f"sympy_nlink n={n} kane_s={seconds:.4f}", flush=True)
+        return
     entries = list(mass) + list(forcing)
     before = sum(sm.count_ops(e) for e in entries)
     replacements, reduced = sm.cse(entries)
@@ -68,12 +71,14 @@ def derive(n):
 
 
 LINEARIZE = "--linearize" in sys.argv
+# Only the derivation's time (no count_ops or cse after it): for the largest n sympy finishes.
+DERIVE_ONLY = "--derive-only" in sys.argv
 
 if __name__ == "__main__":
-    args = [a for a in sys.argv[1:] if a != "--linearize"]
+    args = [a for a in sys.argv[1:] if a not in ("--linearize", "--derive-only")]
     if len(args) == 2 and args[0] == "--one":
         derive(int(args[1]))
     else:
-        extra = ["--linearize"] if LINEARIZE else []
+        extra = (["--linearize"] if LINEARIZE else []) + (["--derive-only"] if DERIVE_ONLY else [])
         for arg in args or ["1", "2", "4"]:
             subprocess.run([sys.executable, __file__, "--one", arg, *extra], check=True, timeout=600)

@@ -1,5 +1,6 @@
 //! Property tests of the formulations, for every model: at 1,000 random states and parameter sets each,
-//! the accelerations from Kane, from Lagrange and from Newton-Euler agree to a relative 1e-9; the mass
+//! the accelerations from Kane (over the tree, and body by body), from Lagrange and from Newton-Euler
+//! agree to a relative 1e-9; the mass
 //! matrix is symmetric positive definite; with no inputs, the total energy is conserved (its time
 //! derivative along the motion is zero).
 
@@ -7,7 +8,7 @@ use nalgebra::DVector;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use std::sync::LazyLock;
-use symdyn::dynamics::{Gravity, Model, NewtonEuler, PreparedFreeBody, kane, lagrange};
+use symdyn::dynamics::{Gravity, Model, NewtonEuler, PreparedFreeBody, kane, kane_by_bodies, lagrange};
 use symdyn::models;
 use symdyn::numeric::{Parameters, StateDerivative};
 use symdyn::symbolic::{Bindings, Evaluator, Expr, Symbol};
@@ -18,6 +19,7 @@ struct Derived {
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
     kane: StateDerivative,
+    kane_by_bodies: StateDerivative,
     lagrange: StateDerivative,
     newton_euler: PreparedFreeBody,
     /// dE/dt as an expression in q, q', q'' and the constants.
@@ -38,6 +40,7 @@ fn derive(model: &Model, ne: NewtonEuler<'_>, q_range: Vec<(f64, f64)>) -> Deriv
         constants: k.constants().to_vec(),
         inputs: k.inputs().to_vec(),
         kane: StateDerivative::new(&k).unwrap(),
+        kane_by_bodies: StateDerivative::new(&kane_by_bodies(model).unwrap()).unwrap(),
         lagrange: StateDerivative::new(&l).unwrap(),
         newton_euler: ne.prepare().unwrap(),
         energy_rate: Evaluator::new(&[e_dot]),
@@ -157,7 +160,9 @@ fn check_agreement(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
     let s = state(d, seed, true);
     let ak = accelerations(&d.kane, d, &s);
     let al = accelerations(&d.lagrange, d, &s);
+    let ab = accelerations(&d.kane_by_bodies, d, &s);
     let ne = d.newton_euler.solve(&s.bindings).unwrap();
+    prop_assert!(close(&ak, ab.as_slice()), "Kane over the tree {ak} vs body by body {ab}");
     prop_assert!(close(&ak, al.as_slice()), "Kane {ak} vs Lagrange {al}");
     prop_assert!(close(&ak, &ne[..ak.len()]), "Kane {ak} vs Newton-Euler {ne:?}");
     Ok(())
@@ -165,7 +170,7 @@ fn check_agreement(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
 
 fn check_mass_matrix(d: &Derived, seed: &[f64]) -> Result<(), TestCaseError> {
     let s = state(d, seed, true);
-    for eom in [&d.kane, &d.lagrange] {
+    for eom in [&d.kane, &d.kane_by_bodies, &d.lagrange] {
         let mut x = s.q.clone();
         x.extend_from_slice(&s.u);
         let (m, _, _) = eom.mass_matrix_and_forcing(0.0, &x, &s.r, &bound(eom, d, &s)).unwrap();

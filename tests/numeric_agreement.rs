@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use std::sync::LazyLock;
-use symdyn::dynamics::{Eom, Gravity, Model, kane, lagrange};
+use symdyn::dynamics::{Eom, Gravity, Model, kane, kane_by_bodies, lagrange};
 use symdyn::models;
 use symdyn::numeric::{Dual, StateDerivative};
 use symdyn::symbolic::{Bindings, Evaluator, Expr};
@@ -156,23 +156,28 @@ proptest! {
 
 #[test]
 fn op_counts_of_n_pendulum_cart_mass_matrix_and_forcing() {
-    // The target: M and f (and q') of the ten-link chain in at most 1,400 operations, each
-    // function call one (sympy's cse: 2,835). With the trigonometric calls on angle sums kept as calls:
-    let eom = kane(&models::n_pendulum_cart(10).model).unwrap();
-    let layout = symdyn::numeric::Layout::of(&eom);
+    let calls_in = |rhs: &StateDerivative| {
+        rhs.tape().instructions().iter().filter(|i| matches!(i, symdyn::numeric::Instr::Call(..))).count()
+    };
+    let model = models::n_pendulum_cart(10).model;
+    // Body by body (the flat form): M and f (and q') of the ten-link chain in at most 1,400 operations,
+    // each function call one (sympy's cse: 2,835), with the trigonometric calls on angle sums kept as
+    // calls; the default lowering expands sin/cos of sums by the addition formulas: 2 n = 20 calls
+    // instead of 110, for more (cheaper) operations.
+    let flat = kane_by_bodies(&model).unwrap();
     let keep = symdyn::numeric::TapeOptions { expand_trig_sums: false };
-    let rhs = StateDerivative::with_options(&eom, layout, &keep).unwrap();
-    let ops = rhs.tape().operation_count();
-    assert!(ops <= 1400, "{ops} operations");
-    let calls = rhs.tape().instructions().iter().filter(|i| matches!(i, symdyn::numeric::Instr::Call(..))).count();
-    // The default expands sin/cos of sums by the addition formulas: 2 n = 20 calls instead of 110,
-    // for more (cheaper) operations.
-    let fast = StateDerivative::new(&eom).unwrap();
-    let fast_calls =
-        fast.tape().instructions().iter().filter(|i| matches!(i, symdyn::numeric::Instr::Call(..))).count();
-    assert_eq!(fast_calls, 20);
-    assert!(calls > 100, "{calls} calls");
-    assert!(fast.tape().operation_count() < 1600, "{}", fast.tape().operation_count());
+    let kept = StateDerivative::with_options(&flat, symdyn::numeric::Layout::of(&flat), &keep).unwrap();
+    assert!(kept.tape().operation_count() <= 1400, "{} operations", kept.tape().operation_count());
+    assert!(calls_in(&kept) > 100, "{} calls", calls_in(&kept));
+    let fast = StateDerivative::new(&flat).unwrap();
+    assert_eq!(calls_in(&fast), 20);
+    let flat_ops = fast.tape().operation_count();
+    assert!(flat_ops < 1600, "{flat_ops}");
+    // Over the tree (what `kane` gives): sines and cosines of single angles only, and no more operations
+    // than the flat form's default.
+    let nested = StateDerivative::new(&kane(&model).unwrap()).unwrap();
+    assert_eq!(calls_in(&nested), 20);
+    assert!(nested.tape().operation_count() <= flat_ops, "{} > {flat_ops}", nested.tape().operation_count());
 }
 
 #[test]

@@ -5,7 +5,7 @@
 
 use super::body::Body;
 use super::load::Load;
-use super::model::{Model, in_rates};
+use super::model::{LoadKinematics, Model, in_rates};
 use crate::Error;
 use crate::symbolic::Expr;
 
@@ -18,24 +18,7 @@ use crate::symbolic::Expr;
 /// Kinematics errors for frames met that are not connected.
 pub fn generalized_active_forces(model: &Model) -> Result<Vec<Expr>, Error> {
     let k = model.kinematics()?;
-    let n = model.speeds().len() + model.auxiliary_speeds().len();
-    let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
-    // A load written with the coordinate rates (a damper `-c q'`) is rewritten in the speeds: the
-    // equations are in `u`, and a `q'` left in them had no value at evaluation.
-    let to_speeds: Vec<(Expr, Expr)> = if model.speeds_are_rates() {
-        Vec::new()
-    } else {
-        model.coordinate_rates().iter().cloned().zip(model.kinematic_equations().iter().cloned()).collect()
-    };
-    for l in &k.loads {
-        let v = match &l.load {
-            Load::Force { force, .. } => force,
-            Load::Torque { torque, .. } => torque,
-        };
-        for (r, d) in v.dot_many(&l.partials)?.into_iter().enumerate() {
-            out[r].push(if to_speeds.is_empty() { d } else { d.subs(&to_speeds) });
-        }
-    }
+    let mut out = load_forces(model, &k.loads)?;
     if let Some(g) = model.gravity() {
         for b in &k.bodies {
             let w = g.scale(b.body.mass());
@@ -45,6 +28,51 @@ pub fn generalized_active_forces(model: &Model) -> Result<Vec<Expr>, Error> {
         }
     }
     Ok(out.iter().map(Expr::sum).collect())
+}
+
+/// The generalized active forces of the loads alone (no gravity), one per speed and auxiliary speed,
+/// from the loads' partial velocities.
+///
+/// # Errors
+/// Kinematics errors for frames met that are not connected.
+pub(crate) fn generalized_load_forces(model: &Model) -> Result<Vec<Expr>, Error> {
+    let n = model.newtonian();
+    let mut speeds = model.speeds().to_vec();
+    speeds.extend(model.auxiliary_speeds().iter().cloned());
+    let rule = model.in_speeds();
+    let mut loads = Vec::with_capacity(model.loads().len());
+    for l in model.loads() {
+        let v = match l {
+            Load::Force { point, .. } => point.vel(n)?,
+            Load::Torque { frame, .. } => frame.ang_vel_in(n)?,
+        };
+        let partials = crate::kinematics::partial_velocities(&rule.apply(&v)?, &speeds, n)?;
+        loads.push(LoadKinematics { load: l.clone(), partials });
+    }
+    Ok(load_forces(model, &loads)?.iter().map(Expr::sum).collect())
+}
+
+/// Each load's partial velocities dotted with it, per speed (terms still to sum).
+fn load_forces(model: &Model, loads: &[LoadKinematics]) -> Result<Vec<Vec<Expr>>, Error> {
+    let n = model.speeds().len() + model.auxiliary_speeds().len();
+    let mut out: Vec<Vec<Expr>> = vec![Vec::new(); n];
+    // A load written with the coordinate rates (a damper `-c q'`) is rewritten in the speeds: the
+    // equations are in `u`, and a `q'` left in them had no value at evaluation.
+    let to_speeds: Vec<(Expr, Expr)> = if model.speeds_are_rates() {
+        Vec::new()
+    } else {
+        model.coordinate_rates().iter().cloned().zip(model.kinematic_equations().iter().cloned()).collect()
+    };
+    for l in loads {
+        let v = match &l.load {
+            Load::Force { force, .. } => force,
+            Load::Torque { torque, .. } => torque,
+        };
+        for (r, d) in v.dot_many(&l.partials)?.into_iter().enumerate() {
+            out[r].push(if to_speeds.is_empty() { d } else { d.subs(&to_speeds) });
+        }
+    }
+    Ok(out)
 }
 
 /// The generalized active forces with respect to the coordinate rates `q'` (Lagrange's `F_r`), with or

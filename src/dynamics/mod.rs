@@ -2,6 +2,7 @@
 //! method, Lagrange's method, and Newton-Euler free-body equations as the independent check.
 
 mod body;
+mod composite;
 mod constraints;
 mod eom;
 mod generalized;
@@ -16,7 +17,7 @@ pub use body::{Body, Particle, RigidBody};
 pub use constraints::Constraints;
 pub use eom::{Eom, Method};
 pub use generalized::{generalized_active_forces, generalized_effective_forces};
-pub use kane::kane;
+pub use kane::{kane, kane_by_bodies};
 pub use lagrange::{Gravity, lagrange};
 pub use load::Load;
 pub(crate) use model::solve_speed_definitions;

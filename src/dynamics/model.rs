@@ -857,31 +857,26 @@ impl Model {
         Ok(self.in_speeds.get_or_init(|| k))
     }
 
-    fn derive_in_speeds(&self) -> Result<SpeedKinematics, Error> {
-        let n = &self.newtonian;
-        let mut all_speeds = self.speeds.clone();
-        all_speeds.extend(self.auxiliary.iter().cloned());
-        // q' -> its expression in the speeds, for velocities and accelerations.
+    /// The rewriting of velocities written with `q'` into the speeds (nothing to do where the speeds are
+    /// the rates).
+    pub(crate) fn in_speeds(&self) -> InSpeeds {
         let to_u: Vec<(Expr, Expr)> = if self.speeds_are_rates {
             Vec::new()
         } else {
             self.qdot.iter().cloned().zip(self.kinematic.iter().cloned()).collect()
         };
-        // After the substitution, each measure number is simplified: w = W(q) W(q)^-1 u must come out as u.
-        // A simplification that hits its limit is reported, not swallowed: the unsimplified form would
-        // still be right, but `w = u` would silently not come out and every later step would pay for it.
         // Where every q' is one speed (joints' `u = q'`), the substitution renames leaves and brings in
         // no quotient to cancel: the trigonometric normal form is all that simplification would do.
         let renames = to_u.iter().all(|(_, k)| k.as_symbol().is_some_and(|(_, order)| order == 0));
-        let in_u = |v: &Vector| -> Result<Vector, Error> {
-            if to_u.is_empty() {
-                Ok(v.clone())
-            } else if renames {
-                v.subs(&to_u).try_map(|e| e.trig_reduce())
-            } else {
-                v.subs(&to_u).try_map(|e| e.simplify())
-            }
-        };
+        InSpeeds { to_u, renames }
+    }
+
+    fn derive_in_speeds(&self) -> Result<SpeedKinematics, Error> {
+        let n = &self.newtonian;
+        let mut all_speeds = self.speeds.clone();
+        all_speeds.extend(self.auxiliary.iter().cloned());
+        let rule = self.in_speeds();
+        let in_u = |v: &Vector| rule.apply(v);
         let mut bodies = Vec::with_capacity(self.bodies.len());
         for b in &self.bodies {
             let velocity = in_u(&b.mass_center().vel(n)?)?;
@@ -1096,5 +1091,32 @@ impl Model {
             }
         }
         Ok(h)
+    }
+}
+
+/// `q' -> N(q) u` for vectors: see [`Model::in_speeds`].
+pub(crate) struct InSpeeds {
+    to_u: Vec<(Expr, Expr)>,
+    renames: bool,
+}
+
+impl InSpeeds {
+    /// `v` with every `q'` written in the speeds, each measure number simplified: w = W(q) W(q)^-1 u must
+    /// come out as u. A simplification that hits its limit is reported, not swallowed: the unsimplified
+    /// form would still be right, but `w = u` would silently not come out and every later step would
+    /// pay for it.
+    pub(crate) fn apply(&self, v: &Vector) -> Result<Vector, Error> {
+        if self.to_u.is_empty() {
+            Ok(v.clone())
+        } else if self.renames {
+            v.subs(&self.to_u).try_map(|e| e.trig_reduce())
+        } else {
+            v.subs(&self.to_u).try_map(|e| e.simplify())
+        }
+    }
+
+    /// Whether there is nothing to rewrite (the speeds are the rates).
+    pub(crate) fn is_identity(&self) -> bool {
+        self.to_u.is_empty()
     }
 }

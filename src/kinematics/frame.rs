@@ -290,6 +290,16 @@ impl Frame {
         self.0.link.as_ref().map(|l| &l.parent)
     }
 
+    /// The angular velocity of this frame in its parent (the link's own term of the addition theorem).
+    pub(crate) fn link_ang_vel(&self) -> Option<Vector> {
+        self.0.link.as_ref().map(|l| l.ang_vel(self))
+    }
+
+    /// The frames from this one up to the root, this one first.
+    pub(crate) fn lineage(&self) -> Vec<Frame> {
+        self.ancestors()
+    }
+
     /// The plain-text name of unit vector `i` (`n_x`; `i` is taken modulo 3, as in [`Frame::unit`]).
     pub fn unit_name(&self, i: usize) -> &str {
         &self.0.units[i % 3]

@@ -121,6 +121,16 @@ impl Point {
         self.0.id
     }
 
+    /// The velocity set explicitly in `frame`, if one was.
+    pub(crate) fn explicit_vel(&self, frame: &Frame) -> Option<&Vector> {
+        self.0.velocities.iter().find(|(f, _)| f == frame).map(|(_, v)| v)
+    }
+
+    /// Whether the point was declared fixed in `frame`.
+    pub(crate) fn is_fixed_in(&self, frame: &Frame) -> bool {
+        self.0.fixed_in.contains(frame)
+    }
+
     /// The parent point and the position from it.
     pub fn parent(&self) -> Option<(&Point, &Vector)> {
         self.0.parent.as_ref().map(|(p, v)| (p, v))

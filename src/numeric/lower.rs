@@ -118,6 +118,9 @@ struct Lowerer {
     trig: HashMap<u64, [Expr; 4]>,
     /// The size of the expansions so far (bounded by [`EXPANSION_BUDGET`]).
     expanded: usize,
+    /// Whether products of sums are multiplied out (otherwise a sum inside a product is an atom, lowered
+    /// once on its own).
+    distribute: bool,
 }
 
 /// Choices of the lowering.
@@ -204,18 +207,41 @@ fn trig_splits(roots: &[Expr]) -> Vec<(u64, [Expr; 4])> {
     out
 }
 
-/// Compiles `roots` with the symbol leaves resolved to input slots by `leaf`: by the sharing pass,
-/// or, when its expansion would exceed [`EXPANSION_BUDGET`], by direct lowering (linear in the DAG),
-/// so that compilation stays in proportion to its input whatever the input.
+/// Tapes of at most this many operations, found with sums kept whole inside products, are also tried
+/// with products of sums multiplied out, and the shorter tape is kept.
+const DISTRIBUTE_BELOW: usize = 4096;
+
+/// Expansion allowed per operation of the tape found without multiplying out, when trying to beat it.
+const DISTRIBUTE_BUDGET_PER_OP: usize = 512;
+
+/// Compiles `roots` with the symbol leaves resolved to input slots by `leaf`, by the sharing pass.
+///
+/// The pass first keeps every sum that is a factor of a product whole (an atom of the polynomials it
+/// decomposes, lowered once on its own): linear in the input's sums, and the right form for equations
+/// derived in nested form (Kane's by accumulation over a tree, Lagrange's), where multiplying out
+/// `cos q_k (cos q_(k+1) (...))` grows exponentially with depth. Where that tape is short, products of
+/// sums are also multiplied out (within a budget in proportion to it), which finds the shared suffix
+/// sums of equations written flat (the chapter's form, from every body's partial velocities), and the
+/// shorter tape is kept. When even the first expansion exceeds [`EXPANSION_BUDGET`], direct lowering
+/// (linear in the DAG) takes over, so that compilation stays in proportion to its input whatever the
+/// input.
 pub(crate) fn lower(
     roots: &[Expr],
     n_inputs: usize,
     leaf: &dyn Fn(&Expr) -> Result<usize, Error>,
     options: &TapeOptions,
 ) -> Result<Tape, Error> {
-    match lower_shared(roots, n_inputs, leaf, options)? {
-        Some(tape) => Ok(tape),
-        None => super::direct::lower_direct(roots, n_inputs, leaf),
+    let Some(kept) = lower_shared(roots, n_inputs, leaf, options, false, EXPANSION_BUDGET)? else {
+        return super::direct::lower_direct(roots, n_inputs, leaf);
+    };
+    let ops = kept.operation_count();
+    if ops > DISTRIBUTE_BELOW {
+        return Ok(kept);
+    }
+    let budget = (ops * DISTRIBUTE_BUDGET_PER_OP).min(EXPANSION_BUDGET);
+    match lower_shared(roots, n_inputs, leaf, options, true, budget)? {
+        Some(t) if t.operation_count() < ops => Ok(t),
+        _ => Ok(kept),
     }
 }
 
@@ -225,8 +251,10 @@ pub(crate) fn lower_shared(
     n_inputs: usize,
     leaf: &dyn Fn(&Expr) -> Result<usize, Error>,
     options: &TapeOptions,
+    distribute: bool,
+    budget: usize,
 ) -> Result<Option<Tape>, Error> {
-    let mut lw = Lowerer::default();
+    let mut lw = Lowerer { distribute, ..Lowerer::default() };
     let mut all: Vec<Expr> = roots.to_vec();
     if options.expand_trig_sums {
         // In the order found, never a hash map's: the tape must not depend on hashing seeds.
@@ -240,7 +268,7 @@ pub(crate) fn lower_shared(
     for e in &order {
         let p = lw.expand(e, leaf)?;
         lw.expanded += p.iter().map(|(m, _)| 1 + lw.monos[*m as usize].len()).sum::<usize>();
-        if lw.expanded > EXPANSION_BUDGET {
+        if lw.expanded > budget {
             return Ok(None);
         }
         lw.expansion.insert(e.id(), p);
@@ -374,7 +402,7 @@ impl Lowerer {
                     let factor: Poly = match (int, b.node()) {
                         (Some(1), Node::Add(..)) => {
                             let p = &self.expansion[&b.id()];
-                            if p.len() * acc.len() <= EXPAND_LIMIT {
+                            if self.distribute && p.len() * acc.len() <= EXPAND_LIMIT {
                                 p.clone()
                             } else {
                                 let a = self.opaque(b);

@@ -1,0 +1,392 @@
+//! Kane's generalized inertia forces by accumulation over the kinematic tree: the recursive structure
+//! that makes the method O(n) in vector operations for a chain of n bodies, where the sum over bodies of
+//! partial velocities dotted with `m a` is O(n^2) dot products of vectors with O(n) terms each.
+//!
+//! A point located from a parent point by an offset `c` (fixed in, or moving in, a frame `e`) has the
+//! partial velocities of its parent plus those of `d/dt c = c' + w_e x c`; a frame's angular velocity is
+//! the sum of its links' terms (the addition theorem). Summing `v_B^r . R_B` over bodies and regrouping
+//! by point and by link gives
+//!
+//! ```text
+//! F_r* - F_r(gravity) = sum over points P   (dc'_P/du_r) . R(P)
+//!                     + sum over links L     (dw_L/du_r)  . H(L)
+//! R(P) = sum of m (a - g) over the bodies located through P            (one vector, in P's frame)
+//! H(L) = sum of c_P x R(P) and of I alpha + w x I w over what L carries (one vector, in L's frame)
+//! ```
+//!
+//! Both sums are formed once, from the leaves up: `R(P) = mu_P a_P + D_P` with `mu_P` the mass located
+//! through `P` and `D_P` the children's accelerations relative to `P`, each turned into `P`'s frame by
+//! one direction-cosine matrix; `H(L)` takes its child links' sums the same way. Accelerations are
+//! propagated outward once, in each point's own frame (`a_P = R a_parent + (d^2/dt^2 c)_N`), starting
+//! from `-g` at the fixed points, so gravity costs nothing. No vector is turned back into a frame it came
+//! from (the parent's acceleration enters `R(P)` as `mu_P a_P`, not rotated down and up again), so no
+//! `cos^2 + sin^2` is left to simplify: the cart-pole's `m_A + m_B` comes out as it is written.
+//!
+//! This is used by [`super::kane`] where it applies: the mass centers reach, through their parent
+//! points, points fixed in the Newtonian frame or with a velocity set in it; the frames met descend from
+//! the Newtonian frame; and there are no auxiliary speeds. Elsewhere Kane's equations are formed from
+//! the partial velocities of every body ([`super::generalized_effective_forces`]), the chapter's form.
+
+use super::body::Body;
+use super::model::{InSpeeds, Model};
+use crate::Error;
+use crate::kinematics::{Frame, Point, Vector, partial_velocities};
+use crate::symbolic::{Expr, dt_many, linear_decompose};
+use std::collections::HashMap;
+
+type V3 = [Expr; 3];
+
+fn zero3() -> V3 {
+    [Expr::zero(), Expr::zero(), Expr::zero()]
+}
+
+fn add3(a: &V3, b: &V3) -> V3 {
+    std::array::from_fn(|i| &a[i] + &b[i])
+}
+
+fn cross3(a: &V3, b: &V3) -> V3 {
+    [&a[1] * &b[2] - &a[2] * &b[1], &a[2] * &b[0] - &a[0] * &b[2], &a[0] * &b[1] - &a[1] * &b[0]]
+}
+
+fn dot3(a: &V3, b: &V3) -> Expr {
+    let parts: Vec<Expr> = (0..3).filter(|&i| !a[i].is_zero() && !b[i].is_zero()).map(|i| &a[i] * &b[i]).collect();
+    Expr::sum(&parts)
+}
+
+/// Components in `to` of the vector with components `v` in `from`.
+fn turn(to: &Frame, from: &Frame, v: &V3) -> Result<V3, Error> {
+    if to == from || v.iter().all(Expr::is_zero) {
+        return Ok(v.clone());
+    }
+    let m = to.dcm_shared(from)?;
+    Ok(std::array::from_fn(|i| {
+        let parts: Vec<Expr> = (0..3).filter(|&j| !v[j].is_zero()).map(|j| &m[(i, j)] * &v[j]).collect();
+        Expr::sum(&parts)
+    }))
+}
+
+/// Components of `v` in `frame`, in trigonometric normal form where a term had to be turned: a link's
+/// angular velocity given in its parent (`q' a` about a skew axis `a`) comes out as `q' a` again, not as
+/// `q' R(q) a` whose `q` cancels only with `sin^2 + cos^2 = 1`.
+fn components(v: &Vector, frame: &Frame) -> Result<V3, Error> {
+    let c = v.components_in(frame)?;
+    if v.terms().iter().all(|(f, _)| f == frame) {
+        return Ok(c);
+    }
+    let mut out = zero3();
+    for i in 0..3 {
+        out[i] = c[i].trig_reduce()?;
+    }
+    Ok(out)
+}
+
+/// Sums per component.
+#[derive(Default)]
+struct Parts3([Vec<Expr>; 3]);
+
+impl Parts3 {
+    fn push(&mut self, v: &V3) {
+        for i in 0..3 {
+            if !v[i].is_zero() {
+                self.0[i].push(v[i].clone());
+            }
+        }
+    }
+    fn sum(&self) -> V3 {
+        std::array::from_fn(|i| Expr::sum(&self.0[i]))
+    }
+}
+
+/// The partial derivatives of `v` (linear in the speeds) with respect to each speed: `(r, dv/du_r)`.
+fn partials3(v: &V3, speeds: &[Expr]) -> Result<Vec<(usize, V3)>, Error> {
+    if v.iter().all(Expr::is_zero) {
+        return Ok(Vec::new());
+    }
+    let (_, coeffs) = linear_decompose(v, speeds)?;
+    Ok((0..speeds.len())
+        .map(|r| (r, [coeffs[0][r].clone(), coeffs[1][r].clone(), coeffs[2][r].clone()]))
+        .filter(|(_, c)| !c.iter().all(Expr::is_zero))
+        .collect())
+}
+
+struct FrameNode {
+    frame: Frame,
+    parent: Option<usize>,
+    /// Angular velocity and acceleration in the Newtonian frame, in this frame's components.
+    w: V3,
+    alpha: V3,
+    /// `(r, dw_link/du_r)` in this frame.
+    partials: Vec<(usize, V3)>,
+    /// Moments gathered here (`c x R` of points whose offsets are in this frame, bodies' `I alpha + w x I w`),
+    /// and the child links' sums, in this frame.
+    h: Parts3,
+}
+
+enum Origin {
+    /// Located from a parent point (by index) by an offset with these components in the point's frame.
+    Offset { parent: usize, c: V3, partials: Vec<(usize, V3)> },
+    /// Velocity given in the Newtonian frame (zero for a fixed point): its partial velocities.
+    Root { partials: Vec<Vector> },
+}
+
+struct PointNode {
+    origin: Origin,
+    /// Index of the frame the point's vectors are written in.
+    frame: usize,
+    /// `(d^2/dt^2 c)_N`, and the acceleration minus gravity, in that frame.
+    delta: V3,
+    accel: V3,
+    masses: Vec<Expr>,
+    /// Children's masses and relative accelerations (`mu_C delta_C + D_C`, turned into this frame).
+    mu: Vec<Expr>,
+    d: Parts3,
+}
+
+struct Tree<'a> {
+    newtonian: Frame,
+    speeds: &'a [Expr],
+    in_u: InSpeeds,
+    gravity: V3,
+    frames: Vec<FrameNode>,
+    frame_index: HashMap<u64, usize>,
+    points: Vec<PointNode>,
+    point_index: HashMap<u64, usize>,
+}
+
+/// Why the tree does not apply (the caller falls back to the body-by-body form).
+struct NotATree;
+
+impl<'a> Tree<'a> {
+    fn in_u3(&self, frame: &Frame, v: &V3) -> Result<V3, Error> {
+        if self.in_u.is_identity() || v.iter().all(Expr::is_zero) {
+            return Ok(v.clone());
+        }
+        self.in_u.apply(&Vector::new(frame, v.clone()))?.components_in(frame)
+    }
+
+    /// The index of `f`, adding it and its ancestors down from the Newtonian frame.
+    fn frame(&mut self, f: &Frame) -> Result<Result<usize, NotATree>, Error> {
+        if let Some(&i) = self.frame_index.get(&f.id()) {
+            return Ok(Ok(i));
+        }
+        let lineage = f.lineage();
+        let Some(top) = lineage.iter().position(|g| g == &self.newtonian) else {
+            return Ok(Err(NotATree));
+        };
+        let mut parent = 0;
+        for g in lineage[..top].iter().rev() {
+            if let Some(&i) = self.frame_index.get(&g.id()) {
+                parent = i;
+                continue;
+            }
+            let p = &self.frames[parent];
+            let link = g.link_ang_vel().unwrap_or_default();
+            let w_rel = components(&self.in_u.apply(&link)?, g)?;
+            let w = add3(&turn(g, &p.frame, &p.w)?, &w_rel);
+            let w_rel_dot = self.in_u3(g, &dt_many(&w_rel).try_into().expect("three"))?;
+            let alpha = add3(&add3(&turn(g, &p.frame, &p.alpha)?, &w_rel_dot), &cross3(&w, &w_rel));
+            let partials = partials3(&w_rel, self.speeds)?;
+            self.frames.push(FrameNode {
+                frame: g.clone(),
+                parent: Some(parent),
+                w,
+                alpha,
+                partials,
+                h: Parts3::default(),
+            });
+            parent = self.frames.len() - 1;
+            self.frame_index.insert(g.id(), parent);
+        }
+        Ok(Ok(parent))
+    }
+
+    /// The deepest frame among a vector's terms (the one its components are best written in).
+    fn deepest(&mut self, v: &Vector) -> Result<Result<usize, NotATree>, Error> {
+        let mut best: Option<(usize, usize)> = None;
+        for (f, _) in v.terms() {
+            let depth = f.lineage().len();
+            let i = match self.frame(f)? {
+                Ok(i) => i,
+                Err(e) => return Ok(Err(e)),
+            };
+            if best.is_none_or(|(d, _)| depth > d) {
+                best = Some((depth, i));
+            }
+        }
+        Ok(Ok(best.map_or(0, |(_, i)| i)))
+    }
+
+    /// The index of point `p`, adding it and the points it is located from.
+    fn point(&mut self, p: &Point) -> Result<Result<usize, NotATree>, Error> {
+        if let Some(&i) = self.point_index.get(&p.id()) {
+            return Ok(Ok(i));
+        }
+        let n = self.newtonian.clone();
+        let node = if let Some(v) = p.explicit_vel(&n).cloned() {
+            let v = self.in_u.apply(&v)?;
+            let e = match self.deepest(&v)? {
+                Ok(e) => e,
+                Err(x) => return Ok(Err(x)),
+            };
+            let ef = self.frames[e].frame.clone();
+            let a = components(&self.in_u.apply(&v.dt(&n)?)?, &ef)?;
+            let g = Vector::new(&n, self.gravity.clone()).components_in(&ef)?;
+            let accel = std::array::from_fn(|i| &a[i] - &g[i]);
+            let partials = partial_velocities(&v, self.speeds, &n)?;
+            PointNode::new(Origin::Root { partials }, e, zero3(), accel)
+        } else if p.is_fixed_in(&n) {
+            let accel = self.gravity.clone().map(|g| -g);
+            PointNode::new(Origin::Root { partials: Vec::new() }, 0, zero3(), accel)
+        } else if let Some((parent, offset)) = p.parent() {
+            let (parent, offset) = (parent.clone(), offset.clone());
+            let pi = match self.point(&parent)? {
+                Ok(i) => i,
+                Err(x) => return Ok(Err(x)),
+            };
+            let e = if offset.is_zero() {
+                self.points[pi].frame
+            } else {
+                match self.deepest(&offset)? {
+                    Ok(e) => e,
+                    Err(x) => return Ok(Err(x)),
+                }
+            };
+            let ef = self.frames[e].frame.clone();
+            let c = components(&offset, &ef)?;
+            let cdot = self.in_u3(&ef, &dt_many(&c).try_into().expect("three"))?;
+            let cddot = self.in_u3(&ef, &dt_many(&cdot).try_into().expect("three"))?;
+            let (w, alpha) = (&self.frames[e].w, &self.frames[e].alpha);
+            let coriolis = cross3(w, &cdot).map(|x| x * 2);
+            let delta = add3(&add3(&cddot, &coriolis), &add3(&cross3(alpha, &c), &cross3(w, &cross3(w, &c))));
+            let pf = self.frames[self.points[pi].frame].frame.clone();
+            let accel = add3(&turn(&ef, &pf, &self.points[pi].accel)?, &delta);
+            let partials = partials3(&cdot, self.speeds)?;
+            PointNode::new(Origin::Offset { parent: pi, c, partials }, e, delta, accel)
+        } else {
+            return Err(Error::VelocityUnknown { point: p.name().into(), frame: n.name().into() });
+        };
+        self.points.push(node);
+        let i = self.points.len() - 1;
+        self.point_index.insert(p.id(), i);
+        Ok(Ok(i))
+    }
+}
+
+impl PointNode {
+    fn new(origin: Origin, frame: usize, delta: V3, accel: V3) -> PointNode {
+        PointNode { origin, frame, delta, accel, masses: Vec::new(), mu: Vec::new(), d: Parts3::default() }
+    }
+}
+
+/// `F_r* - F_r(gravity)` for every speed (Kane's sign: the effective forces `m a`), or `None` where the
+/// model is not a tree this applies to (see the module's text).
+///
+/// # Errors
+/// Kinematics errors of the model (frames not connected, a point with no velocity).
+pub(crate) fn inertia_minus_gravity(model: &Model) -> Result<Option<Vec<Expr>>, Error> {
+    if !model.auxiliary_speeds().is_empty() {
+        return Ok(None);
+    }
+    let n = model.newtonian().clone();
+    let gravity = match model.gravity() {
+        Some(g) => g.components_in(&n)?,
+        None => zero3(),
+    };
+    let root = FrameNode {
+        frame: n.clone(),
+        parent: None,
+        w: zero3(),
+        alpha: zero3(),
+        partials: Vec::new(),
+        h: Parts3::default(),
+    };
+    let mut t = Tree {
+        newtonian: n.clone(),
+        speeds: model.speeds(),
+        in_u: model.in_speeds(),
+        gravity,
+        frames: vec![root],
+        frame_index: HashMap::from([(n.id(), 0)]),
+        points: Vec::new(),
+        point_index: HashMap::new(),
+    };
+    // Forward: every mass center and what it is located from; every body frame.
+    let mut rigid = Vec::new();
+    for b in model.bodies() {
+        let Ok(p) = t.point(b.mass_center())? else { return Ok(None) };
+        t.points[p].masses.push(b.mass().clone());
+        if let Body::Rigid(rb) = b {
+            let Ok(f) = t.frame(&rb.frame)? else { return Ok(None) };
+            rigid.push((f, rb.inertia.clone()));
+        }
+    }
+    for (f, inertia) in rigid {
+        let node = &t.frames[f];
+        let fr = node.frame.clone();
+        // The central inertia as a matrix in the body's frame, once (normal form where it was given in
+        // another frame fixed in the body).
+        let mut im = inertia.to_matrix(&fr)?;
+        if inertia.terms().iter().any(|(a, b, _)| a != &fr || b != &fr) {
+            for e in im.iter_mut() {
+                *e = e.trig_reduce()?;
+            }
+        }
+        let times = |v: &V3| -> V3 {
+            std::array::from_fn(|i| {
+                let parts: Vec<Expr> =
+                    (0..3).filter(|&j| !v[j].is_zero() && !im[(i, j)].is_zero()).map(|j| &im[(i, j)] * &v[j]).collect();
+                Expr::sum(&parts)
+            })
+        };
+        let (iw, ia) = (times(&node.w), times(&node.alpha));
+        let torque = add3(&ia, &cross3(&node.w, &iw));
+        t.frames[f].h.push(&torque);
+    }
+    let mut out: Vec<Vec<Expr>> = vec![Vec::new(); t.speeds.len()];
+    // Backward over points: R(P) = mu_P a_P + D_P; its share of the generalized forces and of the moments.
+    for i in (0..t.points.len()).rev() {
+        let node = &t.points[i];
+        let mut masses = node.masses.clone();
+        masses.extend(node.mu.iter().cloned());
+        let mu = Expr::sum(&masses);
+        let d = node.d.sum();
+        let r: V3 = std::array::from_fn(|k| &(&mu * &node.accel[k]) + &d[k]);
+        let ef = t.frames[node.frame].frame.clone();
+        match &node.origin {
+            Origin::Root { partials } => {
+                let rv = Vector::new(&ef, r.clone());
+                for (k, pv) in partials.iter().enumerate() {
+                    if !pv.is_zero() {
+                        out[k].push(pv.dot(&rv)?);
+                    }
+                }
+            }
+            Origin::Offset { parent, c, partials } => {
+                for (k, p) in partials {
+                    out[*k].push(dot3(p, &r));
+                }
+                let moment = cross3(c, &r);
+                let frame = node.frame;
+                let parent = *parent;
+                let relative: V3 = std::array::from_fn(|k| &(&mu * &node.delta[k]) + &d[k]);
+                t.frames[frame].h.push(&moment);
+                let pf = t.frames[t.points[parent].frame].frame.clone();
+                let up = turn(&pf, &ef, &relative)?;
+                let parent_node = &mut t.points[parent];
+                parent_node.mu.push(mu);
+                parent_node.d.push(&up);
+            }
+        }
+    }
+    // Backward over frames: H(L) gathers its child links' sums; its share of the generalized forces.
+    for i in (1..t.frames.len()).rev() {
+        let h = t.frames[i].h.sum();
+        for (k, p) in &t.frames[i].partials {
+            out[*k].push(dot3(p, &h));
+        }
+        let parent = t.frames[i].parent.expect("below the Newtonian frame");
+        let up = turn(&t.frames[parent].frame, &t.frames[i].frame, &h)?;
+        t.frames[parent].h.push(&up);
+    }
+    Ok(Some(out.iter().map(Expr::sum).collect()))
+}
