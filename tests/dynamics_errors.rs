@@ -170,7 +170,8 @@ fn a_body_on_an_undeclared_function_of_time_is_refused() {
     let p = o.locate("P", n.x() * x.expr() + n.y() * z.expr());
     let err =
         ModelBuilder::new(&n).coordinates(std::slice::from_ref(&x)).body(Body::particle("P", &p, m.expr())).build();
-    assert_eq!(err.unwrap_err(), Error::UndeclaredTimeFunction { name: "z'".into(), body: "P".into() });
+    // Named as the position uses it (the check reads the definitions, not the velocity formed from them).
+    assert_eq!(err.unwrap_err(), Error::UndeclaredTimeFunction { name: "z".into(), body: "P".into() });
 }
 
 #[test]

@@ -388,10 +388,11 @@ impl ModelBuilder {
         // The checks need every body's and load's velocity in N (in the coordinate rates): found here,
         // used, and not kept (each formulation derives what it needs).
         let mut leaves_by_body = Vec::with_capacity(self.bodies.len());
+        let mut links = LinkLeaves::default();
         for b in &self.bodies {
-            let mut leaves = vector_leaves(&b.mass_center().vel(&n)?);
+            let mut leaves = motion_leaves(b.mass_center(), &n, &mut links)?;
             if let Body::Rigid(r) = b {
-                leaves.extend(vector_leaves(&r.frame.ang_vel_in(&n)?));
+                leaves.extend(links.frame(&r.frame, &n)?);
                 leaves.extend(r.inertia.terms_leaves());
             }
             leaves.extend(b.mass().free_symbols());
@@ -562,6 +563,69 @@ impl ModelBuilder {
             velocity,
             dependent_speeds: dep_u,
         })
+    }
+}
+
+/// The leaves a point's velocity in `n` is made of, without forming it: the offsets along its chain of
+/// parent points and their rates, the links of the frames they are written in, down to a point fixed in
+/// `n` or with a velocity set there (whose leaves are taken). Forming every body's velocity in the
+/// Newtonian frame here cost a quarter of deriving a ten-link chain over its tree.
+///
+/// # Errors
+/// [`Error::VelocityUnknown`] naming the point where no velocity is known; [`Error::FramesNotConnected`]
+/// for a frame met with no path to `n`.
+fn motion_leaves(p: &Point, n: &Frame, links: &mut LinkLeaves) -> Result<Vec<Expr>, Error> {
+    let mut exprs = Vec::new();
+    let mut frames: Vec<Frame> = Vec::new();
+    let mut cur = p.clone();
+    loop {
+        if let Some(v) = cur.explicit_vel(n) {
+            exprs.extend(v.terms().iter().flat_map(|(_, c)| c.iter().cloned()));
+            break;
+        }
+        if cur.is_fixed_in(n) {
+            break;
+        }
+        let Some((parent, offset)) = cur.parent() else {
+            return Err(Error::VelocityUnknown { point: p.name().into(), frame: n.name().into() });
+        };
+        for (f, c) in offset.terms() {
+            exprs.extend(c.iter().cloned());
+            exprs.extend(crate::symbolic::dt_many(c));
+            if !frames.contains(f) {
+                frames.push(f.clone());
+            }
+        }
+        cur = parent.clone();
+    }
+    let mut leaves = crate::symbolic::free_symbols_many(&exprs);
+    for f in &frames {
+        leaves.extend(links.frame(f, n)?);
+    }
+    Ok(leaves)
+}
+
+/// The leaves of each frame's own link, found once per frame.
+#[derive(Default)]
+struct LinkLeaves(std::collections::HashMap<u64, Vec<Expr>>);
+
+impl LinkLeaves {
+    /// The leaves of a frame's orientation and angular velocity in `n`: its links' up to `n`.
+    ///
+    /// # Errors
+    /// [`Error::FramesNotConnected`] for a frame with no path to `n`.
+    fn frame(&mut self, f: &Frame, n: &Frame) -> Result<Vec<Expr>, Error> {
+        let lineage = f.lineage();
+        let Some(top) = lineage.iter().position(|g| g == n) else {
+            // Joined to `n` through a common ancestor above it (or not at all: the error).
+            return Ok(vector_leaves(&f.ang_vel_in(n)?));
+        };
+        let mut out = Vec::new();
+        for g in &lineage[..top] {
+            let own = self.0.entry(g.id()).or_insert_with(|| crate::symbolic::free_symbols_many(&g.link_expressions()));
+            out.extend(own.iter().cloned());
+        }
+        Ok(out)
     }
 }
 

@@ -295,6 +295,17 @@ impl Frame {
         self.0.link.as_ref().map(|l| l.ang_vel(self))
     }
 
+    /// The expressions of this frame's own link: its direction cosines in the parent and its angular
+    /// velocity in it (nothing for a root frame).
+    pub(crate) fn link_expressions(&self) -> Vec<Expr> {
+        let Some(l) = &self.0.link else { return Vec::new() };
+        let mut out: Vec<Expr> = l.dcm.iter().cloned().collect();
+        for (_, c) in l.ang_vel(self).terms() {
+            out.extend(c.iter().cloned());
+        }
+        out
+    }
+
     /// The frames from this one up to the root, this one first.
     pub(crate) fn lineage(&self) -> Vec<Frame> {
         self.ancestors()
