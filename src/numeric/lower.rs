@@ -108,10 +108,12 @@ struct Lowerer {
     mono_ids: HashMap<Box<[(u32, i64)]>, u32>,
     polys: Vec<PolyRec>,
     poly_ids: HashMap<Poly, u32>,
-    /// For each monomial, the registered polynomials holding it, as `(size, polynomial, coefficient)`
-    /// sorted by size: the contained-sum search wants only those smaller than the one it decomposes,
-    /// and scanning every posting (N outputs `k x + y` all post on `x`) was quadratic.
-    index: HashMap<u32, Vec<(u32, u32, Number)>>,
+    /// Each registered polynomial `(size, id)`, listed under one of its monomials only: the one listed
+    /// under least when it was registered (its anchor). Every polynomial contained in another has its
+    /// anchor there, so the contained-sum search finds it by scanning the lists of that one's
+    /// monomials; listing each under all of its monomials made the search quartic in a chain's length
+    /// (a common monomial listed in 5,000 polynomials at n = 100: 3 x 10^8 postings scanned).
+    index: HashMap<u32, Vec<(u32, u32)>>,
     expansion: HashMap<u64, Poly>,
     values: HashMap<u64, ExprVal>,
     /// `sin(A + B)` and `cos(A + B)` nodes computed from `[sin A, cos A, sin B, cos B]`.
@@ -470,11 +472,9 @@ impl Lowerer {
             return (id, scale);
         }
         let id = self.polys.len() as u32;
-        for (m, c) in &norm {
-            let list = self.index.entry(*m).or_default();
-            let size = norm.len() as u32;
-            let at = list.partition_point(|e| e.0 <= size);
-            list.insert(at, (size, id, c.clone()));
+        let anchor = norm.iter().map(|(m, _)| *m).min_by_key(|m| (self.index.get(m).map_or(0, Vec::len), *m));
+        if let Some(a) = anchor {
+            self.index.entry(a).or_default().push((norm.len() as u32, id));
         }
         self.poly_ids.insert(norm.clone(), id);
         self.polys.push(PolyRec { terms: norm, decomp: None });
@@ -509,37 +509,16 @@ impl Lowerer {
         if terms.len() == 1 {
             return vec![(terms[0].1.clone(), Part::Mono(terms[0].0))];
         }
-        // 1. The largest registered polynomial contained in this one, up to a common factor. Counting uses
-        //    the ratios in floating point (exact rational arithmetic per posting was a third of the time
-        //    of large compilations); the chosen candidate is then verified exactly.
-        let mut seen: HashMap<u32, (usize, f64, bool)> = HashMap::default();
-        for (m, c) in &terms {
+        // 1. The largest registered polynomial contained in this one, up to a common factor: the
+        //    candidates are those anchored at one of this one's monomials, checked exactly, largest first.
+        let mut candidates: Vec<(usize, u32)> = Vec::new();
+        for (m, _) in &terms {
             if let Some(list) = self.index.get(m) {
-                let cf = c.to_f64();
-                // Only a smaller polynomial can be properly contained.
-                let smaller = list.partition_point(|e| (e.0 as usize) < terms.len());
-                for (_, q, cq) in &list[..smaller] {
-                    let ratio = cf / cq.to_f64();
-                    match seen.get_mut(q) {
-                        None => {
-                            seen.insert(*q, (1, ratio, ratio.is_finite()));
-                        }
-                        Some(e) => {
-                            if e.2 && (e.1 - ratio).abs() <= 1e-12 * e.1.abs() {
-                                e.0 += 1;
-                            } else {
-                                e.2 = false;
-                            }
-                        }
-                    }
-                }
+                candidates.extend(
+                    list.iter().filter(|(n, _)| *n >= 2 && (*n as usize) < terms.len()).map(|(n, q)| (*n as usize, *q)),
+                );
             }
         }
-        let mut candidates: Vec<(usize, u32)> = seen
-            .iter()
-            .filter(|(q, (n, _, ok))| *ok && *n >= 2 && *n == self.polys[**q as usize].terms.len() && *n < terms.len())
-            .map(|(q, (n, _, _))| (*n, *q))
-            .collect();
         candidates.sort_by_key(|(n, q)| (std::cmp::Reverse(*n), *q));
         for (_, q) in candidates {
             let sub = &self.polys[q as usize].terms;
