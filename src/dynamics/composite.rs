@@ -323,22 +323,8 @@ pub(crate) fn inertia_minus_gravity(model: &Model) -> Result<Option<Vec<Expr>>, 
     for (f, inertia) in rigid {
         let node = &t.frames[f];
         let fr = node.frame.clone();
-        // The central inertia as a matrix in the body's frame, once (normal form where it was given in
-        // another frame fixed in the body).
-        let mut im = inertia.to_matrix(&fr)?;
-        if inertia.terms().iter().any(|(a, b, _)| a != &fr || b != &fr) {
-            for e in im.iter_mut() {
-                *e = e.trig_reduce()?;
-            }
-        }
-        let times = |v: &V3| -> V3 {
-            std::array::from_fn(|i| {
-                let parts: Vec<Expr> =
-                    (0..3).filter(|&j| !v[j].is_zero() && !im[(i, j)].is_zero()).map(|j| &im[(i, j)] * &v[j]).collect();
-                Expr::sum(&parts)
-            })
-        };
-        let (iw, ia) = (times(&node.w), times(&node.alpha));
+        let im = body_inertia(&inertia, &fr)?;
+        let (iw, ia) = (mat3_vec(&im, &node.w), mat3_vec(&im, &node.alpha));
         let torque = add3(&ia, &cross3(&node.w, &iw));
         t.frames[f].h.push(&torque);
     }
@@ -389,4 +375,180 @@ pub(crate) fn inertia_minus_gravity(model: &Model) -> Result<Option<Vec<Expr>>, 
         t.frames[parent].h.push(&up);
     }
     Ok(Some(out.iter().map(Expr::sum).collect()))
+}
+
+/// The kinetic energy in the coordinate rates, gathered over the same tree (Lagrange's, where it
+/// applies; `None` elsewhere). With `delta_C = (d/dt c_C)_N` the velocity of point `C` relative to its
+/// parent `P`, `mu_C` the mass located through `C`, `L_C = sum m_B (v_B - v_C)` and
+/// `S_C = sum m_B |v_B - v_C|^2` over those bodies,
+///
+/// ```text
+/// L_P = sum over children C of (L_C + mu_C delta_C)          (turned into P's frame)
+/// S_P = sum over children C of (S_C + 2 delta_C . L_C + mu_C |delta_C|^2)
+/// 2 T = sum over roots O of (mu_O |v_O|^2 + 2 v_O . L_O + S_O)  +  sum over bodies of w . I w
+/// ```
+///
+/// so that no body's velocity in the Newtonian frame is ever formed (it has as many terms as the body
+/// is deep, and `|v|^2` as many squared). The chapter's `T` of the cart-pole comes out term for term.
+///
+/// # Errors
+/// Kinematics errors of the model.
+pub(crate) fn kinetic_energy_in_rates(model: &Model) -> Result<Option<Expr>, Error> {
+    let n = model.newtonian().clone();
+    let mut e = Energy {
+        to_rates: model.speeds_to_rates(),
+        frames: vec![(n.clone(), zero3())],
+        frame_index: HashMap::from([(n.id(), 0)]),
+        points: Vec::new(),
+        point_index: HashMap::new(),
+        newtonian: n,
+    };
+    let mut two_t: Vec<Expr> = Vec::new();
+    for b in model.bodies() {
+        let Some(i) = e.point(b.mass_center())? else { return Ok(None) };
+        e.points[i].masses.push(b.mass().clone());
+        if let Body::Rigid(rb) = b {
+            let Some(f) = e.frame(&rb.frame)? else { return Ok(None) };
+            let (fr, w) = e.frames[f].clone();
+            let im = body_inertia(&rb.inertia, &fr)?;
+            two_t.push(dot3(&w, &mat3_vec(&im, &w)));
+        }
+    }
+    for i in (0..e.points.len()).rev() {
+        let node = &e.points[i];
+        let mut masses = node.masses.clone();
+        masses.extend(node.mu.iter().cloned());
+        let mu = Expr::sum(&masses);
+        let l = node.l.sum();
+        let delta = node.delta.clone();
+        let own_l: V3 = std::array::from_fn(|k| &l[k] + &(&mu * &delta[k]));
+        let own_s = Expr::sum(&[Expr::sum(&node.s), dot3(&delta, &l) * 2, &mu * &dot3(&delta, &delta)]);
+        match node.parent {
+            None => two_t.push(own_s),
+            Some(p) => {
+                let up = turn(&e.frames[e.points[p].frame].0, &e.frames[node.frame].0, &own_l)?;
+                let parent = &mut e.points[p];
+                parent.mu.push(mu);
+                parent.l.push(&up);
+                parent.s.push(own_s);
+            }
+        }
+    }
+    Ok(Some(Expr::sum(&two_t) / 2))
+}
+
+/// A point of the energy's tree: its frame, parent, velocity relative to the parent (in its frame),
+/// the masses at it, and its children's `mu`, `L` (turned into its frame) and `S`.
+struct EnergyNode {
+    frame: usize,
+    parent: Option<usize>,
+    delta: V3,
+    masses: Vec<Expr>,
+    mu: Vec<Expr>,
+    l: Parts3,
+    s: Vec<Expr>,
+}
+
+impl EnergyNode {
+    fn new(frame: usize, parent: Option<usize>, delta: V3) -> EnergyNode {
+        EnergyNode { frame, parent, delta, masses: Vec::new(), mu: Vec::new(), l: Parts3::default(), s: Vec::new() }
+    }
+}
+
+struct Energy {
+    newtonian: Frame,
+    to_rates: Vec<(Expr, Expr)>,
+    /// Each frame with its angular velocity in N, in its own components.
+    frames: Vec<(Frame, V3)>,
+    frame_index: HashMap<u64, usize>,
+    points: Vec<EnergyNode>,
+    point_index: HashMap<u64, usize>,
+}
+
+impl Energy {
+    fn rates(&self, v: &Vector) -> Vector {
+        if self.to_rates.is_empty() { v.clone() } else { v.subs(&self.to_rates) }
+    }
+
+    fn frame(&mut self, f: &Frame) -> Result<Option<usize>, Error> {
+        if let Some(&i) = self.frame_index.get(&f.id()) {
+            return Ok(Some(i));
+        }
+        let lineage = f.lineage();
+        let Some(top) = lineage.iter().position(|g| g == &self.newtonian) else { return Ok(None) };
+        let mut parent = 0;
+        for g in lineage[..top].iter().rev() {
+            if let Some(&i) = self.frame_index.get(&g.id()) {
+                parent = i;
+                continue;
+            }
+            let w_rel = components(&self.rates(&g.link_ang_vel().unwrap_or_default()), g)?;
+            let w = add3(&turn(g, &self.frames[parent].0, &self.frames[parent].1)?, &w_rel);
+            self.frames.push((g.clone(), w));
+            parent = self.frames.len() - 1;
+            self.frame_index.insert(g.id(), parent);
+        }
+        Ok(Some(parent))
+    }
+
+    /// The index of `p`, placing it and the points it is located from; `None` where the tree does not
+    /// apply.
+    fn point(&mut self, p: &Point) -> Result<Option<usize>, Error> {
+        if let Some(&i) = self.point_index.get(&p.id()) {
+            return Ok(Some(i));
+        }
+        let n = self.newtonian.clone();
+        let node = if let Some(v) = p.explicit_vel(&n) {
+            let v = self.rates(v);
+            let Some(f) = v.terms().first().map(|(f, _)| f.clone()) else {
+                return Ok(None);
+            };
+            let Some(e) = self.frame(&f)? else { return Ok(None) };
+            EnergyNode::new(e, None, components(&v, &f)?)
+        } else if p.is_fixed_in(&n) {
+            EnergyNode::new(0, None, zero3())
+        } else if let Some((parent, offset)) = p.parent() {
+            let (parent, offset) = (parent.clone(), offset.clone());
+            let Some(pi) = self.point(&parent)? else { return Ok(None) };
+            let e = match offset.terms().iter().max_by_key(|(f, _)| f.lineage().len()) {
+                None => self.points[pi].frame,
+                Some((f, _)) => match self.frame(&f.clone())? {
+                    Some(e) => e,
+                    None => return Ok(None),
+                },
+            };
+            let ef = self.frames[e].0.clone();
+            let c = components(&offset, &ef)?;
+            let cdot: V3 = dt_many(&c).try_into().expect("three");
+            let cdot = components(&self.rates(&Vector::new(&ef, cdot)), &ef)?;
+            let delta = add3(&cdot, &cross3(&self.frames[e].1, &c));
+            EnergyNode::new(e, Some(pi), delta)
+        } else {
+            return Err(Error::VelocityUnknown { point: p.name().into(), frame: n.name().into() });
+        };
+        self.points.push(node);
+        let i = self.points.len() - 1;
+        self.point_index.insert(p.id(), i);
+        Ok(Some(i))
+    }
+}
+
+/// A body's central inertia as a matrix in its frame (in trigonometric normal form where it was given
+/// in another frame fixed in the body).
+fn body_inertia(inertia: &crate::kinematics::Dyadic, frame: &Frame) -> Result<crate::kinematics::Mat3, Error> {
+    let mut im = inertia.to_matrix(frame)?;
+    if inertia.terms().iter().any(|(a, b, _)| a != frame || b != frame) {
+        for e in im.iter_mut() {
+            *e = e.trig_reduce()?;
+        }
+    }
+    Ok(im)
+}
+
+fn mat3_vec(m: &crate::kinematics::Mat3, v: &V3) -> V3 {
+    std::array::from_fn(|i| {
+        let parts: Vec<Expr> =
+            (0..3).filter(|&j| !v[j].is_zero() && !m[(i, j)].is_zero()).map(|j| &m[(i, j)] * &v[j]).collect();
+        Expr::sum(&parts)
+    })
 }

@@ -37,7 +37,12 @@ pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
     let qd = model.coordinate_rates();
     let aux = model.auxiliary_speeds();
     let zero: Vec<(Expr, Expr)> = aux.iter().map(|a| (a.clone(), Expr::zero())).collect();
-    let mut k = model.kinetic_energy_in_rates()?;
+    // Over the tree of points and frames where the model is one (no body's velocity in N formed),
+    // otherwise from every body's velocity.
+    let mut k = match super::composite::kinetic_energy_in_rates(model) {
+        Ok(Some(k)) => k,
+        _ => model.kinetic_energy_in_rates()?,
+    };
     let mut rhs = active_forces_in_rates(model, gravity == Gravity::Load)?;
     if !zero.is_empty() {
         k = k.subs(&zero);
