@@ -7,7 +7,7 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use symdyn::dynamics::{Gravity, kane, lagrange};
+use symdyn::dynamics::{Gravity, kane, kane_by_bodies, lagrange};
 use symdyn::models::{cart_pole, n_pendulum_cart};
 
 fn bench_cart_pole(c: &mut Criterion) {
@@ -32,6 +32,12 @@ fn bench_n_pendulum(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("lagrange", n), &n, |b, &n| {
             b.iter(|| lagrange(&n_pendulum_cart(black_box(n)).model, Gravity::Potential).expect("derives"))
         });
+        if n >= 10 {
+            // The flat form, body by body: what `kane` gave before it accumulated over the tree.
+            g.bench_with_input(BenchmarkId::new("kane_by_bodies", n), &n, |b, &n| {
+                b.iter(|| kane_by_bodies(&n_pendulum_cart(black_box(n)).model).expect("derives"))
+            });
+        }
     }
     g.finish();
 }

@@ -552,3 +552,102 @@ fn mat3_vec(m: &crate::kinematics::Mat3, v: &V3) -> V3 {
         Expr::sum(&parts)
     })
 }
+
+/// Gravity's potential `-g . sum m_B r_B` (positions from the model's origin) over the tree of parent
+/// points: with `M_P = sum m_B (r_B - r_P)` the first moment about `P` of the bodies located through it,
+/// `M_P = sum over children C of (M_C + mu_C c_C)` turned into `P`'s frame, and at each topmost point
+/// `T`, `-g . (M_T + mu_T r_T)`. `None` where the tree does not apply (or there is no gravity).
+///
+/// # Errors
+/// [`Error::NoOrigin`] for gravity without an origin; kinematics errors of the model.
+pub(crate) fn gravity_potential(model: &Model) -> Result<Option<Expr>, Error> {
+    let Some(g) = model.gravity() else { return Ok(None) };
+    let o = model.origin().ok_or(Error::NoOrigin)?;
+    let n = model.newtonian().clone();
+    let g = g.components_in(&n)?;
+    struct Node {
+        frame: Frame,
+        /// The offset from the parent (in `frame`), or for a topmost point its position from the origin.
+        c: V3,
+        parent: Option<usize>,
+        masses: Vec<Expr>,
+        mu: Vec<Expr>,
+        m1: Parts3,
+    }
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut index: HashMap<u64, usize> = HashMap::new();
+    for b in model.bodies() {
+        // The chain up to a point already placed or to one with no parent.
+        let mut chain = Vec::new();
+        let mut cur = b.mass_center().clone();
+        let mut above = None;
+        loop {
+            if let Some(&i) = index.get(&cur.id()) {
+                above = Some(i);
+                break;
+            }
+            chain.push(cur.clone());
+            match cur.parent() {
+                Some((p, _)) => cur = p.clone(),
+                None => break,
+            }
+        }
+        for p in chain.iter().rev() {
+            let node = match (above, p.parent()) {
+                (Some(parent), Some((_, offset))) => {
+                    let Some((f, _)) = offset.terms().iter().max_by_key(|(f, _)| f.lineage().len()) else {
+                        let frame = nodes[parent].frame.clone();
+                        nodes.push(Node {
+                            frame,
+                            c: zero3(),
+                            parent: Some(parent),
+                            masses: vec![],
+                            mu: vec![],
+                            m1: Parts3::default(),
+                        });
+                        above = Some(nodes.len() - 1);
+                        index.insert(p.id(), nodes.len() - 1);
+                        continue;
+                    };
+                    let f = f.clone();
+                    Node {
+                        c: components(offset, &f)?,
+                        frame: f,
+                        parent: Some(parent),
+                        masses: vec![],
+                        mu: vec![],
+                        m1: Parts3::default(),
+                    }
+                }
+                _ => {
+                    let r = p.pos_from(o)?.components_in(&n)?;
+                    Node { frame: n.clone(), c: r, parent: None, masses: vec![], mu: vec![], m1: Parts3::default() }
+                }
+            };
+            nodes.push(node);
+            above = Some(nodes.len() - 1);
+            index.insert(p.id(), nodes.len() - 1);
+        }
+        let i = above.expect("a body's mass center is placed");
+        nodes[i].masses.push(b.mass().clone());
+    }
+    let mut parts = Vec::new();
+    for i in (0..nodes.len()).rev() {
+        let node = &nodes[i];
+        let mut masses = node.masses.clone();
+        masses.extend(node.mu.iter().cloned());
+        let mu = Expr::sum(&masses);
+        let m1 = node.m1.sum();
+        let own: V3 = std::array::from_fn(|k| &m1[k] + &(&mu * &node.c[k]));
+        match node.parent {
+            None => parts.push(-dot3(&g, &own)),
+            Some(p) => {
+                let up = turn(&nodes[p].frame, &node.frame, &own)?;
+                let parent = &mut nodes[p];
+                parent.mu.push(mu);
+                parent.m1.push(&up);
+            }
+        }
+    }
+    Ok(Some(Expr::sum(&parts)))
+}

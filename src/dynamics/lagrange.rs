@@ -49,7 +49,11 @@ pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
         rhs = subs_many(&rhs, &zero);
     }
     if gravity == Gravity::Potential && (model.gravity().is_some() || !model.element_potentials().is_empty()) {
-        let v = model.potential_energy()?;
+        // Gravity's over the tree of points where there is gravity, plus the elements'.
+        let v = match super::composite::gravity_potential(model)? {
+            Some(v) => v + Expr::sum(&model.element_potentials()),
+            None => model.potential_energy()?,
+        };
         for (r, qr) in q.iter().enumerate() {
             let (s, o) = qr.as_symbol().expect("coordinates are leaves");
             rhs[r] = &rhs[r] - v.diff_symbol(s, o);
