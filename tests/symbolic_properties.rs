@@ -218,6 +218,26 @@ proptest! {
     }
 
     #[test]
+    fn reverse_mode_gradient_matches_forward_derivatives(r in raw(), x in point()) {
+        // One reverse pass (`gradient`) against one forward pass per variable (`diff`): equal values
+        // wherever both are finite.
+        let v = vars();
+        let e = build(&r, &v.exprs);
+        let Some(g) = symdyn::symbolic::gradient(&e, &v.exprs) else {
+            prop_assume!(false);
+            unreachable!()
+        };
+        let b = bind(&v, &x);
+        for (i, gi) in g.iter().enumerate() {
+            let (got, want) = (gi.eval(&b), e.diff(&v.exprs[i]).unwrap().eval(&b));
+            if let (Ok(got), Ok(want)) = (got, want) {
+                prop_assume!(got.is_finite() && want.is_finite() && want.abs() < 1e6);
+                prop_assert!((got - want).abs() <= 1e-9 * (1.0 + want.abs()), "d/d{i} of {e}: {got} vs {want}");
+            }
+        }
+    }
+
+    #[test]
     fn commuted_and_reassociated_operations_are_one_node(a in raw(), b in raw(), c in raw()) {
         let v = vars();
         let (a, b, c) = (build(&a, &v.exprs), build(&b, &v.exprs), build(&c, &v.exprs));

@@ -11,7 +11,7 @@ use super::generalized::active_forces_in_rates;
 use super::kane::assemble;
 use super::model::Model;
 use crate::Error;
-use crate::symbolic::{Expr, diff_many, dt_many, subs_many};
+use crate::symbolic::{Expr, dt_many, gradient, subs_many};
 
 /// How gravity and the conservative elements (springs) enter Lagrange's equations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -59,22 +59,20 @@ pub fn lagrange(model: &Model, gravity: Gravity) -> Result<Eom, Error> {
             rhs[r] = &rhs[r] - v.diff_symbol(s, o);
         }
     }
-    let dk_dqd: Vec<Expr> = qd
-        .iter()
-        .map(|v| {
-            let (s, o) = v.as_symbol().expect("rates are leaves");
-            k.diff_symbol(s, o)
-        })
-        .collect();
-    let ddt = dt_many(&dk_dqd);
-    let lhs: Vec<Expr> = q
-        .iter()
-        .zip(&ddt)
-        .map(|(qr, d)| {
-            let (s, o) = qr.as_symbol().expect("coordinates are leaves");
-            d - diff_many(std::slice::from_ref(&k), s, o).pop().expect("one")
-        })
-        .collect();
+    // dK/dq' and dK/dq in one reverse pass over K (they share its adjoints), or per variable.
+    let mut vars = qd.to_vec();
+    vars.extend(q.iter().cloned());
+    let grad = gradient(&k, &vars).unwrap_or_else(|| {
+        vars.iter()
+            .map(|v| {
+                let (s, o) = v.as_symbol().expect("coordinates and rates are leaves");
+                k.diff_symbol(s, o)
+            })
+            .collect()
+    });
+    let (dk_dqd, dk_dq) = grad.split_at(qd.len());
+    let ddt = dt_many(dk_dqd);
+    let lhs: Vec<Expr> = ddt.iter().zip(dk_dq).map(|(d, p)| d - p).collect();
     let mut eom = assemble(Method::Lagrange, model, qd.to_vec(), qd.to_vec(), &rhs, &lhs)?;
     eom.set_constraints(model.constraints_in_rates()?, Vec::new());
     Ok(eom)

@@ -88,6 +88,93 @@ pub fn dt_many(exprs: &[Expr]) -> Vec<Expr> {
 }
 
 /// The derivative of a composite node from the derivatives of its children (in `memo`).
+/// The partial derivatives of the scalar `e` with respect to each of `vars` (symbol leaves), in one
+/// reverse pass over the DAG: each node's adjoint (the derivative of `e` with respect to it) is formed
+/// once and handed to its children, so the derivatives share their common factors where a forward pass
+/// per variable forms each again. `None` where `e` holds an undefined value, or a variable is not a
+/// leaf: then differentiate per variable.
+///
+/// ```
+/// use symdyn::symbolic::{Symbol, gradient};
+/// let (x, y) = (Symbol::coordinate("x").expr(), Symbol::coordinate("y").expr());
+/// let e = &x * &x * y.sin();
+/// let g = gradient(&e, &[x.clone(), y.clone()]).unwrap();
+/// assert_eq!(g[0], e.diff(&x).unwrap());
+/// assert!(g[1].is_equivalent(&e.diff(&y).unwrap()).unwrap());
+/// ```
+pub fn gradient(e: &Expr, vars: &[Expr]) -> Option<Vec<Expr>> {
+    let leaves: Vec<(&Symbol, u32)> = vars.iter().map(Expr::as_symbol).collect::<Option<_>>()?;
+    let may = |x: &Expr| leaves.iter().any(|(s, k)| x.may_contain(s, *k));
+    let order = super::traverse::postorder(&[e], may);
+    if order.iter().any(Expr::is_undefined) {
+        return None;
+    }
+    let mut adjoint: IdMap<Vec<Expr>> = IdMap::default();
+    adjoint.insert(e.id(), vec![Expr::one()]);
+    let mut found: IdMap<Expr> = IdMap::default();
+    for node in order.iter().rev() {
+        let Some(parts) = adjoint.remove(&node.id()) else { continue };
+        let a = Expr::sum(&parts);
+        if a.is_zero() {
+            continue;
+        }
+        let mut give = |child: &Expr, local: Expr| {
+            if may(child) && !local.is_zero() {
+                adjoint.entry(child.id()).or_default().push(a.mul_expr(&local));
+            }
+        };
+        match node.node() {
+            Node::Sym(..) => {
+                found.insert(node.id(), a);
+            }
+            Node::Add(_, ts) => {
+                for (t, k) in ts.iter() {
+                    give(t, Expr::number(k.clone()));
+                }
+            }
+            Node::Mul(c, fs) => {
+                for (i, (b, k)) in fs.iter().enumerate() {
+                    if !may(b) {
+                        continue;
+                    }
+                    let mut p = ProductBuilder::with_coeff(c.mul(k));
+                    for (j, (bj, kj)) in fs.iter().enumerate() {
+                        if j != i {
+                            p.push(bj, kj);
+                        }
+                    }
+                    p.push(b, &k.add(&Number::MINUS_ONE));
+                    give(b, p.finish());
+                }
+            }
+            Node::Fun(f, args) => match f {
+                Func::Atan2 => {
+                    // d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
+                    let (y, x) = (&args[0], &args[1]);
+                    let den = x.powi(2).add_expr(&y.powi(2));
+                    give(y, x.div_expr(&den));
+                    give(x, y.neg().div_expr(&den));
+                }
+                _ => {
+                    let a0 = &args[0];
+                    let outer = match f {
+                        Func::Sin => a0.cos(),
+                        Func::Cos => a0.sin().neg(),
+                        Func::Tan => Expr::one().add_expr(&a0.tan().powi(2)),
+                        Func::Exp => node.clone(),
+                        Func::Ln => a0.powi(-1),
+                        Func::Abs => a0.sign(),
+                        Func::Sign | Func::Atan2 => Expr::zero(),
+                    };
+                    give(a0, outer);
+                }
+            },
+            _ => {}
+        }
+    }
+    Some(vars.iter().map(|v| found.get(&v.id()).cloned().unwrap_or_else(Expr::zero)).collect())
+}
+
 fn chain_rule(e: &Expr, memo: &IdMap<Expr>) -> Expr {
     let d = |c: &Expr| memo[&c.id()].clone();
     match e.node() {

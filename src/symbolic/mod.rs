@@ -30,7 +30,7 @@ mod symbol;
 mod traverse;
 pub(crate) use traverse::postorder;
 
-pub use diff::{diff_many, dt_many};
+pub use diff::{diff_many, dt_many, gradient};
 pub(crate) use eval::sign;
 pub use eval::{Bindings, Evaluator};
 pub use expr::{Expr, Func, Node, interned_count, interned_slots};
