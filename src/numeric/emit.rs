@@ -50,6 +50,27 @@ pub struct EmitOptions {
     pub output_names: Vec<String>,
 }
 
+/// The language emitted: the statements differ, the program is the same.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Syntax {
+    Rust,
+    C,
+}
+
+fn literal_c(c: f64) -> String {
+    if c.is_nan() {
+        "NAN".into()
+    } else if c == f64::INFINITY {
+        "INFINITY".into()
+    } else if c == f64::NEG_INFINITY {
+        "(-INFINITY)".into()
+    } else {
+        // `{:?}` prints a double that reads back exactly (`0.1`, `1e-7`, `1.0`), a valid C literal.
+        let s = format!("{c:?}");
+        if s.starts_with('-') { format!("({s})") } else { s }
+    }
+}
+
 fn literal(c: f64) -> String {
     if c.is_nan() {
         "f64::NAN".into()
@@ -73,7 +94,7 @@ const BLOCK: usize = 256;
 /// output needs is also stored in one array `s`. (Not one flat list of `let`s: every `let` opens a
 /// lexical scope, and rustc's debug info overflows its stack on the 10^4 nested scopes of a large
 /// system. Not one array for everything: LLVM then takes minutes to promote it back to registers.)
-fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> String) -> Vec<String> {
+pub(crate) fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> String, syntax: Syntax) -> Vec<String> {
     let ni = tape.n_inputs();
     let nc = tape.constants().len();
     let code = tape.instructions();
@@ -106,18 +127,35 @@ fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> String) -> 
         if slot < ni {
             input_name(slot)
         } else if slot < ni + nc {
-            literal(tape.constants()[slot - ni])
+            match syntax {
+                Syntax::Rust => literal(tape.constants()[slot - ni]),
+                Syntax::C => literal_c(tape.constants()[slot - ni]),
+            }
         } else {
             let k = slot - ni - nc;
             if block_of(k) == here { format!("v{k}") } else { format!("s[{}]", stored[k]) }
         }
     };
-    let _ = writeln!(out, "    let mut s = [0.0f64; {}];", n_stored.max(1));
+    match syntax {
+        Syntax::Rust => {
+            let _ = writeln!(out, "    let mut s = [0.0f64; {}];", n_stored.max(1));
+        }
+        Syntax::C => {
+            let _ = writeln!(out, "    double s[{}];\n    (void)s;", n_stored.max(1));
+        }
+    }
     for (b, chunk) in code.chunks(BLOCK).enumerate() {
         out.push_str("    {\n");
         for (i, ins) in chunk.iter().enumerate() {
             let k = b * BLOCK + i;
             let n = |x: u32| name(x, b);
+            if syntax == Syntax::C {
+                let _ = writeln!(out, "        const double v{k} = {};", c_rhs(ins, &n));
+                if stored[k] != usize::MAX {
+                    let _ = writeln!(out, "        s[{}] = v{k};", stored[k]);
+                }
+                continue;
+            }
             let rhs = match *ins {
                 Instr::Add(a, c) => format!("{} + {}", n(a), n(c)),
                 Instr::Sub(a, c) => format!("{} - {}", n(a), n(c)),
@@ -148,6 +186,30 @@ fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> String) -> 
         out.push_str("    }\n");
     }
     tape.output_slots().iter().map(|o| name(*o, usize::MAX)).collect()
+}
+
+/// The right-hand side of one instruction in C99 with `<math.h>` (`sd_powi` and `sd_sign` are the
+/// source's own helpers).
+fn c_rhs(ins: &Instr, n: &dyn Fn(u32) -> String) -> String {
+    match *ins {
+        Instr::Add(a, c) => format!("{} + {}", n(a), n(c)),
+        Instr::Sub(a, c) => format!("{} - {}", n(a), n(c)),
+        Instr::Mul(a, c) => format!("{} * {}", n(a), n(c)),
+        Instr::Div(a, c) => format!("{} / {}", n(a), n(c)),
+        Instr::Neg(a) => format!("-{}", n(a)),
+        Instr::Sqrt(a) => format!("sqrt({})", n(a)),
+        Instr::Powi(a, p) => format!("sd_powi({}, {p})", n(a)),
+        Instr::Powf(a, c) => format!("pow({}, {})", n(a), n(c)),
+        Instr::Atan2(a, c) => format!("atan2({}, {})", n(a), n(c)),
+        Instr::Call(Func::Sign, a) => format!("sd_sign({})", n(a)),
+        Instr::Call(Func::Atan2, a) => format!("atan2({}, 1.0)", n(a)),
+        Instr::Call(Func::Ln, a) => format!("log({})", n(a)),
+        Instr::Call(Func::Abs, a) => format!("fabs({})", n(a)),
+        Instr::Call(f, a) => format!("{}({})", f.name(), n(a)),
+        Instr::MulAdd(a, c, d) => format!("{} * {} + {}", n(a), n(c), n(d)),
+        Instr::SubMul(a, c, d) => format!("{} - {} * {}", n(d), n(a), n(c)),
+        Instr::MulSub(a, c, d) => format!("{} * {} - {}", n(a), n(c), n(d)),
+    }
 }
 
 /// Rust source of a function `fn name(input: &[f64; N_IN], out: &mut [f64; N_OUT])` computing `tape`.
@@ -189,7 +251,7 @@ pub fn emit_rust(tape: &Tape, opts: &EmitOptions) -> Result<String, Error> {
         tape.n_inputs(),
         tape.n_outputs()
     );
-    let outs = body(tape, &mut s, &|i| format!("input[{i}]"));
+    let outs = body(tape, &mut s, &|i| format!("input[{i}]"), Syntax::Rust);
     for (k, o) in outs.iter().enumerate() {
         let _ = writeln!(s, "    out[{k}] = {o};");
     }
@@ -260,7 +322,7 @@ impl StateDerivative {
                 "t".to_string()
             }
         };
-        let outs = body(&tape, &mut s, &input_name);
+        let outs = body(&tape, &mut s, &input_name, Syntax::Rust);
         for k in 0..nx {
             let _ = writeln!(s, "    dx[{k}] = {};", outs[k]);
         }

@@ -6,7 +6,8 @@
 //!   sharing pass (contained sums, Horner steps, common coefficients) that keeps flattened sums cheap.
 //! - [`StateDerivative`]: `x' = [q'; u']` of an [`crate::dynamics::Eom`], `M u' = f` solved in place,
 //!   no allocation per call, generic over [`Scalar`] (`f64` and [`Dual`]).
-//! - [`emit_rust`]: the same program as Rust source to include in another crate.
+//! - [`emit_rust`]: the same program as Rust source to include in another crate;
+//!   [`StateDerivative::emit_c`]: as C99 ([`EmittedC`], a header and a source) for a controller.
 //! - `jit` (cargo feature `jit`): the same program compiled to machine code at run time by Cranelift.
 //! - [`MechanicalSystem`]: the state derivative as an [`crate::integrate::OdeSystem`] with inputs as
 //!   functions of time and state; [`Energy`]: the model's energy along a trajectory.
@@ -22,6 +23,7 @@ mod constrained_system;
 mod direct;
 mod eigen;
 mod emit;
+mod emit_c;
 #[cfg(feature = "jit")]
 mod jit;
 mod layout;
@@ -39,6 +41,7 @@ pub use constrained_linearize::ConstrainedLinearization;
 pub use constrained_system::{ConstrainedSystem, DriftControl};
 pub use eigen::eigenvalues;
 pub use emit::{EmitOptions, emit_rust};
+pub use emit_c::EmittedC;
 #[cfg(feature = "jit")]
 pub use jit::{JitFunction, JitStateDerivative};
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};

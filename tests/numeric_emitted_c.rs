@@ -1,0 +1,141 @@
+//! Emitted C, compiled by the system C compiler (`cc -std=c99 -pedantic -Wall -Wextra -Werror`) with a
+//! driver that reads points on standard input and prints `x'`, the condition estimate, `M` and `f`:
+//! for the cart-pole and the 3- and 10-link chains they agree with the tapes they were emitted from to
+//! 1e-13 relative at 300 random points each, and the header's index macros name the layout.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+use symdyn::dynamics::kane;
+use symdyn::models;
+use symdyn::numeric::StateDerivative;
+
+const DRIVER: &str = r#"
+#include <stdio.h>
+#include "NAME.h"
+int main(void) {
+    double t, x[UP_NX + 1], r[UP_NR + 1], p[UP_NP + 1], dx[UP_NX + 1];
+    double m[UP_NU * UP_NU + 1], f[UP_NU + 1];
+    int i;
+    while (scanf("%lf", &t) == 1) {
+        for (i = 0; i < UP_NX; ++i) if (scanf("%lf", &x[i]) != 1) return 2;
+        for (i = 0; i < UP_NR; ++i) if (scanf("%lf", &r[i]) != 1) return 2;
+        for (i = 0; i < UP_NP; ++i) if (scanf("%lf", &p[i]) != 1) return 2;
+        double cond = NAME(t, x, r, p, dx);
+        NAME_mass_forcing(t, x, r, p, m, f);
+        printf("%.17g", cond);
+        for (i = 0; i < UP_NX; ++i) printf(" %.17g", dx[i]);
+        for (i = 0; i < UP_NU * UP_NU; ++i) printf(" %.17g", m[i]);
+        for (i = 0; i < UP_NU; ++i) printf(" %.17g", f[i]);
+        printf("\n");
+    }
+    return 0;
+}
+"#;
+
+/// Builds `name`'s emitted C with the driver; returns the executable.
+fn build(name: &str, rhs: &StateDerivative) -> std::path::PathBuf {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("emitted-c").join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let c = rhs.emit_c(name).unwrap();
+    std::fs::write(dir.join(format!("{name}.h")), &c.header).unwrap();
+    std::fs::write(dir.join(format!("{name}.c")), &c.source).unwrap();
+    let driver = DRIVER.replace("UP_", &format!("{}_", name.to_uppercase())).replace("NAME", name);
+    std::fs::write(dir.join("main.c"), driver).unwrap();
+    let exe = dir.join(name);
+    let status = Command::new("cc")
+        .args(["-std=c99", "-O2", "-pedantic", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter"])
+        .arg(dir.join("main.c"))
+        .arg(dir.join(format!("{name}.c")))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm")
+        .status()
+        .expect("the system C compiler `cc` runs");
+    assert!(status.success(), "cc failed on {name}");
+    exe
+}
+
+fn agree(name: &str, rhs: &StateDerivative, seed: u64) {
+    let exe = build(name, rhs);
+    let l = rhs.layout();
+    let (nx, nr, np, nu) = (l.n_states(), l.n_inputs(), l.n_parameters(), rhs.dof());
+    let mut s = seed;
+    let mut next = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut points: Vec<Vec<f64>> = Vec::new();
+    for _ in 0..300 {
+        let mut input: Vec<f64> =
+            (0..nx).map(|i| if i < nx - nu { 6.0 * next() - 3.0 } else { 4.0 * next() - 2.0 }).collect();
+        input.extend((0..nr).map(|_| 10.0 * next() - 5.0));
+        input.extend((0..np).map(|_| 0.5 + 1.5 * next()));
+        input.push(2.0 * next());
+        points.push(input);
+    }
+    let mut text = String::new();
+    for p in &points {
+        // t first, then x, r, p; `{:?}` prints each double so that it reads back exactly.
+        text.push_str(&format!("{:?}", p[nx + nr + np]));
+        for v in &p[..nx + nr + np] {
+            text.push_str(&format!(" {v:?}"));
+        }
+        text.push('\n');
+    }
+    let mut child = Command::new(&exe).stdin(Stdio::piped()).stdout(Stdio::piped()).spawn().unwrap();
+    // Written from another thread: the driver's output fills its pipe while it still reads.
+    let mut stdin = child.stdin.take().unwrap();
+    let writer = std::thread::spawn(move || stdin.write_all(text.as_bytes()));
+    let out = child.wait_with_output().unwrap();
+    writer.join().unwrap().unwrap();
+    assert!(out.status.success(), "{name}: the driver failed");
+    let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
+    assert_eq!(lines.len(), points.len(), "{name}: one line per point");
+    let (fused, plain) = (rhs.fused_tape(), rhs.tape());
+    let (mut wf, mut wp) = (fused.workspace::<f64>(), plain.workspace::<f64>());
+    let (mut of, mut op) = (vec![0.0; fused.n_outputs()], vec![0.0; plain.n_outputs()]);
+    for (p, line) in points.iter().zip(&lines) {
+        let got: Vec<f64> = line.split(' ').map(|v| v.parse().unwrap()).collect();
+        assert_eq!(got.len(), 1 + nx + nu * nu + nu, "{name}: {line}");
+        fused.eval(&mut wf, p, &mut of).unwrap();
+        plain.eval(&mut wp, p, &mut op).unwrap();
+        let pivots_ok = of[nx..nx + nu].iter().all(|d| *d > 0.0);
+        assert_eq!(got[0].is_finite(), pivots_ok, "{name}: condition {}", got[0]);
+        let want: Vec<f64> = of[..nx].iter().chain(&op[..nu * nu + nu]).copied().collect();
+        let scale = 1.0 + want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (k, (g, w)) in got[1..].iter().zip(&want).enumerate() {
+            assert!((g - w).abs() <= 1e-13 * scale, "{name}: output {k}: C {g} vs tape {w}");
+        }
+    }
+}
+
+#[test]
+fn emitted_c_agrees_with_the_tapes() {
+    agree("cart_pole", &StateDerivative::new(&kane(&models::cart_pole().model).unwrap()).unwrap(), 1);
+    for n in [3, 10] {
+        let rhs = StateDerivative::new(&kane(&models::n_pendulum_cart(n).model).unwrap()).unwrap();
+        agree(&format!("n_pendulum_cart_{n}"), &rhs, 10 + n as u64);
+    }
+}
+
+#[test]
+fn the_header_names_every_index() {
+    let rhs = StateDerivative::new(&kane(&models::cart_pole().model).unwrap()).unwrap();
+    let c = rhs.emit_c("cp").unwrap();
+    for line in [
+        "#define CP_NX 4",
+        "#define CP_NU 2",
+        "#define CP_X_x 0",
+        "#define CP_X_theta 1",
+        "#define CP_X_x_d 2",
+        "#define CP_X_theta_d 3",
+        "#define CP_R_F_c 0",
+        "#define CP_P_g 4",
+    ] {
+        assert!(c.header.contains(line), "missing {line}");
+    }
+    assert!(c.source.contains("#include \"cp.h\"") && c.source.contains("#include <math.h>"));
+    assert!(!c.source.contains("malloc"));
+    // A name that is not an identifier is refused, as for emitted Rust.
+    assert!(matches!(rhs.emit_c("my-rhs"), Err(symdyn::Error::InvalidName { .. })));
+}
