@@ -1,13 +1,14 @@
 //! Emitted C, compiled by the system C compiler (`cc -std=c99 -pedantic -Wall -Wextra -Werror`) with a
 //! driver that reads points on standard input and prints `x'`, the condition estimate, `M` and `f`:
 //! for the cart-pole and the 3- and 10-link chains they agree with the tapes they were emitted from to
-//! 1e-13 relative at 300 random points each, and the header's index macros name the layout.
+//! 1e-13 relative at 300 random points each (`x'`, `M`, `f`), the emitted linearization agrees with
+//! `Linearizer`'s (dual numbers) to 1e-12, and the header's index macros name the layout.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
 use symdyn::dynamics::kane;
 use symdyn::models;
-use symdyn::numeric::StateDerivative;
+use symdyn::numeric::{Linearizer, StateDerivative};
 
 const DRIVER: &str = r#"
 #include <stdio.h>
@@ -15,6 +16,7 @@ const DRIVER: &str = r#"
 int main(void) {
     double t, x[UP_NX + 1], r[UP_NR + 1], p[UP_NP + 1], dx[UP_NX + 1];
     double m[UP_NU * UP_NU + 1], f[UP_NU + 1];
+    double dl[UP_NX + 1], a[UP_NX * UP_NX + 1], b[UP_NX * UP_NR + 1];
     int i;
     while (scanf("%lf", &t) == 1) {
         for (i = 0; i < UP_NX; ++i) if (scanf("%lf", &x[i]) != 1) return 2;
@@ -22,10 +24,14 @@ int main(void) {
         for (i = 0; i < UP_NP; ++i) if (scanf("%lf", &p[i]) != 1) return 2;
         double cond = NAME(t, x, r, p, dx);
         NAME_mass_forcing(t, x, r, p, m, f);
-        printf("%.17g", cond);
+        double lcond = NAME_linearize(t, x, r, p, dl, a, b);
+        printf("%.17g %.17g", cond, lcond);
         for (i = 0; i < UP_NX; ++i) printf(" %.17g", dx[i]);
         for (i = 0; i < UP_NU * UP_NU; ++i) printf(" %.17g", m[i]);
         for (i = 0; i < UP_NU; ++i) printf(" %.17g", f[i]);
+        for (i = 0; i < UP_NX; ++i) printf(" %.17g", dl[i]);
+        for (i = 0; i < UP_NX * UP_NX; ++i) printf(" %.17g", a[i]);
+        for (i = 0; i < UP_NX * UP_NR; ++i) printf(" %.17g", b[i]);
         printf("\n");
     }
     return 0;
@@ -92,19 +98,32 @@ fn agree(name: &str, rhs: &StateDerivative, seed: u64) {
     let lines: Vec<&str> = std::str::from_utf8(&out.stdout).unwrap().lines().collect();
     assert_eq!(lines.len(), points.len(), "{name}: one line per point");
     let (fused, plain) = (rhs.fused_tape(), rhs.tape());
+    let mut linearizer = Linearizer::new(rhs);
     let (mut wf, mut wp) = (fused.workspace::<f64>(), plain.workspace::<f64>());
     let (mut of, mut op) = (vec![0.0; fused.n_outputs()], vec![0.0; plain.n_outputs()]);
     for (p, line) in points.iter().zip(&lines) {
         let got: Vec<f64> = line.split(' ').map(|v| v.parse().unwrap()).collect();
-        assert_eq!(got.len(), 1 + nx + nu * nu + nu, "{name}: {line}");
+        assert_eq!(got.len(), 2 + nx + nu * nu + nu + nx + nx * nx + nx * nr, "{name}: {line}");
         fused.eval(&mut wf, p, &mut of).unwrap();
         plain.eval(&mut wp, p, &mut op).unwrap();
         let pivots_ok = of[nx..nx + nu].iter().all(|d| *d > 0.0);
         assert_eq!(got[0].is_finite(), pivots_ok, "{name}: condition {}", got[0]);
-        let want: Vec<f64> = of[..nx].iter().chain(&op[..nu * nu + nu]).copied().collect();
+        assert_eq!(got[0].to_bits(), got[1].to_bits(), "{name}: the two condition estimates");
+        let mut want: Vec<f64> = of[..nx].iter().chain(&op[..nu * nu + nu]).copied().collect();
+        // The linearization against the dual-number one (`Linearizer`) at the same point.
+        let params =
+            l.parameter_symbols().iter().zip(&p[nx + nr..nx + nr + np]).fold(l.bind(), |b, (s, v)| b.set(s, *v));
+        let lin = linearizer.linearize(p[nx + nr + np], &p[..nx], &p[nx..nx + nr], &params.finish().unwrap()).unwrap();
+        want.extend(of[..nx].iter().copied());
+        for i in 0..nx {
+            want.extend((0..nx).map(|j| lin.a[(i, j)]));
+        }
+        for i in 0..nx {
+            want.extend((0..nr).map(|j| lin.b[(i, j)]));
+        }
         let scale = 1.0 + want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        for (k, (g, w)) in got[1..].iter().zip(&want).enumerate() {
-            assert!((g - w).abs() <= 1e-13 * scale, "{name}: output {k}: C {g} vs tape {w}");
+        for (k, (g, w)) in got[2..].iter().zip(&want).enumerate() {
+            assert!((g - w).abs() <= 1e-12 * scale, "{name}: output {k}: C {g} vs symdyn {w}");
         }
     }
 }

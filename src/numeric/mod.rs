@@ -34,6 +34,7 @@ mod rhs;
 mod scalar;
 mod solve;
 mod system;
+mod tangent;
 mod tape;
 
 pub use constrained::{ConstrainedStateDerivative, ConstrainedWorkspace, Residuals};
