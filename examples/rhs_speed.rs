@@ -178,7 +178,34 @@ fn main() -> Result<(), symdyn::Error> {
     }
     #[cfg(not(feature = "jit"))]
     println!("# backend=jit: run with --features jit");
+    batch_runs();
     rk4_runs()
+}
+
+/// `eval_batch` on the ten-link chain: time per state for batches of 1, 4, 64 and 1,024 states.
+fn batch_runs() {
+    let m = models::n_pendulum_cart(10);
+    let rhs = StateDerivative::new(&kane(&m.model).expect("derives")).expect("compiles");
+    let p = rhs.layout().parameters_from(&m.parameters()).expect("binds");
+    let (nx, nr) = (rhs.layout().n_states(), rhs.layout().n_inputs());
+    let mut ws = rhs.batch_workspace();
+    for lanes in [1usize, 4, 64, 1024] {
+        let x: Vec<f64> = (0..lanes)
+            .flat_map(|k| state(nx).into_iter().map(move |v| v * (1.0 - 0.3 * (k % 7) as f64 / 7.0)))
+            .collect();
+        let t = vec![0.0; lanes];
+        let r = vec![0.0; lanes * nr];
+        let mut dx = vec![0.0; lanes * nx];
+        let ns = median_ns(|| {
+            rhs.eval_batch(&mut ws, &t, black_box(&x), &r, &p, &mut dx).expect("evaluates");
+            black_box(&dx);
+        });
+        println!(
+            "rhs_batch model=n_pendulum_cart n=10 backend=tape lanes={lanes} ns_per_state={:.1}",
+            ns / lanes as f64
+        );
+    }
+    println!("# rhs_batch backend=rust and backend=jit, and model=bicycle: not built yet (issue 18)");
 }
 
 /// The chapter's 10 s RK4 run of the cart-pole at h = 1 ms (40,000 state-derivative calls), recording

@@ -230,6 +230,14 @@ pub enum Error {
         /// The kind of compiled function.
         what: &'static str,
     },
+    /// An error of one state of a batch ([`crate::numeric::StateDerivative::eval_batch`]).
+    #[error("state {index} of the batch: {source}")]
+    InBatch {
+        /// The state's index in the batch.
+        index: usize,
+        /// What is wrong with it.
+        source: Box<Error>,
+    },
     /// A state component is NaN or infinite.
     #[error("state `{name}` is not finite ({value})")]
     NonFiniteState {

@@ -17,6 +17,7 @@
 //!   speeds), projection onto the constraints, residuals and linearization in the independent states;
 //!   [`ConstrainedSystem`]: the same for an integrator, with [`DriftControl`].
 
+mod batch;
 mod constrained;
 mod constrained_linearize;
 mod constrained_system;
@@ -37,6 +38,7 @@ mod system;
 mod tangent;
 mod tape;
 
+pub use batch::{BatchWorkspace, LANES, Lanes};
 pub use constrained::{ConstrainedStateDerivative, ConstrainedWorkspace, Residuals};
 pub use constrained_linearize::ConstrainedLinearization;
 pub use constrained_system::{ConstrainedSystem, DriftControl};

@@ -137,6 +137,11 @@ impl<S> Workspace<S> {
     }
 
     /// The first `n` slots, where a tape's inputs go.
+    /// Every slot's value (after a run: inputs, constants, then each instruction's result).
+    pub(crate) fn slots(&self) -> &[S] {
+        &self.slots
+    }
+
     pub(crate) fn inputs_mut(&mut self, n: usize) -> &mut [S] {
         &mut self.slots[..n]
     }
