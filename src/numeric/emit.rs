@@ -188,6 +188,20 @@ pub(crate) fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> 
     tape.output_slots().iter().map(|o| name(*o, usize::MAX)).collect()
 }
 
+/// Where compiled input `i` of a state derivative (`[x; r; p; t]`) is read in emitted code: `x[i]`,
+/// `r[i]`, `p[i]` or `t`.
+pub(crate) fn state_input(i: usize, nx: usize, nr: usize, np: usize) -> String {
+    if i < nx {
+        format!("x[{i}]")
+    } else if i < nx + nr {
+        format!("r[{}]", i - nx)
+    } else if i < nx + nr + np {
+        format!("p[{}]", i - nx - nr)
+    } else {
+        "t".to_string()
+    }
+}
+
 /// The right-hand side of one instruction in C99 with `<math.h>` (`sd_powi` and `sd_sign` are the
 /// source's own helpers).
 fn c_rhs(ins: &Instr, n: &dyn Fn(u32) -> String) -> String {
@@ -311,17 +325,7 @@ impl StateDerivative {
         );
         // Inputs are read where they are: copying them into one array first costs a store-to-load
         // forwarding stall when the compiler vectorizes the copy.
-        let input_name = |i: usize| {
-            if i < nx {
-                format!("x[{i}]")
-            } else if i < nx + nr {
-                format!("r[{}]", i - nx)
-            } else if i < nx + nr + np {
-                format!("p[{}]", i - nx - nr)
-            } else {
-                "t".to_string()
-            }
-        };
+        let input_name = |i: usize| state_input(i, nx, nr, np);
         let outs = body(&tape, &mut s, &input_name, Syntax::Rust);
         for k in 0..nx {
             let _ = writeln!(s, "    dx[{k}] = {};", outs[k]);

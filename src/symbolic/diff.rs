@@ -133,18 +133,10 @@ pub fn gradient(e: &Expr, vars: &[Expr]) -> Option<Vec<Expr>> {
                 }
             }
             Node::Mul(c, fs) => {
-                for (i, (b, k)) in fs.iter().enumerate() {
-                    if !may(b) {
-                        continue;
+                for (i, (b, _)) in fs.iter().enumerate() {
+                    if may(b) {
+                        give(b, factor_partial(c, fs, i).finish());
                     }
-                    let mut p = ProductBuilder::with_coeff(c.mul(k));
-                    for (j, (bj, kj)) in fs.iter().enumerate() {
-                        if j != i {
-                            p.push(bj, kj);
-                        }
-                    }
-                    p.push(b, &k.add(&Number::MINUS_ONE));
-                    give(b, p.finish());
                 }
             }
             Node::Fun(f, args) => match f {
@@ -157,15 +149,7 @@ pub fn gradient(e: &Expr, vars: &[Expr]) -> Option<Vec<Expr>> {
                 }
                 _ => {
                     let a0 = &args[0];
-                    let outer = match f {
-                        Func::Sin => a0.cos(),
-                        Func::Cos => a0.sin().neg(),
-                        Func::Tan => Expr::one().add_expr(&a0.tan().powi(2)),
-                        Func::Exp => node.clone(),
-                        Func::Ln => a0.powi(-1),
-                        Func::Abs => a0.sign(),
-                        Func::Sign | Func::Atan2 => Expr::zero(),
-                    };
+                    let outer = outer_derivative(*f, a0, node).unwrap_or_else(Expr::zero);
                     give(a0, outer);
                 }
             },
@@ -173,6 +157,34 @@ pub fn gradient(e: &Expr, vars: &[Expr]) -> Option<Vec<Expr>> {
         }
     }
     Some(vars.iter().map(|v| found.get(&v.id()).cloned().unwrap_or_else(Expr::zero)).collect())
+}
+
+/// `d (c prod b_j^k_j) / d b_i`, as a product still open for more factors.
+fn factor_partial(c: &Number, fs: &[(Expr, Number)], i: usize) -> ProductBuilder {
+    let (b, k) = &fs[i];
+    let mut p = ProductBuilder::with_coeff(c.mul(k));
+    for (j, (bj, kj)) in fs.iter().enumerate() {
+        if j != i {
+            p.push(bj, kj);
+        }
+    }
+    p.push(b, &k.add(&Number::MINUS_ONE));
+    p
+}
+
+/// The derivative of a one-argument function `f` at `a` (`node` is `f(a)` itself); `None` for
+/// `atan2`, whose two arguments each have their own.
+fn outer_derivative(f: Func, a: &Expr, node: &Expr) -> Option<Expr> {
+    Some(match f {
+        Func::Sin => a.cos(),
+        Func::Cos => a.sin().neg(),
+        Func::Tan => Expr::one().add_expr(&a.tan().powi(2)),
+        Func::Exp => node.clone(),
+        Func::Ln => a.powi(-1),
+        Func::Abs => a.sign(),
+        Func::Sign => Expr::zero(),
+        Func::Atan2 => return None,
+    })
 }
 
 fn chain_rule(e: &Expr, memo: &IdMap<Expr>) -> Expr {
@@ -187,18 +199,12 @@ fn chain_rule(e: &Expr, memo: &IdMap<Expr>) -> Expr {
         }
         Node::Mul(c, fs) => {
             let mut acc = SumBuilder::default();
-            for (i, (b, k)) in fs.iter().enumerate() {
+            for (i, (b, _)) in fs.iter().enumerate() {
                 let db = d(b);
                 if db.is_zero() {
                     continue;
                 }
-                let mut p = ProductBuilder::with_coeff(c.mul(k));
-                for (j, (bj, kj)) in fs.iter().enumerate() {
-                    if j != i {
-                        p.push(bj, kj);
-                    }
-                }
-                p.push(b, &k.add(&Number::MINUS_ONE));
+                let mut p = factor_partial(c, fs, i);
                 p.mul(&db);
                 acc.add(&p.finish(), &Number::ONE);
             }
@@ -207,22 +213,13 @@ fn chain_rule(e: &Expr, memo: &IdMap<Expr>) -> Expr {
         Node::Fun(f, args) => {
             let a = &args[0];
             let da = d(a);
-            let outer = match f {
-                Func::Sin => a.cos(),
-                Func::Cos => a.sin().neg(),
-                Func::Tan => Expr::one().add_expr(&a.tan().powi(2)),
-                Func::Exp => e.clone(),
-                Func::Ln => a.powi(-1),
-                Func::Abs => a.sign(),
-                Func::Sign => Expr::zero(),
-                Func::Atan2 => {
-                    // d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
-                    let (y, x) = (&args[0], &args[1]);
-                    let (dy, dx) = (d(y), d(x));
-                    let num = x.mul_expr(&dy).sub_expr(&y.mul_expr(&dx));
-                    let den = x.powi(2).add_expr(&y.powi(2));
-                    return num.div_expr(&den);
-                }
+            let Some(outer) = outer_derivative(*f, a, e) else {
+                // d atan2(y, x) = (x dy - y dx) / (x^2 + y^2)
+                let (y, x) = (&args[0], &args[1]);
+                let (dy, dx) = (d(y), d(x));
+                let num = x.mul_expr(&dy).sub_expr(&y.mul_expr(&dx));
+                let den = x.powi(2).add_expr(&y.powi(2));
+                return num.div_expr(&den);
             };
             if da.is_zero() { Expr::zero() } else { outer.mul_expr(&da) }
         }
