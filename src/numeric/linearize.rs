@@ -103,6 +103,63 @@ impl<'a> Linearizer<'a> {
     }
 }
 
+impl Linearizer<'_> {
+    /// The parameter sensitivities `dx'/dp` at time `t`, state `x`, inputs `r` and parameters `p`:
+    /// `n_states x n_parameters`, column `j` the derivative along parameter `j` of the layout (in the
+    /// order of [`super::Layout::parameter_names`]), exact to rounding (one dual-number pass per
+    /// parameter through the same tape).
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::numeric::{Linearizer, StateDerivative};
+    /// let cp = symdyn::models::cart_pole();
+    /// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+    /// let p = rhs.layout().parameters_from(&cp.parameters())?;
+    /// let s = Linearizer::new(&rhs).parameter_sensitivity(0.0, &[0.0; 4], &[1.0], &p)?;
+    /// // At rest and upright, pushing the cart: x'' = F / (m_A + m_B I_zz / (I_zz + m_B L^2)) grows
+    /// // smaller with a heavier cart.
+    /// let m_a = rhs.layout().parameter_names().iter().position(|n| n == "m_A").unwrap();
+    /// assert!(s[(2, m_a)] < 0.0);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As for [`Linearizer::linearize`].
+    pub fn parameter_sensitivity(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+    ) -> Result<DMatrix<f64>, Error> {
+        let l = self.rhs.layout();
+        let (ns, nr, np) = (l.n_states(), l.n_inputs(), l.n_parameters());
+        let pv = self.rhs.check_call(t, x, r, p, ns)?;
+        for (slot, v) in self.input.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
+            *slot = Dual::constant(*v);
+        }
+        let mut s = DMatrix::zeros(ns, np);
+        for j in 0..np {
+            let k = ns + nr + j;
+            self.input[k].du = 1.0;
+            let res = self.rhs.eval_inputs(&mut self.ws, &self.input, &mut self.out);
+            self.input[k].du = 0.0;
+            res?;
+            for i in 0..ns {
+                s[(i, j)] = self.out[i].du;
+            }
+        }
+        if let Some(k) = s.iter().position(|v| !v.is_finite()) {
+            let (i, j) = (k % ns, k / ns);
+            return Err(Error::NonFinite {
+                value: s[(i, j)],
+                expr: format!("d({}')/d{} at {}", l.state_names()[i], l.parameter_names()[j], l.describe_state(x)),
+            });
+        }
+        Ok(s)
+    }
+}
+
 /// `A` and `B` finite, or the first entry that is not, named by its row state and column.
 pub(crate) fn check_finite_jacobians(
     a: &DMatrix<f64>,
