@@ -30,7 +30,7 @@
 use super::body::Body;
 use super::model::{InSpeeds, Model};
 use crate::Error;
-use crate::kinematics::{Frame, Point, Vector, partial_velocities};
+use crate::kinematics::{Frame, Point, Vector, cross3, mat_vec, partial_velocities};
 use crate::symbolic::{Expr, dt_many, linear_decompose};
 use std::collections::HashMap;
 
@@ -44,10 +44,6 @@ fn add3(a: &V3, b: &V3) -> V3 {
     std::array::from_fn(|i| &a[i] + &b[i])
 }
 
-fn cross3(a: &V3, b: &V3) -> V3 {
-    [&a[1] * &b[2] - &a[2] * &b[1], &a[2] * &b[0] - &a[0] * &b[2], &a[0] * &b[1] - &a[1] * &b[0]]
-}
-
 fn dot3(a: &V3, b: &V3) -> Expr {
     let parts: Vec<Expr> = (0..3).filter(|&i| !a[i].is_zero() && !b[i].is_zero()).map(|i| &a[i] * &b[i]).collect();
     Expr::sum(&parts)
@@ -58,11 +54,20 @@ fn turn(to: &Frame, from: &Frame, v: &V3) -> Result<V3, Error> {
     if to == from || v.iter().all(Expr::is_zero) {
         return Ok(v.clone());
     }
-    let m = to.dcm_shared(from)?;
-    Ok(std::array::from_fn(|i| {
-        let parts: Vec<Expr> = (0..3).filter(|&j| !v[j].is_zero()).map(|j| &m[(i, j)] * &v[j]).collect();
-        Expr::sum(&parts)
-    }))
+    Ok(mat_vec(&*to.dcm_shared(from)?, v))
+}
+
+/// The deepest frame among a vector's terms (the one its components are best written in), the first
+/// of equally deep ones.
+fn deepest_frame(v: &Vector) -> Option<&Frame> {
+    let mut best: Option<(usize, &Frame)> = None;
+    for (f, _) in v.terms() {
+        let depth = f.lineage().len();
+        if best.is_none_or(|(d, _)| depth > d) {
+            best = Some((depth, f));
+        }
+    }
+    best.map(|(_, f)| f)
 }
 
 /// Components of `v` in `frame`, in trigonometric normal form where a term had to be turned: a link's
@@ -200,20 +205,12 @@ impl<'a> Tree<'a> {
         Ok(Ok(parent))
     }
 
-    /// The deepest frame among a vector's terms (the one its components are best written in).
+    /// The index of the deepest frame among a vector's terms (the Newtonian frame's for a zero vector).
     fn deepest(&mut self, v: &Vector) -> Result<Result<usize, NotATree>, Error> {
-        let mut best: Option<(usize, usize)> = None;
-        for (f, _) in v.terms() {
-            let depth = f.lineage().len();
-            let i = match self.frame(f)? {
-                Ok(i) => i,
-                Err(e) => return Ok(Err(e)),
-            };
-            if best.is_none_or(|(d, _)| depth > d) {
-                best = Some((depth, i));
-            }
+        match deepest_frame(v) {
+            Some(f) => self.frame(&f.clone()),
+            None => Ok(Ok(0)),
         }
-        Ok(Ok(best.map_or(0, |(_, i)| i)))
     }
 
     /// The index of point `p`, adding it and the points it is located from.
@@ -324,7 +321,7 @@ pub(crate) fn inertia_minus_gravity(model: &Model) -> Result<Option<Vec<Expr>>, 
         let node = &t.frames[f];
         let fr = node.frame.clone();
         let im = body_inertia(&inertia, &fr)?;
-        let (iw, ia) = (mat3_vec(&im, &node.w), mat3_vec(&im, &node.alpha));
+        let (iw, ia) = (mat_vec(&im, &node.w), mat_vec(&im, &node.alpha));
         let torque = add3(&ia, &cross3(&node.w, &iw));
         t.frames[f].h.push(&torque);
     }
@@ -411,7 +408,7 @@ pub(crate) fn kinetic_energy_in_rates(model: &Model) -> Result<Option<Expr>, Err
             let Some(f) = e.frame(&rb.frame)? else { return Ok(None) };
             let (fr, w) = e.frames[f].clone();
             let im = body_inertia(&rb.inertia, &fr)?;
-            two_t.push(dot3(&w, &mat3_vec(&im, &w)));
+            two_t.push(dot3(&w, &mat_vec(&im, &w)));
         }
     }
     for i in (0..e.points.len()).rev() {
@@ -510,9 +507,9 @@ impl Energy {
         } else if let Some((parent, offset)) = p.parent() {
             let (parent, offset) = (parent.clone(), offset.clone());
             let Some(pi) = self.point(&parent)? else { return Ok(None) };
-            let e = match offset.terms().iter().max_by_key(|(f, _)| f.lineage().len()) {
+            let e = match deepest_frame(&offset) {
                 None => self.points[pi].frame,
-                Some((f, _)) => match self.frame(&f.clone())? {
+                Some(f) => match self.frame(&f.clone())? {
                     Some(e) => e,
                     None => return Ok(None),
                 },
@@ -543,14 +540,6 @@ fn body_inertia(inertia: &crate::kinematics::Dyadic, frame: &Frame) -> Result<cr
         }
     }
     Ok(im)
-}
-
-fn mat3_vec(m: &crate::kinematics::Mat3, v: &V3) -> V3 {
-    std::array::from_fn(|i| {
-        let parts: Vec<Expr> =
-            (0..3).filter(|&j| !v[j].is_zero() && !m[(i, j)].is_zero()).map(|j| &m[(i, j)] * &v[j]).collect();
-        Expr::sum(&parts)
-    })
 }
 
 /// Gravity's potential `-g . sum m_B r_B` (positions from the model's origin) over the tree of parent
@@ -595,7 +584,7 @@ pub(crate) fn gravity_potential(model: &Model) -> Result<Option<Expr>, Error> {
         for p in chain.iter().rev() {
             let node = match (above, p.parent()) {
                 (Some(parent), Some((_, offset))) => {
-                    let Some((f, _)) = offset.terms().iter().max_by_key(|(f, _)| f.lineage().len()) else {
+                    let Some(f) = deepest_frame(offset) else {
                         let frame = nodes[parent].frame.clone();
                         nodes.push(Node {
                             frame,

@@ -36,19 +36,9 @@ pub fn generalized_active_forces(model: &Model) -> Result<Vec<Expr>, Error> {
 /// # Errors
 /// Kinematics errors for frames met that are not connected.
 pub(crate) fn generalized_load_forces(model: &Model) -> Result<Vec<Expr>, Error> {
-    let n = model.newtonian();
     let mut speeds = model.speeds().to_vec();
     speeds.extend(model.auxiliary_speeds().iter().cloned());
-    let rule = model.in_speeds();
-    let mut loads = Vec::with_capacity(model.loads().len());
-    for l in model.loads() {
-        let v = match l {
-            Load::Force { point, .. } => point.vel(n)?,
-            Load::Torque { frame, .. } => frame.ang_vel_in(n)?,
-        };
-        let partials = crate::kinematics::partial_velocities(&rule.apply(&v)?, &speeds, n)?;
-        loads.push(LoadKinematics { load: l.clone(), partials });
-    }
+    let loads = model.load_kinematics(&model.in_speeds(), &speeds)?;
     Ok(load_forces(model, &loads)?.iter().map(Expr::sum).collect())
 }
 

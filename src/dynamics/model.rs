@@ -965,16 +965,23 @@ impl Model {
                 partial_ang_vels,
             });
         }
+        Ok(SpeedKinematics { bodies, loads: self.load_kinematics(&rule, &all_speeds)? })
+    }
+
+    /// Each load with the partial velocities (or partial angular velocities) of where it acts, in
+    /// `speeds`, its velocity rewritten by `rule`.
+    pub(crate) fn load_kinematics(&self, rule: &InSpeeds, speeds: &[Expr]) -> Result<Vec<LoadKinematics>, Error> {
+        let n = &self.newtonian;
         let mut loads = Vec::with_capacity(self.loads.len());
         for l in &self.loads {
             let v = match l {
                 Load::Force { point, .. } => point.vel(n)?,
                 Load::Torque { frame, .. } => frame.ang_vel_in(n)?,
             };
-            let partials = partial_velocities(&in_u(&v)?, &all_speeds, n)?;
+            let partials = partial_velocities(&rule.apply(&v)?, speeds, n)?;
             loads.push(LoadKinematics { load: l.clone(), partials });
         }
-        Ok(SpeedKinematics { bodies, loads })
+        Ok(loads)
     }
 
     /// The constraints in the model's speeds (for Kane's method), or `None` for an unconstrained model;

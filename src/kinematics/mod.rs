@@ -16,3 +16,4 @@ pub use frame::{AngularVelocity, Frame, Mat3, Orientation, parse_sequence};
 pub use partials::partial_velocities;
 pub use point::{Point, PointBuilder};
 pub use vector::Vector;
+pub(crate) use vector::{cross3, mat_vec};

@@ -110,6 +110,8 @@ impl Scalar for Lanes {
 pub struct BatchWorkspace {
     fused: Tape,
     slots: Workspace<Lanes>,
+    /// One state's pivots of `M`, for the checks.
+    pivots: Vec<f64>,
     /// The tape of the state derivative that made it.
     owner: u64,
 }
@@ -119,14 +121,14 @@ impl StateDerivative {
     pub fn batch_workspace(&self) -> BatchWorkspace {
         let fused = self.fused_tape();
         let slots = fused.workspace::<Lanes>();
-        BatchWorkspace { fused, slots, owner: self.tape().id }
+        BatchWorkspace { fused, slots, pivots: vec![0.0; self.dof()], owner: self.tape().id }
     }
 
     /// `x'` of `m` states at once: `t` holds `m` times, `x` the `m` states one after the other
     /// (`m * n_states` values), `r` their inputs likewise (`m * n_inputs`), `dx` receives the `m`
     /// derivatives in the same order. The parameters are shared. Each state is checked as by
     /// [`StateDerivative::eval`], and an error names the state it comes from (its index in the batch
-    /// and its values). No allocation (for models of up to 64 speeds).
+    /// and its values). No allocation.
     ///
     /// ```
     /// use symdyn::dynamics::kane;
@@ -184,9 +186,8 @@ impl StateDerivative {
                 return Err(at(k, Error::NonFiniteValue { what: "t", index: 0, value: t[k] }));
             }
         }
-        let n = self.dof();
         let ni = l.n_compiled_inputs();
-        let BatchWorkspace { fused, slots: work, .. } = ws;
+        let BatchWorkspace { fused, slots: work, pivots, .. } = ws;
         let outs = fused.output_slots();
         for start in (0..m).step_by(LANES) {
             let lanes = (m - start).min(LANES);
@@ -211,22 +212,11 @@ impl StateDerivative {
             let slots = work.slots();
             for j in 0..lanes {
                 let k = start + j;
-                let mut d = [0.0f64; 64];
-                let pivots: &[f64] = if n <= 64 {
-                    for i in 0..n {
-                        d[i] = slots[outs[nx + i] as usize].0[j];
-                    }
-                    &d[..n]
-                } else {
-                    &[]
-                };
                 let xs = &x[k * nx..(k + 1) * nx];
-                if n <= 64 {
-                    self.check_pivots(pivots, xs).map_err(|e| at(k, e))?;
-                } else {
-                    let big: Vec<f64> = (0..n).map(|i| slots[outs[nx + i] as usize].0[j]).collect();
-                    self.check_pivots(&big, xs).map_err(|e| at(k, e))?;
+                for (i, d) in pivots.iter_mut().enumerate() {
+                    *d = slots[outs[nx + i] as usize].0[j];
                 }
+                self.check_pivots(pivots, xs).map_err(|e| at(k, e))?;
                 for i in 0..nx {
                     let v = slots[outs[i] as usize].0[j];
                     if !v.is_finite() {
