@@ -10,7 +10,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use symdyn::dynamics::kane;
 use symdyn::models::{bicycle, rolling_disc, rolling_disc_in_rates};
-use symdyn::numeric::ConstrainedStateDerivative;
+use symdyn::numeric::StateDerivative;
 
 fn bench_bicycle(c: &mut Criterion) {
     let mut g = c.benchmark_group("bicycle");
@@ -18,7 +18,7 @@ fn bench_bicycle(c: &mut Criterion) {
     g.bench_function("definition_to_benchmark_matrices", |b| {
         b.iter(|| {
             let bike = bicycle();
-            let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).expect("derives")).expect("compiles");
+            let rhs = StateDerivative::new(&kane(&bike.model).expect("derives")).expect("compiles");
             let p = rhs.layout().parameters_from(&bike.benchmark()).expect("binds");
             black_box(bike.benchmark_matrices(&rhs, &p).expect("linearizes"))
         })
@@ -26,8 +26,8 @@ fn bench_bicycle(c: &mut Criterion) {
     g.bench_function("model_and_kane", |b| b.iter(|| black_box(kane(&bicycle().model).expect("derives"))));
     let bike = bicycle();
     let eom = kane(&bike.model).expect("derives");
-    g.bench_function("compile", |b| b.iter(|| black_box(ConstrainedStateDerivative::new(&eom).expect("compiles"))));
-    let rhs = ConstrainedStateDerivative::new(&eom).expect("compiles");
+    g.bench_function("compile", |b| b.iter(|| black_box(StateDerivative::new(&eom).expect("compiles"))));
+    let rhs = StateDerivative::new(&eom).expect("compiles");
     let p = rhs.layout().parameters_from(&bike.benchmark()).expect("binds");
     let x = rhs.make_consistent(0.0, &bike.upright(5.0, &p).expect("r_R"), &p).expect("consistent");
     let r = [0.0, 0.0];
@@ -59,17 +59,17 @@ fn bench_bicycle(c: &mut Criterion) {
 
 fn bench_bicycle_simulation(c: &mut Criterion) {
     use symdyn::integrate::{ExplicitRk, Output};
-    use symdyn::numeric::ConstrainedSystem;
+    use symdyn::numeric::MechanicalSystem;
     let mut g = c.benchmark_group("bicycle_simulation");
     g.sample_size(10);
     let bike = bicycle();
-    let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).expect("derives")).expect("compiles");
+    let rhs = StateDerivative::new(&kane(&bike.model).expect("derives")).expect("compiles");
     let p = rhs.layout().parameters_from(&bike.benchmark()).expect("binds");
     let mut x = bike.upright(5.0, &p).expect("r_R");
     x[8 + 3] = 0.5;
     let x0 = rhs.make_consistent(0.0, &x, &p).expect("consistent");
-    let run = |rhs: &ConstrainedStateDerivative| {
-        let mut sys = ConstrainedSystem::new(rhs, &p);
+    let run = |rhs: &StateDerivative| {
+        let mut sys = MechanicalSystem::new(rhs, &p);
         ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).expect("runs")
     };
     g.bench_function("rk4_10s_projected", |b| b.iter(|| black_box(run(&rhs))));
@@ -86,13 +86,13 @@ fn bench_rolling_disc(c: &mut Criterion) {
     g.bench_function("equations_and_linearization", |b| {
         b.iter(|| {
             let disc = rolling_disc_in_rates();
-            let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).expect("derives")).expect("compiles");
+            let rhs = StateDerivative::new(&kane(&disc.model).expect("derives")).expect("compiles");
             let p = rhs.layout().parameters_from(&disc.parameters()).expect("binds");
             black_box(rhs.linearize(0.0, &disc.upright(5.0), &[], &p).expect("linearizes"))
         })
     });
     let disc = rolling_disc();
-    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).expect("derives")).expect("compiles");
+    let rhs = StateDerivative::new(&kane(&disc.model).expect("derives")).expect("compiles");
     let p = rhs.layout().parameters_from(&disc.parameters()).expect("binds");
     let x = rhs.make_consistent(0.0, &[0.1, 0.2, 0.3, 0.0, 0.0, 0.5, 5.0, 0.2, 0.0, 0.0], &p).expect("consistent");
     let mut ws = rhs.workspace();

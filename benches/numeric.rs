@@ -36,9 +36,10 @@ fn bench_eval(c: &mut Criterion) {
         });
         #[cfg(feature = "jit")]
         {
-            let mut jit = symdyn::numeric::JitStateDerivative::compile(&rhs).expect("compiles");
+            let jit = rhs.clone().with_jit().expect("compiles");
+            let mut wj = jit.workspace();
             g.bench_function(BenchmarkId::new("jit", name), |b| {
-                b.iter(|| jit.eval(0.0, black_box(&x), &r, &p, &mut dx).expect("evaluates"))
+                b.iter(|| jit.eval(&mut wj, 0.0, black_box(&x), &r, &p, &mut dx).expect("evaluates"))
             });
         }
         let pv = p.values().to_vec();
@@ -71,7 +72,7 @@ fn bench_compile(c: &mut Criterion) {
         {
             let rhs = StateDerivative::new(&eom).expect("compiles");
             g.bench_with_input(BenchmarkId::new("jit", n), &rhs, |b, rhs| {
-                b.iter(|| symdyn::numeric::JitStateDerivative::compile(black_box(rhs)).expect("compiles"))
+                b.iter(|| black_box(rhs).clone().with_jit().expect("compiles"))
             });
         }
     }

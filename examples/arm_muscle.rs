@@ -7,7 +7,7 @@
 
 use symdyn::dynamics::kane;
 use symdyn::integrate::{ExplicitRk, Output};
-use symdyn::numeric::{ConstrainedStateDerivative, ConstrainedSystem};
+use symdyn::numeric::{MechanicalSystem, StateDerivative};
 use symdyn::symbolic::Symbol;
 use symdyn::system::{FirstOrderActivation, Inertia, Joint, Musculotendon, Pathway, System, xyz};
 
@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     sys.add(&biceps)?;
     activation.add_to(&mut sys);
     sys.gravity(-(sys.newtonian().y() * &g));
-    let rhs = ConstrainedStateDerivative::new(&kane(&sys.build()?)?)?;
+    let rhs = StateDerivative::new(&kane(&sys.build()?)?)?;
     println!("derived and compiled in {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
     println!("states: {:?}, inputs: {:?}", rhs.layout().state_names(), rhs.layout().input_names());
     let p = rhs
@@ -45,7 +45,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .set("l_T_slack", 0.2)
         .set("v_M_max", 1.0)
         .finish()?;
-    let mut sim = ConstrainedSystem::new(&rhs, &p).with_inputs(|t, _x, r| r[0] = if t >= 0.1 { 1.0 } else { 0.0 });
+    let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(|t, _x, r| r[0] = if t >= 0.1 { 1.0 } else { 0.0 });
     let traj =
         ExplicitRk::rk4().integrate(&mut sim, 0.0, &[0.0, 0.0, 0.0], 1e-4, 10_000, &Output::every(1000), &mut [])?;
     let q_name = sys.coordinates(elbow)?[0].name().to_string();

@@ -9,7 +9,7 @@
 use nalgebra::Matrix2;
 use symdyn::dynamics::kane;
 use symdyn::models::bicycle;
-use symdyn::numeric::ConstrainedStateDerivative;
+use symdyn::numeric::StateDerivative;
 
 /// The published benchmark matrices (Meijaard et al. 2007, eq. 5.4), for comparison only.
 const PUBLISHED: [(&str, [f64; 4]); 4] = [
@@ -23,7 +23,7 @@ fn main() -> Result<(), symdyn::Error> {
     let t0 = std::time::Instant::now();
     let bike = bicycle();
     let eom = kane(&bike.model)?;
-    let rhs = ConstrainedStateDerivative::new(&eom)?;
+    let rhs = StateDerivative::new(&eom)?;
     let p = rhs.layout().parameters_from(&bike.benchmark())?;
     let bm = bike.benchmark_matrices(&rhs, &p)?;
     let elapsed = t0.elapsed();

@@ -6,7 +6,7 @@
 use std::time::Instant;
 use symdyn::dynamics::kane;
 use symdyn::models::bicycle;
-use symdyn::numeric::ConstrainedStateDerivative;
+use symdyn::numeric::StateDerivative;
 
 fn main() -> Result<(), symdyn::Error> {
     let t = Instant::now();
@@ -19,14 +19,14 @@ fn main() -> Result<(), symdyn::Error> {
     let eom = kane(&bike.model)?;
     let eq = t.elapsed();
     let t = Instant::now();
-    let rhs = ConstrainedStateDerivative::new(&eom)?;
+    let rhs = StateDerivative::new(&eom)?;
     let compile = t.elapsed();
     let p = rhs.layout().parameters_from(&bike.benchmark())?;
     let t = Instant::now();
     let lin = rhs.linearize(0.0, &bike.upright(1.0, &p)?, &[0.0, 0.0], &p)?;
     let linearize = t.elapsed();
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-    let (ops_dyn, ops_con) = rhs.operation_counts();
+    let (ops_dyn, ops_con) = (rhs.tape().operation_count(), rhs.constraint_tape().map_or(0, |c| c.operation_count()));
     println!(
         "bicycle phases: model {:.1} ms, kinematics {:.1} ms, kane + constraints {:.1} ms, compile {:.1} ms ({ops_dyn} + {ops_con} ops), linearize {:.2} ms ({} states)",
         ms(build),

@@ -7,15 +7,15 @@
 use symdyn::dynamics::{Gravity, kane, lagrange};
 use symdyn::integrate::{ExplicitRk, Output};
 use symdyn::models::four_bar;
-use symdyn::numeric::{ConstrainedStateDerivative, ConstrainedSystem, DriftControl, Energy};
+use symdyn::numeric::{DriftControl, Energy, MechanicalSystem, StateDerivative};
 
 fn main() -> Result<(), symdyn::Error> {
     let t0 = std::time::Instant::now();
     let fb = four_bar();
     let k = kane(&fb.model)?;
     let l = lagrange(&fb.model, Gravity::Potential)?;
-    let kn = ConstrainedStateDerivative::new(&k)?;
-    let ln = ConstrainedStateDerivative::new(&l)?;
+    let kn = StateDerivative::new(&k)?;
+    let ln = StateDerivative::new(&l)?;
     println!("derived and compiled in {:.1} ms", t0.elapsed().as_secs_f64() * 1e3);
     let p = kn.layout().parameters_from(&fb.parameters())?;
     let pl = ln.layout().parameters_from(&fb.parameters())?;
@@ -31,13 +31,13 @@ fn main() -> Result<(), symdyn::Error> {
     let e0 = energy.at(0.0, &x0, &[], &p)?;
     let (h, steps) = (1e-3, 10_000);
     let t = std::time::Instant::now();
-    let mut sys = ConstrainedSystem::new(&kn, &p);
+    let mut sys = MechanicalSystem::new(&kn, &p);
     let traj =
         ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, h, steps, &Output::every(10), &mut []).map_err(|f| f.error)?;
     let run = t.elapsed();
     let worst = sys.residuals_along(&traj)?.iter().map(|r| r.max()).fold(0.0, f64::max);
     let last = traj.state(traj.len() - 1).unwrap();
-    let mut free = ConstrainedSystem::new(&kn, &p).with_drift_control(DriftControl::None);
+    let mut free = MechanicalSystem::new(&kn, &p).with_drift_control(DriftControl::None);
     let drift =
         ExplicitRk::rk4().integrate(&mut free, 0.0, &x0, h, steps, &Output::every(10), &mut []).map_err(|f| f.error)?;
     let drifted = free.residuals_along(&drift)?.iter().map(|r| r.max()).fold(0.0, f64::max);

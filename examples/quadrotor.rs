@@ -9,7 +9,7 @@
 use nalgebra::DMatrix;
 use symdyn::dynamics::{Load, kane};
 use symdyn::integrate::{ExplicitRk, Output};
-use symdyn::numeric::{ConstrainedStateDerivative, ConstrainedSystem, lqr};
+use symdyn::numeric::{MechanicalSystem, StateDerivative, lqr};
 use symdyn::symbolic::Symbol;
 use symdyn::system::{Inertia, Joint, System, TorqueActuator, xyz};
 
@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     sys.gravity(-(sys.newtonian().z() * &g));
     sys.inputs(&thrust);
-    let rhs = ConstrainedStateDerivative::new(&kane(&sys.build()?)?)?;
+    let rhs = StateDerivative::new(&kane(&sys.build()?)?)?;
     println!("derived and compiled in {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
     println!("states: {:?}", rhs.layout().state_names());
     let (mass, gravity) = (1.2, 9.81);
@@ -72,7 +72,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n = (tilt[0] * tilt[0] + tilt[1] * tilt[1]).sqrt();
     let mut x0 = vec![1.0, -0.5, 0.5, half.cos(), half.sin() * tilt[0] / n, half.sin() * tilt[1] / n, 0.0];
     x0.extend([0.0; 6]);
-    let mut sim = ConstrainedSystem::new(&rhs, &p).with_inputs(move |_t, x, r| control(x, r));
+    let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(move |_t, x, r| control(x, r));
     let traj = ExplicitRk::rk4().integrate(&mut sim, 0.0, &x0, 1e-3, 10_000, &Output::every(10), &mut [])?;
     let last = traj.state(traj.len() - 1).ok_or("an empty trajectory")?;
     let offset = (last[0] * last[0] + last[1] * last[1] + last[2] * last[2]).sqrt();

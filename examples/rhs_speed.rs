@@ -148,10 +148,10 @@ fn main() -> Result<(), symdyn::Error> {
         #[cfg(feature = "jit")]
         {
             let t = Instant::now();
-            let mut jit = symdyn::numeric::JitStateDerivative::compile(&c.rhs)?;
+            let jit = c.rhs.clone().with_jit()?;
             let compile_ms = t.elapsed().as_secs_f64() * 1e3;
             // Like the emitted function: [x; r; p; t] in, [x'; pivots] out, the pivot ratio checked.
-            let f = jit.function();
+            let f = jit.jit_function().expect("compiled");
             let mut input: Vec<f64> = x.iter().chain(&r).chain(c.p.values()).copied().collect();
             input.push(0.0);
             let mut out = vec![0.0; f.n_outputs()];
@@ -166,12 +166,13 @@ fn main() -> Result<(), symdyn::Error> {
             });
             line(&c, "jit", c.rhs.fused_tape().operation_count(), ns_jit);
             // The safe wrapper: layout, finiteness and parameter checks, and the LU fallback.
+            let mut wj = jit.workspace();
             let ns_safe = median_ns(|| {
-                jit.eval(0.0, black_box(&x), black_box(&r), &c.p, &mut dx).expect("evaluates");
+                jit.eval(&mut wj, 0.0, black_box(&x), black_box(&r), &c.p, &mut dx).expect("evaluates");
                 black_box(&dx);
             });
             println!(
-                "# jit compile of {} n={}: {compile_ms:.1} ms; JitStateDerivative::eval {ns_safe:.1} ns",
+                "# jit compile of {} n={}: {compile_ms:.1} ms; StateDerivative::eval with the JIT {ns_safe:.1} ns",
                 c.model, c.n
             );
         }
@@ -244,8 +245,8 @@ fn rk4_runs() -> Result<(), symdyn::Error> {
     line("rust", run(&rk4, &mut emitted, &x0));
     #[cfg(feature = "jit")]
     {
-        let jit = symdyn::numeric::JitStateDerivative::compile(&rhs)?;
-        let f = jit.function();
+        let jit = rhs.clone().with_jit()?;
+        let f = jit.jit_function().expect("compiled");
         let mut input = [0.0; 11];
         input[5..10].copy_from_slice(&pv);
         let mut out = [0.0; 6];

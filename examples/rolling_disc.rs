@@ -9,7 +9,7 @@
 
 use symdyn::dynamics::{Gravity, kane, lagrange};
 use symdyn::models::{rolling_disc, rolling_disc_in_rates, rolling_disc_rolling};
-use symdyn::numeric::{ConstrainedStateDerivative, StateDerivative, eigenvalues};
+use symdyn::numeric::{StateDerivative, eigenvalues};
 use symdyn::symbolic::{Evaluator, linear_decompose};
 
 fn main() -> Result<(), symdyn::Error> {
@@ -17,7 +17,7 @@ fn main() -> Result<(), symdyn::Error> {
     // contact speeds dependent.
     let t0 = std::time::Instant::now();
     let upright = rolling_disc_in_rates();
-    let urhs = ConstrainedStateDerivative::new(&kane(&upright.model)?)?;
+    let urhs = StateDerivative::new(&kane(&upright.model)?)?;
     let up = urhs.layout().parameters_from(&upright.parameters())?;
     let lin = |omega: f64| urhs.linearize(0.0, &upright.upright(omega), &[], &up);
     let first = lin(5.0)?;
@@ -27,14 +27,14 @@ fn main() -> Result<(), symdyn::Error> {
 
     // The disc as in sympy's test_kane5.py: speeds in the disc's frame, contact speeds dependent.
     let disc = rolling_disc();
-    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model)?)?;
+    let rhs = StateDerivative::new(&kane(&disc.model)?)?;
     let p = rhs.layout().parameters_from(&disc.parameters())?;
 
     // The second formulation, at states the constraints allow.
     let direct = rolling_disc_rolling();
     let drhs = StateDerivative::new(&kane(&direct.model)?)?;
     let dp = drhs.layout().parameters_from(&direct.parameters())?;
-    let lag = ConstrainedStateDerivative::new(&lagrange(&disc.model, Gravity::Potential)?)?;
+    let lag = StateDerivative::new(&lagrange(&disc.model, Gravity::Potential)?)?;
     let lp = lag.layout().parameters_from(&disc.parameters())?;
     let mut worst: f64 = 0.0;
     for k in 0..5 {

@@ -71,7 +71,7 @@
 //! ## Constrained systems
 //!
 //! Configuration constraints (with dependent coordinates) and velocity constraints (with dependent
-//! speeds) are declared on the [`dynamics::ModelBuilder`]; [`numeric::ConstrainedStateDerivative`]
+//! speeds) are declared on the [`dynamics::ModelBuilder`]; [`numeric::StateDerivative`]
 //! evaluates Kane's equations in the independent speeds, projects states onto the constraints and
 //! linearizes exactly in the independent states. The Whipple bicycle of the benchmark, from its bodies
 //! and rolling constraints to the published matrices:
@@ -79,7 +79,7 @@
 //! ```
 //! # fn main() -> Result<(), symdyn::Error> {
 //! let bike = symdyn::models::bicycle();
-//! let rhs = symdyn::numeric::ConstrainedStateDerivative::new(&symdyn::dynamics::kane(&bike.model)?)?;
+//! let rhs = symdyn::numeric::StateDerivative::new(&symdyn::dynamics::kane(&bike.model)?)?;
 //! let p = rhs.layout().parameters_from(&bike.benchmark())?;
 //! let m = bike.benchmark_matrices(&rhs, &p)?;
 //! assert!((m.m[(0, 0)] - 80.81722).abs() < 1e-10);   // Meijaard et al. (2007), eq. 5.4

@@ -4,7 +4,7 @@ use symdyn::Error;
 use symdyn::dynamics::{Body, ModelBuilder, kane, kane_reduced};
 use symdyn::kinematics::{Frame, Point};
 use symdyn::models::{four_bar, rolling_disc};
-use symdyn::numeric::{ConstrainedStateDerivative, StateDerivative};
+use symdyn::numeric::StateDerivative;
 use symdyn::symbolic::Symbol;
 
 /// A particle in space, coordinates x, y, z (speeds the rates).
@@ -102,7 +102,7 @@ fn a_split_that_cannot_be_solved_is_named() {
 #[test]
 fn singular_configurations_and_impossible_loops_are_errors_at_evaluation() {
     let fb = four_bar();
-    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     // Coupler and rocker in line: their angles' rates are not determined by the crank's.
     let x = [1.0, 0.5, 0.5, 1.0, 0.0, 0.0];
@@ -120,7 +120,7 @@ fn singular_configurations_and_impossible_loops_are_errors_at_evaluation() {
 #[test]
 fn bad_states_and_lengths_are_refused() {
     let fb = four_bar();
-    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let mut dx = [0.0; 6];
     let mut ws = rhs.workspace();
@@ -136,21 +136,25 @@ fn bad_states_and_lengths_are_refused() {
     assert!(matches!(e, Error::LengthMismatch { .. }), "{e}");
     // A workspace of another function.
     let disc = rolling_disc();
-    let other = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let other = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let e = rhs.eval(&mut other.workspace(), 0.0, &[1.0; 6], &[], &p, &mut dx).unwrap_err();
     assert!(matches!(e, Error::ForeignWorkspace { .. }), "{e}");
 }
 
 #[test]
-fn unconstrained_evaluators_refuse_constrained_equations_and_take_reduced_ones() {
-    let e = StateDerivative::new(&kane(&four_bar().model).unwrap()).unwrap_err();
-    assert!(matches!(e, Error::ConstrainedEquations { .. }), "{e}");
+fn one_evaluator_takes_constrained_equations_and_reduced_ones_alike() {
+    let fb = StateDerivative::new(&kane(&four_bar().model).unwrap()).unwrap();
+    assert!(fb.is_constrained());
+    assert_eq!((fb.dependent_speeds().len(), fb.independent_speeds().len()), (2, 1));
+    // The symbolic linearization needs an unconstrained system; it says which type linearizes this one.
+    let e = symdyn::numeric::symbolic_linearization(&kane(&four_bar().model).unwrap()).unwrap_err();
+    assert!(matches!(e, Error::ConstrainedEquations { instead: "numeric::Linearizer" }), "{e}");
     // Kane's equations in the independent speeds (five coordinates, three speeds) are an ODE of their
-    // own: the unconstrained evaluator takes them and agrees with the constrained one.
+    // own: the state derivative of those (no constraints) agrees with that of the constrained ones.
     let disc = rolling_disc();
     let reduced = StateDerivative::new(&kane_reduced(&disc.model).unwrap()).unwrap();
     assert_eq!((reduced.layout().dof(), reduced.dof()), (5, 3));
-    let full = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let full = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let pr = reduced.layout().parameters_from(&disc.parameters()).unwrap();
     let pf = full.layout().parameters_from(&disc.parameters()).unwrap();
     let x = full.make_consistent(0.0, &[0.0, 0.0, 0.3, 0.4, 0.5, 0.6, -0.2, 1.1, 0.0, 0.0], &pf).unwrap();

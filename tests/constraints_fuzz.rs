@@ -5,7 +5,7 @@
 use proptest::prelude::*;
 use symdyn::dynamics::kane;
 use symdyn::models::{bicycle, four_bar};
-use symdyn::numeric::ConstrainedStateDerivative;
+use symdyn::numeric::StateDerivative;
 
 fn wild() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -26,7 +26,7 @@ proptest! {
     #[test]
     fn four_bar_never_panics(x in prop::collection::vec(wild(), 6), params in prop::collection::vec(wild(), 8), t in wild()) {
         let fb = four_bar();
-        let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+        let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
         let mut b = fb.parameters();
         for (s, v) in fb.lengths.iter().chain(&fb.masses).chain(std::iter::once(&fb.g)).zip(&params) {
             b.set(s, *v);
@@ -46,7 +46,7 @@ proptest! {
     #[test]
     fn bicycle_never_panics(x in prop::collection::vec(wild(), 16), r in prop::collection::vec(wild(), 2), scale in wild()) {
         let bike = bicycle();
-        let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+        let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
         let mut b = bike.benchmark();
         b.set(&bike.parameters[10], 85.0 * scale);
         if let Ok(p) = rhs.layout().parameters_from(&b) {

@@ -6,7 +6,7 @@
 use nalgebra::Matrix2;
 use symdyn::dynamics::{Gravity, kane, kane_reduced, lagrange};
 use symdyn::models::{BenchmarkMatrices, bicycle, four_bar, rolling_disc, rolling_disc_rolling};
-use symdyn::numeric::{ConstrainedStateDerivative, Parameters, StateDerivative};
+use symdyn::numeric::{Parameters, StateDerivative};
 use symdyn::symbolic::{Bindings, Evaluator, linear_decompose};
 
 fn published() -> BenchmarkMatrices {
@@ -21,7 +21,7 @@ fn published() -> BenchmarkMatrices {
 #[test]
 fn bicycle_matches_the_published_benchmark_matrices() {
     let bike = bicycle();
-    let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
     let got = bike.benchmark_matrices(&rhs, &p).unwrap();
     let want = published();
@@ -61,8 +61,8 @@ fn max_gap(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn bicycle_kane_and_lagrange_with_multipliers_agree_at_random_states() {
     let bike = bicycle();
-    let k = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
-    let l = ConstrainedStateDerivative::new(&lagrange(&bike.model, Gravity::Potential).unwrap()).unwrap();
+    let k = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let l = StateDerivative::new(&lagrange(&bike.model, Gravity::Potential).unwrap()).unwrap();
     let mut rng = Lcg(11);
     for _ in 0..1000 {
         // Parameters within 10 % of the benchmark's (the geometry stays a bicycle).
@@ -103,13 +103,13 @@ fn disc_state(rng: &mut Lcg) -> Vec<f64> {
 #[test]
 fn rolling_disc_formulations_and_methods_agree() {
     let disc = rolling_disc();
-    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let direct = rolling_disc_rolling();
     let drhs = StateDerivative::new(&kane(&direct.model).unwrap()).unwrap();
-    let reduced = ConstrainedStateDerivative::new(&kane_reduced(&disc.model).unwrap()).unwrap();
-    let lag = ConstrainedStateDerivative::new(&lagrange(&disc.model, Gravity::Potential).unwrap()).unwrap();
+    let reduced = StateDerivative::new(&kane_reduced(&disc.model).unwrap()).unwrap();
+    let lag = StateDerivative::new(&lagrange(&disc.model, Gravity::Potential).unwrap()).unwrap();
     let rates = symdyn::models::rolling_disc_in_rates();
-    let in_rates = ConstrainedStateDerivative::new(&kane(&rates.model).unwrap()).unwrap();
+    let in_rates = StateDerivative::new(&kane(&rates.model).unwrap()).unwrap();
     let mut rng = Lcg(3);
     for _ in 0..2000 {
         // Random mass, radius and gravity, bound by name for each formulation's layout.
@@ -154,12 +154,12 @@ fn rolling_disc_formulations_and_methods_agree() {
 #[test]
 fn rolling_disc_critical_spin_rate_is_the_closed_form() {
     let disc = symdyn::models::rolling_disc_in_rates();
-    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
     let omega = disc.critical_spin_rate(&rhs, &p, 0.1, 20.0).unwrap();
     // Speeds that turn with the disc are refused, not silently wrong.
     let spinning = rolling_disc();
-    let srhs = ConstrainedStateDerivative::new(&kane(&spinning.model).unwrap()).unwrap();
+    let srhs = StateDerivative::new(&kane(&spinning.model).unwrap()).unwrap();
     let sp = srhs.layout().parameters_from(&spinning.parameters()).unwrap();
     assert!(matches!(spinning.critical_spin_rate(&srhs, &sp, 0.1, 20.0), Err(symdyn::Error::InvalidOption { .. })));
     // Thin disc, I_axial = m r^2 / 2, I_diametral = m r^2 / 4: stable above sqrt(g / (3 r)).
@@ -221,7 +221,7 @@ fn contact_force_from_auxiliary_speeds_is_newtons_second_law() {
 /// and the inputs, the dependent states following the constraints (by the same projection a simulation
 /// uses).
 fn fd_jacobians(
-    rhs: &ConstrainedStateDerivative,
+    rhs: &StateDerivative,
     p: &Parameters,
     x0: &[f64],
     r0: &[f64],
@@ -260,7 +260,7 @@ fn fd_jacobians(
     (a, b)
 }
 
-fn check_linearization(rhs: &ConstrainedStateDerivative, p: &Parameters, x0: &[f64], r0: &[f64]) {
+fn check_linearization(rhs: &StateDerivative, p: &Parameters, x0: &[f64], r0: &[f64]) {
     let lin = rhs.linearize(0.0, x0, r0, p).unwrap();
     let (fa, fb) = fd_jacobians(rhs, p, &lin.x0, r0, &lin.states);
     let scale = lin.a.abs().max().max(1.0);
@@ -275,7 +275,7 @@ fn check_linearization(rhs: &ConstrainedStateDerivative, p: &Parameters, x0: &[f
 #[test]
 fn constrained_linearizations_match_finite_differences() {
     let disc = rolling_disc();
-    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
     check_linearization(&rhs, &p, &disc.upright(5.0), &[]);
     let mut rng = Lcg(9);
@@ -283,11 +283,11 @@ fn constrained_linearizations_match_finite_differences() {
         check_linearization(&rhs, &p, &disc_state(&mut rng), &[]);
     }
     let fb = four_bar();
-    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     check_linearization(&rhs, &p, &fb.initial_guess(), &[]);
     let bike = bicycle();
-    let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
     check_linearization(&rhs, &p, &bike.upright(4.0, &p).unwrap(), &[0.0, 0.0]);
     let mut x = bike.upright(3.0, &p).unwrap();
@@ -318,8 +318,8 @@ fn bindings_for_parameters_are_shared_between_formulations() {
     // The same Bindings serve Kane's and Lagrange's layouts of a constrained model.
     let fb = four_bar();
     let b: Bindings = fb.parameters();
-    let k = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
-    let l = ConstrainedStateDerivative::new(&lagrange(&fb.model, Gravity::Load).unwrap()).unwrap();
+    let k = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let l = StateDerivative::new(&lagrange(&fb.model, Gravity::Load).unwrap()).unwrap();
     assert!(k.layout().parameters_from(&b).is_ok() && l.layout().parameters_from(&b).is_ok());
 }
 
@@ -349,9 +349,9 @@ fn constrained_partial_velocities_are_those_of_rolling_given_directly() {
 #[test]
 fn lagrange_multipliers_are_the_contact_forces_kanes_auxiliary_speeds_give() {
     let a = rolling_disc();
-    let ka = ConstrainedStateDerivative::new(&kane(&a.model).unwrap()).unwrap();
+    let ka = StateDerivative::new(&kane(&a.model).unwrap()).unwrap();
     let pa = ka.layout().parameters_from(&a.parameters()).unwrap();
-    let lag = ConstrainedStateDerivative::new(&lagrange(&a.model, Gravity::Potential).unwrap()).unwrap();
+    let lag = StateDerivative::new(&lagrange(&a.model, Gravity::Potential).unwrap()).unwrap();
     let pl = lag.layout().parameters_from(&a.parameters()).unwrap();
     let b = rolling_disc_rolling();
     let eom = kane(&b.model).unwrap();
@@ -393,14 +393,14 @@ fn the_motion_does_not_depend_on_the_choice_of_dependent_speeds() {
     // u2 (spin) and u4 instead of the contact speeds u4, u5; Lagrange's dependent rates chosen alone.
     let std = rolling_disc();
     let alt = symdyn::models::rolling_disc_with_dependent_speeds(&[1, 3]).unwrap();
-    let a = ConstrainedStateDerivative::new(&kane(&std.model).unwrap()).unwrap();
-    let b = ConstrainedStateDerivative::new(&kane(&alt.model).unwrap()).unwrap();
-    let l = ConstrainedStateDerivative::new(&lagrange(&alt.model, Gravity::Load).unwrap()).unwrap();
+    let a = StateDerivative::new(&kane(&std.model).unwrap()).unwrap();
+    let b = StateDerivative::new(&kane(&alt.model).unwrap()).unwrap();
+    let l = StateDerivative::new(&lagrange(&alt.model, Gravity::Load).unwrap()).unwrap();
     let pa = a.layout().parameters_from(&std.parameters()).unwrap();
     let pb = b.layout().parameters_from(&alt.parameters()).unwrap();
     let pl = l.layout().parameters_from(&alt.parameters()).unwrap();
     let rates = symdyn::models::rolling_disc_in_rates();
-    let q = ConstrainedStateDerivative::new(&kane(&rates.model).unwrap()).unwrap();
+    let q = StateDerivative::new(&kane(&rates.model).unwrap()).unwrap();
     let pq = q.layout().parameters_from(&rates.parameters()).unwrap();
     let mut rng = Lcg(33);
     for _ in 0..500 {
@@ -427,7 +427,7 @@ fn rolling_disc_reproduces_sympys_published_state_derivatives() {
     // sympy's test_kane5.py (the same frames, contact coordinates, speeds in the disc's frame and
     // dependent contact speeds): x' = [q1'..q5', u1'..u5'] at two states, g = 9.81, r = 0.26, m = 3.43.
     let disc = rolling_disc();
-    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let p = rhs.layout().bind().set("g", 9.81).set("r", 0.26).set("m", 3.43).finish().unwrap();
     let cases: [([f64; 5], [f64; 3], [f64; 10]); 2] = [
         (

@@ -5,12 +5,12 @@
 use proptest::prelude::*;
 use symdyn::dynamics::{Gravity, kane, lagrange};
 use symdyn::models::{four_bar, rolling_disc};
-use symdyn::numeric::ConstrainedStateDerivative;
+use symdyn::numeric::StateDerivative;
 
-fn four_bar_pair() -> (ConstrainedStateDerivative, ConstrainedStateDerivative, symdyn::models::FourBar) {
+fn four_bar_pair() -> (StateDerivative, StateDerivative, symdyn::models::FourBar) {
     let fb = four_bar();
-    let k = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
-    let l = ConstrainedStateDerivative::new(&lagrange(&fb.model, Gravity::Potential).unwrap()).unwrap();
+    let k = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let l = StateDerivative::new(&lagrange(&fb.model, Gravity::Potential).unwrap()).unwrap();
     (k, l, fb)
 }
 
@@ -53,7 +53,7 @@ proptest! {
         lean in -1.2f64..1.2, yaw in -3.0f64..3.0, u in prop::array::uniform3(-8.0f64..8.0), m in 0.5f64..5.0, r in 0.1f64..1.0,
     ) {
         let disc = rolling_disc();
-        let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+        let rhs = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
         let mut b = disc.parameters();
         b.set(&disc.m, m).set(&disc.r, r);
         let p = rhs.layout().parameters_from(&b).unwrap();

@@ -4,17 +4,17 @@
 use symdyn::dynamics::kane;
 use symdyn::integrate::{DormandPrince, ExplicitRk, Output};
 use symdyn::models::{bicycle, four_bar, rolling_disc};
-use symdyn::numeric::{ConstrainedStateDerivative, ConstrainedSystem, DriftControl, Energy};
+use symdyn::numeric::{DriftControl, Energy, MechanicalSystem, StateDerivative};
 
 #[test]
 fn four_bar_projection_holds_the_loop_over_a_long_run_and_energy_is_conserved() {
     let fb = four_bar();
-    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
     let energy = Energy::new(&fb.model, rhs.layout()).unwrap();
     let e0 = energy.at(0.0, &x0, &[], &p).unwrap();
-    let mut sys = ConstrainedSystem::new(&rhs, &p);
+    let mut sys = MechanicalSystem::new(&rhs, &p);
     let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 100_000, &Output::every(100), &mut []).unwrap();
     let res = sys.residuals_along(&traj).unwrap();
     let worst = res.iter().map(|r| r.max()).fold(0.0, f64::max);
@@ -24,7 +24,7 @@ fn four_bar_projection_holds_the_loop_over_a_long_run_and_energy_is_conserved() 
     let drift = e.iter().map(|v| (v - e0).abs()).fold(0.0, f64::max);
     assert!(drift < 1e-6 * e0.abs().max(1.0), "energy drift {drift:e}");
     // Without projection the same run leaves the loop.
-    let mut free = ConstrainedSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
+    let mut free = MechanicalSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
     let traj = ExplicitRk::rk4().integrate(&mut free, 0.0, &x0, 1e-3, 100_000, &Output::every(100), &mut []).unwrap();
     let drifted = free.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
     assert!(drifted > 100.0 * worst, "without projection {drifted:e}, with {worst:e}");
@@ -33,10 +33,10 @@ fn four_bar_projection_holds_the_loop_over_a_long_run_and_energy_is_conserved() 
 #[test]
 fn adaptive_integration_projects_too() {
     let fb = four_bar();
-    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
-    let mut sys = ConstrainedSystem::new(&rhs, &p);
+    let mut sys = MechanicalSystem::new(&rhs, &p);
     let dp = DormandPrince::new(1e-6, 1e-6);
     let traj = dp.integrate(&mut sys, 0.0, &x0, 20.0, &Output::every(1), &mut []).unwrap();
     let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
@@ -46,12 +46,12 @@ fn adaptive_integration_projects_too() {
 #[test]
 fn rolling_disc_conserves_energy_and_rolls() {
     let disc = rolling_disc();
-    let rhs = ConstrainedStateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&disc.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&disc.parameters()).unwrap();
     let x0 = rhs.make_consistent(0.0, &[0.0, 0.2, 0.0, 0.0, 0.0, 0.5, 6.0, 1.0, 0.0, 0.0], &p).unwrap();
     let energy = Energy::new(&disc.model, rhs.layout()).unwrap();
     let e0 = energy.at(0.0, &x0, &[], &p).unwrap();
-    let mut sys = ConstrainedSystem::new(&rhs, &p);
+    let mut sys = MechanicalSystem::new(&rhs, &p);
     let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).unwrap();
     let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.velocity).fold(0.0, f64::max);
     assert!(worst < 1e-12, "{worst:e}");
@@ -63,13 +63,13 @@ fn rolling_disc_conserves_energy_and_rolls() {
 #[test]
 fn bicycle_runs_upright_above_the_weave_speed_and_holds_its_contact() {
     let bike = bicycle();
-    let rhs = ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
     // 5 m/s lies in the self-stable range: a lean disturbance dies out.
     let mut x = bike.upright(5.0, &p).unwrap();
     x[8 + 3] = 0.5;
     let x0 = rhs.make_consistent(0.0, &x, &p).unwrap();
-    let mut sys = ConstrainedSystem::new(&rhs, &p);
+    let mut sys = MechanicalSystem::new(&rhs, &p);
     let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).unwrap();
     let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
     assert!(worst <= 1e-11, "{worst:e}");
@@ -103,11 +103,11 @@ fn bead_on_a_rotating_rod_follows_the_closed_form() {
         .dependent_speeds(&[y.dt_n(1)])
         .build()
         .unwrap();
-    let rhs = ConstrainedStateDerivative::new(&kane(&model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&model).unwrap()).unwrap();
     let p = rhs.layout().bind().set("m", 2.0).set("w", 0.5).finish().unwrap();
     let x0 = rhs.make_consistent(0.0, &[1.0, 0.0, 0.0, 0.0], &p).unwrap();
     assert!((x0[3] - 0.5).abs() < 1e-15, "y' = w r at t = 0: {}", x0[3]);
-    let mut sys = ConstrainedSystem::new(&rhs, &p);
+    let mut sys = MechanicalSystem::new(&rhs, &p);
     let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 2000, &Output::every(100), &mut []).unwrap();
     for k in 0..traj.len() {
         let (tk, s) = (traj.times()[k], traj.state(k).unwrap());

@@ -13,9 +13,7 @@ use std::time::Duration;
 use symdyn::Error;
 use symdyn::dynamics::kane;
 use symdyn::integrate::{DormandPrince, Event, ExplicitRk, FnSystem, Output, Tolerance, Trajectory};
-use symdyn::numeric::{
-    ConstrainedStateDerivative, DriftControl, Linearizer, Parameters, StateDerivative, Tape, eigenvalues, lqr,
-};
+use symdyn::numeric::{DriftControl, Linearizer, Parameters, StateDerivative, Tape, eigenvalues, lqr};
 use symdyn::symbolic::{Bindings, Expr, Symbol};
 
 /// The models every sequence shares, compiled once.
@@ -24,7 +22,7 @@ struct Models {
     cart_twin: StateDerivative,
     cart_params: Bindings,
     cart_syms: Vec<Symbol>,
-    four_bar: ConstrainedStateDerivative,
+    four_bar: StateDerivative,
     four_bar_params: Parameters,
     four_bar_x0: Vec<f64>,
 }
@@ -35,7 +33,7 @@ fn models() -> &'static Models {
         let cp = symdyn::models::cart_pole();
         let eom = kane(&cp.model).unwrap();
         let fb = symdyn::models::four_bar();
-        let four_bar = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+        let four_bar = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
         let four_bar_params = four_bar.layout().parameters_from(&fb.parameters()).unwrap();
         let four_bar_x0 = four_bar.make_consistent(0.0, &fb.initial_guess(), &four_bar_params).unwrap();
         Models {
@@ -284,7 +282,7 @@ fn run(ops: &[Op]) -> Result<(), TestCaseError> {
                 let tol = at(v, 0);
                 let drift = if small == 0 { DriftControl::None } else { DriftControl::Projection { tol } };
                 let mut sys =
-                    symdyn::numeric::ConstrainedSystem::new(&m.four_bar, &m.four_bar_params).with_drift_control(drift);
+                    symdyn::numeric::MechanicalSystem::new(&m.four_bar, &m.four_bar_params).with_drift_control(drift);
                 let r =
                     ExplicitRk::rk4().integrate(&mut sys, 0.0, &m.four_bar_x0, 1e-3, 20, &Output::every(5), &mut []);
                 if small != 0 && (tol.is_nan() || tol < 0.0) {

@@ -286,10 +286,8 @@ fn a_workspace_of_the_same_size_from_another_function_is_refused() {
     assert!(matches!(rhs.eval(&mut w, 0.0, &[0.0; 4], &[0.0], &p, &mut [0.0; 4]), Err(Error::ForeignWorkspace { .. })));
     let fb = symdyn::models::four_bar();
     let eom = kane(&fb.model).unwrap();
-    let (c1, c2) = (
-        symdyn::numeric::ConstrainedStateDerivative::new(&eom).unwrap(),
-        symdyn::numeric::ConstrainedStateDerivative::new(&eom).unwrap(),
-    );
+    let (c1, c2) =
+        (symdyn::numeric::StateDerivative::new(&eom).unwrap(), symdyn::numeric::StateDerivative::new(&eom).unwrap());
     let pf = c1.layout().parameters_from(&fb.parameters()).unwrap();
     let mut x0 = fb.initial_guess();
     let mut w2 = c2.workspace();

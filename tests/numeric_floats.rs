@@ -4,7 +4,7 @@
 
 use symdyn::dynamics::{Eom, kane};
 use symdyn::models;
-use symdyn::numeric::{ConstrainedStateDerivative, StateDerivative, Tape};
+use symdyn::numeric::{StateDerivative, Tape};
 use symdyn::symbolic::{Bindings, Expr, Symbol};
 
 fn eval_tape(t: &Tape, input: &[f64]) -> Vec<f64> {
@@ -87,8 +87,8 @@ fn cases() -> Vec<(&'static str, Eom, Bindings)> {
     out
 }
 
-fn compile(eom: &Eom) -> ConstrainedStateDerivative {
-    ConstrainedStateDerivative::new(eom).unwrap()
+fn compile(eom: &Eom) -> StateDerivative {
+    StateDerivative::new(eom).unwrap()
 }
 
 #[test]

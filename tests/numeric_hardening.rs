@@ -4,11 +4,11 @@
 use symdyn::Error;
 use symdyn::dynamics::{Body, ModelBuilder, kane};
 use symdyn::kinematics::{Frame, Point};
-use symdyn::numeric::{ConstrainedStateDerivative, EmitOptions, Linearizer, StateDerivative, Tape, emit_rust};
+use symdyn::numeric::{EmitOptions, Linearizer, StateDerivative, Tape, emit_rust};
 use symdyn::symbolic::{Expr, Symbol};
 
 /// A particle on a surface `y = x^k` in the plane (a configuration constraint with a power).
-fn on_power_curve(k: i64) -> ConstrainedStateDerivative {
+fn on_power_curve(k: i64) -> StateDerivative {
     let (x, y) = (Symbol::coordinate("x"), Symbol::coordinate("y"));
     let n = Frame::newtonian("N");
     let p = Point::fixed_in("O", &n).locate("P", &(n.x() * x.expr()) + &(n.y() * y.expr()));
@@ -20,7 +20,7 @@ fn on_power_curve(k: i64) -> ConstrainedStateDerivative {
         .dependent_speeds(&[y.dt_n(1)])
         .build()
         .unwrap();
-    ConstrainedStateDerivative::new(&kane(&model).unwrap()).unwrap()
+    StateDerivative::new(&kane(&model).unwrap()).unwrap()
 }
 
 #[test]
@@ -173,7 +173,7 @@ fn emitted_rust_compiles_with_constant_operands_and_refuses_bad_names() {
 #[test]
 fn projection_with_a_nan_or_negative_tolerance_is_refused() {
     let fb = symdyn::models::four_bar();
-    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let mut ws = rhs.workspace();
     for tol in [f64::NAN, -1.0, -0.0 - 1e-300] {
@@ -184,7 +184,7 @@ fn projection_with_a_nan_or_negative_tolerance_is_refused() {
     }
     // And through a simulation's drift control.
     let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
-    let mut sys = symdyn::numeric::ConstrainedSystem::new(&rhs, &p)
+    let mut sys = symdyn::numeric::MechanicalSystem::new(&rhs, &p)
         .with_drift_control(symdyn::numeric::DriftControl::Projection { tol: f64::NAN });
     let r = symdyn::integrate::ExplicitRk::rk4().integrate(
         &mut sys,
@@ -201,7 +201,7 @@ fn projection_with_a_nan_or_negative_tolerance_is_refused() {
 #[test]
 fn constrained_evaluation_at_a_violating_state_has_a_checked_form() {
     let fb = symdyn::models::four_bar();
-    let rhs = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let mut ws = rhs.workspace();
     let mut dx = vec![0.0; rhs.layout().n_states()];

@@ -5,7 +5,7 @@
 use symdyn::Error;
 use symdyn::dynamics::{Gravity, kane, lagrange};
 use symdyn::models;
-use symdyn::numeric::{JitFunction, JitStateDerivative, StateDerivative, Tape};
+use symdyn::numeric::{JitFunction, StateDerivative, Tape};
 use symdyn::symbolic::Symbol;
 
 fn lcg(seed: &mut u64) -> f64 {
@@ -45,7 +45,8 @@ fn jit_agrees_with_the_tape_on_every_model() {
 fn jit_state_derivative_matches_the_interpreter_and_checks_its_input() {
     let cp = models::cart_pole();
     let rhs = StateDerivative::new(&kane(&cp.model).unwrap()).unwrap();
-    let mut jit = JitStateDerivative::compile(&rhs).unwrap();
+    let jit = rhs.clone().with_jit().unwrap();
+    let mut wj = jit.workspace();
     let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
     let mut ws = rhs.workspace();
     let mut seed = 11u64;
@@ -53,18 +54,18 @@ fn jit_state_derivative_matches_the_interpreter_and_checks_its_input() {
         let x: Vec<f64> = (0..4).map(|_| 4.0 * lcg(&mut seed) - 2.0).collect();
         let f = 10.0 * lcg(&mut seed) - 5.0;
         let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
-        jit.eval(0.0, &x, &[f], &p, &mut a).unwrap();
+        jit.eval(&mut wj, 0.0, &x, &[f], &p, &mut a).unwrap();
         rhs.eval(&mut ws, 0.0, &x, &[f], &p, &mut b).unwrap();
         for k in 0..4 {
             assert!((a[k] - b[k]).abs() <= 1e-12 * (1.0 + b[k].abs()), "{k}: {} vs {}", a[k], b[k]);
         }
     }
     assert_eq!(
-        jit.eval(0.0, &[0.0; 3], &[0.0], &p, &mut [0.0; 4]).unwrap_err(),
+        jit.eval(&mut wj, 0.0, &[0.0; 3], &[0.0], &p, &mut [0.0; 4]).unwrap_err(),
         Error::LengthMismatch { what: "state", expected: 4, got: 3 }
     );
     assert!(matches!(
-        jit.eval(0.0, &[0.0, f64::NAN, 0.0, 0.0], &[0.0], &p, &mut [0.0; 4]),
+        jit.eval(&mut wj, 0.0, &[0.0, f64::NAN, 0.0, 0.0], &[0.0], &p, &mut [0.0; 4]),
         Err(Error::NonFiniteState { .. })
     ));
     let x = Symbol::coordinate("x");
@@ -101,7 +102,7 @@ fn jit_functions_of_every_kind() {
 #[test]
 fn constrained_bicycle_in_machine_code_matches_the_interpreter() {
     let bike = symdyn::models::bicycle();
-    let interp = symdyn::numeric::ConstrainedStateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let interp = symdyn::numeric::StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let jit = interp.clone().with_jit().unwrap();
     let p = interp.layout().parameters_from(&bike.benchmark()).unwrap();
     let (mut wi, mut wj) = (interp.workspace(), jit.workspace());
@@ -186,7 +187,8 @@ fn jit_of_a_free_body_with_seven_coordinates_and_six_speeds() {
     sys.join(Joint::free("f", sys.ground(), body).child_point(xyz(0, 0, c("h")))).unwrap();
     sys.gravity(-(sys.newtonian().z() * &c("g")));
     let rhs = StateDerivative::new(&kane(&sys.build().unwrap()).unwrap()).unwrap();
-    let mut jit = JitStateDerivative::compile(&rhs).unwrap();
+    let jit = rhs.clone().with_jit().unwrap();
+    let mut wj = jit.workspace();
     let p = rhs
         .layout()
         .bind()
@@ -205,7 +207,7 @@ fn jit_of_a_free_body_with_seven_coordinates_and_six_speeds() {
         let norm = x[3..7].iter().map(|v| v * v).sum::<f64>().sqrt();
         x[3..7].iter_mut().for_each(|v| *v /= norm);
         let (mut a, mut b) = ([0.0; 13], [0.0; 13]);
-        jit.eval(0.0, &x, &[], &p, &mut a).unwrap();
+        jit.eval(&mut wj, 0.0, &x, &[], &p, &mut a).unwrap();
         rhs.eval(&mut ws, 0.0, &x, &[], &p, &mut b).unwrap();
         for k in 0..13 {
             assert!((a[k] - b[k]).abs() <= 1e-12 * (1.0 + b[k].abs()), "{k}: {} vs {}", a[k], b[k]);

@@ -79,7 +79,7 @@ fn no_allocation_per_call() {
 #[test]
 fn constrained_evaluation_and_projection_allocate_nothing() {
     let fb = models::four_bar();
-    let rhs = symdyn::numeric::ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let rhs = symdyn::numeric::StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let mut x = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
     let mut ws = rhs.workspace();

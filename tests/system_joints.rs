@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 use symdyn::dynamics::{Body, Eom, Gravity, Model, ModelBuilder, kane, lagrange};
 use symdyn::kinematics::{Dyadic, Frame, Mat3, Point, Vector};
-use symdyn::numeric::{ConstrainedStateDerivative, StateDerivative};
+use symdyn::numeric::StateDerivative;
 use symdyn::symbolic::{Expr, Symbol};
 use symdyn::system::{Inertia, Joint, JointFrame, JointSpeeds, System, xyz};
 
@@ -408,9 +408,9 @@ fn four_bar_from_pins_with_a_loop_closing_joint_moves_like_the_model() {
     assert_eq!(c.configuration().len(), 2);
     let names: Vec<String> = model.coordinate_symbols().iter().map(|s| s.name().to_string()).collect();
     assert_eq!(names, ["q1", "q_q2", "q_q3"]);
-    let joints = ConstrainedStateDerivative::new(&eom).unwrap();
+    let joints = StateDerivative::new(&eom).unwrap();
     let fb = symdyn::models::four_bar();
-    let reference = ConstrainedStateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let reference = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let pr = reference.layout().parameters_from(&fb.parameters()).unwrap();
     let mut b = joints.layout().bind();
     for (name, v) in
@@ -433,9 +433,9 @@ fn four_bar_from_pins_with_a_loop_closing_joint_moves_like_the_model() {
     }
     // And along a second of motion, RK4 at 1 ms with projection, the crank angles agree.
     use symdyn::integrate::{ExplicitRk, Output};
-    use symdyn::numeric::ConstrainedSystem;
-    let mut sr = ConstrainedSystem::new(&reference, &pr);
-    let mut sj = ConstrainedSystem::new(&joints, &pj);
+    use symdyn::numeric::MechanicalSystem;
+    let mut sr = MechanicalSystem::new(&reference, &pr);
+    let mut sj = MechanicalSystem::new(&joints, &pj);
     let tr = ExplicitRk::rk4()
         .integrate(&mut sr, 0.0, &x0, 1e-3, 1000, &Output::every(100), &mut [])
         .map_err(|f| f.error)
@@ -450,7 +450,7 @@ fn four_bar_from_pins_with_a_loop_closing_joint_moves_like_the_model() {
         assert!((a[2] - b[2]).abs() < 1e-8, "rocker angle at sample {k}");
     }
     // Lagrange's equations of the joint-built four-bar agree with its Kane equations.
-    let l = ConstrainedStateDerivative::new(&lagrange(&model, Gravity::Potential).unwrap()).unwrap();
+    let l = StateDerivative::new(&lagrange(&model, Gravity::Potential).unwrap()).unwrap();
     let mut dl = vec![0.0; 6];
     l.eval(
         &mut l.workspace(),
@@ -495,7 +495,7 @@ fn free_joint_matches_the_free_body_and_euler_equations() {
     assert!(matches!(lagrange(&model, Gravity::Potential), Err(symdyn::Error::LagrangeNeedsRates { .. })));
     let eom = kane(&model).unwrap();
     assert_eq!(eom.unit_quaternions(), &[[3, 4, 5, 6]]);
-    let ours = ConstrainedStateDerivative::new(&eom).unwrap();
+    let ours = StateDerivative::new(&eom).unwrap();
     let fb = symdyn::models::free_body();
     let reference = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let mut rng = Rng(0x5eed);
@@ -602,13 +602,13 @@ fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
     let body = sys.rigid_body("B", &m, Inertia::principal(&i[0], &i[1], &i[2])).unwrap();
     sys.join(Joint::free("f", sys.ground(), body)).unwrap();
     let eom = kane(&sys.build().unwrap()).unwrap();
-    let rhs = ConstrainedStateDerivative::new(&eom).unwrap();
+    let rhs = StateDerivative::new(&eom).unwrap();
     let p = rhs.layout().bind().set("A", 1.0).set("B", 2.0).set("C", 3.0).set("m", 1.0).finish().unwrap();
     // Spinning near the intermediate axis: the tumbling motion turns the quaternion everywhere.
     let x0 = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.01, 2.0, 0.01, 0.1, 0.0, 0.0];
     use symdyn::integrate::{ExplicitRk, Output};
-    use symdyn::numeric::{ConstrainedSystem, DriftControl};
-    let mut s = ConstrainedSystem::new(&rhs, &p);
+    use symdyn::numeric::{DriftControl, MechanicalSystem};
+    let mut s = MechanicalSystem::new(&rhs, &p);
     let traj = ExplicitRk::rk4()
         .integrate(&mut s, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut [])
         .map_err(|f| f.error)
@@ -620,7 +620,7 @@ fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
     let energy = |x: &[f64]| 0.5 * (x[7] * x[7] + 2.0 * x[8] * x[8] + 3.0 * x[9] * x[9]);
     assert!((energy(last) - energy(&x0)).abs() < 1e-8 * energy(&x0));
     // Without projection the norm drifts only by the integrator's error.
-    let mut free = ConstrainedSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
+    let mut free = MechanicalSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
     let drift = ExplicitRk::rk4()
         .integrate(&mut free, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut [])
         .map_err(|f| f.error)
@@ -666,7 +666,7 @@ fn double_pendulum_from_pins_matches_the_hand_built_model() {
 }
 
 /// The unconstrained evaluator takes seven coordinates and six speeds: a free body's state derivative
-/// from `StateDerivative` equals `ConstrainedStateDerivative`'s, `MechanicalSystem` keeps its
+/// from `StateDerivative` equals `StateDerivative`'s, `MechanicalSystem` keeps its
 /// quaternion at unit norm, and `Linearizer` gives the 13-state linearization.
 #[test]
 fn free_joint_through_the_unconstrained_evaluator_system_and_linearizer() {
@@ -678,7 +678,7 @@ fn free_joint_through_the_unconstrained_evaluator_system_and_linearizer() {
     sys.gravity(-(sys.newtonian().z() * &c("g")));
     let eom = kane(&sys.build().unwrap()).unwrap();
     let plain = StateDerivative::new(&eom).unwrap();
-    let constrained = ConstrainedStateDerivative::new(&eom).unwrap();
+    let constrained = StateDerivative::new(&eom).unwrap();
     assert_eq!((plain.layout().dof(), plain.dof(), plain.layout().n_states()), (7, 6, 13));
     let bind = |l: &symdyn::numeric::Layout| {
         l.bind().set("m", 1.2).set("A", 0.3).set("Bb", 0.5).set("C", 0.7).set("h", 0.2).set("g", 9.81).finish().unwrap()

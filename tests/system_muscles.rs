@@ -4,7 +4,7 @@
 //! a state of the simulation.
 
 use symdyn::dynamics::kane;
-use symdyn::numeric::{ConstrainedStateDerivative, ConstrainedSystem};
+use symdyn::numeric::{MechanicalSystem, StateDerivative};
 use symdyn::symbolic::{Bindings, Expr, Symbol};
 use symdyn::system::{
     FirstOrderActivation, Inertia, Joint, Musculotendon, Pathway, System, fiber_force_length_active,
@@ -117,12 +117,12 @@ fn an_excitation_step_activates_the_muscle_and_flexes_the_elbow() {
     let (sys, act, _, _) = elbow();
     let model = sys.build().unwrap();
     // The activation is a state beside the elbow's angle and speed.
-    let rhs = ConstrainedStateDerivative::new(&kane(&model).unwrap()).unwrap();
+    let rhs = StateDerivative::new(&kane(&model).unwrap()).unwrap();
     assert_eq!(rhs.layout().state_names(), ["q_elbow", "a_biceps", "u_elbow"]);
     assert_eq!(rhs.layout().input_names(), ["e_biceps"]);
     let p =
         rhs.layout().bind().set("m", 1.5).set("l", 0.3).set("g", 9.81).set("h", 0.3).set("d", 0.05).finish().unwrap();
-    let mut s = ConstrainedSystem::new(&rhs, &p).with_inputs(|_t, _x, r| r[0] = 1.0);
+    let mut s = MechanicalSystem::new(&rhs, &p).with_inputs(|_t, _x, r| r[0] = 1.0);
     use symdyn::integrate::{ExplicitRk, Output};
     let traj = ExplicitRk::rk4()
         .integrate(&mut s, 0.0, &[0.0, 0.01, 0.0], 1e-4, 5000, &Output::every(100), &mut [])

@@ -16,7 +16,7 @@ use nalgebra::DMatrix;
 /// The formulations produce equations in all speeds, `M s' = f`, that hold with constraint forces
 /// `Aᵀ λ` added; Kane's equations in the independent speeds are their projection `Nᵀ (M s' - f) = 0` on
 /// the motions the constraints allow (`N = [I; C]`, `C = -A_d⁻¹ A_i`: the constrained partial
-/// velocities are `v_i + sum_d v_d C_di`). [`crate::numeric::ConstrainedStateDerivative`] evaluates them.
+/// velocities are `v_i + sum_d v_d C_di`). [`crate::numeric::StateDerivative`] evaluates them.
 #[derive(Clone, Debug)]
 pub struct Constraints {
     configuration: Vec<Expr>,

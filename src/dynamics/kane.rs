@@ -20,7 +20,7 @@ use nalgebra::{DMatrix, DVector};
 /// Kinematics errors for frames met that are not connected.
 ///
 /// For a constrained model the equations are in all the speeds and [`Eom::constraints`] holds the
-/// constraints; [`crate::numeric::ConstrainedStateDerivative`] eliminates the dependent speeds, or
+/// constraints; [`crate::numeric::StateDerivative`] eliminates the dependent speeds, or
 /// [`crate::dynamics::kane_reduced`] does it symbolically. With auxiliary speeds,
 /// [`Eom::auxiliary_equations`] holds their equations, the auxiliary speeds set to zero everywhere.
 ///

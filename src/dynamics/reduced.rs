@@ -3,7 +3,7 @@
 //! and `Nᵀ M N u_i' = Nᵀ (f - M w)` with `u_d' = C u_i' + w` from the acceleration constraints.
 //!
 //! The inverse of the dependent block is taken exactly, which suits small systems (a rolling disc);
-//! for large ones (a bicycle) [`crate::numeric::ConstrainedStateDerivative`] does the same elimination
+//! for large ones (a bicycle) [`crate::numeric::StateDerivative`] does the same elimination
 //! numerically at each evaluation, which is what sympy's users wait minutes for when it is symbolic.
 
 use super::eom::{Eom, Method};
@@ -82,7 +82,7 @@ fn substitution(dependent: &[Expr], independent: &[Expr], c: &DMatrix<Expr>, d: 
 /// Kane's equations of a constrained `model` in its independent speeds: an [`Eom`] with every
 /// coordinate, the independent speeds, and no constraints left (the dependent speeds are eliminated
 /// exactly, so a model with only velocity constraints becomes an ordinary system, with more coordinates
-/// than speeds, for [`crate::numeric::ConstrainedStateDerivative`]; with configuration constraints the dependent coordinates are
+/// than speeds, for [`crate::numeric::StateDerivative`]; with configuration constraints the dependent coordinates are
 /// carried by their kinematic equations, without projection). An unconstrained model gives
 /// [`kane`]'s equations.
 ///

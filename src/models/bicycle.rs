@@ -17,7 +17,7 @@ use super::bisect;
 use crate::Error;
 use crate::dynamics::{Body, Load, Model, ModelBuilder};
 use crate::kinematics::{Dyadic, Frame, Point, Vector};
-use crate::numeric::{ConstrainedStateDerivative, Parameters, eigenvalues};
+use crate::numeric::{Parameters, StateDerivative, eigenvalues};
 use crate::symbolic::{Bindings, Expr, Symbol};
 use nalgebra::{Complex, DMatrix, Matrix2};
 
@@ -205,12 +205,8 @@ impl Bicycle {
     /// `K0 = K(v = 0) / g`, `K2 = K(1) - g K0`, `C1 = C(1)`.
     ///
     /// # Errors
-    /// As for [`ConstrainedStateDerivative::linearize`]; parameters without `g` or `r_R`.
-    pub fn benchmark_matrices(
-        &self,
-        rhs: &ConstrainedStateDerivative,
-        p: &Parameters,
-    ) -> Result<BenchmarkMatrices, Error> {
+    /// As for [`crate::numeric::Linearizer::linearize`]; parameters without `g` or `r_R`.
+    pub fn benchmark_matrices(&self, rhs: &StateDerivative, p: &Parameters) -> Result<BenchmarkMatrices, Error> {
         let g = p.get("g")?;
         let names = rhs.layout().state_names();
         let dof = rhs.layout().dof();

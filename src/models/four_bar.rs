@@ -102,7 +102,7 @@ impl FourBar {
 
     /// A rough initial state `[q1, q2, q3, q1', q2', q3']`: crank at 1 rad turning at 2 rad/s, the
     /// others guessed near the open assembly, for
-    /// [`crate::numeric::ConstrainedStateDerivative::make_consistent`] to correct.
+    /// [`crate::numeric::StateDerivative::make_consistent`] to correct.
     pub fn initial_guess(&self) -> Vec<f64> {
         vec![1.0, 0.4, 1.2, 2.0, 0.0, 0.0]
     }

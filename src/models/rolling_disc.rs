@@ -18,7 +18,7 @@ use super::bisect;
 use crate::Error;
 use crate::dynamics::{Body, Load, Model, ModelBuilder};
 use crate::kinematics::{Dyadic, Frame, Point, Vector};
-use crate::numeric::{ConstrainedStateDerivative, Parameters, eigenvalues};
+use crate::numeric::{Parameters, StateDerivative, eigenvalues};
 use crate::symbolic::{Bindings, Expr, Symbol, SymbolKind};
 
 /// A rolling disc with its symbols, frames and model.
@@ -221,15 +221,9 @@ impl RollingDisc {
     ///
     /// # Errors
     /// [`Error::InvalidOption`] for a model whose speeds are not the rates; as for
-    /// [`ConstrainedStateDerivative::linearize`] and [`crate::numeric::eigenvalues`];
+    /// [`crate::numeric::Linearizer::linearize`] and [`crate::numeric::eigenvalues`];
     /// [`Error::NoConvergence`] when `[lo, hi]` holds no crossing.
-    pub fn critical_spin_rate(
-        &self,
-        rhs: &ConstrainedStateDerivative,
-        p: &Parameters,
-        lo: f64,
-        hi: f64,
-    ) -> Result<f64, Error> {
+    pub fn critical_spin_rate(&self, rhs: &StateDerivative, p: &Parameters, lo: f64, hi: f64) -> Result<f64, Error> {
         if !self.model.speeds_are_rates() {
             return Err(Error::InvalidOption {
                 what: "a critical spin rate from speeds that turn with the disc: use rolling_disc_in_rates".into(),

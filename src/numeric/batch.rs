@@ -110,10 +110,12 @@ impl Scalar for Lanes {
 pub struct BatchWorkspace {
     fused: Tape,
     slots: Workspace<Lanes>,
-    /// One state's pivots of `M`, for the checks.
+    /// One state's pivots, for the checks.
     pivots: Vec<f64>,
     /// The tape of the state derivative that made it.
     owner: u64,
+    /// For the states whose pivots the fused tape cannot use: the interpreter's storage.
+    single: super::rhs::RhsWorkspace,
 }
 
 impl StateDerivative {
@@ -121,14 +123,17 @@ impl StateDerivative {
     pub fn batch_workspace(&self) -> BatchWorkspace {
         let fused = self.fused_tape();
         let slots = fused.workspace::<Lanes>();
-        BatchWorkspace { fused, slots, pivots: vec![0.0; self.dof()], owner: self.tape().id }
+        let (nm, na) = self.n_pivots();
+        BatchWorkspace { fused, slots, pivots: vec![0.0; nm + na], owner: self.tape().id, single: self.workspace() }
     }
 
     /// `x'` of `m` states at once: `t` holds `m` times, `x` the `m` states one after the other
     /// (`m * n_states` values), `r` their inputs likewise (`m * n_inputs`), `dx` receives the `m`
     /// derivatives in the same order. The parameters are shared. Each state is checked as by
     /// [`StateDerivative::eval`], and an error names the state it comes from (its index in the batch
-    /// and its values). No allocation.
+    /// and its values). No allocation. Any model, constrained or not: a state whose pivots the fused
+    /// tape cannot use (an indefinite mass matrix, constraints that need pivoting there) is answered
+    /// by the interpreter, as [`StateDerivative::eval`] would.
     ///
     /// ```
     /// use symdyn::dynamics::kane;
@@ -187,7 +192,7 @@ impl StateDerivative {
             }
         }
         let ni = l.n_compiled_inputs();
-        let BatchWorkspace { fused, slots: work, pivots, .. } = ws;
+        let BatchWorkspace { fused, slots: work, pivots, single, .. } = ws;
         let outs = fused.output_slots();
         for start in (0..m).step_by(LANES) {
             let lanes = (m - start).min(LANES);
@@ -216,7 +221,17 @@ impl StateDerivative {
                 for (i, d) in pivots.iter_mut().enumerate() {
                     *d = slots[outs[nx + i] as usize].0[j];
                 }
-                self.check_pivots(pivots, xs).map_err(|e| at(k, e))?;
+                match self.check_pivots(pivots, xs) {
+                    Ok(_) => {}
+                    // An indefinite `M`, or constraints whose elimination needs pivoting: the
+                    // interpreter answers for this state (LU with pivoting), or names the error.
+                    Err(Error::SingularMassMatrix { .. } | Error::ConstraintSingular { .. }) => {
+                        let (rs, out) = (&r[k * nr..(k + 1) * nr], &mut dx[k * nx..(k + 1) * nx]);
+                        self.eval(single, t[k], xs, rs, p, out).map_err(|e| at(k, e))?;
+                        continue;
+                    }
+                    Err(e) => return Err(at(k, e)),
+                }
                 for i in 0..nx {
                     let v = slots[outs[i] as usize].0[j];
                     if !v.is_finite() {

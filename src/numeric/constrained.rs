@@ -1,46 +1,28 @@
-//! The compiled state derivative of a constrained [`Eom`]: Kane's equations in the independent speeds,
-//! the dependent speeds' derivatives from the acceleration constraints, and the projection that keeps a
-//! state on its constraint manifold.
+//! A constrained system's part of a [`StateDerivative`]: the elimination of the dependent speeds in
+//! every evaluation (Kane's equations in the independent speeds), the same elimination unrolled into
+//! the fused tape that emitted code and the JIT run, and the projection that keeps a state on its
+//! constraint manifold, with the residuals and multipliers.
+//!
+//! With the constraints `A u + b = 0` split into dependent speeds `u_d` and independent `u_i`, the
+//! motions they allow are `u = N u_i + c` with `N = [I; C]`, `C = -A_d⁻¹ A_i`. Each evaluation forms
+//! `C` and the acceleration constraints' particular solution numerically (one LU of `A_d`, no symbolic
+//! inverse), then `Nᵀ M N u_i' = Nᵀ (f - M u0')` and `u_d' = C u_i' + u0'_d`.
 
 use super::layout::{Layout, Parameters};
+use super::lower::TapeOptions;
+use super::rhs::{RhsWorkspace, StateDerivative, ldlt_unrolled};
 use super::scalar::Scalar;
-use super::solve::{lu_factor, lu_solve};
-use super::tape::{Tape, Workspace};
+use super::solve::{ldlt_in_place, lu_factor, lu_solve};
+use super::tape::{Builder, Tape, Val, Workspace};
 use crate::Error;
 use crate::dynamics::Eom;
-use crate::symbolic::Expr;
+use crate::symbolic::{Expr, Func};
 use nalgebra::{DMatrix, DVector};
 
-/// The state derivative `x' = [q'; u']` of a constrained [`Eom`] (Kane's or Lagrange's), compiled.
-///
-/// With the constraints `A u + b = 0` split into dependent speeds `u_d` and independent `u_i`, the
-/// motions they allow are `u = N u_i + c` with `N = [I; C]`, `C = -A_d⁻¹ A_i`. Each evaluation forms
-/// `C` and the acceleration constraints' particular solution numerically (one LU of `A_d`, no symbolic
-/// inverse), then Kane's equations in the independent speeds, `Nᵀ M N u_i' = Nᵀ (f - M u0')`, and
-/// `u_d' = C u_i' + u0'_d`. The state carries every coordinate and speed; [`Self::project`] puts the
-/// dependent ones back on the constraints (a Newton solve for the dependent coordinates, a linear one
-/// for the dependent speeds).
-///
-/// ```
-/// use symdyn::dynamics::kane;
-/// use symdyn::numeric::ConstrainedStateDerivative;
-/// let fb = symdyn::models::four_bar();
-/// let rhs = ConstrainedStateDerivative::new(&kane(&fb.model)?)?;
-/// let p = rhs.layout().parameters_from(&fb.parameters())?;
-/// // A consistent state from a guess: the crank angle and rate are kept, the others solved for.
-/// let x = rhs.make_consistent(0.0, &fb.initial_guess(), &p)?;
-/// let r = rhs.residuals(0.0, &x, &p)?;
-/// assert!(r.configuration < 1e-12 && r.velocity < 1e-12);
-/// let mut dx = vec![0.0; x.len()];
-/// rhs.eval(&mut rhs.workspace(), 0.0, &x, &[], &p, &mut dx)?;
-/// # Ok::<(), symdyn::Error>(())
-/// ```
+/// What a [`StateDerivative`] keeps of a constrained [`Eom`]'s constraints.
 #[derive(Clone, Debug)]
-pub struct ConstrainedStateDerivative {
-    layout: Layout,
-    nq: usize,
-    nu: usize,
-    /// Velocity constraints (rows of `A`), configuration constraints first.
+pub(crate) struct Constraints {
+    /// Velocity constraints (rows of `A`), configuration constraints' derivatives first.
     m: usize,
     /// Configuration constraints.
     mh: usize,
@@ -48,25 +30,20 @@ pub struct ConstrainedStateDerivative {
     ind_q: Vec<usize>,
     dep_u: Vec<usize>,
     ind_u: Vec<usize>,
-    /// `M` (nu x nu), `f` (nu), `q'` (nq), `A` (m x nu), `a` (m).
-    dynamics: Tape,
-    /// `h` (mh), `dh/dq_d` (mh x mh), `A` (m x nu), `b` (m).
+    /// `h` (mh), `dh/dq_d` (mh x mh), `A` (m x nu), `b` (m), scheduled for the interpreter.
     constraint: Tape,
-    condition_limit: f64,
-    /// Coordinates that are unit quaternions, normalized by [`Self::project`].
-    quaternions: Vec<[usize; 4]>,
-    /// The dynamics program as machine code, when asked for.
-    #[cfg(feature = "jit")]
-    jit: Option<std::sync::Arc<super::jit::JitFunction>>,
+    /// The order in which the fused tape eliminates the rows of `A_d` (it cannot pivot at run time):
+    /// partial pivoting's choice at a generic point, so that no structural zero is a pivot.
+    row_order: Vec<usize>,
 }
 
-/// Storage for evaluating a [`ConstrainedStateDerivative`] without allocating; one per thread.
+/// The elimination's storage in a [`RhsWorkspace`] of a constrained system.
 #[derive(Clone, Debug)]
-pub struct ConstrainedWorkspace<S = f64> {
-    dynamics: Workspace<S>,
+pub(crate) struct ConstrainedScratch<S> {
     constraint: Workspace<S>,
     /// The dynamics program's outputs: `M`, `f`, `q'`, `A`, `a`.
     out: Vec<S>,
+    /// The compiled inputs, for the constraint program.
     input: Vec<S>,
     ad: Vec<S>,
     piv: Vec<usize>,
@@ -79,6 +56,12 @@ pub struct ConstrainedWorkspace<S = f64> {
     ft: Vec<S>,
     g: Vec<S>,
     pivm: Vec<usize>,
+    /// The fixed-order elimination's `A_d` (m x m) and right-hand sides (m x (ni + 1)).
+    lu: Vec<S>,
+    rhs: Vec<S>,
+    /// `L D Lᵀ` scratch: `ni x ni` and `ni`.
+    lw: Vec<S>,
+    ld: Vec<S>,
     h: Vec<S>,
 }
 
@@ -102,6 +85,10 @@ impl Residuals {
 /// state (a four-bar's coupler and rocker in line): the dependent quantities are no longer determined.
 const CONSTRAINT_CONDITION_LIMIT: f64 = 1e12;
 
+/// The fused tape eliminates `A_d` in a fixed row order; pivot ratios above this send a call back to
+/// the interpreter's partial pivoting (emitted code reports them as a condition of infinity).
+pub(crate) const FUSED_CONSTRAINT_LIMIT: f64 = 1e8;
+
 fn well_conditioned(c: Option<f64>) -> bool {
     c.is_some_and(|c| c.is_finite() && c <= CONSTRAINT_CONDITION_LIMIT)
 }
@@ -117,70 +104,49 @@ fn compile(
     roots: &[Expr],
     n_inputs: usize,
     slot: &dyn Fn(&Expr) -> Result<usize, Error>,
-    opts: &super::lower::TapeOptions,
+    opts: &TapeOptions,
 ) -> Result<Tape, Error> {
     let direct = super::direct::lower_direct(roots, n_inputs, slot)?;
     let refs: Vec<&Expr> = roots.iter().collect();
     let size = crate::symbolic::postorder(&refs, |_| true).len();
-    let best = if size <= SHARING_PASS_LIMIT {
+    if size <= SHARING_PASS_LIMIT {
         let shared = super::lower::lower(roots, n_inputs, slot, opts)?;
-        if shared.operation_count() < direct.operation_count() { shared } else { direct }
-    } else {
-        direct
-    };
-    Ok(best.for_interpreter())
+        if shared.operation_count() < direct.operation_count() {
+            return Ok(shared);
+        }
+    }
+    Ok(direct)
 }
 
-impl ConstrainedStateDerivative {
-    /// Compiles the constrained state derivative of `eom` with its own [`Layout`] (an unconstrained
-    /// `eom` compiles too, with no constraints).
-    ///
-    /// # Errors
-    /// [`Error::UnboundSymbol`] when the equations use a symbol outside the layout.
-    pub fn new(eom: &Eom) -> Result<ConstrainedStateDerivative, Error> {
-        ConstrainedStateDerivative::with_layout(eom, Layout::of(eom))
-    }
-
-    /// Compiles with a chosen layout.
-    ///
-    /// # Errors
-    /// As for [`ConstrainedStateDerivative::new`]; [`Error::LengthMismatch`] for a layout of another system.
-    pub fn with_layout(eom: &Eom, layout: Layout) -> Result<ConstrainedStateDerivative, Error> {
+impl Constraints {
+    /// The dynamics program (`roots` = `M`, `f`, `q'`, then `A` and `a` appended) and the constraints.
+    pub(crate) fn compile(
+        eom: &Eom,
+        layout: &Layout,
+        mut roots: Vec<Expr>,
+        opts: &TapeOptions,
+    ) -> Result<(Tape, Constraints), Error> {
         let nq = eom.coordinates().len();
         let nu = eom.speeds().len();
-        if layout.coordinates() != eom.coordinates() || layout.speeds() != eom.speeds() {
-            return Err(Error::LengthMismatch { what: "layout states", expected: nq + nu, got: layout.n_states() });
-        }
-        let (h, dep_q, a, b, acc, dep_u) = match eom.constraints() {
-            Some(c) => (
-                c.configuration().to_vec(),
-                c.dependent_coordinates().to_vec(),
-                c.matrix().clone(),
-                c.bias().to_vec(),
-                c.acceleration_bias().to_vec(),
-                c.dependent_speeds().to_vec(),
-            ),
-            None => {
-                (Vec::new(), Vec::new(), DMatrix::from_element(0, nu, Expr::zero()), Vec::new(), Vec::new(), Vec::new())
-            }
-        };
+        let c = eom.constraints().expect("called for constrained equations");
+        let (h, dep_q, a, b, acc, dep_u) = (
+            c.configuration().to_vec(),
+            c.dependent_coordinates().to_vec(),
+            c.matrix().clone(),
+            c.bias().to_vec(),
+            c.acceleration_bias().to_vec(),
+            c.dependent_speeds().to_vec(),
+        );
         let m = a.nrows();
         let mh = h.len();
         let ind_q = (0..nq).filter(|i| !dep_q.contains(i)).collect();
-        let ind_u = (0..nu).filter(|i| !dep_u.contains(i)).collect();
+        let ind_u: Vec<usize> = (0..nu).filter(|i| !dep_u.contains(i)).collect();
         let a_rows: Vec<Expr> =
             (0..m).flat_map(|r| (0..nu).map(move |c| (r, c))).map(|(r, c)| a[(r, c)].clone()).collect();
-        let mut roots: Vec<Expr> = (0..nu)
-            .flat_map(|r| (0..nu).map(move |c| (r, c)))
-            .map(|(r, c)| eom.mass_matrix()[(r, c)].clone())
-            .collect();
-        roots.extend(eom.forcing().iter().cloned());
-        roots.extend(eom.kinematic_equations().iter().cloned());
         roots.extend(a_rows.iter().cloned());
         roots.extend(acc);
         let slot = |e: &Expr| layout.leaf_slot(e);
-        let opts = super::lower::TapeOptions::default();
-        let dynamics = compile(&roots, layout.n_compiled_inputs(), &slot, &opts)?;
+        let dynamics = compile(&roots, layout.n_compiled_inputs(), &slot, opts)?;
         let mut croots = h.clone();
         for hr in &h {
             for &d in &dep_q {
@@ -190,344 +156,448 @@ impl ConstrainedStateDerivative {
         }
         croots.extend(a_rows);
         croots.extend(b);
-        let constraint = compile(&croots, layout.n_compiled_inputs(), &slot, &opts)?;
-        Ok(ConstrainedStateDerivative {
-            layout,
-            nq,
-            nu,
-            m,
-            mh,
-            dep_q,
-            ind_q,
-            dep_u,
-            ind_u,
-            dynamics,
-            constraint,
-            condition_limit: super::rhs::DEFAULT_CONDITION_LIMIT,
-            quaternions: eom.unit_quaternions().to_vec(),
-            #[cfg(feature = "jit")]
-            jit: None,
-        })
+        let constraint = compile(&croots, layout.n_compiled_inputs(), &slot, opts)?.for_interpreter();
+        let row_order = generic_row_order(&dynamics, nu, nq, m, &dep_u);
+        let c = Constraints { m, mh, dep_q, ind_q, dep_u, ind_u, constraint, row_order };
+        Ok((dynamics, c))
     }
 
-    /// The same with the dynamics program (`M`, `f`, `q'`, `A`, `a`) compiled to machine code by
-    /// Cranelift (feature `jit`): [`Self::eval`] runs it instead of the interpreter; linearization on
-    /// dual numbers still interprets.
-    ///
-    /// # Errors
-    /// [`Error::Jit`] when code generation fails.
-    #[cfg(feature = "jit")]
-    pub fn with_jit(mut self) -> Result<ConstrainedStateDerivative, Error> {
-        self.jit = Some(std::sync::Arc::new(super::jit::JitFunction::compile(&self.dynamics)?));
-        Ok(self)
-    }
-
-    /// The layout.
-    pub fn layout(&self) -> &Layout {
-        &self.layout
-    }
-    /// Indices in the state of the independent coordinates then the independent speeds: the states a
-    /// constrained linearization is in.
-    pub fn independent_states(&self) -> Vec<usize> {
-        self.ind_q.iter().copied().chain(self.ind_u.iter().map(|i| self.nq + i)).collect()
-    }
-    /// Indices of the dependent coordinates among the coordinates.
-    pub fn dependent_coordinates(&self) -> &[usize] {
-        &self.dep_q
-    }
-    /// Indices of the dependent speeds among the speeds.
-    pub fn dependent_speeds(&self) -> &[usize] {
-        &self.dep_u
-    }
-    /// Indices of the independent speeds among the speeds.
-    pub fn independent_speeds(&self) -> &[usize] {
-        &self.ind_u
-    }
-    /// Operation counts of the dynamics and constraint programs.
-    pub fn operation_counts(&self) -> (usize, usize) {
-        (self.dynamics.operation_count(), self.constraint.operation_count())
-    }
-
-    /// Fresh storage on the scalar `S`.
-    pub fn workspace_for<S: Scalar>(&self) -> ConstrainedWorkspace<S> {
+    /// Fresh elimination storage (`dynamics`: the state derivative's tape).
+    pub(crate) fn scratch<S: Scalar>(&self, dynamics: &Tape, nu: usize, n_inputs: usize) -> ConstrainedScratch<S> {
         let z = S::from_f64(0.0);
-        let (m, nu, ni) = (self.m, self.nu, self.ind_u.len());
-        ConstrainedWorkspace {
-            dynamics: self.dynamics.workspace(),
+        let (m, ni) = (self.m, self.ind_u.len());
+        let k = m.max(self.mh);
+        ConstrainedScratch {
             constraint: self.constraint.workspace(),
-            out: vec![z; self.dynamics.n_outputs()],
-            input: vec![z; self.layout.n_compiled_inputs()],
-            ad: vec![z; m.max(self.mh) * m.max(self.mh)],
-            piv: vec![0; m.max(self.mh)],
-            cw: vec![z; m.max(self.mh) * (ni + 1)],
+            out: vec![z; dynamics.n_outputs()],
+            input: vec![z; n_inputs],
+            ad: vec![z; k * k],
+            piv: vec![0; k],
+            cw: vec![z; k * (ni + 1)],
             mn: vec![z; nu * ni],
             mt: vec![z; ni * ni],
             ft: vec![z; ni],
             g: vec![z; nu],
             pivm: vec![0; ni],
-            h: vec![z; m.max(self.mh)],
+            lu: vec![z; m * m],
+            rhs: vec![z; m * (ni + 1)],
+            lw: vec![z; ni * ni],
+            ld: vec![z; ni],
+            h: vec![z; k],
         }
-    }
-    /// Fresh `f64` storage.
-    pub fn workspace(&self) -> ConstrainedWorkspace<f64> {
-        self.workspace_for()
     }
 
-    /// The state, time and parameters checked; the parameter values.
-    fn check_base<'p>(&self, t: f64, x: &[f64], p: &'p Parameters) -> Result<&'p [f64], Error> {
-        self.layout.check_state(x)?;
-        if !t.is_finite() {
-            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
-        }
-        p.check(&self.layout)
+    /// Whether `w` was made for these constraints.
+    pub(crate) fn owns<S>(&self, w: &ConstrainedScratch<S>) -> bool {
+        w.constraint.belongs_to(&self.constraint) && w.mt.len() == self.ind_u.len() * self.ind_u.len()
     }
 
-    /// [`Self::check_base`] and the inputs.
-    fn check_call<'p>(&self, t: f64, x: &[f64], r: &[f64], p: &'p Parameters) -> Result<&'p [f64], Error> {
-        let pv = self.check_base(t, x, p)?;
-        if r.len() != self.layout.n_inputs() {
-            return Err(Error::LengthMismatch { what: "inputs", expected: self.layout.n_inputs(), got: r.len() });
-        }
-        if let Some(i) = r.iter().position(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteValue { what: "inputs", index: i, value: r[i] });
-        }
-        Ok(pv)
+    /// Pivots the fused tape outputs after `x'`: the reduced mass matrix's, then `A_d`'s.
+    pub(crate) fn n_pivots(&self) -> (usize, usize) {
+        (self.ind_u.len(), self.m)
     }
 
-    /// The compiled inputs `[x; r; p; t]` into `ws`; `r = None` leaves the inputs zero (for the
-    /// constraints, which use none).
-    fn fill_input<S: Scalar>(
+    /// `x'` from the dynamics program's outputs (the program has run in `ws`'s tape workspace).
+    pub(crate) fn solve<S: Scalar>(
         &self,
-        ws: &mut ConstrainedWorkspace<S>,
-        t: f64,
-        x: &[f64],
-        r: Option<&[f64]>,
-        pv: &[f64],
-    ) {
-        let zeros = std::iter::repeat_n(&0.0, if r.is_some() { 0 } else { self.layout.n_inputs() });
-        let r = r.unwrap_or(&[]).iter().chain(zeros);
-        for (s, v) in ws.input.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
-            *s = S::from_f64(*v);
-        }
-    }
-
-    /// `x' = [q'; u']` at time `t`, state `x`, inputs `r` and parameters `p`, into `dx`; no allocation.
-    /// The state should satisfy the constraints ([`Self::project`]); the result is the motion that
-    /// keeps satisfying them.
-    ///
-    /// This form does not check that assumption (an integrator calls it at stage states that are off
-    /// the constraints by the local error, and checking costs a second program): at a state that
-    /// violates them it answers for the dependent speeds it solves from the independent ones, a
-    /// motion of another, inconsistent state. [`Self::eval_checked`] refuses such states.
-    ///
-    /// # Errors
-    /// [`Error::LengthMismatch`], [`Error::NonFiniteState`], [`Error::LayoutMismatch`];
-    /// [`Error::ConstraintSingular`] where the dependent speeds cannot be solved for;
-    /// [`Error::SingularMassMatrix`] and [`Error::IllConditioned`] for the reduced mass matrix.
-    pub fn eval(
-        &self,
-        ws: &mut ConstrainedWorkspace<f64>,
-        t: f64,
-        x: &[f64],
-        r: &[f64],
-        p: &Parameters,
-        dx: &mut [f64],
-    ) -> Result<(), Error> {
-        if dx.len() != self.layout.n_states() {
-            return Err(Error::LengthMismatch {
-                what: "state derivative",
-                expected: self.layout.n_states(),
-                got: dx.len(),
-            });
-        }
-        self.check_workspace(ws)?;
-        let pv = self.check_call(t, x, r, p)?;
-        self.fill_input(ws, t, x, Some(r), pv);
-        let input = std::mem::take(&mut ws.input);
-        #[cfg(feature = "jit")]
-        let res = match &self.jit {
-            Some(j) => j.call(&input, &mut ws.out).and_then(|_| self.solve_from_outputs(ws, dx)),
-            None => self.solve_into(ws, &input, dx),
-        };
-        #[cfg(not(feature = "jit"))]
-        let res = self.solve_into(ws, &input, dx);
-        ws.input = input;
-        res.map_err(|e| self.with_state(e, x))?;
-        if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
-            return Err(Error::NonFinite {
-                value: dx[i],
-                expr: format!("d/dt {} at {}", self.layout.state_names()[i], self.layout.describe_state(x)),
-            });
-        }
-        Ok(())
-    }
-
-    fn check_workspace<S>(&self, ws: &ConstrainedWorkspace<S>) -> Result<(), Error> {
-        if !ws.dynamics.belongs_to(&self.dynamics) || !ws.constraint.belongs_to(&self.constraint) {
-            return Err(Error::ForeignWorkspace { what: "constrained state derivative" });
-        }
-        let want = self.dynamics.n_slots();
-        if ws.dynamics.len() != want
-            || ws.constraint.len() != self.constraint.n_slots()
-            || ws.mt.len() != self.ind_u.len() * self.ind_u.len()
-        {
-            return Err(Error::LengthMismatch {
-                what: "workspace (made by another function)",
-                expected: want,
-                got: ws.dynamics.len(),
-            });
-        }
-        Ok(())
-    }
-
-    fn with_state(&self, e: Error, x: &[f64]) -> Error {
-        match e {
-            Error::SingularMassMatrix { .. } => Error::SingularMassMatrix { state: self.layout.describe_state(x) },
-            Error::IllConditioned { estimate, limit, .. } => {
-                Error::IllConditioned { estimate, limit, state: self.layout.describe_state(x) }
-            }
-            Error::ConstraintSingular { what, .. } => Error::ConstraintSingular { what, state: x.to_vec() },
-            other => other,
-        }
-    }
-
-    /// The state derivative on any scalar from the compiled inputs `[x; r; p; t]` (for dual numbers:
-    /// seed their derivative parts). `input` and `dx` lengths are the caller's to get right.
-    pub(crate) fn solve_into<S: Scalar>(
-        &self,
-        ws: &mut ConstrainedWorkspace<S>,
-        input: &[S],
+        tape: &Tape,
+        ws: &mut RhsWorkspace<S>,
+        nu: usize,
+        nq: usize,
+        condition_limit: f64,
         dx: &mut [S],
     ) -> Result<(), Error> {
-        let tape = &self.dynamics;
-        tape.run(&mut ws.dynamics, input);
-        for k in 0..ws.out.len() {
-            ws.out[k] = tape.output(&ws.dynamics, k);
+        let w = ws.constrained.as_mut().ok_or(Error::ForeignWorkspace { what: "state derivative" })?;
+        for k in 0..w.out.len() {
+            w.out[k] = tape.output(&ws.tape, k);
         }
-        self.solve_from_outputs(ws, dx)
+        self.solve_from_outputs(w, nu, nq, condition_limit, dx)
     }
 
-    /// The elimination and Kane's equations in the independent speeds from the dynamics program's
-    /// outputs in `ws.out` (however they were computed: interpreted, or by machine code).
-    fn solve_from_outputs<S: Scalar>(&self, ws: &mut ConstrainedWorkspace<S>, dx: &mut [S]) -> Result<(), Error> {
-        let (nq, nu, m) = (self.nq, self.nu, self.m);
+    fn solve_from_outputs<S: Scalar>(
+        &self,
+        w: &mut ConstrainedScratch<S>,
+        nu: usize,
+        nq: usize,
+        condition_limit: f64,
+        dx: &mut [S],
+    ) -> Result<(), Error> {
+        let m = self.m;
         let ni = self.ind_u.len();
         let (om, of, ok, oa, oacc) = (0, nu * nu, nu * nu + nu, nu * nu + nu + nq, nu * nu + nu + nq + m * nu);
-        dx[..nq].copy_from_slice(&ws.out[ok..ok + nq]);
+        dx[..nq].copy_from_slice(&w.out[ok..ok + nq]);
         // [C | u0'_d] from A_d [C | u0'_d] = -[A_i | a].
         for r in 0..m {
             for (k, &d) in self.dep_u.iter().enumerate() {
-                ws.ad[r * m + k] = ws.out[oa + r * nu + d];
+                w.ad[r * m + k] = w.out[oa + r * nu + d];
             }
             for (k, &i) in self.ind_u.iter().enumerate() {
-                ws.cw[r * (ni + 1) + k] = -ws.out[oa + r * nu + i];
+                w.cw[r * (ni + 1) + k] = -w.out[oa + r * nu + i];
             }
-            ws.cw[r * (ni + 1) + ni] = -ws.out[oacc + r];
+            w.cw[r * (ni + 1) + ni] = -w.out[oacc + r];
         }
-        if m > 0 {
-            if !well_conditioned(lu_factor(&mut ws.ad[..m * m], m, &mut ws.piv[..m])) {
+        if m > 0 && !self.eliminate_in_row_order(w, oa, oacc, nu) {
+            if !well_conditioned(lu_factor(&mut w.ad[..m * m], m, &mut w.piv[..m])) {
                 return Err(Error::ConstraintSingular { what: "speeds", state: Vec::new() });
             }
-            lu_solve(&ws.ad[..m * m], m, &ws.piv[..m], &mut ws.cw[..m * (ni + 1)], ni + 1);
+            lu_solve(&w.ad[..m * m], m, &w.piv[..m], &mut w.cw[..m * (ni + 1)], ni + 1);
         }
         // M N, column by column: M[:, i_j] + sum_k M[:, d_k] C[k][j].
         for row in 0..nu {
             for (j, &ij) in self.ind_u.iter().enumerate() {
-                let mut acc = ws.out[om + row * nu + ij];
+                let mut acc = w.out[om + row * nu + ij];
                 for (k, &d) in self.dep_u.iter().enumerate() {
-                    acc = acc + ws.out[om + row * nu + d] * ws.cw[k * (ni + 1) + j];
+                    acc = acc + w.out[om + row * nu + d] * w.cw[k * (ni + 1) + j];
                 }
-                ws.mn[row * ni + j] = acc;
+                w.mn[row * ni + j] = acc;
             }
             // g = f - M u0', u0' nonzero in the dependent entries only.
-            let mut g = ws.out[of + row];
+            let mut g = w.out[of + row];
             for (k, &d) in self.dep_u.iter().enumerate() {
-                g = g - ws.out[om + row * nu + d] * ws.cw[k * (ni + 1) + ni];
+                g = g - w.out[om + row * nu + d] * w.cw[k * (ni + 1) + ni];
             }
-            ws.g[row] = g;
+            w.g[row] = g;
         }
-        // Nᵀ (M N) and Nᵀ g.
-        for (a, &ia) in self.ind_u.iter().enumerate() {
-            for b in 0..ni {
-                let mut acc = ws.mn[ia * ni + b];
-                for (k, &d) in self.dep_u.iter().enumerate() {
-                    acc = acc + ws.cw[k * (ni + 1) + a] * ws.mn[d * ni + b];
-                }
-                ws.mt[a * ni + b] = acc;
-            }
-            let mut acc = ws.g[ia];
-            for (k, &d) in self.dep_u.iter().enumerate() {
-                acc = acc + ws.cw[k * (ni + 1) + a] * ws.g[d];
-            }
-            ws.ft[a] = acc;
-        }
-        let cond = match lu_factor(&mut ws.mt, ni, &mut ws.pivm) {
+        // Nᵀ M N is symmetric positive definite where M is: L D Lᵀ (the fused tape's algorithm), LU
+        // with pivoting where a pivot is not positive.
+        self.reduce(w);
+        let cond = match ldlt_in_place(&mut w.mt, ni, &mut w.ft, &mut w.lw, &mut w.ld) {
             Some(c) => c,
-            None => return Err(Error::SingularMassMatrix { state: String::new() }),
+            None => {
+                self.reduce(w);
+                let Some(c) = lu_factor(&mut w.mt, ni, &mut w.pivm) else {
+                    return Err(Error::SingularMassMatrix { state: String::new() });
+                };
+                lu_solve(&w.mt, ni, &w.pivm, &mut w.ft, 1);
+                c
+            }
         };
-        if cond.is_nan() || cond > self.condition_limit {
-            return Err(Error::IllConditioned { estimate: cond, limit: self.condition_limit, state: String::new() });
+        if cond.is_nan() || cond > condition_limit {
+            return Err(Error::IllConditioned { estimate: cond, limit: condition_limit, state: String::new() });
         }
-        lu_solve(&ws.mt, ni, &ws.pivm, &mut ws.ft, 1);
         for (a, &ia) in self.ind_u.iter().enumerate() {
-            dx[nq + ia] = ws.ft[a];
+            dx[nq + ia] = w.ft[a];
         }
         for (k, &d) in self.dep_u.iter().enumerate() {
-            let mut acc = ws.cw[k * (ni + 1) + ni];
+            let mut acc = w.cw[k * (ni + 1) + ni];
             for a in 0..ni {
-                acc = acc + ws.cw[k * (ni + 1) + a] * ws.ft[a];
+                acc = acc + w.cw[k * (ni + 1) + a] * w.ft[a];
             }
             dx[nq + d] = acc;
         }
         Ok(())
     }
 
-    /// The reduced mass matrix `Nᵀ M N` and forcing `Nᵀ (f - M u0')` of Kane's equations in the
-    /// independent speeds at a state (for reading off linearized mass, damping and stiffness).
+    /// `[C | u0'_d]` into `cw` by the fused tape's own elimination (rows in [`Constraints::row_order`],
+    /// no pivoting, the same operations in the same order), so that every back-end computes the same
+    /// numbers; `false`, with `ad` and `cw` as they were filled, where its pivot ratio fails the
+    /// fused tape's check (then partial pivoting answers).
+    fn eliminate_in_row_order<S: Scalar>(
+        &self,
+        w: &mut ConstrainedScratch<S>,
+        oa: usize,
+        oacc: usize,
+        nu: usize,
+    ) -> bool {
+        let (m, ni) = (self.m, self.ind_u.len());
+        let k1 = ni + 1;
+        // Rows in the fixed order in `lu` and `rhs` (`ad` and `cw` keep the natural order, for pivoting).
+        let (lu, rhs) = (&mut w.lu, &mut w.rhs);
+        for (k, &r) in self.row_order.iter().enumerate() {
+            for (j, &d) in self.dep_u.iter().enumerate() {
+                lu[k * m + j] = w.out[oa + r * nu + d];
+            }
+            for (j, &i) in self.ind_u.iter().enumerate() {
+                rhs[k * k1 + j] = -w.out[oa + r * nu + i];
+            }
+            rhs[k * k1 + ni] = -w.out[oacc + r];
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for k in 0..m {
+            let pivot = lu[k * m + k];
+            let a = pivot.value().abs();
+            lo = lo.min(a);
+            hi = hi.max(a);
+            let inv = S::from_f64(1.0) / pivot;
+            for i in k + 1..m {
+                let l = lu[i * m + k] * inv;
+                for j in k + 1..m {
+                    lu[i * m + j] = lu[i * m + j] - l * lu[k * m + j];
+                }
+                for j in 0..k1 {
+                    rhs[i * k1 + j] = rhs[i * k1 + j] - l * rhs[k * k1 + j];
+                }
+            }
+        }
+        if lo.is_nan() || lo <= 0.0 || !hi.is_finite() || hi / lo > FUSED_CONSTRAINT_LIMIT {
+            return false;
+        }
+        for k in (0..m).rev() {
+            let inv = S::from_f64(1.0) / lu[k * m + k];
+            for j in 0..k1 {
+                let mut s = rhs[k * k1 + j];
+                for i in k + 1..m {
+                    s = s - lu[k * m + i] * rhs[i * k1 + j];
+                }
+                rhs[k * k1 + j] = s * inv;
+            }
+        }
+        w.cw[..m * k1].copy_from_slice(&rhs[..m * k1]);
+        true
+    }
+
+    /// `Nᵀ (M N)` into `mt` and `Nᵀ g` into `ft`, from `mn`, `g` and `C` in `cw`.
+    fn reduce<S: Scalar>(&self, w: &mut ConstrainedScratch<S>) {
+        let ni = self.ind_u.len();
+        for (a, &ia) in self.ind_u.iter().enumerate() {
+            for b in 0..ni {
+                let mut acc = w.mn[ia * ni + b];
+                for (k, &d) in self.dep_u.iter().enumerate() {
+                    acc = acc + w.cw[k * (ni + 1) + a] * w.mn[d * ni + b];
+                }
+                w.mt[a * ni + b] = acc;
+            }
+            let mut acc = w.g[ia];
+            for (k, &d) in self.dep_u.iter().enumerate() {
+                acc = acc + w.cw[k * (ni + 1) + a] * w.g[d];
+            }
+            w.ft[a] = acc;
+        }
+    }
+
+    /// The elimination unrolled on the fused tape's builder, from the dynamics program's outputs
+    /// `outs`: `u'` in the speeds' order, the reduced mass matrix's `L D Lᵀ` pivots and `|U_kk|` of
+    /// `A_d`'s LU in [`Constraints::row_order`].
+    pub(crate) fn fused_solve(
+        &self,
+        b: &mut Builder,
+        outs: &[Val],
+        nu: usize,
+        nq: usize,
+    ) -> (Vec<Val>, Vec<Val>, Vec<Val>) {
+        let m = self.m;
+        let ni = self.ind_u.len();
+        let (oa, oacc) = (nu * nu + nu + nq, nu * nu + nu + nq + m * nu);
+        let mat = |i: usize, j: usize| outs[i * nu + j];
+        // LU of A_d (rows in `row_order`) and the solve of A_d [C | u0'_d] = -[A_i | a].
+        let mut lu: Vec<Vec<Val>> =
+            self.row_order.iter().map(|&r| self.dep_u.iter().map(|&d| outs[oa + r * nu + d]).collect()).collect();
+        let mut rhs: Vec<Vec<Val>> = self
+            .row_order
+            .iter()
+            .map(|&r| {
+                let mut row: Vec<Val> = self.ind_u.iter().map(|&i| b.neg(outs[oa + r * nu + i])).collect();
+                row.push(b.neg(outs[oacc + r]));
+                row
+            })
+            .collect();
+        let mut abs_pivots = Vec::with_capacity(m);
+        for k in 0..m {
+            let pivot = lu[k][k];
+            abs_pivots.push(b.call(Func::Abs, pivot));
+            let one = b.constant(1.0);
+            let inv = b.div(one, pivot);
+            for i in k + 1..m {
+                let l = b.mul(lu[i][k], inv);
+                for j in k + 1..m {
+                    let t = b.mul(l, lu[k][j]);
+                    lu[i][j] = b.sub(lu[i][j], t);
+                }
+                for j in 0..=ni {
+                    let t = b.mul(l, rhs[k][j]);
+                    rhs[i][j] = b.sub(rhs[i][j], t);
+                }
+            }
+        }
+        for k in (0..m).rev() {
+            let one = b.constant(1.0);
+            let inv = b.div(one, lu[k][k]);
+            for j in 0..=ni {
+                let mut s = rhs[k][j];
+                for i in k + 1..m {
+                    let t = b.mul(lu[k][i], rhs[i][j]);
+                    s = b.sub(s, t);
+                }
+                rhs[k][j] = b.mul(s, inv);
+            }
+        }
+        let cw = rhs; // row k: dependent speed k's [C_k | u0'_dk]
+        // M N and g = f - M u0'.
+        let mut mn = vec![vec![b.constant(0.0); ni]; nu];
+        let mut g = Vec::with_capacity(nu);
+        for row in 0..nu {
+            for (j, &ij) in self.ind_u.iter().enumerate() {
+                let mut acc = mat(row, ij);
+                for (k, &d) in self.dep_u.iter().enumerate() {
+                    let t = b.mul(mat(row, d), cw[k][j]);
+                    acc = b.add(acc, t);
+                }
+                mn[row][j] = acc;
+            }
+            let mut acc = outs[nu * nu + row];
+            for (k, &d) in self.dep_u.iter().enumerate() {
+                let t = b.mul(mat(row, d), cw[k][ni]);
+                acc = b.sub(acc, t);
+            }
+            g.push(acc);
+        }
+        // Nᵀ M N (lower triangle: all the factorization reads) and Nᵀ g.
+        let zero = b.constant(0.0);
+        let mut mt = vec![zero; ni * ni];
+        let mut ft = Vec::with_capacity(ni);
+        for (a, &ia) in self.ind_u.iter().enumerate() {
+            for c in 0..=a {
+                let mut acc = mn[ia][c];
+                for (k, &d) in self.dep_u.iter().enumerate() {
+                    let t = b.mul(cw[k][a], mn[d][c]);
+                    acc = b.add(acc, t);
+                }
+                mt[a * ni + c] = acc;
+            }
+            let mut acc = g[ia];
+            for (k, &d) in self.dep_u.iter().enumerate() {
+                let t = b.mul(cw[k][a], g[d]);
+                acc = b.add(acc, t);
+            }
+            ft.push(acc);
+        }
+        let (ui, d) = ldlt_unrolled(b, ni, &mt, ft);
+        let mut u = vec![zero; nu];
+        for (a, &ia) in self.ind_u.iter().enumerate() {
+            u[ia] = ui[a];
+        }
+        for (k, &dk) in self.dep_u.iter().enumerate() {
+            let mut acc = cw[k][ni];
+            for a in 0..ni {
+                let t = b.mul(cw[k][a], ui[a]);
+                acc = b.add(acc, t);
+            }
+            u[dk] = acc;
+        }
+        (u, d, abs_pivots)
+    }
+}
+
+/// Partial pivoting's row order for `A_d` at a generic point (inputs spread over `[0.3, 1.3]`, none
+/// a special value): a row whose dependent entries vanish there is never chosen early.
+fn generic_row_order(dynamics: &Tape, nu: usize, nq: usize, m: usize, dep_u: &[usize]) -> Vec<usize> {
+    let mut ws = dynamics.workspace::<f64>();
+    let input: Vec<f64> =
+        (0..dynamics.n_inputs()).map(|i| 0.3 + ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+    let mut out = vec![0.0; dynamics.n_outputs()];
+    let mut order: Vec<usize> = (0..m).collect();
+    if dynamics.eval(&mut ws, &input, &mut out).is_err() {
+        return order;
+    }
+    let oa = nu * nu + nu + nq;
+    let mut a: Vec<Vec<f64>> = (0..m).map(|r| dep_u.iter().map(|&d| out[oa + r * nu + d]).collect()).collect();
+    for k in 0..m {
+        let p = (k..m).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs())).unwrap_or(k);
+        a.swap(k, p);
+        order.swap(k, p);
+        if a[k][k] != 0.0 && a[k][k].is_finite() {
+            for i in k + 1..m {
+                let l = a[i][k] / a[k][k];
+                for j in k..m {
+                    a[i][j] -= l * a[k][j];
+                }
+            }
+        }
+    }
+    order
+}
+
+impl StateDerivative {
+    /// Whether the system has constraints (its `x'` is Kane's equations in the independent speeds).
+    pub fn is_constrained(&self) -> bool {
+        self.constraints().is_some()
+    }
+
+    /// Indices in the state of the independent coordinates then the independent speeds: the states a
+    /// linearization is in (every state when there are no constraints).
+    pub fn independent_states(&self) -> Vec<usize> {
+        let nq = self.layout().n_states() - self.dof();
+        match self.constraints() {
+            Some(c) => c.ind_q.iter().copied().chain(c.ind_u.iter().map(|i| nq + i)).collect(),
+            None => (0..self.layout().n_states()).collect(),
+        }
+    }
+    /// Indices of the dependent coordinates among the coordinates (none without constraints).
+    pub fn dependent_coordinates(&self) -> &[usize] {
+        self.constraints().map_or(&[], |c| &c.dep_q)
+    }
+    /// Indices of the dependent speeds among the speeds (none without constraints).
+    pub fn dependent_speeds(&self) -> &[usize] {
+        self.constraints().map_or(&[], |c| &c.dep_u)
+    }
+    /// Indices of the independent speeds among the speeds.
+    pub fn independent_speeds(&self) -> Vec<usize> {
+        match self.constraints() {
+            Some(c) => c.ind_u.clone(),
+            None => (0..self.dof()).collect(),
+        }
+    }
+    /// The constraint program (`h`, `dh/dq_d`, `A`, `b`), for a constrained system.
+    pub fn constraint_tape(&self) -> Option<&Tape> {
+        self.constraints().map(|c| &c.constraint)
+    }
+
+    /// The state, time and parameters checked; the parameter values.
+    fn check_base<'p>(&self, t: f64, x: &[f64], p: &'p Parameters) -> Result<&'p [f64], Error> {
+        self.layout().check_state(x)?;
+        if !t.is_finite() {
+            return Err(Error::NonFiniteValue { what: "t", index: 0, value: t });
+        }
+        p.check(self.layout())
+    }
+
+    /// The compiled inputs `[x; 0; p; t]` (the constraints use no inputs).
+    fn constraint_input<S: Scalar>(&self, input: &mut [S], t: f64, x: &[f64], pv: &[f64]) {
+        let zeros = std::iter::repeat_n(&0.0, self.layout().n_inputs());
+        for (s, v) in input.iter_mut().zip(x.iter().chain(zeros).chain(pv).chain(std::iter::once(&t))) {
+            *s = S::from_f64(*v);
+        }
+    }
+
+    /// The mass matrix and forcing of Kane's equations in the independent speeds at a state,
+    /// `Nᵀ M N` and `Nᵀ (f - M u0')` (for reading off linearized mass, damping and stiffness); `M`
+    /// and `f` themselves without constraints.
     ///
     /// # Errors
-    /// As for [`ConstrainedStateDerivative::eval`].
+    /// As for [`StateDerivative::eval`].
     pub fn reduced(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<(DMatrix<f64>, DVector<f64>), Error> {
-        let pv = self.check_call(t, x, r, p)?;
+        let Some(c) = self.constraints() else {
+            let (m, f, _) = self.mass_matrix_and_forcing(t, x, r, p)?;
+            let n = self.dof();
+            return Ok((DMatrix::from_row_slice(n, n, &m), DVector::from_vec(f)));
+        };
         let mut ws = self.workspace();
-        self.fill_input(&mut ws, t, x, Some(r), pv);
-        let mut dx = vec![0.0; self.layout.n_states()];
-        let input = ws.input.clone();
-        self.solve_into(&mut ws, &input, &mut dx).map_err(|e| self.with_state(e, x))?;
-        // The solve overwrote mt and ft: rebuild them from the dynamics' outputs.
-        let ni = self.ind_u.len();
-        let mt = DMatrix::from_fn(ni, ni, |a, b| {
-            let ia = self.ind_u[a];
-            let mut acc = ws.mn[ia * ni + b];
-            for (k, &d) in self.dep_u.iter().enumerate() {
-                acc += ws.cw[k * (ni + 1) + a] * ws.mn[d * ni + b];
-            }
-            acc
-        });
-        let ft = DVector::from_fn(ni, |a, _| {
-            let ia = self.ind_u[a];
-            let mut acc = ws.g[ia];
-            for (k, &d) in self.dep_u.iter().enumerate() {
-                acc += ws.cw[k * (ni + 1) + a] * ws.g[d];
-            }
-            acc
-        });
-        Ok((mt, ft))
+        let mut dx = vec![0.0; self.layout().n_states()];
+        self.eval(&mut ws, t, x, r, p, &mut dx)?;
+        // The solve overwrote mt and ft: form them again from M N, g and C.
+        let w = ws.constrained.as_mut().expect("a constrained workspace");
+        c.reduce(w);
+        let ni = c.ind_u.len();
+        Ok((DMatrix::from_row_slice(ni, ni, &w.mt), DVector::from_column_slice(&w.ft)))
     }
 
     /// The constraint multipliers `λ` at a state: with `u'` the motion [`Self::eval`] gives, the
     /// equations in all speeds hold as `M u' - f = Aᵀ λ`. They are the generalized constraint forces:
     /// for a velocity constraint written as a contact point's velocity along a direction, `λ` is the
-    /// contact force along it (Lagrange's multipliers when the equations are Lagrange's).
+    /// contact force along it (Lagrange's multipliers when the equations are Lagrange's). Empty
+    /// without constraints.
     ///
     /// # Errors
     /// As for [`Self::eval`]; [`Error::ConstraintSingular`] when `A Aᵀ` is singular.
     pub fn multipliers(&self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<Vec<f64>, Error> {
         let mut ws = self.workspace();
-        let mut dx = vec![0.0; self.layout.n_states()];
+        let mut dx = vec![0.0; self.layout().n_states()];
         self.eval(&mut ws, t, x, r, p, &mut dx)?;
-        let (nq, nu, m) = (self.nq, self.nu, self.m);
-        let out = |k: usize| ws.out[k];
+        let Some(c) = self.constraints() else { return Ok(Vec::new()) };
+        let w = ws.constrained.as_ref().expect("a constrained workspace");
+        let (nu, m) = (self.dof(), c.m);
+        let nq = self.layout().n_states() - nu;
+        let out = |k: usize| w.out[k];
         let oa = nu * nu + nu + nq;
         let rho: Vec<f64> =
             (0..nu).map(|i| (0..nu).map(|j| out(i * nu + j) * dx[nq + j]).sum::<f64>() - out(nu * nu + i)).collect();
@@ -547,7 +617,8 @@ impl ConstrainedStateDerivative {
         Ok(rhs)
     }
 
-    /// The largest configuration and velocity constraint residuals at a state.
+    /// The largest configuration and velocity constraint residuals at a state (zero without
+    /// constraints).
     ///
     /// # Errors
     /// Bad lengths, non-finite values, parameters of another layout.
@@ -560,9 +631,9 @@ impl ConstrainedStateDerivative {
     ///
     /// ```
     /// use symdyn::dynamics::kane;
-    /// use symdyn::numeric::ConstrainedStateDerivative;
+    /// use symdyn::numeric::StateDerivative;
     /// let fb = symdyn::models::four_bar();
-    /// let rhs = ConstrainedStateDerivative::new(&kane(&fb.model)?)?;
+    /// let rhs = StateDerivative::new(&kane(&fb.model)?)?;
     /// let p = rhs.layout().parameters_from(&fb.parameters())?;
     /// let (mut ws, mut dx) = (rhs.workspace(), vec![0.0; rhs.layout().n_states()]);
     /// let guess = fb.initial_guess(); // not on the loop
@@ -578,7 +649,7 @@ impl ConstrainedStateDerivative {
     #[allow(clippy::too_many_arguments)]
     pub fn eval_checked(
         &self,
-        ws: &mut ConstrainedWorkspace<f64>,
+        ws: &mut RhsWorkspace<f64>,
         t: f64,
         x: &[f64],
         r: &[f64],
@@ -597,49 +668,52 @@ impl ConstrainedStateDerivative {
     /// [`Self::residuals`] in the caller's workspace.
     pub(crate) fn residuals_in(
         &self,
-        ws: &mut ConstrainedWorkspace<f64>,
+        ws: &mut RhsWorkspace<f64>,
         t: f64,
         x: &[f64],
         p: &Parameters,
     ) -> Result<Residuals, Error> {
         self.check_workspace(ws)?;
         let pv = self.check_base(t, x, p)?;
-        self.fill_input(ws, t, x, None, pv);
-        self.constraint.run(&mut ws.constraint, &ws.input);
-        Ok(self.residuals_from(ws, x))
-    }
-
-    fn residuals_from(&self, ws: &ConstrainedWorkspace<f64>, x: &[f64]) -> Residuals {
-        let (mh, m, nu) = (self.mh, self.m, self.nu);
-        let c = &self.constraint;
-        let configuration = (0..mh).map(|k| c.output(&ws.constraint, k).abs()).fold(0.0, f64::max);
+        let (Some(c), Some(w)) = (self.constraints(), ws.constrained.as_mut()) else {
+            return Ok(Residuals { configuration: 0.0, velocity: 0.0 });
+        };
+        self.constraint_input(&mut w.input, t, x, pv);
+        c.constraint.run(&mut w.constraint, &w.input);
+        let (mh, m, nu) = (c.mh, c.m, self.dof());
+        let nq = self.layout().n_states() - nu;
+        let tape = &c.constraint;
+        let configuration = (0..mh).map(|k| tape.output(&w.constraint, k).abs()).fold(0.0, f64::max);
         let oa = mh + mh * mh;
         let ob = oa + m * nu;
         let velocity = (0..m)
             .map(|r| {
-                let mut acc = c.output(&ws.constraint, ob + r);
+                let mut acc = tape.output(&w.constraint, ob + r);
                 for s in 0..nu {
-                    acc += c.output(&ws.constraint, oa + r * nu + s) * x[self.nq + s];
+                    acc += tape.output(&w.constraint, oa + r * nu + s) * x[nq + s];
                 }
                 acc.abs()
             })
             .fold(0.0, f64::max);
-        Residuals { configuration, velocity }
+        Ok(Residuals { configuration, velocity })
     }
 
-    /// Moves `x` onto the constraints, keeping its independent coordinates and speeds: Newton's method
-    /// on the dependent coordinates until `max |h| <= tol` (at most 50 iterations), then the dependent
-    /// speeds from `A_d u_d = -(A_i u_i + b)`. Returns the Newton iterations taken.
+    /// Moves `x` onto the constraints, keeping its independent coordinates and speeds: every unit
+    /// quaternion back to unit norm, Newton's method on the dependent coordinates until `max |h| <=
+    /// tol` (at most 50 iterations), then the dependent speeds from `A_d u_d = -(A_i u_i + b)`.
+    /// Returns the Newton iterations taken (0 without constraints: then only the quaternions move).
+    /// Integrators call this after each step through [`super::MechanicalSystem`].
     ///
     /// # Errors
     /// [`Error::InconsistentConstraints`] when Newton's method does not converge;
     /// [`Error::ConstraintSingular`] at a configuration where the dependent block is singular; bad
-    /// lengths, non-finite values, parameters of another layout; [`Error::InvalidOption`] for a `tol`
-    /// that is NaN or negative (NaN compared false and the projection reported success at any
-    /// residual). A `tol` of 0 asks for the residual to round-off.
+    /// lengths, non-finite values, parameters of another layout; [`Error::ZeroVector`] for a
+    /// quaternion of zero norm; [`Error::InvalidOption`] for a `tol` that is NaN or negative (NaN
+    /// compared false and the projection reported success at any residual). A `tol` of 0 asks for the
+    /// residual to round-off.
     pub fn project(
         &self,
-        ws: &mut ConstrainedWorkspace<f64>,
+        ws: &mut RhsWorkspace<f64>,
         t: f64,
         x: &mut [f64],
         p: &Parameters,
@@ -648,36 +722,41 @@ impl ConstrainedStateDerivative {
         check_tolerance(tol)?;
         self.check_workspace(ws)?;
         let pv = self.check_base(t, x, p)?;
-        super::layout::normalize_quaternions(&self.quaternions, &self.layout, x)?;
-        self.fill_input(ws, t, x, None, pv);
-        let mut input = std::mem::take(&mut ws.input);
+        super::layout::normalize_quaternions(self.quaternions(), self.layout(), x)?;
+        let Some(w) = ws.constrained.as_mut() else { return Ok(0) };
+        self.constraint_input(&mut w.input, t, x, pv);
+        let mut input = std::mem::take(&mut w.input);
         let res = self.project_inputs(ws, &mut input, tol, 50);
         for (xi, v) in x.iter_mut().zip(&input) {
             *xi = *v;
         }
-        ws.input = input;
+        if let Some(w) = ws.constrained.as_mut() {
+            w.input = input;
+        }
         let iterations = res.map_err(|e| self.with_state(e, x))?;
         // Dependent speeds solved from huge independent ones can overflow: never a success then.
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
                 value: x[i],
-                expr: format!("the projected state `{}`", self.layout.state_names()[i]),
+                expr: format!("the projected state `{}`", self.layout().state_names()[i]),
             });
         }
         Ok(iterations)
     }
 
     /// Projection on any scalar, on the compiled inputs: `newton` iterations at most, stopping early
-    /// below `tol` (for `f64`); then the dependent speeds.
+    /// below `tol` (for `f64`); then the dependent speeds. Nothing without constraints.
     pub(crate) fn project_inputs<S: Scalar>(
         &self,
-        ws: &mut ConstrainedWorkspace<S>,
+        ws: &mut RhsWorkspace<S>,
         input: &mut [S],
         tol: f64,
         newton: usize,
     ) -> Result<usize, Error> {
-        let (mh, m, nu, nq) = (self.mh, self.m, self.nu, self.nq);
-        let c = &self.constraint;
+        let (Some(c), Some(w)) = (self.constraints(), ws.constrained.as_mut()) else { return Ok(0) };
+        let (mh, m, nu) = (c.mh, c.m, self.dof());
+        let nq = self.layout().n_states() - nu;
+        let tape = &c.constraint;
         let mut iterations = 0;
         if mh > 0 {
             // `tol < 0` asks for exactly `newton` steps (dual numbers, from a converged point: one step
@@ -687,8 +766,8 @@ impl ConstrainedStateDerivative {
             let mut worst = f64::INFINITY;
             let mut at_round_off = false;
             loop {
-                c.run(&mut ws.constraint, input);
-                let res = (0..mh).map(|k| c.output(&ws.constraint, k).value().abs()).fold(0.0, f64::max);
+                tape.run(&mut w.constraint, input);
+                let res = (0..mh).map(|k| tape.output(&w.constraint, k).value().abs()).fold(0.0, f64::max);
                 if !res.is_finite() {
                     return Err(Error::InconsistentConstraints { residual: res, iterations });
                 }
@@ -703,27 +782,27 @@ impl ConstrainedStateDerivative {
                     break;
                 }
                 for k in 0..mh {
-                    ws.h[k] = c.output(&ws.constraint, k);
+                    w.h[k] = tape.output(&w.constraint, k);
                     for j in 0..mh {
-                        ws.ad[k * mh + j] = c.output(&ws.constraint, mh + k * mh + j);
+                        w.ad[k * mh + j] = tape.output(&w.constraint, mh + k * mh + j);
                     }
                 }
-                if !well_conditioned(lu_factor(&mut ws.ad[..mh * mh], mh, &mut ws.piv[..mh])) {
+                if !well_conditioned(lu_factor(&mut w.ad[..mh * mh], mh, &mut w.piv[..mh])) {
                     return Err(Error::ConstraintSingular { what: "coordinates", state: Vec::new() });
                 }
-                lu_solve(&ws.ad[..mh * mh], mh, &ws.piv[..mh], &mut ws.h[..mh], 1);
+                lu_solve(&w.ad[..mh * mh], mh, &w.piv[..mh], &mut w.h[..mh], 1);
                 let mut largest_step = 0.0f64;
                 let mut largest_q = 0.0f64;
-                for (k, &d) in self.dep_q.iter().enumerate() {
-                    largest_step = largest_step.max(ws.h[k].value().abs());
+                for (k, &d) in c.dep_q.iter().enumerate() {
+                    largest_step = largest_step.max(w.h[k].value().abs());
                     largest_q = largest_q.max(input[d].value().abs());
-                    input[d] = input[d] - ws.h[k];
+                    input[d] = input[d] - w.h[k];
                 }
                 at_round_off = largest_step <= 4.0 * f64::EPSILON * (1.0 + largest_q);
                 iterations += 1;
             }
         } else {
-            c.run(&mut ws.constraint, input);
+            tape.run(&mut w.constraint, input);
         }
         if m == 0 {
             return Ok(iterations);
@@ -732,30 +811,30 @@ impl ConstrainedStateDerivative {
         let oa = mh + mh * mh;
         let ob = oa + m * nu;
         for r in 0..m {
-            let mut rhs = -c.output(&ws.constraint, ob + r);
-            for &i in &self.ind_u {
-                rhs = rhs - c.output(&ws.constraint, oa + r * nu + i) * input[nq + i];
+            let mut rhs = -tape.output(&w.constraint, ob + r);
+            for &i in &c.ind_u {
+                rhs = rhs - tape.output(&w.constraint, oa + r * nu + i) * input[nq + i];
             }
-            ws.h[r] = rhs;
-            for (k, &d) in self.dep_u.iter().enumerate() {
-                ws.ad[r * m + k] = c.output(&ws.constraint, oa + r * nu + d);
+            w.h[r] = rhs;
+            for (k, &d) in c.dep_u.iter().enumerate() {
+                w.ad[r * m + k] = tape.output(&w.constraint, oa + r * nu + d);
             }
         }
-        if !well_conditioned(lu_factor(&mut ws.ad[..m * m], m, &mut ws.piv[..m])) {
+        if !well_conditioned(lu_factor(&mut w.ad[..m * m], m, &mut w.piv[..m])) {
             return Err(Error::ConstraintSingular { what: "speeds", state: Vec::new() });
         }
-        lu_solve(&ws.ad[..m * m], m, &ws.piv[..m], &mut ws.h[..m], 1);
-        for (k, &d) in self.dep_u.iter().enumerate() {
-            input[nq + d] = ws.h[k];
+        lu_solve(&w.ad[..m * m], m, &w.piv[..m], &mut w.h[..m], 1);
+        for (k, &d) in c.dep_u.iter().enumerate() {
+            input[nq + d] = w.h[k];
         }
         Ok(iterations)
     }
 
     /// A consistent state from a guess: its independent coordinates and speeds kept, the dependent ones
-    /// solved for to round-off (`max |h| <= 1e-13`).
+    /// solved for to round-off (`max |h| <= 1e-13`), its quaternions of unit norm.
     ///
     /// # Errors
-    /// As for [`ConstrainedStateDerivative::project`].
+    /// As for [`StateDerivative::project`].
     pub fn make_consistent(&self, t: f64, guess: &[f64], p: &Parameters) -> Result<Vec<f64>, Error> {
         let mut x = guess.to_vec();
         self.project(&mut self.workspace(), t, &mut x, p, 1e-13)?;

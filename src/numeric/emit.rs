@@ -278,7 +278,9 @@ impl StateDerivative {
     /// `pub fn <name>(t: f64, x: &[f64; NX], r: &[f64; NR], p: &[f64; NP], dx: &mut [f64; NX]) -> f64`
     /// computing the state derivative by the [`StateDerivative::fused_tape`], with the layout as
     /// constants and comments. It returns the pivot-ratio condition estimate of `M`, or infinity when a
-    /// pivot is not positive (then `dx` is not to be used).
+    /// pivot is not positive (then `dx` is not to be used). A constrained system's code eliminates the
+    /// dependent speeds inside, in a fixed row order: it returns infinity too where that needs pivoting
+    /// (a pivot ratio over `1e8`), and [`StateDerivative::eval`] answers there.
     ///
     /// ```
     /// use symdyn::dynamics::kane;
@@ -296,7 +298,8 @@ impl StateDerivative {
         check_identifier(name)?;
         let tape = self.fused_tape();
         let l = self.layout();
-        let (nx, nr, np, n) = (l.n_states(), l.n_inputs(), l.n_parameters(), self.dof());
+        let (nx, nr, np) = (l.n_states(), l.n_inputs(), l.n_parameters());
+        let (n, na) = self.n_pivots();
         let upper = name.to_uppercase();
         let list = |v: Vec<String>| v.iter().map(|s| format!("{s:?}")).collect::<Vec<_>>().join(", ");
         let mut s = String::new();
@@ -318,6 +321,16 @@ impl StateDerivative {
             "/// Returns the condition estimate of the mass matrix from its pivots; infinity when one is not"
         );
         let _ = writeln!(s, "/// positive (singular or indefinite), and then `dx` is not to be used.");
+        if na > 0 {
+            let _ = writeln!(
+                s,
+                "/// The dependent speeds are eliminated without pivoting, in a row order fixed at generation:"
+            );
+            let _ = writeln!(
+                s,
+                "/// infinity too when that elimination's pivot ratio passes 1e8 (symdyn's interpreter pivots)."
+            );
+        }
         let _ = writeln!(s, "#[allow(clippy::all, unused_variables, unused_parens, non_snake_case)]");
         let _ = writeln!(
             s,
@@ -329,6 +342,14 @@ impl StateDerivative {
         let outs = body(&tape, &mut s, &input_name, Syntax::Rust);
         for k in 0..nx {
             let _ = writeln!(s, "    dx[{k}] = {};", outs[k]);
+        }
+        if na > 0 {
+            let _ = writeln!(s, "    let da: [f64; {na}] = [{}];", outs[nx + n..nx + n + na].join(", "));
+            s.push_str("    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);\n");
+            s.push_str("    for v in da {\n        lo = lo.min(v);\n        hi = hi.max(v);\n    }\n");
+            s.push_str(
+                "    if !(lo > 0.0 && hi.is_finite() && hi <= 1e8 * lo) {\n        return f64::INFINITY;\n    }\n",
+            );
         }
         let pivots: Vec<String> = outs[nx..nx + n].to_vec();
         let _ = writeln!(s, "    let d: [f64; {n}] = [{}];", pivots.join(", "));

@@ -64,8 +64,21 @@ static inline double sd_sign(double x) {
 ";
 
 /// The end of a function returning the condition estimate from the pivots `d` (names in the code):
-/// `max d / min d`, or `INFINITY` when one is not positive or not a number.
-fn condition(c: &mut String, d: &[String]) {
+/// `max d / min d`, or `INFINITY` when one is not positive or not a number, or when the constraints'
+/// pivots `da` (absolute values) are not all positive or their ratio passes `1e8`.
+fn condition(c: &mut String, d: &[String], da: &[String]) {
+    if !da.is_empty() {
+        let _ = writeln!(c, "    {{");
+        let _ = writeln!(c, "        const double da[{}] = {{{}}};", da.len(), da.join(", "));
+        let _ = writeln!(c, "        double lo = INFINITY, hi = 0.0;");
+        let _ = writeln!(c, "        int i;");
+        let _ = writeln!(c, "        for (i = 0; i < {}; ++i) {{", da.len());
+        let _ = writeln!(c, "            if (!(da[i] >= lo)) lo = da[i];");
+        let _ = writeln!(c, "            if (!(da[i] <= hi)) hi = da[i];");
+        let _ = writeln!(c, "        }}");
+        let _ = writeln!(c, "        if (!(lo > 0.0 && isfinite(hi) && hi <= 1e8 * lo)) return INFINITY;");
+        let _ = writeln!(c, "    }}");
+    }
     let list = if d.is_empty() { "0.0".to_string() } else { d.join(", ") };
     let _ = writeln!(c, "    {{");
     let _ = writeln!(c, "        const double d[{}] = {{{list}}};", d.len().max(1));
@@ -117,6 +130,7 @@ impl StateDerivative {
         check_identifier(name)?;
         let l = self.layout();
         let (nx, nr, np, nu) = (l.n_states(), l.n_inputs(), l.n_parameters(), self.dof());
+        let (nm, na) = self.n_pivots();
         let nq = nx - nu;
         let upper = name.to_uppercase();
         let version = env!("CARGO_PKG_VERSION");
@@ -159,6 +173,13 @@ impl StateDerivative {
             " * estimate of M from its pivots; INFINITY when one is not positive (singular or indefinite),"
         );
         let _ = writeln!(h, " * and then dx is not to be used. */");
+        if na > 0 {
+            let _ =
+                writeln!(h, "/* Constrained: x' is Kane's equations in the independent speeds, the dependent speeds");
+            let _ =
+                writeln!(h, " * eliminated inside without pivoting, in a row order fixed at generation; the functions");
+            let _ = writeln!(h, " * return INFINITY too where that elimination's pivot ratio passes 1e8. */");
+        }
         let _ = writeln!(h, "double {name}({sig}, double *dx);\n");
         let _ = writeln!(h, "/* m = M (row-major, NU x NU) and f, with M u' = f. */");
         let _ = writeln!(h, "void {name}_mass_forcing({sig}, double *m, double *f);\n");
@@ -168,6 +189,16 @@ impl StateDerivative {
             " * {} operations): dx = x', a = dx'/dx (row-major, NX x NX), b = dx'/dr (NX x NR).",
             lin.operation_count()
         );
+        if na > 0 {
+            let _ = writeln!(
+                h,
+                " * Constrained: a and b are the derivatives of that x' in every state, the constraints not"
+            );
+            let _ = writeln!(
+                h,
+                " * imposed on the perturbation (symdyn's Linearizer gives them in the independent states)."
+            );
+        }
         let _ = writeln!(h, " * Returns the condition estimate of M, as above. */");
         let _ = writeln!(h, "double {name}_linearize({sig}, double *dx, double *a, double *b);\n");
         let _ = writeln!(h, "#endif /* {upper}_H */");
@@ -184,7 +215,7 @@ impl StateDerivative {
         for k in 0..nx {
             let _ = writeln!(c, "    dx[{k}] = {};", outs[k]);
         }
-        condition(&mut c, &outs[nx..nx + nu]);
+        condition(&mut c, &outs[nx..nx + nm], &outs[nx + nm..nx + nm + na]);
         let _ = writeln!(c, "\nvoid {name}_mass_forcing({sig}, double *m, double *f) {{");
         let _ = writeln!(c, "    (void)t; (void)x; (void)r; (void)p;");
         let outs = body(plain, &mut c, &input_name, Syntax::C);
@@ -201,7 +232,7 @@ impl StateDerivative {
         for k in 0..nx {
             let _ = writeln!(c, "    dx[{k}] = {};", outs[k]);
         }
-        let base = nx + nu;
+        let base = fused.n_outputs();
         for i in 0..nx {
             for j in 0..nx + nr {
                 let o = &outs[base + i * (nx + nr) + j];
@@ -212,7 +243,7 @@ impl StateDerivative {
                 }
             }
         }
-        condition(&mut c, &outs[nx..nx + nu]);
+        condition(&mut c, &outs[nx..nx + nm], &outs[nx + nm..nx + nm + na]);
         Ok(EmittedC { header: h, source: c })
     }
 }

@@ -8,7 +8,6 @@
 
 #![allow(unsafe_code)]
 
-use super::layout::Parameters;
 use super::rhs::{RhsWorkspace, StateDerivative};
 use super::tape::{Instr, Tape};
 use crate::Error;
@@ -297,89 +296,67 @@ impl Drop for JitFunction {
     }
 }
 
-/// A [`StateDerivative`] compiled by the JIT from its fused tape (unrolled `L D Lᵀ` solve).
-///
-/// ```
-/// use symdyn::dynamics::kane;
-/// use symdyn::numeric::{JitStateDerivative, StateDerivative};
-/// let cp = symdyn::models::cart_pole();
-/// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
-/// let mut jit = JitStateDerivative::compile(&rhs)?;
-/// let p = rhs.layout().parameters_from(&cp.parameters())?;
-/// let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
-/// jit.eval(0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut a)?;
-/// rhs.eval(&mut rhs.workspace(), 0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut b)?;
-/// assert!((a[3] - b[3]).abs() < 1e-12);
-/// # Ok::<(), symdyn::Error>(())
-/// ```
-#[derive(Debug)]
-pub struct JitStateDerivative {
-    rhs: StateDerivative,
-    function: JitFunction,
-    input: Vec<f64>,
-    out: Vec<f64>,
-    ws: RhsWorkspace,
-}
-
-impl JitStateDerivative {
-    /// Compiles `rhs`.
+impl StateDerivative {
+    /// The same state derivative with [`StateDerivative::eval`] running machine code (feature `jit`):
+    /// its [`StateDerivative::fused_tape`] compiled by Cranelift, for any model (a constrained
+    /// system's elimination of the dependent speeds is unrolled in it). Where its pivots cannot be
+    /// used (an indefinite mass matrix, constraints whose elimination needs pivoting at the state) the
+    /// interpreter answers instead; dual numbers ([`StateDerivative::eval_inputs`], linearization)
+    /// always interpret.
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::numeric::StateDerivative;
+    /// let cp = symdyn::models::cart_pole();
+    /// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+    /// let jit = rhs.clone().with_jit()?;
+    /// let p = rhs.layout().parameters_from(&cp.parameters())?;
+    /// let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+    /// jit.eval(&mut jit.workspace(), 0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut a)?;
+    /// rhs.eval(&mut rhs.workspace(), 0.0, &[0.0, 0.1, 0.0, 0.0], &[0.0], &p, &mut b)?;
+    /// assert!((a[3] - b[3]).abs() < 1e-12);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
     ///
     /// # Errors
-    /// [`Error::Jit`].
-    pub fn compile(rhs: &StateDerivative) -> Result<JitStateDerivative, Error> {
-        let tape = rhs.fused_tape();
-        let function = JitFunction::compile(&tape)?;
-        Ok(JitStateDerivative {
-            rhs: rhs.clone(),
-            input: vec![0.0; tape.n_inputs()],
-            out: vec![0.0; tape.n_outputs()],
-            ws: rhs.workspace(),
-            function,
-        })
+    /// [`Error::Jit`] when code generation fails.
+    pub fn with_jit(mut self) -> Result<StateDerivative, Error> {
+        self.set_jit(Some(std::sync::Arc::new(JitFunction::compile(&self.fused_tape())?)));
+        Ok(self)
     }
 
-    /// The state derivative it was compiled from.
-    pub fn state_derivative(&self) -> &StateDerivative {
-        &self.rhs
+    /// The machine code of [`StateDerivative::with_jit`]: `[x; r; p; t] -> [x'; pivots]`.
+    pub fn jit_function(&self) -> Option<&JitFunction> {
+        self.jit()
     }
 
-    /// `x'` into `dx`, like [`StateDerivative::eval`]; returns the condition estimate of `M`. When `M` is
-    /// not positive definite the interpreted path (with its LU fallback) answers instead.
-    ///
-    /// # Errors
-    /// As for [`StateDerivative::eval`].
-    pub fn eval(&mut self, t: f64, x: &[f64], r: &[f64], p: &Parameters, dx: &mut [f64]) -> Result<f64, Error> {
-        let pv = self.rhs.check_call(t, x, r, p, dx.len())?;
-        let l = self.rhs.layout();
-        let ns = l.n_states();
-        self.input[..ns].copy_from_slice(x);
-        self.input[ns..ns + r.len()].copy_from_slice(r);
-        self.input[ns + r.len()..ns + r.len() + pv.len()].copy_from_slice(pv);
-        let last = self.input.len() - 1;
-        self.input[last] = t;
-        self.function.call(&self.input, &mut self.out)?;
-        let n = self.rhs.dof();
-        match self.rhs.check_pivots(&self.out[ns..ns + n], x) {
+    /// `x'` by the machine code, the checks of `eval` made; the interpreter where the pivots fail.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn eval_jit(
+        &self,
+        f: &JitFunction,
+        ws: &mut RhsWorkspace,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        pv: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), Error> {
+        let ns = x.len();
+        ws.jit_in.clear();
+        ws.jit_in.extend(x.iter().chain(r).chain(pv).chain(std::iter::once(&t)));
+        f.call(&ws.jit_in, &mut ws.jit_out)?;
+        let (nm, na) = self.n_pivots();
+        match self.check_pivots(&ws.jit_out[ns..ns + nm + na], x) {
             Ok(c) => {
-                dx.copy_from_slice(&self.out[..ns]);
-                if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
-                    return Err(Error::NonFinite {
-                        value: dx[i],
-                        expr: format!("d/dt {} at {}", l.state_names()[i], l.describe_state(x)),
-                    });
-                }
-                Ok(c)
+                dx.copy_from_slice(&ws.jit_out[..ns]);
+                ws.set_last(super::solve::SolveInfo { factorization: super::solve::Factorization::Ldlt, condition: c });
+                Ok(())
             }
-            Err(Error::SingularMassMatrix { .. }) => {
-                self.rhs.eval(&mut self.ws, t, x, r, p, dx)?;
-                Ok(self.ws.last_solve().map(|s| s.condition).unwrap_or(f64::NAN))
+            Err(Error::SingularMassMatrix { .. } | Error::ConstraintSingular { .. }) => {
+                self.eval_interpreted(ws, t, x, r, pv, dx)
             }
             Err(e) => Err(e),
         }
-    }
-
-    /// The raw compiled function of `[x; r; p; t] -> [x'; pivots]`.
-    pub fn function(&self) -> &JitFunction {
-        &self.function
     }
 }

@@ -11,18 +11,26 @@ use crate::dynamics::Eom;
 use crate::symbolic::{Expr, solve_linear};
 use nalgebra::{Complex, DMatrix};
 
-/// `A` and `B` of a linearization, with the operating point they were taken at.
+/// `A` and `B` of a linearization, with the operating point they were taken at. They are in the
+/// independent states [`Linearization::states`]: every state without constraints; for a constrained
+/// system the independent coordinates then the independent speeds, the dependent states following the
+/// constraints.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Linearization {
-    /// `∂x'/∂x`, `n_states x n_states`.
+    /// `∂x_i'/∂x_i`, square in the independent states.
     pub a: DMatrix<f64>,
-    /// `∂x'/∂r`, `n_states x n_inputs`.
+    /// `∂x_i'/∂r`, independent states x inputs.
     pub b: DMatrix<f64>,
-    /// The operating state.
+    /// Where each independent state sits in the full state.
+    pub states: Vec<usize>,
+    /// Their names.
+    pub names: Vec<String>,
+    /// The operating state, in full (made consistent with the constraints, keeping its independent
+    /// states).
     pub x0: Vec<f64>,
     /// The operating inputs.
     pub r0: Vec<f64>,
-    /// `x'` at the operating point (zero at an equilibrium).
+    /// The full `x'` at the operating point (zero at an equilibrium).
     pub xdot0: Vec<f64>,
 }
 
@@ -47,6 +55,7 @@ pub struct Linearizer<'a> {
     rhs: &'a StateDerivative,
     ws: RhsWorkspace<Dual>,
     input: Vec<Dual>,
+    seeded: Vec<Dual>,
     out: Vec<Dual>,
 }
 
@@ -58,48 +67,88 @@ impl<'a> Linearizer<'a> {
             rhs,
             ws: rhs.workspace_for(),
             input: vec![Dual::default(); l.n_compiled_inputs()],
+            seeded: vec![Dual::default(); l.n_compiled_inputs()],
             out: vec![Dual::default(); l.n_states()],
         }
     }
 
-    /// `A` and `B` at time `t`, state `x0`, inputs `r0` and parameters `p`.
+    /// `A` and `B` at time `t`, state `x0`, inputs `r0` and parameters `p`. A constrained system's
+    /// `x0` is made consistent first, keeping its independent states; `A` and `B` are then in the
+    /// independent states, with dual numbers carried through the projection (one Newton step from a
+    /// converged point carries the dependent coordinates' implicit derivative exactly) and the
+    /// elimination: nothing is substituted symbolically, so no 0/0 can arise at the operating point.
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::numeric::{Linearizer, StateDerivative};
+    /// let fb = symdyn::models::four_bar();
+    /// let rhs = StateDerivative::new(&kane(&fb.model)?)?;
+    /// let p = rhs.layout().parameters_from(&fb.parameters())?;
+    /// let l = Linearizer::new(&rhs).linearize(0.0, &fb.initial_guess(), &[], &p)?;
+    /// assert_eq!(l.a.shape(), (2, 2)); // one degree of freedom: the crank angle and rate
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
     ///
     /// # Errors
     /// Bad lengths, non-finite values, parameters of another layout; a singular or ill-conditioned mass
-    /// matrix at the operating point, naming it.
+    /// matrix at the operating point, naming it; for a constrained system as for
+    /// [`StateDerivative::make_consistent`].
     pub fn linearize(&mut self, t: f64, x0: &[f64], r0: &[f64], p: &Parameters) -> Result<Linearization, Error> {
-        let l = self.rhs.layout();
+        let rhs = self.rhs;
+        let l = rhs.layout();
         let (ns, nr) = (l.n_states(), l.n_inputs());
         // The checks `eval` makes (time included: t = NaN gave A full of NaN with `Ok`).
-        let pv = self.rhs.check_call(t, x0, r0, p, ns)?;
-        for (slot, v) in self.input.iter_mut().zip(x0.iter().chain(r0).chain(pv).chain(std::iter::once(&t))) {
-            *slot = Dual::constant(*v);
-        }
-        let mut a = DMatrix::zeros(ns, ns);
-        let mut b = DMatrix::zeros(ns, nr);
+        rhs.check_call(t, x0, r0, p, ns)?;
+        let x = if rhs.is_constrained() { rhs.make_consistent(t, x0, p)? } else { x0.to_vec() };
+        self.set_point(t, &x, r0, p)?;
+        let states = rhs.independent_states();
+        let mut a = DMatrix::zeros(states.len(), states.len());
+        let mut b = DMatrix::zeros(states.len(), nr);
         let mut xdot0 = vec![0.0; ns];
-        for j in 0..ns + nr {
-            self.input[j].du = 1.0;
-            let res = self.rhs.eval_inputs(&mut self.ws, &self.input, &mut self.out);
-            self.input[j].du = 0.0;
-            res?;
-            for i in 0..ns {
-                if j < ns {
-                    a[(i, j)] = self.out[i].du;
+        let columns: Vec<usize> = states.iter().copied().chain(ns..ns + nr).collect();
+        for (j, &slot) in columns.iter().enumerate() {
+            self.tangent(slot, &x)?;
+            for (i, &s) in states.iter().enumerate() {
+                if j < states.len() {
+                    a[(i, j)] = self.out[s].du;
                 } else {
-                    b[(i, j - ns)] = self.out[i].du;
+                    b[(i, j - states.len())] = self.out[s].du;
                 }
-                xdot0[i] = self.out[i].re;
+            }
+            for (v, o) in xdot0.iter_mut().zip(&self.out) {
+                *v = o.re;
             }
         }
         if let Some(i) = xdot0.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
                 value: xdot0[i],
-                expr: format!("d/dt {} at {}", l.state_names()[i], l.describe_state(x0)),
+                expr: format!("d/dt {} at {}", l.state_names()[i], l.describe_state(&x)),
             });
         }
-        check_finite_jacobians(&a, &b, &l.state_names(), &l.describe_state(x0))?;
-        Ok(Linearization { a, b, x0: x0.to_vec(), r0: r0.to_vec(), xdot0 })
+        let all_names = l.state_names();
+        let names: Vec<String> = states.iter().map(|&s| all_names[s].clone()).collect();
+        check_finite_jacobians(&a, &b, &names, &l.describe_state(&x))?;
+        Ok(Linearization { a, b, states, names, x0: x, r0: r0.to_vec(), xdot0 })
+    }
+
+    /// The operating point as constant dual numbers in `input`.
+    fn set_point(&mut self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<(), Error> {
+        let pv = self.rhs.check_call(t, x, r, p, x.len())?;
+        for (slot, v) in self.input.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
+            *slot = Dual::constant(*v);
+        }
+        Ok(())
+    }
+
+    /// `x'` with its derivative along compiled input `slot` into `out`: through the projection onto
+    /// the constraints first, for a constrained system.
+    fn tangent(&mut self, slot: usize, x: &[f64]) -> Result<(), Error> {
+        self.seeded.copy_from_slice(&self.input);
+        self.seeded[slot].du = 1.0;
+        if self.rhs.is_constrained() {
+            self.rhs.project_inputs(&mut self.ws, &mut self.seeded, -1.0, 1).map_err(|e| self.rhs.with_state(e, x))?;
+        }
+        self.rhs.eval_inputs(&mut self.ws, &self.seeded, &mut self.out)
     }
 }
 
@@ -132,19 +181,21 @@ impl Linearizer<'_> {
         r: &[f64],
         p: &Parameters,
     ) -> Result<DMatrix<f64>, Error> {
-        let l = self.rhs.layout();
+        let rhs = self.rhs;
+        let l = rhs.layout();
         let (ns, nr, np) = (l.n_states(), l.n_inputs(), l.n_parameters());
-        let pv = self.rhs.check_call(t, x, r, p, ns)?;
-        for (slot, v) in self.input.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
-            *slot = Dual::constant(*v);
-        }
+        rhs.check_call(t, x, r, p, ns)?;
+        let owned;
+        let x = if rhs.is_constrained() {
+            owned = rhs.make_consistent(t, x, p)?;
+            &owned[..]
+        } else {
+            x
+        };
+        self.set_point(t, x, r, p)?;
         let mut s = DMatrix::zeros(ns, np);
         for j in 0..np {
-            let k = ns + nr + j;
-            self.input[k].du = 1.0;
-            let res = self.rhs.eval_inputs(&mut self.ws, &self.input, &mut self.out);
-            self.input[k].du = 0.0;
-            res?;
+            self.tangent(ns + nr + j, x)?;
             for i in 0..ns {
                 s[(i, j)] = self.out[i].du;
             }
@@ -157,6 +208,17 @@ impl Linearizer<'_> {
             });
         }
         Ok(s)
+    }
+}
+
+impl StateDerivative {
+    /// [`Linearizer::linearize`] once: `A` and `B` about `x0` with inputs `r0` (in the independent
+    /// states of a constrained system).
+    ///
+    /// # Errors
+    /// As for [`Linearizer::linearize`].
+    pub fn linearize(&self, t: f64, x0: &[f64], r0: &[f64], p: &Parameters) -> Result<Linearization, Error> {
+        Linearizer::new(self).linearize(t, x0, r0, p)
     }
 }
 
@@ -211,10 +273,10 @@ pub fn split_modes(a: &DMatrix<f64>) -> Result<Modes, Error> {
 /// # Errors
 /// [`Error::Singular`] when `M` is singular symbolically; [`Error::LimitExceeded`] from the exact solve;
 /// [`Error::ConstrainedEquations`] for equations with constraints (linearize those with
-/// [`super::ConstrainedStateDerivative::linearize`], in the independent states).
+/// [`Linearizer`], in the independent states).
 pub fn symbolic_linearization(eom: &Eom) -> Result<(DMatrix<Expr>, DMatrix<Expr>), Error> {
     if eom.constraints().is_some() {
-        return Err(Error::ConstrainedEquations { instead: "numeric::ConstrainedStateDerivative::linearize" });
+        return Err(Error::ConstrainedEquations { instead: "numeric::Linearizer" });
     }
     let n = eom.speeds().len();
     let ns = eom.coordinates().len() + n;

@@ -4,23 +4,21 @@
 //! - [`Layout`]: where each state, input and parameter sits; [`Parameters`] are bound by name or symbol.
 //! - [`Tape`]: any list of expressions as one instruction list, every shared subexpression once, after a
 //!   sharing pass (contained sums, Horner steps, common coefficients) that keeps flattened sums cheap.
-//! - [`StateDerivative`]: `x' = [q'; u']` of an [`crate::dynamics::Eom`], `M u' = f` solved in place,
-//!   no allocation per call, generic over [`Scalar`] (`f64` and [`Dual`]).
+//! - [`StateDerivative`]: `x' = [q'; u']` of any [`crate::dynamics::Eom`], `M u' = f` solved in place,
+//!   no allocation per call, generic over [`Scalar`] (`f64` and [`Dual`]); for a constrained system
+//!   Kane's equations in the independent speeds, with projection onto the constraints, residuals and
+//!   multipliers.
 //! - [`emit_rust`]: the same program as Rust source to include in another crate;
 //!   [`StateDerivative::emit_c`]: as C99 ([`EmittedC`], a header and a source) for a controller.
 //! - `jit` (cargo feature `jit`): the same program compiled to machine code at run time by Cranelift.
 //! - [`MechanicalSystem`]: the state derivative as an [`crate::integrate::OdeSystem`] with inputs as
-//!   functions of time and state; [`Energy`]: the model's energy along a trajectory.
+//!   functions of time and state and [`DriftControl`] for constraints; [`Energy`]: the model's energy
+//!   along a trajectory.
 //! - [`Linearizer`] and [`symbolic_linearization`]: `A` and `B` about an operating point, exact;
 //!   [`eigenvalues`], [`split_modes`]; [`lqr`] and [`care`]: the Riccati equation and the LQR gain.
-//! - [`ConstrainedStateDerivative`]: a constrained system's `x'` (Kane's equations in the independent
-//!   speeds), projection onto the constraints, residuals and linearization in the independent states;
-//!   [`ConstrainedSystem`]: the same for an integrator, with [`DriftControl`].
 
 mod batch;
 mod constrained;
-mod constrained_linearize;
-mod constrained_system;
 mod direct;
 mod eigen;
 mod emit;
@@ -39,14 +37,12 @@ mod tangent;
 mod tape;
 
 pub use batch::{BatchWorkspace, LANES, Lanes};
-pub use constrained::{ConstrainedStateDerivative, ConstrainedWorkspace, Residuals};
-pub use constrained_linearize::ConstrainedLinearization;
-pub use constrained_system::{ConstrainedSystem, DriftControl};
+pub use constrained::Residuals;
 pub use eigen::eigenvalues;
 pub use emit::{EmitOptions, emit_rust};
 pub use emit_c::EmittedC;
 #[cfg(feature = "jit")]
-pub use jit::{JitFunction, JitStateDerivative};
+pub use jit::JitFunction;
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
 pub use linearize::{Linearization, Linearizer, Modes, split_modes, symbolic_linearization};
 pub use lower::TapeOptions;
@@ -54,5 +50,5 @@ pub use lqr::{Lqr, care, lqr};
 pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
 pub use scalar::{Dual, Scalar};
 pub use solve::{Factorization, SolveInfo};
-pub use system::{Energy, InputFn, MechanicalSystem};
+pub use system::{DriftControl, Energy, InputFn, MechanicalSystem};
 pub use tape::{Instr, Tape, Workspace};

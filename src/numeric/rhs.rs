@@ -1,11 +1,12 @@
 //! The compiled state derivative `x' = [q'; u']` of an [`Eom`], with `M u' = f` solved in place (any
 //! numbers of coordinates and speeds).
 
+use super::constrained::{ConstrainedScratch, Constraints};
 use super::layout::{Layout, Parameters};
 use super::lower::TapeOptions;
 use super::scalar::Scalar;
 use super::solve::{Factorization, SolveInfo, ldlt_in_place, lu_in_place};
-use super::tape::{Tape, Val, Workspace};
+use super::tape::{Builder, Tape, Val, Workspace};
 use crate::Error;
 use crate::dynamics::Eom;
 use crate::symbolic::Expr;
@@ -49,6 +50,12 @@ pub struct StateDerivative {
     kinematic: Vec<Expr>,
     /// Coordinates that are unit quaternions (normalized by [`StateDerivative::project`]).
     quaternions: Vec<[usize; 4]>,
+    /// A constrained system's constraints; its tape then computes `A` (m x nu) and the acceleration
+    /// constraints' bias `a` (m) after `q'`.
+    constraints: Option<Box<Constraints>>,
+    /// The fused tape as machine code ([`StateDerivative::with_jit`]).
+    #[cfg(feature = "jit")]
+    jit: Option<std::sync::Arc<super::jit::JitFunction>>,
 }
 
 /// `M` (row-major), `f` and `q'` as numbers.
@@ -57,18 +64,29 @@ pub type Evaluated = (Vec<f64>, Vec<f64>, Vec<f64>);
 /// Storage for evaluating a [`StateDerivative`] without allocating; one per thread.
 #[derive(Clone, Debug)]
 pub struct RhsWorkspace<S = f64> {
-    tape: Workspace<S>,
+    pub(crate) tape: Workspace<S>,
     a: Vec<S>,
     b: Vec<S>,
     w: Vec<S>,
     d: Vec<S>,
     last: Option<SolveInfo>,
+    /// The elimination's storage, for a constrained system.
+    pub(crate) constrained: Option<ConstrainedScratch<S>>,
+    /// The machine code's inputs and outputs (empty without it).
+    #[cfg(feature = "jit")]
+    pub(crate) jit_in: Vec<f64>,
+    #[cfg(feature = "jit")]
+    pub(crate) jit_out: Vec<f64>,
 }
 
 impl<S> RhsWorkspace<S> {
     /// How the last solve went (factorization and condition estimate).
     pub fn last_solve(&self) -> Option<SolveInfo> {
         self.last
+    }
+    #[cfg(feature = "jit")]
+    pub(crate) fn set_last(&mut self, info: SolveInfo) {
+        self.last = Some(info);
     }
 }
 
@@ -93,13 +111,11 @@ impl StateDerivative {
     /// Compiles with a chosen layout and lowering options.
     ///
     /// # Errors
-    /// As for [`StateDerivative::with_layout`]; [`Error::ConstrainedEquations`] for equations with
-    /// constraints. Coordinates and speeds need not be as many (a free joint's quaternion, a muscle's
-    /// activation state): `x = [q; u]` with `q' = N(q) u + n` from the kinematic equations.
+    /// As for [`StateDerivative::with_layout`]. Coordinates and speeds need not be as many (a free
+    /// joint's quaternion, a muscle's activation state): `x = [q; u]` with `q' = N(q) u + n` from the
+    /// kinematic equations. Equations with constraints compile to Kane's equations in the independent
+    /// speeds (see [`StateDerivative`]).
     pub fn with_options(eom: &Eom, layout: Layout, options: &TapeOptions) -> Result<StateDerivative, Error> {
-        if eom.constraints().is_some() {
-            return Err(Error::ConstrainedEquations { instead: "numeric::ConstrainedStateDerivative" });
-        }
         let n = eom.speeds().len();
         let nq = eom.coordinates().len();
         if layout.coordinates() != eom.coordinates() || layout.speeds() != eom.speeds() {
@@ -112,7 +128,13 @@ impl StateDerivative {
         let mut roots = mass_matrix.clone();
         roots.extend(forcing.iter().cloned());
         roots.extend(kinematic.iter().cloned());
-        let tape = super::lower::lower(&roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e), options)?;
+        let (tape, constraints) = match eom.constraints() {
+            None => (super::lower::lower(&roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e), options)?, None),
+            Some(_) => {
+                let (tape, c) = Constraints::compile(eom, &layout, roots, options)?;
+                (tape, Some(Box::new(c)))
+            }
+        };
         let interpreted = tape.for_interpreter();
         Ok(StateDerivative {
             layout,
@@ -125,6 +147,9 @@ impl StateDerivative {
             forcing,
             kinematic,
             quaternions: eom.unit_quaternions().to_vec(),
+            constraints,
+            #[cfg(feature = "jit")]
+            jit: None,
         })
     }
 
@@ -144,20 +169,8 @@ impl StateDerivative {
         self.n
     }
 
-    /// Puts every unit quaternion of the state back to unit norm (integrators call this after each step
-    /// through [`super::MechanicalSystem`]); returns whether there were any.
-    ///
-    /// # Errors
-    /// [`Error::LengthMismatch`] for a state of another length; [`Error::ZeroVector`] for a quaternion
-    /// of zero (or non-finite) norm.
-    pub fn project(&self, x: &mut [f64]) -> Result<bool, Error> {
-        if x.len() != self.layout.n_states() {
-            return Err(Error::LengthMismatch { what: "state", expected: self.layout.n_states(), got: x.len() });
-        }
-        super::layout::normalize_quaternions(&self.quaternions, &self.layout, x)?;
-        Ok(!self.quaternions.is_empty())
-    }
-    /// The tape of `M` (row-major), `f` and `q'`.
+    /// The tape of `M` (row-major), `f` and `q'` (then, for a constrained system, `A` row-major and
+    /// the acceleration constraints' bias `a`, with `A u' + a = 0`).
     pub fn tape(&self) -> &Tape {
         &self.tape
     }
@@ -183,6 +196,11 @@ impl StateDerivative {
             w: vec![S::from_f64(0.0); n * n],
             d: vec![S::from_f64(0.0); n],
             last: None,
+            constrained: self.constraints.as_ref().map(|c| c.scratch(&self.tape, n, self.layout.n_compiled_inputs())),
+            #[cfg(feature = "jit")]
+            jit_in: Vec::with_capacity(if self.jit.is_some() { self.layout.n_compiled_inputs() } else { 0 }),
+            #[cfg(feature = "jit")]
+            jit_out: vec![0.0; self.jit.as_ref().map_or(0, |f| f.n_outputs())],
         }
     }
 
@@ -244,11 +262,33 @@ impl StateDerivative {
     ) -> Result<(), Error> {
         self.check_workspace(ws)?;
         let pv = self.check_call(t, x, r, p, dx.len())?;
+        #[cfg(feature = "jit")]
+        if let Some(f) = &self.jit {
+            self.eval_jit(f, ws, t, x, r, pv, dx)?;
+            return self.check_result(x, dx);
+        }
+        self.eval_interpreted(ws, t, x, r, pv, dx)?;
+        self.check_result(x, dx)
+    }
+
+    /// `x'` by the interpreter, the arguments checked.
+    pub(crate) fn eval_interpreted(
+        &self,
+        ws: &mut RhsWorkspace<f64>,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        pv: &[f64],
+        dx: &mut [f64],
+    ) -> Result<(), Error> {
         let slots = ws.tape.inputs_mut(self.layout.n_compiled_inputs());
         for (s, v) in slots.iter_mut().zip(x.iter().chain(r).chain(pv).chain(std::iter::once(&t))) {
             *s = *v;
         }
-        self.solve_into(ws, dx).map_err(|e| self.with_state(e, x))?;
+        self.solve_into(ws, dx).map_err(|e| self.with_state(e, x))
+    }
+
+    fn check_result(&self, x: &[f64], dx: &[f64]) -> Result<(), Error> {
         if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
                 value: dx[i],
@@ -256,6 +296,15 @@ impl StateDerivative {
             });
         }
         Ok(())
+    }
+
+    #[cfg(feature = "jit")]
+    pub(crate) fn set_jit(&mut self, f: Option<std::sync::Arc<super::jit::JitFunction>>) {
+        self.jit = f;
+    }
+    #[cfg(feature = "jit")]
+    pub(crate) fn jit(&self) -> Option<&super::jit::JitFunction> {
+        self.jit.as_deref()
     }
 
     /// The same on any scalar, with the compiled inputs `[x; r; p; t]` already in place: for dual
@@ -281,20 +330,26 @@ impl StateDerivative {
         })
     }
 
-    fn with_state(&self, e: Error, x: &[f64]) -> Error {
+    pub(crate) fn with_state(&self, e: Error, x: &[f64]) -> Error {
         match e {
             Error::SingularMassMatrix { .. } => Error::SingularMassMatrix { state: self.layout.describe_state(x) },
             Error::IllConditioned { estimate, limit, .. } => {
                 Error::IllConditioned { estimate, limit, state: self.layout.describe_state(x) }
             }
+            Error::ConstraintSingular { what, .. } => Error::ConstraintSingular { what, state: x.to_vec() },
             other => other,
         }
     }
 
-    fn check_workspace<S>(&self, ws: &RhsWorkspace<S>) -> Result<(), Error> {
+    pub(crate) fn check_workspace<S>(&self, ws: &RhsWorkspace<S>) -> Result<(), Error> {
         let n = self.n;
         let want = self.interpreted.n_slots();
-        if !ws.tape.belongs_to(&self.interpreted) {
+        let constraints_match = match (&self.constraints, &ws.constrained) {
+            (None, None) => true,
+            (Some(c), Some(w)) => c.owns(w),
+            _ => false,
+        };
+        if !ws.tape.belongs_to(&self.interpreted) || !constraints_match {
             return Err(Error::ForeignWorkspace { what: "state derivative" });
         }
         if ws.tape.len() != want || ws.a.len() != n * n || ws.b.len() != n || ws.w.len() != n * n || ws.d.len() != n {
@@ -307,10 +362,14 @@ impl StateDerivative {
         Ok(())
     }
 
-    fn solve_into<S: Scalar>(&self, ws: &mut RhsWorkspace<S>, dx: &mut [S]) -> Result<(), Error> {
+    /// The state derivative from the compiled inputs already in `ws`'s tape workspace.
+    pub(crate) fn solve_into<S: Scalar>(&self, ws: &mut RhsWorkspace<S>, dx: &mut [S]) -> Result<(), Error> {
         let n = self.n;
         let tape = &self.interpreted;
         tape.run_in_place(&mut ws.tape);
+        if let Some(c) = &self.constraints {
+            return c.solve(tape, ws, n, self.nq, self.condition_limit, dx);
+        }
         // M and f from the tape's outputs into the solve's storage (again for LU, after L D Lᵀ overwrote it).
         let load = |ws: &mut RhsWorkspace<S>| {
             for k in 0..n * n {
@@ -363,78 +422,75 @@ impl StateDerivative {
         let mut out = vec![0.0; self.tape.n_outputs()];
         self.tape.eval(&mut ws, &input, &mut out)?;
         let n = self.n;
-        Ok((out[..n * n].to_vec(), out[n * n..n * n + n].to_vec(), out[n * n + n..].to_vec()))
+        Ok((out[..n * n].to_vec(), out[n * n..n * n + n].to_vec(), out[n * n + n..n * n + n + self.nq].to_vec()))
     }
 
     /// One tape computing `[q'; u'; d]` from `[x; r; p; t]`, with `M u' = f` solved by an unrolled
-    /// `L D Lᵀ` factorization whose pivots `d` are the last `n` outputs: what the emitted Rust and the
-    /// JIT run. A caller checks the pivots (all positive, and their ratio below the condition limit); when
-    /// one is not positive, `M` is not positive definite and [`StateDerivative::eval`] (with its LU
-    /// fallback) is the way.
+    /// `L D Lᵀ` factorization whose pivots `d` are the last outputs: what the emitted Rust and C, the
+    /// batches and the JIT run. For a constrained system the elimination is unrolled too: `A_d`'s LU in a
+    /// fixed row order (its `|U_kk|` are the last outputs, after the `L D Lᵀ` pivots of `Nᵀ M N`), then
+    /// Kane's equations in the independent speeds. A caller checks the pivots with
+    /// [`StateDerivative::check_pivots`]; where they fail, [`StateDerivative::eval`] (LU with pivoting)
+    /// is the way.
     pub fn fused_tape(&self) -> Tape {
-        let n = self.n;
+        let (n, nq) = (self.n, self.nq);
         let (mut b, outs) = self.tape.to_builder();
-        let m = |i: usize, j: usize| outs[i * n + j];
-        // W[i][j] = L[i][j] d[j], kept unscaled so that no product L d is formed twice.
-        let mut w = vec![vec![None::<Val>; n]; n];
-        let mut l = vec![vec![None::<Val>; n]; n];
-        let mut d: Vec<Val> = Vec::with_capacity(n);
-        let mut inv_d: Vec<Val> = Vec::with_capacity(n);
-        for j in 0..n {
-            let mut s = m(j, j);
-            for k in 0..j {
-                let t = b.mul(w[j][k].expect("set"), l[j][k].expect("set"));
-                s = b.sub(s, t);
+        let mut out: Vec<Val> = outs[n * n + n..n * n + n + nq].to_vec();
+        match self.constraints() {
+            None => {
+                let (u, d) = ldlt_unrolled(&mut b, n, &outs[..n * n], outs[n * n..n * n + n].to_vec());
+                out.extend(u);
+                out.extend(d);
             }
-            d.push(s);
-            let one = b.constant(1.0);
-            inv_d.push(b.div(one, s));
-            for i in j + 1..n {
-                // M is symmetric: the lower triangle is all the factorization reads.
-                let mut s = m(i, j);
-                for k in 0..j {
-                    let t = b.mul(w[i][k].expect("set"), l[j][k].expect("set"));
-                    s = b.sub(s, t);
-                }
-                w[i][j] = Some(s);
-                l[i][j] = Some(b.mul(s, inv_d[j]));
+            Some(c) => {
+                let (u, d, da) = c.fused_solve(&mut b, &outs, n, nq);
+                out.extend(u);
+                out.extend(d);
+                out.extend(da);
             }
         }
-        let mut y: Vec<Val> = Vec::with_capacity(n);
-        for i in 0..n {
-            let mut s = outs[n * n + i];
-            for k in 0..i {
-                let t = b.mul(l[i][k].expect("set"), y[k]);
-                s = b.sub(s, t);
-            }
-            y.push(s);
-        }
-        let mut xs: Vec<Val> = y.iter().zip(&inv_d).map(|(y, i)| b.mul(*y, *i)).collect();
-        for i in (0..n).rev() {
-            let mut s = xs[i];
-            for k in i + 1..n {
-                let t = b.mul(l[k][i].expect("set"), xs[k]);
-                s = b.sub(s, t);
-            }
-            xs[i] = s;
-        }
-        let mut out: Vec<Val> = outs[n * n + n..].to_vec();
-        out.extend(xs);
-        out.extend(d);
         b.finish(&out)
     }
 
-    /// Checks the pivots of [`StateDerivative::fused_tape`]: the condition estimate `max d / min d`, or
-    /// the error for a non-positive pivot or an estimate over the limit.
+    /// How many pivots [`StateDerivative::fused_tape`] outputs after `x'`: those of the (reduced)
+    /// mass matrix, then those of the constraints' dependent block (none without constraints).
+    pub fn n_pivots(&self) -> (usize, usize) {
+        self.constraints().map_or((self.n, 0), |c| c.n_pivots())
+    }
+
+    pub(crate) fn constraints(&self) -> Option<&Constraints> {
+        self.constraints.as_deref()
+    }
+
+    pub(crate) fn quaternions(&self) -> &[[usize; 4]] {
+        &self.quaternions
+    }
+
+    /// Checks the pivots of [`StateDerivative::fused_tape`] (all of them, in its order): the condition
+    /// estimate `max d / min d` of the mass matrix, or the error for a non-positive pivot or an
+    /// estimate over the limit; for a constrained system also `A_d`'s, whose ratio must stay below
+    /// `1e8` (the fused tape does not pivot: past that the interpreter's pivoting answers).
     ///
     /// # Errors
-    /// [`Error::SingularMassMatrix`], [`Error::IllConditioned`].
+    /// [`Error::SingularMassMatrix`], [`Error::IllConditioned`]; [`Error::ConstraintSingular`] for
+    /// `A_d`'s pivots.
     pub fn check_pivots(&self, d: &[f64], x: &[f64]) -> Result<f64, Error> {
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        for v in d {
-            lo = lo.min(*v);
-            hi = hi.max(*v);
+        let (nm, na) = self.n_pivots();
+        let ratio = |d: &[f64]| {
+            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+            for v in d {
+                lo = lo.min(*v);
+                hi = hi.max(*v);
+            }
+            (lo, hi)
+        };
+        if na > 0 {
+            let (lo, hi) = ratio(&d[nm..nm + na]);
+            if lo.is_nan() || lo <= 0.0 || !hi.is_finite() || hi / lo > super::constrained::FUSED_CONSTRAINT_LIMIT {
+                return Err(Error::ConstraintSingular { what: "speeds", state: x.to_vec() });
+            }
         }
+        let (lo, hi) = ratio(&d[..nm]);
         if lo.is_nan() || lo <= 0.0 || !hi.is_finite() {
             return Err(Error::SingularMassMatrix { state: self.layout.describe_state(x) });
         }
@@ -448,4 +504,53 @@ impl StateDerivative {
         }
         Ok(c)
     }
+}
+
+/// `M x = f` solved by an unrolled `L D Lᵀ` on a tape builder (`m` row-major `n x n`, only its lower
+/// triangle read): the solution and the pivots `d`.
+pub(crate) fn ldlt_unrolled(b: &mut Builder, n: usize, m: &[Val], f: Vec<Val>) -> (Vec<Val>, Vec<Val>) {
+    let m = |i: usize, j: usize| m[i * n + j];
+    // W[i][j] = L[i][j] d[j], kept unscaled so that no product L d is formed twice.
+    let mut w = vec![vec![None::<Val>; n]; n];
+    let mut l = vec![vec![None::<Val>; n]; n];
+    let mut d: Vec<Val> = Vec::with_capacity(n);
+    let mut inv_d: Vec<Val> = Vec::with_capacity(n);
+    for j in 0..n {
+        let mut s = m(j, j);
+        for k in 0..j {
+            let t = b.mul(w[j][k].expect("set"), l[j][k].expect("set"));
+            s = b.sub(s, t);
+        }
+        d.push(s);
+        let one = b.constant(1.0);
+        inv_d.push(b.div(one, s));
+        for i in j + 1..n {
+            let mut s = m(i, j);
+            for k in 0..j {
+                let t = b.mul(w[i][k].expect("set"), l[j][k].expect("set"));
+                s = b.sub(s, t);
+            }
+            w[i][j] = Some(s);
+            l[i][j] = Some(b.mul(s, inv_d[j]));
+        }
+    }
+    let mut y: Vec<Val> = Vec::with_capacity(n);
+    for (i, fi) in f.iter().enumerate() {
+        let mut s = *fi;
+        for k in 0..i {
+            let t = b.mul(l[i][k].expect("set"), y[k]);
+            s = b.sub(s, t);
+        }
+        y.push(s);
+    }
+    let mut xs: Vec<Val> = y.iter().zip(&inv_d).map(|(y, i)| b.mul(*y, *i)).collect();
+    for i in (0..n).rev() {
+        let mut s = xs[i];
+        for k in i + 1..n {
+            let t = b.mul(l[k][i].expect("set"), xs[k]);
+            s = b.sub(s, t);
+        }
+        xs[i] = s;
+    }
+    (xs, d)
 }

@@ -1,6 +1,7 @@
 //! A compiled state derivative as an [`OdeSystem`], with inputs given as functions of time and state,
 //! and the model's energy compiled beside it for trajectories.
 
+use super::constrained::Residuals;
 use super::layout::{Layout, Parameters};
 use super::rhs::{RhsWorkspace, StateDerivative};
 use super::tape::{Tape, Workspace};
@@ -11,7 +12,24 @@ use crate::integrate::{OdeSystem, Trajectory};
 /// Inputs as a function of time and state: `r = inputs(t, x)`, written into `r`.
 pub type InputFn<'a> = Box<dyn FnMut(f64, &[f64], &mut [f64]) + 'a>;
 
-/// `x' = f(t, x, r(t, x), p)` for an integrator: a [`StateDerivative`] with bound parameters and inputs.
+/// How a simulation keeps a constrained state on its constraints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DriftControl {
+    /// None: the constraints hold only as well as the integrator keeps them (they drift). Unit
+    /// quaternions are still put back to unit norm.
+    None,
+    /// After each accepted step, Newton's method on the dependent coordinates to `max |h| <= tol`, then
+    /// the dependent speeds solved exactly: residuals stay at `tol` and round-off over any run.
+    Projection {
+        /// The configuration residual the projection drives below.
+        tol: f64,
+    },
+}
+
+/// `x' = f(t, x, r(t, x), p)` for an integrator: a [`StateDerivative`] with bound parameters and inputs,
+/// and for a constrained system drift control ([`DriftControl::Projection`] at `1e-12` unless chosen
+/// otherwise). After each accepted step the state's unit quaternions are put back to unit norm and, with
+/// constraints, the state is projected back onto them.
 ///
 /// ```
 /// use symdyn::dynamics::kane;
@@ -24,6 +42,16 @@ pub type InputFn<'a> = Box<dyn FnMut(f64, &[f64], &mut [f64]) + 'a>;
 /// let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(|_t, x, r| r[0] = 2.0 * x[0] + 120.0 * x[1] + 4.0 * x[2] + 20.0 * x[3]);
 /// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[0.0, 0.1, 0.0, 0.0], 1e-3, 1000, &Output::every(10), &mut []).unwrap();
 /// assert_eq!(traj.state_names(), ["x", "theta", "x'", "theta'"]);
+///
+/// // A closed loop: the same type, the state kept on the constraints.
+/// let fb = symdyn::models::four_bar();
+/// let rhs = StateDerivative::new(&kane(&fb.model)?)?;
+/// let p = rhs.layout().parameters_from(&fb.parameters())?;
+/// let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p)?;
+/// let mut sys = MechanicalSystem::new(&rhs, &p);
+/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 2000, &Output::every(100), &mut []).unwrap();
+/// let worst = sys.residuals_along(&traj)?.iter().map(|r| r.max()).fold(0.0, f64::max);
+/// assert!(worst < 1e-11);
 /// # Ok::<(), symdyn::Error>(())
 /// ```
 pub struct MechanicalSystem<'a> {
@@ -32,16 +60,31 @@ pub struct MechanicalSystem<'a> {
     ws: RhsWorkspace,
     r: Vec<f64>,
     inputs: Option<InputFn<'a>>,
+    drift: DriftControl,
+    projections: usize,
 }
 
 impl<'a> MechanicalSystem<'a> {
-    /// The system with every input zero.
+    /// The system with every input zero (projected after each step to `1e-12` when constrained).
     pub fn new(rhs: &'a StateDerivative, params: &'a Parameters) -> MechanicalSystem<'a> {
-        MechanicalSystem { rhs, params, ws: rhs.workspace(), r: vec![0.0; rhs.layout().n_inputs()], inputs: None }
+        MechanicalSystem {
+            rhs,
+            params,
+            ws: rhs.workspace(),
+            r: vec![0.0; rhs.layout().n_inputs()],
+            inputs: None,
+            drift: DriftControl::Projection { tol: 1e-12 },
+            projections: 0,
+        }
     }
     /// The same with inputs `r = f(t, x)` (in the layout's input order).
     pub fn with_inputs(mut self, f: impl FnMut(f64, &[f64], &mut [f64]) + 'a) -> MechanicalSystem<'a> {
         self.inputs = Some(Box::new(f));
+        self
+    }
+    /// The same with another drift control (it matters only for a constrained system).
+    pub fn with_drift_control(mut self, d: DriftControl) -> MechanicalSystem<'a> {
+        self.drift = d;
         self
     }
     /// The inputs at `(t, x)`.
@@ -51,6 +94,19 @@ impl<'a> MechanicalSystem<'a> {
             f(t, x, &mut r);
         }
         r
+    }
+    /// Newton iterations spent projecting so far.
+    pub fn projection_iterations(&self) -> usize {
+        self.projections
+    }
+    /// The constraint residuals at every sample of a trajectory of this system (zero without
+    /// constraints).
+    ///
+    /// # Errors
+    /// A trajectory of another dimension.
+    pub fn residuals_along(&self, traj: &Trajectory) -> Result<Vec<Residuals>, Error> {
+        let mut ws = self.rhs.workspace();
+        traj.samples().map(|(t, x)| self.rhs.residuals_in(&mut ws, t, x, self.params)).collect()
     }
 }
 
@@ -68,8 +124,18 @@ impl OdeSystem for MechanicalSystem<'_> {
     fn state_names(&self) -> Vec<String> {
         self.rhs.layout().state_names()
     }
-    fn project(&mut self, _t: f64, x: &mut [f64]) -> Result<bool, Error> {
-        self.rhs.project(x)
+    fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, Error> {
+        let constrained = self.rhs.is_constrained();
+        match self.drift {
+            DriftControl::Projection { tol } if constrained => {
+                self.projections += self.rhs.project(&mut self.ws, t, x, self.params, tol)?;
+                Ok(true)
+            }
+            _ => {
+                super::layout::normalize_quaternions(self.rhs.quaternions(), self.rhs.layout(), x)?;
+                Ok(!self.rhs.quaternions().is_empty())
+            }
+        }
     }
 }
 
