@@ -1,5 +1,6 @@
 //! Writes a model's compiled state derivative as Rust source, PyDy-style generated code that depends on
-//! nothing: `cargo run --release --example emit_rust -- n_pendulum_cart 3 > rhs.rs` prints one;
+//! nothing: `cargo run --release --example emit_rust -- n_pendulum_cart 3 > rhs.rs` prints one (also
+//! `cart_pole` and `bicycle`, a constrained system: the dependent speeds are eliminated inside);
 //! `cargo run --release --example emit_rust -- --all examples/generated` rewrites the files that
 //! `tests/numeric_emitted.rs` and the `rhs_speed` example compile.
 
@@ -8,18 +9,20 @@ use symdyn::models;
 use symdyn::numeric::StateDerivative;
 
 /// The files the repository keeps, by name.
-const GENERATED: [&str; 6] = [
+const GENERATED: [&str; 7] = [
     "cart_pole",
     "n_pendulum_cart_1",
     "n_pendulum_cart_3",
     "n_pendulum_cart_5",
     "n_pendulum_cart_10",
     "n_pendulum_cart_20",
+    "bicycle",
 ];
 
 fn source(model: &str, links: usize) -> Result<String, symdyn::Error> {
     let eom = match model {
         "cart_pole" => kane(&models::cart_pole().model)?,
+        "bicycle" => kane(&models::bicycle().model)?,
         _ => kane(&models::n_pendulum_cart(links.max(1)).model)?,
     };
     StateDerivative::new(&eom)?.emit_rust("rhs")
@@ -45,7 +48,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             print!("{}", source("n_pendulum_cart", n)?);
         }
         Some("cart_pole") | None => print!("{}", source("cart_pole", 0)?),
-        Some(other) => return Err(format!("unknown model `{other}`: cart_pole or n_pendulum_cart N").into()),
+        Some("bicycle") => print!("{}", source("bicycle", 0)?),
+        Some(other) => return Err(format!("unknown model `{other}`: cart_pole, bicycle or n_pendulum_cart N").into()),
     }
     Ok(())
 }

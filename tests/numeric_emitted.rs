@@ -9,6 +9,9 @@ use symdyn::models;
 use symdyn::numeric::StateDerivative;
 
 #[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
+#[path = "../examples/generated/bicycle.rs"]
+mod bicycle_rs;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/cart_pole.rs"]
 mod cart_pole_rs;
 #[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
@@ -34,6 +37,7 @@ type Emitted<const NX: usize, const NR: usize, const NP: usize> =
 fn rhs_of(name: &str) -> StateDerivative {
     let eom = match name {
         "cart_pole" => kane(&models::cart_pole().model),
+        "bicycle" => kane(&models::bicycle().model),
         other => kane(&models::n_pendulum_cart(other.trim_start_matches("n_pendulum_cart_").parse().unwrap()).model),
     };
     StateDerivative::new(&eom.unwrap()).unwrap()
@@ -49,6 +53,7 @@ fn generated_files_are_current() {
         "n_pendulum_cart_5",
         "n_pendulum_cart_10",
         "n_pendulum_cart_20",
+        "bicycle",
     ] {
         let src = rhs_of(name).emit_rust("rhs").unwrap();
         let path = dir.join(format!("{name}.rs"));
@@ -113,10 +118,47 @@ fn emitted_layout_constants_match_the_layout() {
         assert_eq!(inputs, rhs.layout().input_names(), "{name}");
         assert_eq!(parameters, rhs.layout().parameter_names(), "{name}");
     };
+    check("bicycle", &bicycle_rs::RHS_STATES, &bicycle_rs::RHS_INPUTS, &bicycle_rs::RHS_PARAMETERS);
     check("cart_pole", &cart_pole_rs::RHS_STATES, &cart_pole_rs::RHS_INPUTS, &cart_pole_rs::RHS_PARAMETERS);
     check("n_pendulum_cart_1", &npc1::RHS_STATES, &npc1::RHS_INPUTS, &npc1::RHS_PARAMETERS);
     check("n_pendulum_cart_3", &npc3::RHS_STATES, &npc3::RHS_INPUTS, &npc3::RHS_PARAMETERS);
     check("n_pendulum_cart_5", &npc5::RHS_STATES, &npc5::RHS_INPUTS, &npc5::RHS_PARAMETERS);
     check("n_pendulum_cart_10", &npc10::RHS_STATES, &npc10::RHS_INPUTS, &npc10::RHS_PARAMETERS);
     check("n_pendulum_cart_20", &npc20::RHS_STATES, &npc20::RHS_INPUTS, &npc20::RHS_PARAMETERS);
+}
+
+/// The bicycle's emitted code (the dependent speeds eliminated inside) against the interpreter's
+/// `eval` at 500 consistent states: to 1e-13, its condition estimate finite (the fixed elimination
+/// order holds there) and that of the interpreter's pivots.
+#[test]
+fn emitted_rust_of_the_bicycle_agrees_with_the_interpreter() {
+    let bike = models::bicycle();
+    let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
+    let pv: [f64; 26] = p.values().try_into().unwrap();
+    let mut ws = rhs.workspace();
+    let mut seed = 0x5eed_b1c7_c1e5u64;
+    let mut next = |a: f64, b: f64| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        a + (b - a) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    for _ in 0..500 {
+        let mut x = bike.upright(next(0.5, 9.0), &p).unwrap();
+        x[2] = next(-3.0, 3.0);
+        x[3] = next(-0.5, 0.5);
+        x[5] = next(-0.6, 0.6);
+        x[8 + 3] = next(-1.0, 1.0);
+        x[8 + 5] = next(-2.0, 2.0);
+        let x: [f64; 16] = rhs.make_consistent(0.0, &x, &p).unwrap().try_into().unwrap();
+        let r = [next(-2.0, 2.0), next(-2.0, 2.0)];
+        let mut want = [0.0; 16];
+        rhs.eval(&mut ws, 0.0, &x, &r, &p, &mut want).unwrap();
+        let mut dx = [0.0; 16];
+        let cond = bicycle_rs::rhs(0.0, &x, &r, &pv, &mut dx);
+        assert!(cond.is_finite() && cond >= 1.0, "condition {cond}");
+        let scale = 1.0 + want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in 0..16 {
+            assert!((dx[k] - want[k]).abs() <= 1e-13 * scale, "x'[{k}]: emitted {} vs eval {}", dx[k], want[k]);
+        }
+    }
 }

@@ -2,13 +2,15 @@
 //! driver that reads points on standard input and prints `x'`, the condition estimate, `M` and `f`:
 //! for the cart-pole and the 3- and 10-link chains they agree with the tapes they were emitted from to
 //! 1e-13 relative at 300 random points each (`x'`, `M`, `f`), the emitted linearization agrees with
-//! `Linearizer`'s (dual numbers) to 1e-12, and the header's index macros name the layout.
+//! `Linearizer`'s (dual numbers) to 1e-12; the bicycle's (a constrained system) at 300 consistent
+//! states, its `x'` against the interpreter to 1e-13 and its Jacobians against dual numbers through
+//! the interpreter; and the header's index macros name the layout.
 
 use std::io::Write;
 use std::process::{Command, Stdio};
 use symdyn::dynamics::kane;
 use symdyn::models;
-use symdyn::numeric::{Linearizer, StateDerivative};
+use symdyn::numeric::{Dual, Linearizer, StateDerivative};
 
 const DRIVER: &str = r#"
 #include <stdio.h>
@@ -61,8 +63,8 @@ fn build(name: &str, rhs: &StateDerivative) -> std::path::PathBuf {
     exe
 }
 
-fn agree(name: &str, rhs: &StateDerivative, seed: u64) {
-    let exe = build(name, rhs);
+/// 300 random points `[x; r; p; t]`.
+fn random_points(rhs: &StateDerivative, seed: u64) -> Vec<Vec<f64>> {
     let l = rhs.layout();
     let (nx, nr, np, nu) = (l.n_states(), l.n_inputs(), l.n_parameters(), rhs.dof());
     let mut s = seed;
@@ -79,8 +81,16 @@ fn agree(name: &str, rhs: &StateDerivative, seed: u64) {
         input.push(2.0 * next());
         points.push(input);
     }
+    points
+}
+
+fn agree(name: &str, rhs: &StateDerivative, points: &[Vec<f64>]) {
+    let exe = build(name, rhs);
+    let l = rhs.layout();
+    let (nx, nr, np, nu) = (l.n_states(), l.n_inputs(), l.n_parameters(), rhs.dof());
+    let (n_pivots, n_constraint_pivots) = rhs.n_pivots();
     let mut text = String::new();
-    for p in &points {
+    for p in points {
         // t first, then x, r, p; `{:?}` prints each double so that it reads back exactly.
         text.push_str(&format!("{:?}", p[nx + nr + np]));
         for v in &p[..nx + nr + np] {
@@ -99,6 +109,7 @@ fn agree(name: &str, rhs: &StateDerivative, seed: u64) {
     assert_eq!(lines.len(), points.len(), "{name}: one line per point");
     let (fused, plain) = (rhs.fused_tape(), rhs.tape());
     let mut linearizer = Linearizer::new(rhs);
+    let mut ws = rhs.workspace();
     let (mut wf, mut wp) = (fused.workspace::<f64>(), plain.workspace::<f64>());
     let (mut of, mut op) = (vec![0.0; fused.n_outputs()], vec![0.0; plain.n_outputs()]);
     for (p, line) in points.iter().zip(&lines) {
@@ -106,34 +117,122 @@ fn agree(name: &str, rhs: &StateDerivative, seed: u64) {
         assert_eq!(got.len(), 2 + nx + nu * nu + nu + nx + nx * nx + nx * nr, "{name}: {line}");
         fused.eval(&mut wf, p, &mut of).unwrap();
         plain.eval(&mut wp, p, &mut op).unwrap();
-        let pivots_ok = of[nx..nx + nu].iter().all(|d| *d > 0.0);
+        let pivots_ok = rhs.check_pivots(&of[nx..nx + n_pivots + n_constraint_pivots], &p[..nx]).is_ok();
         assert_eq!(got[0].is_finite(), pivots_ok, "{name}: condition {}", got[0]);
         assert_eq!(got[0].to_bits(), got[1].to_bits(), "{name}: the two condition estimates");
-        let mut want: Vec<f64> = of[..nx].iter().chain(&op[..nu * nu + nu]).copied().collect();
-        // The linearization against the dual-number one (`Linearizer`) at the same point.
-        let params =
-            l.parameter_symbols().iter().zip(&p[nx + nr..nx + nr + np]).fold(l.bind(), |b, (s, v)| b.set(s, *v));
-        let lin = linearizer.linearize(p[nx + nr + np], &p[..nx], &p[nx..nx + nr], &params.finish().unwrap()).unwrap();
-        want.extend(of[..nx].iter().copied());
-        for i in 0..nx {
-            want.extend((0..nx).map(|j| lin.a[(i, j)]));
+        if pivots_ok && rhs.is_constrained() {
+            // x' against the interpreter's `eval` (its own elimination, in the same order): to 1e-13.
+            // (Unconstrained, `eval`'s `L D Lᵀ` loops sum in another order than the unrolled one, and
+            // random parameters make M as ill-conditioned as 1e4: the fused tape is the reference.)
+            let params =
+                l.parameter_symbols().iter().zip(&p[nx + nr..nx + nr + np]).fold(l.bind(), |b, (s, v)| b.set(s, *v));
+            let mut dx = vec![0.0; nx];
+            let t = p[nx + nr + np];
+            if rhs.eval(&mut ws, t, &p[..nx], &p[nx..nx + nr], &params.finish().unwrap(), &mut dx).is_ok() {
+                let scale = 1.0 + dx.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for k in 0..nx {
+                    assert!(
+                        (got[2 + k] - dx[k]).abs() <= 1e-13 * scale,
+                        "{name}: x'[{k}] C {} vs eval {}",
+                        got[2 + k],
+                        dx[k]
+                    );
+                }
+            }
         }
-        for i in 0..nx {
-            want.extend((0..nr).map(|j| lin.b[(i, j)]));
+        let mut want: Vec<f64> = of[..nx].iter().chain(&op[..nu * nu + nu]).copied().collect();
+        want.extend(of[..nx].iter().copied());
+        if rhs.is_constrained() {
+            // The derivatives of this x' in every state (the constraints not imposed on the
+            // perturbation): dual numbers through the interpreter, one input at a time.
+            let (a, b) = full_jacobian(rhs, p);
+            want.extend(a);
+            want.extend(b);
+        } else {
+            // The linearization against the dual-number one (`Linearizer`) at the same point.
+            let params =
+                l.parameter_symbols().iter().zip(&p[nx + nr..nx + nr + np]).fold(l.bind(), |b, (s, v)| b.set(s, *v));
+            let lin =
+                linearizer.linearize(p[nx + nr + np], &p[..nx], &p[nx..nx + nr], &params.finish().unwrap()).unwrap();
+            for i in 0..nx {
+                want.extend((0..nx).map(|j| lin.a[(i, j)]));
+            }
+            for i in 0..nx {
+                want.extend((0..nr).map(|j| lin.b[(i, j)]));
+            }
         }
         let scale = 1.0 + want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (k, (g, w)) in got[2..].iter().zip(&want).enumerate() {
-            assert!((g - w).abs() <= 1e-12 * scale, "{name}: output {k}: C {g} vs symdyn {w}");
+            // x', M and f to 1e-13, the derivatives to 1e-12.
+            let tol = if k < nx + nu * nu + nu { 1e-13 } else { 1e-12 };
+            assert!((g - w).abs() <= tol * scale, "{name}: output {k}: C {g} vs symdyn {w}");
         }
     }
 }
 
+/// `dx'/dx` and `dx'/dr` (row-major) at `[x; r; p; t]` by dual numbers through `eval_inputs`.
+fn full_jacobian(rhs: &StateDerivative, point: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let l = rhs.layout();
+    let (nx, nr) = (l.n_states(), l.n_inputs());
+    let mut ws = rhs.workspace_for::<Dual>();
+    let mut cols = Vec::new();
+    for j in 0..nx + nr {
+        let mut input: Vec<Dual> = point.iter().map(|v| Dual::constant(*v)).collect();
+        input[j].du = 1.0;
+        let mut out = vec![Dual::default(); nx];
+        rhs.eval_inputs(&mut ws, &input, &mut out).unwrap();
+        cols.push(out.iter().map(|d| d.du).collect::<Vec<f64>>());
+    }
+    let a = (0..nx).flat_map(|i| (0..nx).map(move |j| (i, j))).map(|(i, j)| cols[j][i]).collect();
+    let b = (0..nx).flat_map(|i| (0..nr).map(move |j| (i, j))).map(|(i, j)| cols[nx + j][i]).collect();
+    (a, b)
+}
+
 #[test]
 fn emitted_c_agrees_with_the_tapes() {
-    agree("cart_pole", &StateDerivative::new(&kane(&models::cart_pole().model).unwrap()).unwrap(), 1);
+    let cp = StateDerivative::new(&kane(&models::cart_pole().model).unwrap()).unwrap();
+    agree("cart_pole", &cp, &random_points(&cp, 1));
     for n in [3, 10] {
         let rhs = StateDerivative::new(&kane(&models::n_pendulum_cart(n).model).unwrap()).unwrap();
-        agree(&format!("n_pendulum_cart_{n}"), &rhs, 10 + n as u64);
+        agree(&format!("n_pendulum_cart_{n}"), &rhs, &random_points(&rhs, 10 + n as u64));
+    }
+}
+
+/// The bicycle: a constrained system, the dependent speeds eliminated inside the C; 300 consistent
+/// states with the benchmark's parameters.
+#[test]
+fn emitted_c_of_the_bicycle_agrees_with_the_interpreter() {
+    let bike = models::bicycle();
+    let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
+    let mut s = 0xb1c7_c1e5u64;
+    let mut next = |a: f64, b: f64| {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        a + (b - a) * ((s >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let points: Vec<Vec<f64>> = (0..300)
+        .map(|_| {
+            let mut x = bike.upright(next(0.5, 9.0), &p).unwrap();
+            x[2] = next(-3.0, 3.0);
+            x[3] = next(-0.5, 0.5);
+            x[5] = next(-0.6, 0.6);
+            x[8 + 3] = next(-1.0, 1.0);
+            x[8 + 5] = next(-2.0, 2.0);
+            let mut point = rhs.make_consistent(0.0, &x, &p).unwrap();
+            point.extend([next(-2.0, 2.0), next(-2.0, 2.0)]);
+            point.extend_from_slice(p.values());
+            point.push(0.0);
+            point
+        })
+        .collect();
+    agree("bicycle", &rhs, &points);
+    // Every one of these states takes the fused elimination: the C's condition estimates are finite.
+    let fused = rhs.fused_tape();
+    let mut w = fused.workspace::<f64>();
+    let mut out = vec![0.0; fused.n_outputs()];
+    for point in &points {
+        fused.eval(&mut w, point, &mut out).unwrap();
+        assert!(rhs.check_pivots(&out[16..], &point[..16]).is_ok());
     }
 }
 
