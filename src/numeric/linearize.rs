@@ -3,6 +3,7 @@
 //! finite differences; eigenvalues and a stable / unstable split of the modes.
 
 use super::eigen::eigenvalues;
+use super::hyperdual::HyperDual;
 use super::layout::Parameters;
 use super::rhs::{RhsWorkspace, StateDerivative};
 use super::scalar::Dual;
@@ -219,6 +220,81 @@ impl StateDerivative {
     /// As for [`Linearizer::linearize`].
     pub fn linearize(&self, t: f64, x0: &[f64], r0: &[f64], p: &Parameters) -> Result<Linearization, Error> {
         Linearizer::new(self).linearize(t, x0, r0, p)
+    }
+}
+
+impl Linearizer<'_> {
+    /// The Jacobians of `A` and `B` in the parameters at time `t`, state `x`, inputs `r` and
+    /// parameters `p`: one `(dA/dp_k, dB/dp_k)` per parameter of the layout, in its order, each the
+    /// shape of [`Linearization::a`] and [`Linearization::b`] (in the independent states of a
+    /// constrained system, whose state is made consistent first). Exact to rounding: one hyper-dual
+    /// pass ([`super::HyperDual`]) per state or input column and parameter through the same tape, the
+    /// projection onto the constraints included (two Newton steps carry the mixed derivative exactly).
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::numeric::{Linearizer, StateDerivative};
+    /// let cp = symdyn::models::cart_pole();
+    /// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+    /// let p = rhs.layout().parameters_from(&cp.parameters())?;
+    /// let mut lin = Linearizer::new(&rhs);
+    /// let d = lin.linearization_sensitivity(0.0, &[0.0; 4], &[0.0], &p)?;
+    /// let g = rhs.layout().parameter_names().iter().position(|n| n == "g").unwrap();
+    /// // Upright, theta'' = c g theta + ...: dA[3][1]/dg = c = A[3][1] / g.
+    /// let a = lin.linearize(0.0, &[0.0; 4], &[0.0], &p)?.a;
+    /// assert!((d[g].0[(3, 1)] - a[(3, 1)] / p.get("g")?).abs() < 1e-12);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As for [`Linearizer::linearize`].
+    pub fn linearization_sensitivity(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+    ) -> Result<Vec<(DMatrix<f64>, DMatrix<f64>)>, Error> {
+        let rhs = self.rhs;
+        let l = rhs.layout();
+        let (ns, nr, np) = (l.n_states(), l.n_inputs(), l.n_parameters());
+        rhs.check_call(t, x, r, p, ns)?;
+        let x = if rhs.is_constrained() { rhs.make_consistent(t, x, p)? } else { x.to_vec() };
+        let pv = rhs.check_call(t, &x, r, p, ns)?;
+        let base: Vec<HyperDual> =
+            x.iter().chain(r).chain(pv).chain(std::iter::once(&t)).map(|v| HyperDual::constant(*v)).collect();
+        let mut ws = rhs.workspace_for::<HyperDual>();
+        let states = rhs.independent_states();
+        let columns: Vec<usize> = states.iter().copied().chain(ns..ns + nr).collect();
+        let mut out = vec![HyperDual::default(); ns];
+        let mut input = base.clone();
+        let mut result = Vec::with_capacity(np);
+        let names = l.state_names();
+        for k in 0..np {
+            let mut da = DMatrix::zeros(states.len(), states.len());
+            let mut db = DMatrix::zeros(states.len(), nr);
+            for (j, &slot) in columns.iter().enumerate() {
+                input.copy_from_slice(&base);
+                input[slot].e1 = 1.0;
+                input[ns + nr + k].e2 = 1.0;
+                if rhs.is_constrained() {
+                    rhs.project_inputs(&mut ws, &mut input, -1.0, 2).map_err(|e| rhs.with_state(e, &x))?;
+                }
+                rhs.eval_inputs(&mut ws, &input, &mut out)?;
+                for (i, &s) in states.iter().enumerate() {
+                    if j < states.len() {
+                        da[(i, j)] = out[s].e12;
+                    } else {
+                        db[(i, j - states.len())] = out[s].e12;
+                    }
+                }
+            }
+            let rows: Vec<String> =
+                states.iter().map(|&s| format!("{} (d/d{})", names[s], l.parameter_names()[k])).collect();
+            check_finite_jacobians(&da, &db, &rows, &l.describe_state(&x))?;
+            result.push((da, db));
+        }
+        Ok(result)
     }
 }
 

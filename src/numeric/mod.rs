@@ -23,6 +23,7 @@ mod direct;
 mod eigen;
 mod emit;
 mod emit_c;
+mod hyperdual;
 #[cfg(feature = "jit")]
 mod jit;
 mod layout;
@@ -41,6 +42,7 @@ pub use constrained::Residuals;
 pub use eigen::eigenvalues;
 pub use emit::{EmitOptions, emit_rust};
 pub use emit_c::EmittedC;
+pub use hyperdual::HyperDual;
 #[cfg(feature = "jit")]
 pub use jit::JitFunction;
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
