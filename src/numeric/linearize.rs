@@ -254,7 +254,7 @@ impl Linearizer<'_> {
         x: &[f64],
         r: &[f64],
         p: &Parameters,
-    ) -> Result<Vec<(DMatrix<f64>, DMatrix<f64>)>, Error> {
+    ) -> Result<Vec<ParameterJacobians>, Error> {
         let rhs = self.rhs;
         let l = rhs.layout();
         let (ns, nr, np) = (l.n_states(), l.n_inputs(), l.n_parameters());
@@ -316,6 +316,9 @@ pub(crate) fn check_finite_jacobians(
     }
     Ok(())
 }
+
+/// `(dA/dp_k, dB/dp_k)` for one parameter `p_k`: [`Linearizer::linearization_sensitivity`].
+pub type ParameterJacobians = (DMatrix<f64>, DMatrix<f64>);
 
 /// Stable eigenvalues, then the others.
 pub type Modes = (Vec<Complex<f64>>, Vec<Complex<f64>>);

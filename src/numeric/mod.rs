@@ -46,7 +46,7 @@ pub use hyperdual::HyperDual;
 #[cfg(feature = "jit")]
 pub use jit::JitFunction;
 pub use layout::{Layout, ParameterBinder, ParameterKey, Parameters};
-pub use linearize::{Linearization, Linearizer, Modes, split_modes, symbolic_linearization};
+pub use linearize::{Linearization, Linearizer, Modes, ParameterJacobians, split_modes, symbolic_linearization};
 pub use lower::TapeOptions;
 pub use lqr::{Lqr, care, lqr};
 pub use rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
