@@ -19,13 +19,21 @@ const GENERATED: [&str; 7] = [
     "bicycle",
 ];
 
+/// The models whose batched code (`StateDerivative::emit_rust_batch`) the repository keeps too, as
+/// `<name>_batch.rs`.
+const BATCHED: [&str; 2] = ["n_pendulum_cart_10", "bicycle"];
+
 fn source(model: &str, links: usize) -> Result<String, symdyn::Error> {
+    rhs(model, links)?.emit_rust("rhs")
+}
+
+fn rhs(model: &str, links: usize) -> Result<StateDerivative, symdyn::Error> {
     let eom = match model {
         "cart_pole" => kane(&models::cart_pole().model)?,
         "bicycle" => kane(&models::bicycle().model)?,
         _ => kane(&models::n_pendulum_cart(links.max(1)).model)?,
     };
-    StateDerivative::new(&eom)?.emit_rust("rhs")
+    StateDerivative::new(&eom)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -41,6 +49,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 };
                 std::fs::write(dir.join(format!("{name}.rs")), src)?;
                 println!("wrote {}", dir.join(format!("{name}.rs")).display());
+            }
+            for name in BATCHED {
+                let rhs = match name.strip_prefix("n_pendulum_cart_") {
+                    Some(n) => rhs("n_pendulum_cart", n.parse()?)?,
+                    None => rhs(name, 0)?,
+                };
+                let path = dir.join(format!("{name}_batch.rs"));
+                std::fs::write(&path, rhs.emit_rust_batch("rhs_batch")?)?;
+                println!("wrote {}", path.display());
             }
         }
         Some("n_pendulum_cart") => {

@@ -7,7 +7,16 @@
 //!
 //! `ops` counts the tape's instructions: for `tape`, `M`, `f` and `q'` (the loop solve is not a tape);
 //! for `rust` and `jit`, the fused program with the unrolled `L D Lᵀ` solve. The median is over 11
-//! batches at one fixed random state with the models' default parameters.
+//! batches at one fixed random state with the models' default parameters. The Whipple bicycle
+//! (`model=bicycle n=1`, a constrained system: `ops` for `tape` includes the constraints' `A` and `a`,
+//! for `rust` and `jit` the dependent speeds' elimination) is timed at a consistent state.
+//!
+//! Then many states per call, per state:
+//!
+//! `rhs_batch model=<n_pendulum_cart|bicycle> n=<links> backend=<tape|rust|jit> lanes=<m> ns_per_state=<median>`
+//!
+//! `tape` is `StateDerivative::eval_batch`, `rust` the emitted batched code
+//! (`examples/generated/*_batch.rs`, 4 states side by side), `jit` the JIT's `eval` once per state.
 //!
 //! `cargo run --release --example rhs_speed [--features jit]`
 
@@ -19,8 +28,20 @@ use symdyn::numeric::{Parameters, StateDerivative};
 
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
 #[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
+#[path = "generated/bicycle.rs"]
+mod bicycle_rs;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
+#[path = "generated/bicycle_batch.rs"]
+mod bicycle_batch_rs;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/cart_pole.rs"]
 mod cart_pole_rs;
+#[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
+#[path = "generated/n_pendulum_cart_10_batch.rs"]
+mod npc10_batch_rs;
 #[allow(dead_code)] // the layout constants are checked in tests/numeric_emitted.rs
 #[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "generated/n_pendulum_cart_1.rs"]
@@ -179,34 +200,138 @@ fn main() -> Result<(), symdyn::Error> {
     }
     #[cfg(not(feature = "jit"))]
     println!("# backend=jit: run with --features jit");
+    bicycle_runs()?;
     batch_runs();
     rk4_runs()
 }
 
-/// `eval_batch` on the ten-link chain: time per state for batches of 1, 4, 64 and 1,024 states.
+/// An emitted batched function: `(t, x, r, p, dx, cond)` over many states.
+type EmittedBatch<const NP: usize> = fn(&[f64], &[f64], &[f64], &[f64; NP], &mut [f64], &mut [f64]);
+
+/// Batches on the ten-link chain and the bicycle: time per state for 1, 4, 64 and 1,024 states, by the
+/// interpreter (`eval_batch`), the emitted batched Rust and (feature `jit`) the JIT called per state.
 fn batch_runs() {
     let m = models::n_pendulum_cart(10);
     let rhs = StateDerivative::new(&kane(&m.model).expect("derives")).expect("compiles");
     let p = rhs.layout().parameters_from(&m.parameters()).expect("binds");
+    let states = |lanes: usize| -> Vec<f64> {
+        let nx = rhs.layout().n_states();
+        (0..lanes).flat_map(|k| state(nx).into_iter().map(move |v| v * (1.0 - 0.3 * (k % 7) as f64 / 7.0))).collect()
+    };
+    batch_lines("n_pendulum_cart", 10, &rhs, &p, &states, npc10_batch_rs::rhs_batch);
+    let bike = models::bicycle();
+    let rhs = StateDerivative::new(&kane(&bike.model).expect("derives")).expect("compiles");
+    let p = rhs.layout().parameters_from(&bike.benchmark()).expect("binds");
+    let consistent: Vec<Vec<f64>> = (0..16).map(|k| bicycle_state(&bike, &rhs, &p, k)).collect();
+    let states = |lanes: usize| -> Vec<f64> { (0..lanes).flat_map(|k| consistent[k % 16].clone()).collect() };
+    batch_lines("bicycle", 1, &rhs, &p, &states, bicycle_batch_rs::rhs_batch);
+}
+
+/// A consistent bicycle state: upright running at 3-7 m/s with some roll, steer and their rates.
+fn bicycle_state(bike: &models::Bicycle, rhs: &StateDerivative, p: &Parameters, k: usize) -> Vec<f64> {
+    let s = k as f64 / 16.0;
+    let mut x = bike.upright(3.0 + 4.0 * s, p).expect("r_R");
+    x[3] = 0.2 * (7.0 * s).sin();
+    x[5] = -0.3 * (3.0 * s).cos();
+    x[8 + 3] = 0.5 - s;
+    x[8 + 5] = 0.4 * s;
+    rhs.make_consistent(0.0, &x, p).expect("consistent")
+}
+
+fn batch_lines<const NP: usize>(
+    model: &str,
+    n: usize,
+    rhs: &StateDerivative,
+    p: &Parameters,
+    states: &dyn Fn(usize) -> Vec<f64>,
+    emitted: EmittedBatch<NP>,
+) {
     let (nx, nr) = (rhs.layout().n_states(), rhs.layout().n_inputs());
     let mut ws = rhs.batch_workspace();
+    let pv: [f64; NP] = p.values().try_into().expect("length");
+    #[cfg(feature = "jit")]
+    let jit = rhs.clone().with_jit().expect("compiles");
+    #[cfg(feature = "jit")]
+    let mut wj = jit.workspace();
     for lanes in [1usize, 4, 64, 1024] {
-        let x: Vec<f64> = (0..lanes)
-            .flat_map(|k| state(nx).into_iter().map(move |v| v * (1.0 - 0.3 * (k % 7) as f64 / 7.0)))
-            .collect();
+        let x = states(lanes);
         let t = vec![0.0; lanes];
         let r = vec![0.0; lanes * nr];
         let mut dx = vec![0.0; lanes * nx];
+        let mut want = vec![0.0; lanes * nx];
+        let mut cond = vec![0.0; lanes];
+        let line = |backend: &str, ns: f64| {
+            println!(
+                "rhs_batch model={model} n={n} backend={backend} lanes={lanes} ns_per_state={:.1}",
+                ns / lanes as f64
+            )
+        };
         let ns = median_ns(|| {
-            rhs.eval_batch(&mut ws, &t, black_box(&x), &r, &p, &mut dx).expect("evaluates");
+            rhs.eval_batch(&mut ws, &t, black_box(&x), &r, p, &mut want).expect("evaluates");
+            black_box(&want);
+        });
+        line("tape", ns);
+        emitted(&t, &x, &r, &pv, &mut dx, &mut cond);
+        assert!(cond.iter().all(|c| c.is_finite()), "the emitted batch's fixed elimination holds");
+        assert!(dx.iter().zip(&want).all(|(a, b)| (a - b).abs() <= 1e-10 * (1.0 + b.abs())), "emitted batch disagrees");
+        let ns = median_ns(|| {
+            emitted(&t, black_box(&x), &r, &pv, &mut dx, &mut cond);
             black_box(&dx);
         });
-        println!(
-            "rhs_batch model=n_pendulum_cart n=10 backend=tape lanes={lanes} ns_per_state={:.1}",
-            ns / lanes as f64
-        );
+        line("rust", ns);
+        #[cfg(feature = "jit")]
+        {
+            let ns = median_ns(|| {
+                for k in 0..lanes {
+                    let (xs, d) = (&x[k * nx..(k + 1) * nx], &mut dx[k * nx..(k + 1) * nx]);
+                    jit.eval(&mut wj, 0.0, black_box(xs), &r[k * nr..(k + 1) * nr], p, d).expect("evaluates");
+                }
+                black_box(&dx);
+            });
+            line("jit", ns);
+        }
     }
-    println!("# rhs_batch backend=rust and backend=jit, and model=bicycle: not built yet (issue 18)");
+}
+
+/// The bicycle's state derivative per back-end, at a consistent state: `rhs_speed model=bicycle` lines.
+fn bicycle_runs() -> Result<(), symdyn::Error> {
+    let bike = models::bicycle();
+    let rhs = StateDerivative::new(&kane(&bike.model)?)?;
+    let p = rhs.layout().parameters_from(&bike.benchmark())?;
+    let x = bicycle_state(&bike, &rhs, &p, 5);
+    let r = [0.0; 2];
+    let mut dx = vec![0.0; 16];
+    let mut ws = rhs.workspace();
+    let line = |backend: &str, ops: usize, ns: f64| {
+        println!("rhs_speed model=bicycle n=1 backend={backend} ops={ops} ns_per_call={ns:.1}")
+    };
+    let ns = median_ns(|| {
+        rhs.eval(&mut ws, 0.0, black_box(&x), black_box(&r), &p, &mut dx).expect("evaluates");
+        black_box(&dx);
+    });
+    line("tape", rhs.tape().operation_count(), ns);
+    let xa: [f64; 16] = x.clone().try_into().expect("16 states");
+    let pv: [f64; 26] = p.values().try_into().expect("26 parameters");
+    let mut da = [0.0; 16];
+    assert!(bicycle_rs::rhs(0.0, &xa, &r, &pv, &mut da).is_finite());
+    assert!(da.iter().zip(&dx).all(|(a, b)| (a - b).abs() <= 1e-10 * (1.0 + b.abs())), "emitted code disagrees");
+    let ns = median_ns(|| {
+        let cond = bicycle_rs::rhs(0.0, black_box(&xa), black_box(&r), black_box(&pv), &mut da);
+        assert!(cond.is_finite());
+        black_box(&da);
+    });
+    line("rust", rhs.fused_tape().operation_count(), ns);
+    #[cfg(feature = "jit")]
+    {
+        let jit = rhs.clone().with_jit()?;
+        let mut wj = jit.workspace();
+        let ns = median_ns(|| {
+            jit.eval(&mut wj, 0.0, black_box(&x), black_box(&r), &p, &mut dx).expect("evaluates");
+            black_box(&dx);
+        });
+        line("jit", rhs.fused_tape().operation_count(), ns);
+    }
+    Ok(())
 }
 
 /// The chapter's 10 s RK4 run of the cart-pole at h = 1 ms (40,000 state-derivative calls), recording

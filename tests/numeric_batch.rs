@@ -116,3 +116,38 @@ fn every_check_of_eval_holds_per_state() {
     // An empty batch is nothing to do.
     rhs.eval_batch(&mut ws, &[], &[], &[], &p, &mut []).unwrap();
 }
+
+/// Across threads (feature `rayon`): bit for bit what one `eval_batch` gives, for any number of
+/// workspaces and batch sizes around the split points; an error names the state's index in the whole
+/// batch.
+#[cfg(feature = "rayon")]
+#[test]
+fn a_batch_across_threads_gives_the_single_threaded_batch() {
+    let mut rng = Rng(0x7ead5);
+    let (rhs, bindings) = rhs_and_parameters(3);
+    let p = rhs.layout().parameters_from(&bindings).unwrap();
+    let (nx, nr) = (rhs.layout().n_states(), rhs.layout().n_inputs());
+    let mut one = rhs.batch_workspace();
+    for threads in [1usize, 2, 3, 4] {
+        let mut pool: Vec<_> = (0..threads).map(|_| rhs.batch_workspace()).collect();
+        for m in [0usize, 1, LANES - 1, 2 * LANES + 1, 100, 1000] {
+            let t: Vec<f64> = (0..m).map(|_| rng.range(0.0, 2.0)).collect();
+            let x: Vec<f64> = (0..m * nx).map(|_| rng.range(-2.0, 2.0)).collect();
+            let r: Vec<f64> = (0..m * nr).map(|_| rng.range(-5.0, 5.0)).collect();
+            let (mut a, mut b) = (vec![0.0; m * nx], vec![0.0; m * nx]);
+            rhs.eval_batch(&mut one, &t, &x, &r, &p, &mut a).unwrap();
+            rhs.eval_batch_parallel(&mut pool, &t, &x, &r, &p, &mut b).unwrap();
+            assert!(a.iter().zip(&b).all(|(u, v)| u.to_bits() == v.to_bits()), "threads={threads} m={m}");
+            if m == 1000 {
+                let mut bad = x.clone();
+                bad[777 * nx + 1] = f64::NAN;
+                let e = rhs.eval_batch_parallel(&mut pool, &t, &bad, &r, &p, &mut b).unwrap_err();
+                assert!(matches!(e, Error::InBatch { index: 777, .. }), "{e}");
+            }
+        }
+    }
+    assert!(matches!(
+        rhs.eval_batch_parallel(&mut [], &[0.0], &[0.0; 8], &[0.0], &p, &mut [0.0; 8]),
+        Err(Error::InvalidOption { .. })
+    ));
+}

@@ -1,8 +1,9 @@
-//! Every back-end on constrained models: the fused tape (the dependent speeds' elimination and
-//! `Nᵀ M N` unrolled, what emitted code, batches and the JIT run) gives the interpreter's `x'` (LU with
+//! Every back-end on constrained models: the fused tape (the dependent speeds' elimination by
+//! Householder QR and `Nᵀ M N` unrolled, what emitted code, batches and the JIT run) gives the
+//! interpreter's `x'` (the same QR as loops, `L D Lᵀ` of `Nᵀ M N`, LU where that fails
 //! pivoting) to 1e-13 at 200 consistent states of the four-bar, the rolling disc and the bicycle, its
 //! pivots pass their checks there (so the fast path is the one taken), and the batch and the JIT give
-//! the same; where the fixed elimination order fails, the batch falls back to the interpreter.
+//! the same; states an unpivoted LU could not take pass too, and singular ones are refused alike.
 
 mod common;
 
@@ -129,57 +130,89 @@ fn a_batch_of_constrained_states_gives_one_call_per_state() {
     }
 }
 
-/// Four-bar states where the fixed elimination order meets a zero pivot (the second link at a right
-/// angle: the block is regular, but needs its rows swapped) or the block is singular: the fused
-/// tape's pivots fail their check, and the batch answers as `eval` does (the interpreter's pivoted
-/// answer, or the error naming the state).
+/// States where an elimination without pivoting in a fixed order would meet a zero pivot: the
+/// four-bar's second link at a right angle, the bicycle heading along either ground axis (half the
+/// contact constraints' dependent entries vanish there). The QR of the fused tape needs no pivoting:
+/// its check passes and its `x'` is the interpreter's.
 #[test]
-fn where_the_fused_elimination_cannot_be_used_the_batch_answers_as_eval() {
+fn states_that_would_need_pivoting_take_the_fused_path() {
+    let h = std::f64::consts::FRAC_PI_2;
     let fb = models::four_bar();
     let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
-    let good = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
-    // Any state at all (not consistent): what `eval` says is what the batch says.
+    let four_bar_states = vec![vec![0.0, h, 0.0, 1.0, 0.5, -0.5], vec![0.0, 3.0 * h, 2.0 * h, 1.0, 0.5, -0.5]];
+    let bike = models::bicycle();
+    let brhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let bp = brhs.layout().parameters_from(&bike.benchmark()).unwrap();
+    let bike_states: Vec<Vec<f64>> = [0.0, h, 2.0 * h, -h]
+        .iter()
+        .map(|&yaw| {
+            let mut x = bike.upright(4.0, &bp).unwrap();
+            x[2] = yaw;
+            x[3] = 0.1;
+            x[8 + 5] = 0.3;
+            brhs.make_consistent(0.0, &x, &bp).unwrap()
+        })
+        .collect();
+    for (rhs, p, states) in [(&rhs, &p, four_bar_states), (&brhs, &bp, bike_states)] {
+        let (nx, nr) = (rhs.layout().n_states(), rhs.layout().n_inputs());
+        let fused = rhs.fused_tape();
+        let mut fw = fused.workspace::<f64>();
+        let mut out = vec![0.0; fused.n_outputs()];
+        for x in &states {
+            let mut input = x.clone();
+            input.extend(std::iter::repeat_n(0.0, nr));
+            input.extend_from_slice(p.values());
+            input.push(0.0);
+            fused.eval(&mut fw, &input, &mut out).unwrap();
+            rhs.check_pivots(&out[nx..], x).unwrap();
+            let mut want = vec![0.0; nx];
+            rhs.eval(&mut rhs.workspace(), 0.0, x, &vec![0.0; nr], p, &mut want).unwrap();
+            assert!(close(&out[..nx], &want, 1e-13), "{x:?}");
+        }
+    }
+}
+
+/// At arbitrary four-bar states (not on the loop; some with the dependent block singular) the fused
+/// check refuses exactly where `eval` does, and the batch answers as `eval`: the same numbers, or the
+/// same error naming the state.
+#[test]
+fn the_batch_refuses_what_eval_refuses() {
+    let fb = models::four_bar();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let mut rng = Rng(99);
     let nx = rhs.layout().n_states();
-    let h = std::f64::consts::FRAC_PI_2;
-    let needs_pivoting = [vec![0.0, h, 0.0, 1.0, 0.5, -0.5], vec![0.0, 3.0 * h, 2.0 * h, 1.0, 0.5, -0.5]];
-    let mut states = vec![good];
-    states.extend(needs_pivoting.iter().cloned());
-    for _ in 0..300 {
-        states.push((0..nx).map(|_| rng.range(-4.0, 4.0)).collect());
-    }
+    let mut states: Vec<Vec<f64>> = (0..300).map(|_| (0..nx).map(|_| rng.range(-4.0, 4.0)).collect()).collect();
+    // Coupler and rocker in line: q2 = q3 makes the dependent block singular.
+    states.push(vec![0.3, 0.8, 0.8, 1.0, 0.0, 0.0]);
     let fused = rhs.fused_tape();
     let mut fw = fused.workspace::<f64>();
     let mut out = vec![0.0; fused.n_outputs()];
-    let mut fallbacks = 0;
-    let mut ws = rhs.workspace();
-    let mut bw = rhs.batch_workspace();
+    let (mut ws, mut bw) = (rhs.workspace(), rhs.batch_workspace());
+    let mut refused = 0;
     for x in &states {
         let mut input = x.clone();
         input.extend_from_slice(p.values());
         input.push(0.0);
         fused.eval(&mut fw, &input, &mut out).unwrap();
-        if rhs.check_pivots(&out[nx..], x).is_err() {
-            fallbacks += 1;
-        }
-        let mut one = vec![0.0; nx];
-        let mut batch = vec![0.0; nx];
+        let fused_ok = rhs.check_pivots(&out[nx..], x).is_ok();
+        let (mut one, mut batch) = (vec![0.0; nx], vec![0.0; nx]);
         let a = rhs.eval(&mut ws, 0.0, x, &[], &p, &mut one);
         let b = rhs.eval_batch(&mut bw, &[0.0], x, &[], &p, &mut batch);
         match (a, b) {
-            (Ok(()), Ok(())) => assert!(close(&batch, &one, 1e-9), "{x:?}: {batch:?} vs {one:?}"),
-            (Err(e), Err(symdyn::Error::InBatch { index: 0, source })) => assert_eq!(e, *source),
+            (Ok(()), Ok(())) => {
+                assert!(fused_ok, "{x:?}");
+                assert!(close(&batch, &one, 1e-13), "{x:?}: {batch:?} vs {one:?}");
+            }
+            (Err(e), Err(symdyn::Error::InBatch { index: 0, source })) => {
+                assert_eq!(e, *source);
+                refused += 1;
+            }
             (a, b) => panic!("{x:?}: eval {a:?}, batch {b:?}"),
         }
     }
-    // The check is exercised, and where pivoting helps the answer is the interpreter's.
-    assert!(fallbacks >= needs_pivoting.len());
-    for x in &needs_pivoting {
-        let mut batch = vec![0.0; nx];
-        rhs.eval_batch(&mut bw, &[0.0], x, &[], &p, &mut batch).unwrap();
-        assert!(batch.iter().all(|v| v.is_finite()));
-    }
+    assert!(refused >= 1, "the singular state is refused");
 }
 
 #[cfg(feature = "jit")]

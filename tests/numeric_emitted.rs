@@ -12,8 +12,14 @@ use symdyn::numeric::StateDerivative;
 #[path = "../examples/generated/bicycle.rs"]
 mod bicycle_rs;
 #[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
+#[path = "../examples/generated/bicycle_batch.rs"]
+mod bicycle_batch_rs;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/cart_pole.rs"]
 mod cart_pole_rs;
+#[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
+#[path = "../examples/generated/n_pendulum_cart_10_batch.rs"]
+mod npc10_batch_rs;
 #[rustfmt::skip] // generated: tests/numeric_emitted.rs checks it is current, byte for byte
 #[path = "../examples/generated/n_pendulum_cart_1.rs"]
 mod npc1;
@@ -57,6 +63,16 @@ fn generated_files_are_current() {
     ] {
         let src = rhs_of(name).emit_rust("rhs").unwrap();
         let path = dir.join(format!("{name}.rs"));
+        let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            on_disk == src,
+            "{} is stale: cargo run --release --example emit_rust -- --all examples/generated",
+            path.display()
+        );
+    }
+    for name in ["n_pendulum_cart_10", "bicycle"] {
+        let src = rhs_of(name).emit_rust_batch("rhs_batch").unwrap();
+        let path = dir.join(format!("{name}_batch.rs"));
         let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
         assert!(
             on_disk == src,
@@ -119,6 +135,20 @@ fn emitted_layout_constants_match_the_layout() {
         assert_eq!(parameters, rhs.layout().parameter_names(), "{name}");
     };
     check("bicycle", &bicycle_rs::RHS_STATES, &bicycle_rs::RHS_INPUTS, &bicycle_rs::RHS_PARAMETERS);
+    check(
+        "bicycle",
+        &bicycle_batch_rs::RHS_BATCH_STATES,
+        &bicycle_batch_rs::RHS_BATCH_INPUTS,
+        &bicycle_batch_rs::RHS_BATCH_PARAMETERS,
+    );
+    check(
+        "n_pendulum_cart_10",
+        &npc10_batch_rs::RHS_BATCH_STATES,
+        &npc10_batch_rs::RHS_BATCH_INPUTS,
+        &npc10_batch_rs::RHS_BATCH_PARAMETERS,
+    );
+    assert_eq!(npc10_batch_rs::RHS_BATCH_LANES, symdyn::numeric::BATCH_LANES);
+    assert_eq!(bicycle_batch_rs::RHS_BATCH_LANES, symdyn::numeric::BATCH_LANES);
     check("cart_pole", &cart_pole_rs::RHS_STATES, &cart_pole_rs::RHS_INPUTS, &cart_pole_rs::RHS_PARAMETERS);
     check("n_pendulum_cart_1", &npc1::RHS_STATES, &npc1::RHS_INPUTS, &npc1::RHS_PARAMETERS);
     check("n_pendulum_cart_3", &npc3::RHS_STATES, &npc3::RHS_INPUTS, &npc3::RHS_PARAMETERS);
@@ -159,6 +189,59 @@ fn emitted_rust_of_the_bicycle_agrees_with_the_interpreter() {
         let scale = 1.0 + want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for k in 0..16 {
             assert!((dx[k] - want[k]).abs() <= 1e-13 * scale, "x'[{k}]: emitted {} vs eval {}", dx[k], want[k]);
+        }
+    }
+}
+
+/// The emitted batched code is the scalar emitted code run for several states side by side: bit for
+/// bit the same `x'` and condition estimates, for batches shorter than, equal to and longer than its
+/// lane width (the ten-link chain at random states, the bicycle at consistent ones).
+#[test]
+fn emitted_batches_give_the_scalar_emitted_function_bit_for_bit() {
+    use symdyn::numeric::BATCH_LANES;
+    let mut seed = 0x0ba7_c4e5_u64;
+    let mut next = |a: f64, b: f64| {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        a + (b - a) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
+    };
+    let pc: [f64; 22] = std::array::from_fn(|_| next(0.5, 2.0));
+    let bike = models::bicycle();
+    let brhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
+    let bp = brhs.layout().parameters_from(&bike.benchmark()).unwrap();
+    let pb: [f64; 26] = bp.values().try_into().unwrap();
+    for m in [1, BATCH_LANES - 1, BATCH_LANES, BATCH_LANES + 1, 37] {
+        let t: Vec<f64> = (0..m).map(|_| next(0.0, 1.0)).collect();
+        // The chain: 22 states, one input.
+        let x: Vec<f64> = (0..m * 22).map(|_| next(-2.0, 2.0)).collect();
+        let r: Vec<f64> = (0..m).map(|_| next(-3.0, 3.0)).collect();
+        let (mut dx, mut cond) = (vec![0.0; m * 22], vec![0.0; m]);
+        npc10_batch_rs::rhs_batch(&t, &x, &r, &pc, &mut dx, &mut cond);
+        for k in 0..m {
+            let mut one = [0.0; 22];
+            let c = npc10::rhs(t[k], x[k * 22..(k + 1) * 22].try_into().unwrap(), &[r[k]], &pc, &mut one);
+            assert_eq!(c.to_bits(), cond[k].to_bits(), "chain state {k} of {m}");
+            assert!(one.iter().zip(&dx[k * 22..]).all(|(a, b)| a.to_bits() == b.to_bits()), "chain state {k} of {m}");
+        }
+        // The bicycle: 16 states, two inputs, consistent states.
+        let mut x = Vec::new();
+        for _ in 0..m {
+            let mut s = bike.upright(next(1.0, 8.0), &bp).unwrap();
+            s[2] = next(-3.0, 3.0);
+            s[3] = next(-0.4, 0.4);
+            s[5] = next(-0.5, 0.5);
+            s[8 + 3] = next(-1.0, 1.0);
+            x.extend(brhs.make_consistent(0.0, &s, &bp).unwrap());
+        }
+        let r: Vec<f64> = (0..2 * m).map(|_| next(-2.0, 2.0)).collect();
+        let (mut dx, mut cond) = (vec![0.0; m * 16], vec![0.0; m]);
+        bicycle_batch_rs::rhs_batch(&t, &x, &r, &pb, &mut dx, &mut cond);
+        for k in 0..m {
+            let mut one = [0.0; 16];
+            let rk = [r[2 * k], r[2 * k + 1]];
+            let c = bicycle_rs::rhs(t[k], x[k * 16..(k + 1) * 16].try_into().unwrap(), &rk, &pb, &mut one);
+            assert!(c.is_finite());
+            assert_eq!(c.to_bits(), cond[k].to_bits(), "bicycle state {k} of {m}");
+            assert!(one.iter().zip(&dx[k * 16..]).all(|(a, b)| a.to_bits() == b.to_bits()), "bicycle state {k} of {m}");
         }
     }
 }

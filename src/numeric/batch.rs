@@ -250,3 +250,74 @@ impl StateDerivative {
         Ok(())
     }
 }
+
+#[cfg(feature = "rayon")]
+impl StateDerivative {
+    /// [`StateDerivative::eval_batch`] across threads (feature `rayon`): the `m` states split into at
+    /// most `workspaces.len()` contiguous parts (whole groups of [`LANES`]), each evaluated on rayon's
+    /// pool with a workspace of its own; one workspace per core is the usual choice. The answers, and
+    /// the errors (the index is the state's in the whole batch), are those of `eval_batch`; when
+    /// several parts fail, the error of the first failing part in the batch's order is returned.
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::numeric::StateDerivative;
+    /// let cp = symdyn::models::cart_pole();
+    /// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
+    /// let p = rhs.layout().parameters_from(&cp.parameters())?;
+    /// let mut pool = vec![rhs.batch_workspace(), rhs.batch_workspace()];
+    /// let m = 100;
+    /// let x: Vec<f64> = (0..m).flat_map(|k| [0.0, 0.01 * k as f64, 0.0, 0.0]).collect();
+    /// let mut dx = vec![0.0; 4 * m];
+    /// rhs.eval_batch_parallel(&mut pool, &vec![0.0; m], &x, &vec![0.0; m], &p, &mut dx)?;
+    /// let mut one = [0.0; 4];
+    /// rhs.eval(&mut rhs.workspace(), 0.0, &x[4 * 77..4 * 78], &[0.0], &p, &mut one)?;
+    /// assert!(one.iter().zip(&dx[4 * 77..4 * 78]).all(|(a, b)| (a - b).abs() < 1e-12));
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] for no workspaces; otherwise as for [`StateDerivative::eval_batch`].
+    pub fn eval_batch_parallel(
+        &self,
+        workspaces: &mut [BatchWorkspace],
+        t: &[f64],
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+        dx: &mut [f64],
+    ) -> Result<(), Error> {
+        use rayon::prelude::*;
+        if workspaces.is_empty() {
+            return Err(Error::InvalidOption { what: "eval_batch_parallel with no workspaces".into() });
+        }
+        let l = self.layout();
+        let (nx, nr) = (l.n_states(), l.n_inputs());
+        let m = t.len();
+        for (what, len, per) in
+            [("batch states", x.len(), nx), ("batch inputs", r.len(), nr), ("batch derivatives", dx.len(), nx)]
+        {
+            if len != m * per {
+                return Err(Error::LengthMismatch { what, expected: m * per, got: len });
+            }
+        }
+        if m == 0 {
+            return Ok(());
+        }
+        let part = m.div_ceil(workspaces.len()).next_multiple_of(LANES);
+        let results: Vec<Result<(), Error>> =
+            dx.par_chunks_mut(part * nx)
+                .zip(workspaces.par_iter_mut())
+                .enumerate()
+                .map(|(k, (d, ws))| {
+                    let (start, end) = (k * part, ((k + 1) * part).min(m));
+                    self.eval_batch(ws, &t[start..end], &x[start * nx..end * nx], &r[start * nr..end * nr], p, d)
+                        .map_err(|e| match e {
+                            Error::InBatch { index, source } => Error::InBatch { index: start + index, source },
+                            other => other,
+                        })
+                })
+                .collect();
+        results.into_iter().collect()
+    }
+}

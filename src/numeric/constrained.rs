@@ -32,9 +32,6 @@ pub(crate) struct Constraints {
     ind_u: Vec<usize>,
     /// `h` (mh), `dh/dq_d` (mh x mh), `A` (m x nu), `b` (m), scheduled for the interpreter.
     constraint: Tape,
-    /// The order in which the fused tape eliminates the rows of `A_d` (it cannot pivot at run time):
-    /// partial pivoting's choice at a generic point, so that no structural zero is a pivot.
-    row_order: Vec<usize>,
 }
 
 /// The elimination's storage in a [`RhsWorkspace`] of a constrained system.
@@ -85,9 +82,8 @@ impl Residuals {
 /// state (a four-bar's coupler and rocker in line): the dependent quantities are no longer determined.
 const CONSTRAINT_CONDITION_LIMIT: f64 = 1e12;
 
-/// The fused tape eliminates `A_d` in a fixed row order; pivot ratios above this send a call back to
-/// the interpreter's partial pivoting (emitted code reports them as a condition of infinity).
-pub(crate) const FUSED_CONSTRAINT_LIMIT: f64 = 1e8;
+/// Ratios of the `|R_kk|` of `A_d`'s Householder QR above this are a singular split at the state.
+pub(crate) const QR_CONDITION_LIMIT: f64 = CONSTRAINT_CONDITION_LIMIT;
 
 fn well_conditioned(c: Option<f64>) -> bool {
     c.is_some_and(|c| c.is_finite() && c <= CONSTRAINT_CONDITION_LIMIT)
@@ -157,8 +153,7 @@ impl Constraints {
         croots.extend(a_rows);
         croots.extend(b);
         let constraint = compile(&croots, layout.n_compiled_inputs(), &slot, opts)?.for_interpreter();
-        let row_order = generic_row_order(&dynamics, nu, nq, m, &dep_u);
-        let c = Constraints { m, mh, dep_q, ind_q, dep_u, ind_u, constraint, row_order };
+        let c = Constraints { m, mh, dep_q, ind_q, dep_u, ind_u, constraint };
         Ok((dynamics, c))
     }
 
@@ -236,11 +231,17 @@ impl Constraints {
             }
             w.cw[r * (ni + 1) + ni] = -w.out[oacc + r];
         }
-        if m > 0 && !self.eliminate_in_row_order(w, oa, oacc, nu) {
-            if !well_conditioned(lu_factor(&mut w.ad[..m * m], m, &mut w.piv[..m])) {
+        if m > 0 {
+            // The fused tape's own elimination, the same operations in the same order (every back-end
+            // computes the same numbers): Householder QR of A_d, stable without pivoting.
+            let k1 = ni + 1;
+            w.lu[..m * m].copy_from_slice(&w.ad[..m * m]);
+            w.rhs[..m * k1].copy_from_slice(&w.cw[..m * k1]);
+            let norms = householder_solve(&mut Direct, &mut w.lu, m, &mut w.rhs, k1);
+            if !qr_well_conditioned(norms.iter().map(|v| v.value())) {
                 return Err(Error::ConstraintSingular { what: "speeds", state: Vec::new() });
             }
-            lu_solve(&w.ad[..m * m], m, &w.piv[..m], &mut w.cw[..m * (ni + 1)], ni + 1);
+            w.cw[..m * k1].copy_from_slice(&w.rhs[..m * k1]);
         }
         // M N, column by column: M[:, i_j] + sum_k M[:, d_k] C[k][j].
         for row in 0..nu {
@@ -288,64 +289,6 @@ impl Constraints {
         Ok(())
     }
 
-    /// `[C | u0'_d]` into `cw` by the fused tape's own elimination (rows in [`Constraints::row_order`],
-    /// no pivoting, the same operations in the same order), so that every back-end computes the same
-    /// numbers; `false`, with `ad` and `cw` as they were filled, where its pivot ratio fails the
-    /// fused tape's check (then partial pivoting answers).
-    fn eliminate_in_row_order<S: Scalar>(
-        &self,
-        w: &mut ConstrainedScratch<S>,
-        oa: usize,
-        oacc: usize,
-        nu: usize,
-    ) -> bool {
-        let (m, ni) = (self.m, self.ind_u.len());
-        let k1 = ni + 1;
-        // Rows in the fixed order in `lu` and `rhs` (`ad` and `cw` keep the natural order, for pivoting).
-        let (lu, rhs) = (&mut w.lu, &mut w.rhs);
-        for (k, &r) in self.row_order.iter().enumerate() {
-            for (j, &d) in self.dep_u.iter().enumerate() {
-                lu[k * m + j] = w.out[oa + r * nu + d];
-            }
-            for (j, &i) in self.ind_u.iter().enumerate() {
-                rhs[k * k1 + j] = -w.out[oa + r * nu + i];
-            }
-            rhs[k * k1 + ni] = -w.out[oacc + r];
-        }
-        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-        for k in 0..m {
-            let pivot = lu[k * m + k];
-            let a = pivot.value().abs();
-            lo = lo.min(a);
-            hi = hi.max(a);
-            let inv = S::from_f64(1.0) / pivot;
-            for i in k + 1..m {
-                let l = lu[i * m + k] * inv;
-                for j in k + 1..m {
-                    lu[i * m + j] = lu[i * m + j] - l * lu[k * m + j];
-                }
-                for j in 0..k1 {
-                    rhs[i * k1 + j] = rhs[i * k1 + j] - l * rhs[k * k1 + j];
-                }
-            }
-        }
-        if lo.is_nan() || lo <= 0.0 || !hi.is_finite() || hi / lo > FUSED_CONSTRAINT_LIMIT {
-            return false;
-        }
-        for k in (0..m).rev() {
-            let inv = S::from_f64(1.0) / lu[k * m + k];
-            for j in 0..k1 {
-                let mut s = rhs[k * k1 + j];
-                for i in k + 1..m {
-                    s = s - lu[k * m + i] * rhs[i * k1 + j];
-                }
-                rhs[k * k1 + j] = s * inv;
-            }
-        }
-        w.cw[..m * k1].copy_from_slice(&rhs[..m * k1]);
-        true
-    }
-
     /// `Nᵀ (M N)` into `mt` and `Nᵀ g` into `ft`, from `mn`, `g` and `C` in `cw`.
     fn reduce<S: Scalar>(&self, w: &mut ConstrainedScratch<S>) {
         let ni = self.ind_u.len();
@@ -366,8 +309,8 @@ impl Constraints {
     }
 
     /// The elimination unrolled on the fused tape's builder, from the dynamics program's outputs
-    /// `outs`: `u'` in the speeds' order, the reduced mass matrix's `L D Lᵀ` pivots and `|U_kk|` of
-    /// `A_d`'s LU in [`Constraints::row_order`].
+    /// `outs`: `u'` in the speeds' order, the reduced mass matrix's `L D Lᵀ` pivots and the `|R_kk|`
+    /// of `A_d`'s Householder QR ([`householder_solve`]).
     pub(crate) fn fused_solve(
         &self,
         b: &mut Builder,
@@ -379,48 +322,18 @@ impl Constraints {
         let ni = self.ind_u.len();
         let (oa, oacc) = (nu * nu + nu + nq, nu * nu + nu + nq + m * nu);
         let mat = |i: usize, j: usize| outs[i * nu + j];
-        // LU of A_d (rows in `row_order`) and the solve of A_d [C | u0'_d] = -[A_i | a].
-        let mut lu: Vec<Vec<Val>> =
-            self.row_order.iter().map(|&r| self.dep_u.iter().map(|&d| outs[oa + r * nu + d]).collect()).collect();
-        let mut rhs: Vec<Vec<Val>> = self
-            .row_order
-            .iter()
-            .map(|&r| {
-                let mut row: Vec<Val> = self.ind_u.iter().map(|&i| b.neg(outs[oa + r * nu + i])).collect();
-                row.push(b.neg(outs[oacc + r]));
-                row
-            })
-            .collect();
-        let mut abs_pivots = Vec::with_capacity(m);
-        for k in 0..m {
-            let pivot = lu[k][k];
-            abs_pivots.push(b.call(Func::Abs, pivot));
-            let one = b.constant(1.0);
-            let inv = b.div(one, pivot);
-            for i in k + 1..m {
-                let l = b.mul(lu[i][k], inv);
-                for j in k + 1..m {
-                    let t = b.mul(l, lu[k][j]);
-                    lu[i][j] = b.sub(lu[i][j], t);
-                }
-                for j in 0..=ni {
-                    let t = b.mul(l, rhs[k][j]);
-                    rhs[i][j] = b.sub(rhs[i][j], t);
-                }
+        // A_d [C | u0'_d] = -[A_i | a] by Householder QR, as the interpreter solves it.
+        let k1 = ni + 1;
+        let mut lu: Vec<Val> = (0..m).flat_map(|r| self.dep_u.iter().map(move |&d| outs[oa + r * nu + d])).collect();
+        let mut flat: Vec<Val> = Vec::with_capacity(m * k1);
+        for r in 0..m {
+            for &i in &self.ind_u {
+                flat.push(b.neg(outs[oa + r * nu + i]));
             }
+            flat.push(b.neg(outs[oacc + r]));
         }
-        for k in (0..m).rev() {
-            let one = b.constant(1.0);
-            let inv = b.div(one, lu[k][k]);
-            for j in 0..=ni {
-                let mut s = rhs[k][j];
-                for i in k + 1..m {
-                    let t = b.mul(lu[k][i], rhs[i][j]);
-                    s = b.sub(s, t);
-                }
-                rhs[k][j] = b.mul(s, inv);
-            }
-        }
+        let abs_pivots = householder_solve(&mut *b, &mut lu, m, &mut flat, k1);
+        let rhs: Vec<Vec<Val>> = flat.chunks(k1).map(|c| c.to_vec()).collect();
         let cw = rhs; // row k: dependent speed k's [C_k | u0'_dk]
         // M N and g = f - M u0'.
         let mut mn = vec![vec![b.constant(0.0); ni]; nu];
@@ -478,33 +391,171 @@ impl Constraints {
     }
 }
 
-/// Partial pivoting's row order for `A_d` at a generic point (inputs spread over `[0.3, 1.3]`, none
-/// a special value): a row whose dependent entries vanish there is never chosen early.
-fn generic_row_order(dynamics: &Tape, nu: usize, nq: usize, m: usize, dep_u: &[usize]) -> Vec<usize> {
-    let mut ws = dynamics.workspace::<f64>();
-    let input: Vec<f64> =
-        (0..dynamics.n_inputs()).map(|i| 0.3 + ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
-    let mut out = vec![0.0; dynamics.n_outputs()];
-    let mut order: Vec<usize> = (0..m).collect();
-    if dynamics.eval(&mut ws, &input, &mut out).is_err() {
-        return order;
+/// The arithmetic [`householder_solve`] is written in: numbers directly, or instructions on a tape
+/// builder, so that the interpreter and the fused tape run one algorithm, operation for operation.
+pub(crate) trait Arith<V: Copy> {
+    fn add(&mut self, a: V, b: V) -> V;
+    fn sub(&mut self, a: V, b: V) -> V;
+    fn mul(&mut self, a: V, b: V) -> V;
+    fn div(&mut self, a: V, b: V) -> V;
+    fn neg(&mut self, a: V) -> V;
+    fn sqrt(&mut self, a: V) -> V;
+    fn sign(&mut self, a: V) -> V;
+    fn abs(&mut self, a: V) -> V;
+    fn one(&mut self) -> V;
+}
+
+/// Arithmetic on numbers.
+pub(crate) struct Direct;
+
+impl<S: Scalar> Arith<S> for Direct {
+    fn add(&mut self, a: S, b: S) -> S {
+        a + b
     }
-    let oa = nu * nu + nu + nq;
-    let mut a: Vec<Vec<f64>> = (0..m).map(|r| dep_u.iter().map(|&d| out[oa + r * nu + d]).collect()).collect();
-    for k in 0..m {
-        let p = (k..m).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs())).unwrap_or(k);
-        a.swap(k, p);
-        order.swap(k, p);
-        if a[k][k] != 0.0 && a[k][k].is_finite() {
-            for i in k + 1..m {
-                let l = a[i][k] / a[k][k];
-                for j in k..m {
-                    a[i][j] -= l * a[k][j];
-                }
+    fn sub(&mut self, a: S, b: S) -> S {
+        a - b
+    }
+    fn mul(&mut self, a: S, b: S) -> S {
+        a * b
+    }
+    fn div(&mut self, a: S, b: S) -> S {
+        a / b
+    }
+    fn neg(&mut self, a: S) -> S {
+        -a
+    }
+    fn sqrt(&mut self, a: S) -> S {
+        a.sqrt()
+    }
+    fn sign(&mut self, a: S) -> S {
+        a.sign()
+    }
+    fn abs(&mut self, a: S) -> S {
+        a.abs()
+    }
+    fn one(&mut self) -> S {
+        S::from_f64(1.0)
+    }
+}
+
+impl Arith<Val> for Builder {
+    fn add(&mut self, a: Val, b: Val) -> Val {
+        Builder::add(self, a, b)
+    }
+    fn sub(&mut self, a: Val, b: Val) -> Val {
+        Builder::sub(self, a, b)
+    }
+    fn mul(&mut self, a: Val, b: Val) -> Val {
+        Builder::mul(self, a, b)
+    }
+    fn div(&mut self, a: Val, b: Val) -> Val {
+        Builder::div(self, a, b)
+    }
+    fn neg(&mut self, a: Val) -> Val {
+        Builder::neg(self, a)
+    }
+    fn sqrt(&mut self, a: Val) -> Val {
+        Builder::sqrt(self, a)
+    }
+    fn sign(&mut self, a: Val) -> Val {
+        self.call(Func::Sign, a)
+    }
+    fn abs(&mut self, a: Val) -> Val {
+        self.call(Func::Abs, a)
+    }
+    fn one(&mut self) -> Val {
+        self.constant(1.0)
+    }
+}
+
+/// Solves `a X = b` (`a` row-major `m x m`, `b` row-major `m x k`, overwritten by `X`) by Householder
+/// QR: stable for any regular `a` without pivoting, so it unrolls into straight-line code. Returns the
+/// `|R_kk|` (the column norms the reflections meet), whose ratio says how close to singular `a` is.
+/// Each reflection is `I - τ v vᵀ` with `v = x - α e_1`, `α = -s ‖x‖` and `s = ±1` the sign of `x_1`
+/// (`+1` at zero), `τ = 1 / (‖x‖ (‖x‖ + |x_1|))`.
+pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
+    ar: &mut A,
+    a: &mut [V],
+    m: usize,
+    b: &mut [V],
+    k: usize,
+) -> Vec<V> {
+    let mut norms = Vec::with_capacity(m);
+    for c in 0..m {
+        let mut n2 = ar.mul(a[c * m + c], a[c * m + c]);
+        for i in c + 1..m {
+            let t = ar.mul(a[i * m + c], a[i * m + c]);
+            n2 = ar.add(n2, t);
+        }
+        let norm = ar.sqrt(n2);
+        let x1 = a[c * m + c];
+        // s = sign(x1), and 1 where x1 = 0: sign + 1 - |sign|.
+        let sg = ar.sign(x1);
+        let one = ar.one();
+        let sg1 = ar.add(sg, one);
+        let asg = ar.abs(sg);
+        let s = ar.sub(sg1, asg);
+        let sn = ar.mul(s, norm);
+        let alpha = ar.neg(sn);
+        let v1 = ar.sub(x1, alpha);
+        let ax1 = ar.abs(x1);
+        let na = ar.add(norm, ax1);
+        let den = ar.mul(norm, na);
+        let tau = ar.div(one, den);
+        // Each later column of `a`, then each column of `b`: y -= τ (vᵀ y) v.
+        for j in c + 1..m {
+            let mut w = ar.mul(v1, a[c * m + j]);
+            for i in c + 1..m {
+                let t = ar.mul(a[i * m + c], a[i * m + j]);
+                w = ar.add(w, t);
+            }
+            let f = ar.mul(tau, w);
+            let t = ar.mul(f, v1);
+            a[c * m + j] = ar.sub(a[c * m + j], t);
+            for i in c + 1..m {
+                let t = ar.mul(f, a[i * m + c]);
+                a[i * m + j] = ar.sub(a[i * m + j], t);
             }
         }
+        for j in 0..k {
+            let mut w = ar.mul(v1, b[c * k + j]);
+            for i in c + 1..m {
+                let t = ar.mul(a[i * m + c], b[i * k + j]);
+                w = ar.add(w, t);
+            }
+            let f = ar.mul(tau, w);
+            let t = ar.mul(f, v1);
+            b[c * k + j] = ar.sub(b[c * k + j], t);
+            for i in c + 1..m {
+                let t = ar.mul(f, a[i * m + c]);
+                b[i * k + j] = ar.sub(b[i * k + j], t);
+            }
+        }
+        a[c * m + c] = alpha;
+        norms.push(norm);
     }
-    order
+    // Back substitution on R.
+    for c in (0..m).rev() {
+        for j in 0..k {
+            let mut s = b[c * k + j];
+            for i in c + 1..m {
+                let t = ar.mul(a[c * m + i], b[i * k + j]);
+                s = ar.sub(s, t);
+            }
+            b[c * k + j] = ar.div(s, a[c * m + c]);
+        }
+    }
+    norms
+}
+
+/// `|R_kk|` all positive and finite, their ratio within [`QR_CONDITION_LIMIT`].
+pub(crate) fn qr_well_conditioned(norms: impl Iterator<Item = f64>) -> bool {
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for v in norms {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    lo > 0.0 && hi.is_finite() && hi <= QR_CONDITION_LIMIT * lo
 }
 
 impl StateDerivative {

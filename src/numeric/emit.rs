@@ -55,6 +55,8 @@ pub struct EmitOptions {
 pub(crate) enum Syntax {
     Rust,
     C,
+    /// Rust on `[f64; L]` values, one state per lane, by the lane helpers of `emit_batch.rs`.
+    RustLanes(usize),
 }
 
 fn literal_c(c: f64) -> String {
@@ -130,6 +132,7 @@ pub(crate) fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> 
             match syntax {
                 Syntax::Rust => literal(tape.constants()[slot - ni]),
                 Syntax::C => literal_c(tape.constants()[slot - ni]),
+                Syntax::RustLanes(l) => format!("[{}; {l}]", literal(tape.constants()[slot - ni])),
             }
         } else {
             let k = slot - ni - nc;
@@ -143,6 +146,9 @@ pub(crate) fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> 
         Syntax::C => {
             let _ = writeln!(out, "    double s[{}];\n    (void)s;", n_stored.max(1));
         }
+        Syntax::RustLanes(l) => {
+            let _ = writeln!(out, "    let mut s = [[0.0f64; {l}]; {}];", n_stored.max(1));
+        }
     }
     for (b, chunk) in code.chunks(BLOCK).enumerate() {
         out.push_str("    {\n");
@@ -151,6 +157,13 @@ pub(crate) fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> 
             let n = |x: u32| name(x, b);
             if syntax == Syntax::C {
                 let _ = writeln!(out, "        const double v{k} = {};", c_rhs(ins, &n));
+                if stored[k] != usize::MAX {
+                    let _ = writeln!(out, "        s[{}] = v{k};", stored[k]);
+                }
+                continue;
+            }
+            if let Syntax::RustLanes(l) = syntax {
+                let _ = writeln!(out, "        let v{k}: [f64; {l}] = {};", super::emit_batch::lanes_rhs(ins, &n));
                 if stored[k] != usize::MAX {
                     let _ = writeln!(out, "        s[{}] = v{k};", stored[k]);
                 }
@@ -279,8 +292,8 @@ impl StateDerivative {
     /// computing the state derivative by the [`StateDerivative::fused_tape`], with the layout as
     /// constants and comments. It returns the pivot-ratio condition estimate of `M`, or infinity when a
     /// pivot is not positive (then `dx` is not to be used). A constrained system's code eliminates the
-    /// dependent speeds inside, in a fixed row order: it returns infinity too where that needs pivoting
-    /// (a pivot ratio over `1e8`), and [`StateDerivative::eval`] answers there.
+    /// dependent speeds inside (Householder QR of their constraint block, as the interpreter does): it
+    /// returns infinity too where that block is singular.
     ///
     /// ```
     /// use symdyn::dynamics::kane;
@@ -336,12 +349,9 @@ impl StateDerivative {
         if na > 0 {
             let _ = writeln!(
                 s,
-                "/// The dependent speeds are eliminated without pivoting, in a row order fixed at generation:"
+                "/// The dependent speeds are eliminated inside (Householder QR of their constraint block): infinity"
             );
-            let _ = writeln!(
-                s,
-                "/// infinity too when that elimination's pivot ratio passes 1e8 (symdyn's interpreter pivots)."
-            );
+            let _ = writeln!(s, "/// too where that block is singular (the ratio of its |R_kk| passes 1e12).");
         }
         let _ = writeln!(s, "#[allow(clippy::all, unused_variables, unused_parens, non_snake_case)]");
         let _ = writeln!(
@@ -360,7 +370,7 @@ impl StateDerivative {
             s.push_str("    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);\n");
             s.push_str("    for v in da {\n        lo = lo.min(v);\n        hi = hi.max(v);\n    }\n");
             s.push_str(
-                "    if !(lo > 0.0 && hi.is_finite() && hi <= 1e8 * lo) {\n        return f64::INFINITY;\n    }\n",
+                "    if !(lo > 0.0 && hi.is_finite() && hi <= 1e12 * lo) {\n        return f64::INFINITY;\n    }\n",
             );
         }
         let pivots: Vec<String> = outs[nx..nx + n].to_vec();

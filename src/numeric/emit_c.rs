@@ -65,7 +65,7 @@ static inline double sd_sign(double x) {
 
 /// The end of a function returning the condition estimate from the pivots `d` (names in the code):
 /// `max d / min d`, or `INFINITY` when one is not positive or not a number, or when the constraints'
-/// pivots `da` (absolute values) are not all positive or their ratio passes `1e8`.
+/// pivots `da` (the `|R_kk|` of their QR) are not all positive or their ratio passes `1e12`.
 fn condition(c: &mut String, d: &[String], da: &[String]) {
     if !da.is_empty() {
         let _ = writeln!(c, "    {{");
@@ -76,7 +76,7 @@ fn condition(c: &mut String, d: &[String], da: &[String]) {
         let _ = writeln!(c, "            if (!(da[i] >= lo)) lo = da[i];");
         let _ = writeln!(c, "            if (!(da[i] <= hi)) hi = da[i];");
         let _ = writeln!(c, "        }}");
-        let _ = writeln!(c, "        if (!(lo > 0.0 && isfinite(hi) && hi <= 1e8 * lo)) return INFINITY;");
+        let _ = writeln!(c, "        if (!(lo > 0.0 && isfinite(hi) && hi <= 1e12 * lo)) return INFINITY;");
         let _ = writeln!(c, "    }}");
     }
     let list = if d.is_empty() { "0.0".to_string() } else { d.join(", ") };
@@ -177,8 +177,8 @@ impl StateDerivative {
             let _ =
                 writeln!(h, "/* Constrained: x' is Kane's equations in the independent speeds, the dependent speeds");
             let _ =
-                writeln!(h, " * eliminated inside without pivoting, in a row order fixed at generation; the functions");
-            let _ = writeln!(h, " * return INFINITY too where that elimination's pivot ratio passes 1e8. */");
+                writeln!(h, " * eliminated inside (Householder QR of their constraint block); the functions return");
+            let _ = writeln!(h, " * INFINITY too where that block is singular (its |R_kk| ratio passes 1e12). */");
         }
         let _ = writeln!(h, "double {name}({sig}, double *dx);\n");
         let _ = writeln!(h, "/* m = M (row-major, NU x NU) and f, with M u' = f. */");

@@ -8,7 +8,8 @@
 //!   no allocation per call, generic over [`Scalar`] (`f64` and [`Dual`]); for a constrained system
 //!   Kane's equations in the independent speeds, with projection onto the constraints, residuals and
 //!   multipliers.
-//! - [`emit_rust`]: the same program as Rust source to include in another crate;
+//! - [`emit_rust`]: the same program as Rust source to include in another crate
+//!   ([`StateDerivative::emit_rust_batch`]: for [`BATCH_LANES`] states side by side);
 //!   [`StateDerivative::emit_c`]: as C99 ([`EmittedC`], a header and a source) for a controller.
 //! - `jit` (cargo feature `jit`): the same program compiled to machine code at run time by Cranelift.
 //! - [`MechanicalSystem`]: the state derivative as an [`crate::integrate::OdeSystem`] with inputs as
@@ -22,6 +23,7 @@ mod constrained;
 mod direct;
 mod eigen;
 mod emit;
+mod emit_batch;
 mod emit_c;
 mod hyperdual;
 #[cfg(feature = "jit")]
@@ -41,6 +43,7 @@ pub use batch::{BatchWorkspace, LANES, Lanes};
 pub use constrained::Residuals;
 pub use eigen::eigenvalues;
 pub use emit::{EmitOptions, emit_rust};
+pub use emit_batch::BATCH_LANES;
 pub use emit_c::EmittedC;
 pub use hyperdual::HyperDual;
 #[cfg(feature = "jit")]

@@ -427,11 +427,11 @@ impl StateDerivative {
 
     /// One tape computing `[q'; u'; d]` from `[x; r; p; t]`, with `M u' = f` solved by an unrolled
     /// `L D Lᵀ` factorization whose pivots `d` are the last outputs: what the emitted Rust and C, the
-    /// batches and the JIT run. For a constrained system the elimination is unrolled too: `A_d`'s LU in a
-    /// fixed row order (its `|U_kk|` are the last outputs, after the `L D Lᵀ` pivots of `Nᵀ M N`), then
-    /// Kane's equations in the independent speeds. A caller checks the pivots with
-    /// [`StateDerivative::check_pivots`]; where they fail, [`StateDerivative::eval`] (LU with pivoting)
-    /// is the way.
+    /// batches and the JIT run. For a constrained system the elimination is unrolled too: `A_d` solved
+    /// by Householder QR (stable without pivoting; its `|R_kk|` are the last outputs, after the `L D Lᵀ`
+    /// pivots of `Nᵀ M N`), then Kane's equations in the independent speeds; the interpreter runs the
+    /// same operations. A caller checks the pivots with [`StateDerivative::check_pivots`]; where `M`'s
+    /// fail, [`StateDerivative::eval`] (LU with pivoting) is the way.
     pub fn fused_tape(&self) -> Tape {
         let (n, nq) = (self.n, self.nq);
         let (mut b, outs) = self.tape.to_builder();
@@ -468,8 +468,8 @@ impl StateDerivative {
 
     /// Checks the pivots of [`StateDerivative::fused_tape`] (all of them, in its order): the condition
     /// estimate `max d / min d` of the mass matrix, or the error for a non-positive pivot or an
-    /// estimate over the limit; for a constrained system also `A_d`'s, whose ratio must stay below
-    /// `1e8` (the fused tape does not pivot: past that the interpreter's pivoting answers).
+    /// estimate over the limit; for a constrained system also the `|R_kk|` of `A_d`'s QR, whose ratio
+    /// must stay below `1e12` (past it the split into dependent and independent speeds is singular).
     ///
     /// # Errors
     /// [`Error::SingularMassMatrix`], [`Error::IllConditioned`]; [`Error::ConstraintSingular`] for
@@ -484,11 +484,8 @@ impl StateDerivative {
             }
             (lo, hi)
         };
-        if na > 0 {
-            let (lo, hi) = ratio(&d[nm..nm + na]);
-            if lo.is_nan() || lo <= 0.0 || !hi.is_finite() || hi / lo > super::constrained::FUSED_CONSTRAINT_LIMIT {
-                return Err(Error::ConstraintSingular { what: "speeds", state: x.to_vec() });
-            }
+        if na > 0 && !super::constrained::qr_well_conditioned(d[nm..nm + na].iter().copied()) {
+            return Err(Error::ConstraintSingular { what: "speeds", state: x.to_vec() });
         }
         let (lo, hi) = ratio(&d[..nm]);
         if lo.is_nan() || lo <= 0.0 || !hi.is_finite() {
