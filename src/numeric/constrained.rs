@@ -472,7 +472,7 @@ impl Arith<Val> for Builder {
 /// QR: stable for any regular `a` without pivoting, so it unrolls into straight-line code. Returns the
 /// `|R_kk|` (the column norms the reflections meet), whose ratio says how close to singular `a` is.
 /// Each reflection is `I - τ v vᵀ` with `v = x - α e_1`, `α = -s ‖x‖` and `s = ±1` the sign of `x_1`
-/// (`+1` at zero), `τ = 1 / (‖x‖ (‖x‖ + |x_1|))`.
+/// (`+1` at zero), `τ = 1 / (‖x‖ (‖x‖ + s x_1))`.
 pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
     ar: &mut A,
     a: &mut [V],
@@ -498,7 +498,9 @@ pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
         let sn = ar.mul(s, norm);
         let alpha = ar.neg(sn);
         let v1 = ar.sub(x1, alpha);
-        let ax1 = ar.abs(x1);
+        // s x1 = |x1|, written so that its derivative is that of the reflection with s held (|x1|'s
+        // would vanish at x1 = 0, where the derivative of the solve does not).
+        let ax1 = ar.mul(s, x1);
         let na = ar.add(norm, ax1);
         let den = ar.mul(norm, na);
         let tau = ar.div(one, den);
