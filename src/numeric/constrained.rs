@@ -53,9 +53,11 @@ pub(crate) struct ConstrainedScratch<S> {
     ft: Vec<S>,
     g: Vec<S>,
     pivm: Vec<usize>,
-    /// The fixed-order elimination's `A_d` (m x m) and right-hand sides (m x (ni + 1)).
+    /// The QR elimination's `A_d` (m x m) and right-hand sides (m x (ni + 1)).
     lu: Vec<S>,
     rhs: Vec<S>,
+    /// The QR's `|R_kk|`.
+    norms: Vec<S>,
     /// `L D Lᵀ` scratch: `ni x ni` and `ni`.
     lw: Vec<S>,
     ld: Vec<S>,
@@ -176,6 +178,7 @@ impl Constraints {
             pivm: vec![0; ni],
             lu: vec![z; m * m],
             rhs: vec![z; m * (ni + 1)],
+            norms: vec![z; m],
             lw: vec![z; ni * ni],
             ld: vec![z; ni],
             h: vec![z; k],
@@ -237,8 +240,8 @@ impl Constraints {
             let k1 = ni + 1;
             w.lu[..m * m].copy_from_slice(&w.ad[..m * m]);
             w.rhs[..m * k1].copy_from_slice(&w.cw[..m * k1]);
-            let norms = householder_solve(&mut Direct, &mut w.lu, m, &mut w.rhs, k1);
-            if !qr_well_conditioned(norms.iter().map(|v| v.value())) {
+            householder_solve(&mut Direct, &mut w.lu, m, &mut w.rhs, k1, &mut w.norms);
+            if !qr_well_conditioned(w.norms.iter().map(|v| v.value())) {
                 return Err(Error::ConstraintSingular { what: "speeds", state: Vec::new() });
             }
             w.cw[..m * k1].copy_from_slice(&w.rhs[..m * k1]);
@@ -332,7 +335,8 @@ impl Constraints {
             }
             flat.push(b.neg(outs[oacc + r]));
         }
-        let abs_pivots = householder_solve(&mut *b, &mut lu, m, &mut flat, k1);
+        let mut abs_pivots = vec![b.constant(0.0); m];
+        householder_solve(&mut *b, &mut lu, m, &mut flat, k1, &mut abs_pivots);
         let rhs: Vec<Vec<Val>> = flat.chunks(k1).map(|c| c.to_vec()).collect();
         let cw = rhs; // row k: dependent speed k's [C_k | u0'_dk]
         // M N and g = f - M u0'.
@@ -469,8 +473,9 @@ impl Arith<Val> for Builder {
 }
 
 /// Solves `a X = b` (`a` row-major `m x m`, `b` row-major `m x k`, overwritten by `X`) by Householder
-/// QR: stable for any regular `a` without pivoting, so it unrolls into straight-line code. Returns the
-/// `|R_kk|` (the column norms the reflections meet), whose ratio says how close to singular `a` is.
+/// QR: stable for any regular `a` without pivoting, so it unrolls into straight-line code. `norms`
+/// receives the `|R_kk|` (the column norms the reflections meet), whose ratio says how close to
+/// singular `a` is.
 /// Each reflection is `I - τ v vᵀ` with `v = x - α e_1`, `α = -s ‖x‖` and `s = ±1` the sign of `x_1`
 /// (`+1` at zero), `τ = 1 / (‖x‖ (‖x‖ + s x_1))`.
 pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
@@ -479,8 +484,8 @@ pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
     m: usize,
     b: &mut [V],
     k: usize,
-) -> Vec<V> {
-    let mut norms = Vec::with_capacity(m);
+    norms: &mut [V],
+) {
     for c in 0..m {
         let mut n2 = ar.mul(a[c * m + c], a[c * m + c]);
         for i in c + 1..m {
@@ -534,7 +539,7 @@ pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
             }
         }
         a[c * m + c] = alpha;
-        norms.push(norm);
+        norms[c] = norm;
     }
     // Back substitution on R.
     for c in (0..m).rev() {
@@ -547,7 +552,6 @@ pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
             b[c * k + j] = ar.div(s, a[c * m + c]);
         }
     }
-    norms
 }
 
 /// `|R_kk|` all positive and finite, their ratio within [`QR_CONDITION_LIMIT`].
