@@ -125,7 +125,7 @@ impl StateDerivative {
     /// let cp = symdyn::models::cart_pole();
     /// let src = StateDerivative::new(&kane(&cp.model)?)?.emit_rust_batch("cart_pole_many")?;
     /// assert!(src.contains("pub fn cart_pole_many(t: &[f64], x: &[f64], r: &[f64], p: &[f64; 5], dx: &mut [f64], cond: &mut [f64])"));
-    /// assert!(src.contains("pub const CART_POLE_MANY_LANES: usize = 8;"));
+    /// assert!(src.contains("pub const CART_POLE_MANY_LANES: usize = 4;"));
     /// # Ok::<(), symdyn::Error>(())
     /// ```
     ///
