@@ -18,7 +18,8 @@
 //! `tape` is `StateDerivative::eval_batch`, `rust` the emitted batched code
 //! (`examples/generated/*_batch.rs`, 4 states side by side), `jit` the JIT's `eval` once per state.
 //!
-//! `cargo run --release --example rhs_speed [--features jit]`
+//! `cargo run --release --example rhs_speed [--features jit,rayon]` (with `rayon`, a comment line gives
+//! the interpreter's batch of 1,024 states across every core, wall time per state)
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -279,6 +280,20 @@ fn batch_lines<const NP: usize>(
             black_box(&dx);
         });
         line("rust", ns);
+        #[cfg(feature = "rayon")]
+        if lanes == 1024 {
+            // Across cores: one workspace per thread of rayon's pool (a comment line, not per core).
+            let threads = rayon::current_num_threads();
+            let mut pool: Vec<_> = (0..threads).map(|_| rhs.batch_workspace()).collect();
+            let ns = median_ns(|| {
+                rhs.eval_batch_parallel(&mut pool, &t, black_box(&x), &r, p, &mut want).expect("evaluates");
+                black_box(&want);
+            });
+            println!(
+                "# rhs_batch model={model} n={n} backend=tape threads={threads} lanes={lanes} ns_per_state={:.1} (wall)",
+                ns / lanes as f64
+            );
+        }
         #[cfg(feature = "jit")]
         {
             let ns = median_ns(|| {

@@ -1,6 +1,6 @@
 //! Rust source from a tape: straight-line code with every shared value once, its layout in comments,
 //! for a user to write from `build.rs` into `OUT_DIR` and `include!`, or to paste into another crate.
-//! The emitted code depends on nothing but `core`.
+//! The emitted code depends on no crate (the elementary functions are `f64` methods of `std`).
 
 use super::rhs::StateDerivative;
 use super::tape::{Instr, Tape};
