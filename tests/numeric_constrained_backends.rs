@@ -60,17 +60,7 @@ fn cases() -> Vec<Case> {
     let bike = models::bicycle();
     let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
-    let states = (0..200)
-        .map(|_| {
-            let mut x = bike.upright(rng.range(0.5, 9.0), &p).unwrap();
-            x[3] = rng.range(-0.5, 0.5); // roll
-            x[5] = rng.range(-0.6, 0.6); // steer
-            x[2] = rng.range(-3.0, 3.0); // yaw
-            x[8 + 3] = rng.range(-1.0, 1.0);
-            x[8 + 5] = rng.range(-2.0, 2.0);
-            rhs.make_consistent(0.0, &x, &p).unwrap()
-        })
-        .collect();
+    let states = (0..200).map(|_| common::bicycle_state(&bike, &rhs, &p, &mut rng)).collect();
     out.push(Case { name: "bicycle", rhs, p, states });
     out
 }

@@ -4,6 +4,8 @@
 //! they agree with the
 //! fused tape they were emitted from to 1e-13 relative at 1,000 random states each.
 
+mod common;
+
 use symdyn::dynamics::kane;
 use symdyn::models;
 use symdyn::numeric::StateDerivative;
@@ -167,20 +169,10 @@ fn emitted_rust_of_the_bicycle_agrees_with_the_interpreter() {
     let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
     let pv: [f64; 26] = p.values().try_into().unwrap();
     let mut ws = rhs.workspace();
-    let mut seed = 0x5eed_b1c7_c1e5u64;
-    let mut next = |a: f64, b: f64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        a + (b - a) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-    };
+    let mut rng = common::Rng(0x5eed_b1c7_c1e5);
     for _ in 0..500 {
-        let mut x = bike.upright(next(0.5, 9.0), &p).unwrap();
-        x[2] = next(-3.0, 3.0);
-        x[3] = next(-0.5, 0.5);
-        x[5] = next(-0.6, 0.6);
-        x[8 + 3] = next(-1.0, 1.0);
-        x[8 + 5] = next(-2.0, 2.0);
-        let x: [f64; 16] = rhs.make_consistent(0.0, &x, &p).unwrap().try_into().unwrap();
-        let r = [next(-2.0, 2.0), next(-2.0, 2.0)];
+        let x: [f64; 16] = common::bicycle_state(&bike, &rhs, &p, &mut rng).try_into().unwrap();
+        let r = [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)];
         let mut want = [0.0; 16];
         rhs.eval(&mut ws, 0.0, &x, &r, &p, &mut want).unwrap();
         let mut dx = [0.0; 16];

@@ -6,6 +6,8 @@
 //! states, its `x'` against the interpreter to 1e-13 and its Jacobians against dual numbers through
 //! the interpreter; and the header's index macros name the layout.
 
+mod common;
+
 use std::io::Write;
 use std::process::{Command, Stdio};
 use symdyn::dynamics::kane;
@@ -205,21 +207,11 @@ fn emitted_c_of_the_bicycle_agrees_with_the_interpreter() {
     let bike = models::bicycle();
     let rhs = StateDerivative::new(&kane(&bike.model).unwrap()).unwrap();
     let p = rhs.layout().parameters_from(&bike.benchmark()).unwrap();
-    let mut s = 0xb1c7_c1e5u64;
-    let mut next = |a: f64, b: f64| {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        a + (b - a) * ((s >> 11) as f64 / (1u64 << 53) as f64)
-    };
+    let mut rng = common::Rng(0xb1c7_c1e5);
     let points: Vec<Vec<f64>> = (0..300)
         .map(|_| {
-            let mut x = bike.upright(next(0.5, 9.0), &p).unwrap();
-            x[2] = next(-3.0, 3.0);
-            x[3] = next(-0.5, 0.5);
-            x[5] = next(-0.6, 0.6);
-            x[8 + 3] = next(-1.0, 1.0);
-            x[8 + 5] = next(-2.0, 2.0);
-            let mut point = rhs.make_consistent(0.0, &x, &p).unwrap();
-            point.extend([next(-2.0, 2.0), next(-2.0, 2.0)]);
+            let mut point = common::bicycle_state(&bike, &rhs, &p, &mut rng);
+            point.extend([rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)]);
             point.extend_from_slice(p.values());
             point.push(0.0);
             point

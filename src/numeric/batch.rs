@@ -119,6 +119,19 @@ pub struct BatchWorkspace {
 }
 
 impl StateDerivative {
+    /// `x`, `r` and `dx` hold `m` states' worth.
+    fn check_batch_lengths(&self, m: usize, x: &[f64], r: &[f64], dx: &[f64]) -> Result<(), Error> {
+        let (nx, nr) = (self.layout().n_states(), self.layout().n_inputs());
+        for (what, len, per) in
+            [("batch states", x.len(), nx), ("batch inputs", r.len(), nr), ("batch derivatives", dx.len(), nx)]
+        {
+            if len != m * per {
+                return Err(Error::LengthMismatch { what, expected: m * per, got: len });
+            }
+        }
+        Ok(())
+    }
+
     /// A workspace for [`StateDerivative::eval_batch`] (it compiles the fused tape once).
     pub fn batch_workspace(&self) -> BatchWorkspace {
         let fused = self.fused_tape();
@@ -168,13 +181,7 @@ impl StateDerivative {
         let l = self.layout();
         let (nx, nr) = (l.n_states(), l.n_inputs());
         let m = t.len();
-        for (what, len, per) in
-            [("batch states", x.len(), nx), ("batch inputs", r.len(), nr), ("batch derivatives", dx.len(), nx)]
-        {
-            if len != m * per {
-                return Err(Error::LengthMismatch { what, expected: m * per, got: len });
-            }
-        }
+        self.check_batch_lengths(m, x, r, dx)?;
         if ws.owner != self.tape().id || !ws.slots.belongs_to(&ws.fused) {
             return Err(Error::ForeignWorkspace { what: "batch state derivative" });
         }
@@ -294,13 +301,7 @@ impl StateDerivative {
         let l = self.layout();
         let (nx, nr) = (l.n_states(), l.n_inputs());
         let m = t.len();
-        for (what, len, per) in
-            [("batch states", x.len(), nx), ("batch inputs", r.len(), nr), ("batch derivatives", dx.len(), nx)]
-        {
-            if len != m * per {
-                return Err(Error::LengthMismatch { what, expected: m * per, got: len });
-            }
-        }
+        self.check_batch_lengths(m, x, r, dx)?;
         if m == 0 {
             return Ok(());
         }

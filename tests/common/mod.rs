@@ -18,3 +18,21 @@ impl Rng {
         a + (b - a) * self.next()
     }
 }
+
+/// A consistent state of the Whipple bicycle: upright running at 0.5-9 m/s, heading, roll, steer and
+/// their rates drawn, the dependent coordinates and speeds solved for.
+#[allow(dead_code)]
+pub fn bicycle_state(
+    bike: &symdyn::models::Bicycle,
+    rhs: &symdyn::numeric::StateDerivative,
+    p: &symdyn::numeric::Parameters,
+    rng: &mut Rng,
+) -> Vec<f64> {
+    let mut x = bike.upright(rng.range(0.5, 9.0), p).unwrap();
+    x[2] = rng.range(-3.0, 3.0); // yaw
+    x[3] = rng.range(-0.5, 0.5); // roll
+    x[5] = rng.range(-0.6, 0.6); // steer
+    x[8 + 3] = rng.range(-1.0, 1.0);
+    x[8 + 5] = rng.range(-2.0, 2.0);
+    rhs.make_consistent(0.0, &x, p).unwrap()
+}
