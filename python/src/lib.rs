@@ -4,6 +4,7 @@
 
 mod compiled;
 mod errors;
+mod expr;
 mod models;
 
 use pyo3::prelude::*;
@@ -13,6 +14,7 @@ fn _symdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     models::register(m)?;
     compiled::register(m)?;
+    expr::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -28,7 +28,7 @@ mod simplify;
 mod subs;
 mod symbol;
 mod traverse;
-pub(crate) use traverse::postorder;
+pub use traverse::postorder;
 
 pub use diff::{diff_many, dt_many, gradient};
 pub(crate) use eval::sign;

@@ -10,7 +10,17 @@ use std::hash::BuildHasherDefault;
 
 /// The distinct nodes reachable from `roots`, children before parents. Nodes for which `descend` returns
 /// false are listed but their children are not visited (unless reached another way).
-pub(crate) fn postorder(roots: &[&Expr], mut descend: impl FnMut(&Expr) -> bool) -> Vec<Expr> {
+///
+/// ```
+/// use symdyn::symbolic::{Symbol, postorder};
+/// let x = Symbol::constant("x").expr();
+/// let s = x.sin();
+/// let e = &s * &s + &s; // sin(x) is one node, shared
+/// let nodes = postorder(&[&e], |_| true);
+/// assert_eq!(nodes.last(), Some(&e));
+/// assert_eq!(nodes.iter().filter(|n| **n == s).count(), 1);
+/// ```
+pub fn postorder(roots: &[&Expr], mut descend: impl FnMut(&Expr) -> bool) -> Vec<Expr> {
     let mut seen: HashSet<u64, BuildHasherDefault<super::expr::IdHasher>> = HashSet::default();
     let mut out = Vec::new();
     let mut stack: Vec<(Expr, usize, bool)> = Vec::new();

@@ -1,0 +1,147 @@
+"""sympy expressions to symdyn expressions and back, as DAGs: each distinct subexpression crosses once,
+so an expression with shared parts is never expanded into a tree (a sympy expression of 30 nested
+squares, 2**30 paths, crosses as 30 nodes and comes back with its sharing).
+
+    import sympy as sp
+    from symdyn.bridge import Bridge
+    b = Bridge()
+    q = sp.Function("q")(sp.Symbol("t"))
+    e = b.to_symdyn(sp.sin(q) ** 2 + sp.cos(q) ** 2)   # symdyn's canonical form
+    back = b.to_sympy(e)                             # a sympy expression again
+
+Symbols: a sympy ``Symbol`` is a constant, except the time symbol (``t`` unless another is given); an
+applied undefined function of time ``q(t)`` (what ``dynamicsymbols`` makes) is a function of time whose
+kind (``coordinate``, ``speed``, ``input`` or ``dynamic``) the bridge is told with ``declare``, else
+``dynamic``; ``Derivative(q(t), (t, n))`` is its n-th derivative. Functions: sin, cos, tan, exp, log,
+Abs, sign, atan2, and powers with numeric exponents (``sqrt`` included). Anything else raises
+``NotImplementedError`` naming it.
+"""
+
+import sympy as sp
+from sympy.core.function import AppliedUndef
+
+from ._symdyn import SymbolTable
+
+_FUNCTIONS = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.exp: "exp", sp.log: "log", sp.Abs: "Abs",
+              sp.sign: "sign", sp.atan2: "atan2"}
+_FROM_NAME = {v: k for k, v in _FUNCTIONS.items()}
+
+
+class Bridge:
+    """Converts between sympy and symdyn with one table of symbols, so that a name means the same
+    symbol in every conversion."""
+
+    def __init__(self, time=None):
+        self.time = time if time is not None else sp.Symbol("t")
+        self.table = SymbolTable()
+        self.kinds = {}
+        self._functions = {}
+
+    def declare(self, functions, kind):
+        """Declares sympy functions of time (``q(t)``, or their names) as ``kind``: one of
+        ``coordinate``, ``speed``, ``input``, ``dynamic``."""
+        if kind not in ("coordinate", "speed", "input", "dynamic"):
+            raise ValueError(f"unknown kind {kind!r}")
+        for f in functions:
+            name = f if isinstance(f, str) else f.func.__name__
+            self.kinds[name] = kind
+
+    def _leaf(self, e):
+        if e == self.time:
+            return ("sym", str(e), "time")
+        if isinstance(e, sp.Symbol):
+            return ("sym", e.name, "constant")
+        if isinstance(e, AppliedUndef):
+            if e.args != (self.time,):
+                raise NotImplementedError(f"the function {e} (symdyn's functions are of time {self.time} alone)")
+            name = e.func.__name__
+            self._functions[name] = e.func
+            return ("sym", name, self.kinds.get(name, "dynamic"))
+        if isinstance(e, sp.Derivative):
+            f = e.expr
+            variables = e.variable_count
+            if not isinstance(f, AppliedUndef) or len(variables) != 1 or variables[0][0] != self.time:
+                raise NotImplementedError(f"the derivative {e} (only time derivatives of functions of time)")
+            name = f.func.__name__
+            self._functions[name] = f.func
+            return ("der", name, self.kinds.get(name, "dynamic"), int(variables[0][1]))
+        if isinstance(e, sp.Integer):
+            return ("int", str(int(e)))
+        if isinstance(e, sp.Rational):
+            return ("rat", str(int(e.p)), str(int(e.q)))
+        if isinstance(e, sp.Float):
+            return ("float", float(e))
+        if e is sp.pi:
+            return ("float", float(sp.pi))
+        return None
+
+    def to_symdyn(self, expr):
+        """A symdyn ``Expression`` from a sympy expression (or number)."""
+        expr = sp.sympify(expr)
+        nodes, index = [], {}
+        # Iterative post-order over distinct subexpressions (sympy objects are hashable and equal
+        # when equal in structure: a repeated subexpression is visited once).
+        stack = [(expr, False)]
+        while stack:
+            e, ready = stack.pop()
+            if e in index:
+                continue
+            leaf = self._leaf(e)
+            if leaf is not None:
+                index[e] = len(nodes)
+                nodes.append(leaf)
+                continue
+            if not ready:
+                stack.append((e, True))
+                stack.extend((a, False) for a in e.args if a not in index)
+                continue
+            args = [index[a] for a in e.args]
+            if isinstance(e, sp.Add):
+                node = ("add", args)
+            elif isinstance(e, sp.Mul):
+                node = ("mul", args)
+            elif isinstance(e, sp.Pow):
+                node = ("pow", args[0], args[1])
+            elif e.func in _FUNCTIONS:
+                node = ("fun", _FUNCTIONS[e.func], args)
+            else:
+                raise NotImplementedError(f"{type(e).__name__} ({e}) has no symdyn counterpart")
+            index[e] = len(nodes)
+            nodes.append(node)
+        return self.table.build(nodes)
+
+    def to_sympy(self, expression):
+        """A sympy expression from a symdyn ``Expression``: each distinct node built once, so shared
+        parts are shared objects."""
+        built = []
+        for node in expression.to_nodes():
+            tag = node[0]
+            if tag == "int":
+                v = sp.Integer(int(node[1]))
+            elif tag == "rat":
+                v = sp.Rational(int(node[1]), int(node[2]))
+            elif tag == "float":
+                v = sp.Float(node[1])
+            elif tag in ("sym", "der"):
+                name, kind = node[1], node[2]
+                if kind == "time":
+                    v = self.time
+                elif kind == "constant":
+                    v = sp.Symbol(name)
+                else:
+                    f = self._functions.get(name) or sp.Function(name)
+                    v = f(self.time)
+                    if tag == "der":
+                        v = sp.Derivative(v, (self.time, node[3]))
+            elif tag == "add":
+                v = sp.Add(*[built[i] for i in node[1]])
+            elif tag == "mul":
+                v = sp.Mul(*[built[i] for i in node[1]])
+            elif tag == "pow":
+                v = sp.Pow(built[node[1]], built[node[2]])
+            elif tag == "fun":
+                v = _FROM_NAME[node[1]](*[built[i] for i in node[2]])
+            else:
+                raise ValueError(f"unknown node {tag!r}")
+            built.append(v)
+        return built[-1]

@@ -1,0 +1,323 @@
+//! Expressions across the boundary, as DAGs: a flat list of nodes, each naming its children by index,
+//! so that a shared subexpression crosses once (a sympy expression with 2^30 paths and 30 distinct
+//! nodes crosses as 30 nodes). `symdyn.bridge` turns sympy objects into such lists and back.
+//!
+//! A node is a tuple: `("int", "123")`, `("rat", "p", "q")`, `("float", x)`, `("sym", name, kind)`,
+//! `("der", name, kind, order)`, `("add", [i, ...])`, `("mul", [i, ...])`, `("pow", base, exponent)`
+//! (the exponent a number node), `("fun", name, [i, ...])`; `kind` is one of `constant`, `coordinate`,
+//! `speed`, `input`, `dynamic`, `time`.
+
+use crate::errors::to_py;
+use pyo3::exceptions::{PyNotImplementedError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyList, PyTuple};
+use std::collections::HashMap;
+use symdyn::symbolic::{Expr, Func, Node, Number, Symbol, SymbolKind};
+
+/// A symdyn expression (a canonical DAG, shared subexpressions once).
+#[pyclass(module = "symdyn._symdyn", name = "Expression", frozen)]
+pub struct PyExpr {
+    pub(crate) e: Expr,
+}
+
+#[pymethods]
+impl PyExpr {
+    fn __str__(&self) -> String {
+        self.e.to_string()
+    }
+    fn __repr__(&self) -> String {
+        format!("Expression({})", self.e)
+    }
+    /// Distinct nodes in the DAG.
+    #[getter]
+    fn dag_size(&self) -> usize {
+        symdyn::symbolic::postorder(&[&self.e], |_| true).len()
+    }
+    /// The same expression as a list of nodes (children before parents, the root last).
+    fn to_nodes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        to_nodes(py, &self.e)
+    }
+    fn __eq__(&self, other: &PyExpr) -> bool {
+        self.e == other.e
+    }
+    fn __hash__(&self) -> u64 {
+        self.e.id()
+    }
+}
+
+fn kind_name(k: SymbolKind) -> &'static str {
+    match k {
+        SymbolKind::Constant => "constant",
+        SymbolKind::Coordinate => "coordinate",
+        SymbolKind::Speed => "speed",
+        SymbolKind::Input => "input",
+        SymbolKind::Time => "time",
+        SymbolKind::Dynamic => "dynamic",
+    }
+}
+
+fn kind_of(name: &str) -> PyResult<SymbolKind> {
+    Ok(match name {
+        "constant" => SymbolKind::Constant,
+        "coordinate" => SymbolKind::Coordinate,
+        "speed" => SymbolKind::Speed,
+        "input" => SymbolKind::Input,
+        "dynamic" => SymbolKind::Dynamic,
+        "time" => SymbolKind::Time,
+        other => return Err(PyValueError::new_err(format!("unknown symbol kind `{other}`"))),
+    })
+}
+
+/// The symbols that expressions from Python are built on: one symdyn symbol per name and kind, so
+/// that every conversion names the same symbol the same way.
+#[pyclass(module = "symdyn._symdyn", name = "SymbolTable", unsendable)]
+#[derive(Default)]
+pub struct SymbolTable {
+    symbols: HashMap<(String, &'static str), Symbol>,
+}
+
+impl SymbolTable {
+    fn symbol(&mut self, name: &str, kind: &str) -> PyResult<Symbol> {
+        let k = kind_of(kind)?;
+        let key = (name.to_string(), kind_name(k));
+        Ok(self.symbols.entry(key).or_insert_with(|| Symbol::new(name, k)).clone())
+    }
+}
+
+/// An integer from its decimal digits, exactly (chunks of nine digits, big integers as needed).
+fn integer(digits: &str) -> PyResult<Expr> {
+    let (neg, body) = match digits.strip_prefix('-') {
+        Some(b) => (true, b),
+        None => (false, digits),
+    };
+    if body.is_empty() || !body.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(PyValueError::new_err(format!("not an integer: `{digits}`")));
+    }
+    let mut v = Expr::zero();
+    let base = Expr::int(1_000_000_000);
+    let head = body.len() % 9;
+    let mut chunks: Vec<&str> = Vec::new();
+    if head > 0 {
+        chunks.push(&body[..head]);
+    }
+    let mut i = head;
+    while i < body.len() {
+        chunks.push(&body[i..i + 9]);
+        i += 9;
+    }
+    for c in chunks {
+        let n: i64 = c.parse().map_err(|_| PyValueError::new_err(format!("not an integer: `{digits}`")))?;
+        v = &v * &base + Expr::int(n);
+    }
+    Ok(if neg { -v } else { v })
+}
+
+fn func(name: &str) -> PyResult<Func> {
+    Ok(match name {
+        "sin" => Func::Sin,
+        "cos" => Func::Cos,
+        "tan" => Func::Tan,
+        "exp" => Func::Exp,
+        "log" => Func::Ln,
+        "Abs" => Func::Abs,
+        "sign" => Func::Sign,
+        "atan2" => Func::Atan2,
+        other => {
+            return Err(PyNotImplementedError::new_err(format!(
+                "the function `{other}` (symdyn has sin, cos, tan, exp, log, Abs, sign, atan2)"
+            )));
+        }
+    })
+}
+
+fn sympy_name(f: Func) -> &'static str {
+    match f {
+        Func::Sin => "sin",
+        Func::Cos => "cos",
+        Func::Tan => "tan",
+        Func::Exp => "exp",
+        Func::Ln => "log",
+        Func::Abs => "Abs",
+        Func::Sign => "sign",
+        Func::Atan2 => "atan2",
+    }
+}
+
+#[pymethods]
+impl SymbolTable {
+    #[new]
+    fn new() -> SymbolTable {
+        SymbolTable::default()
+    }
+
+    /// Builds an expression from a node list (the root last), each node once.
+    fn build(&mut self, nodes: &Bound<'_, PyList>) -> PyResult<PyExpr> {
+        let mut built: Vec<Expr> = Vec::with_capacity(nodes.len());
+        let child = |built: &Vec<Expr>, i: usize| -> PyResult<Expr> {
+            built.get(i).cloned().ok_or_else(|| PyValueError::new_err(format!("node refers to {i}, not built yet")))
+        };
+        for item in nodes.iter() {
+            let t = item.cast::<PyTuple>()?;
+            let tag: String = t.get_item(0)?.extract()?;
+            let e = match tag.as_str() {
+                "int" => integer(&t.get_item(1)?.extract::<String>()?)?,
+                "rat" => {
+                    let p = integer(&t.get_item(1)?.extract::<String>()?)?;
+                    let q = integer(&t.get_item(2)?.extract::<String>()?)?;
+                    if q.is_zero() {
+                        return Err(PyValueError::new_err("a rational with denominator zero"));
+                    }
+                    &p / &q
+                }
+                "float" => Expr::float(t.get_item(1)?.extract()?),
+                "sym" => {
+                    let s = self.symbol(&t.get_item(1)?.extract::<String>()?, &t.get_item(2)?.extract::<String>()?)?;
+                    s.expr()
+                }
+                "der" => {
+                    let s = self.symbol(&t.get_item(1)?.extract::<String>()?, &t.get_item(2)?.extract::<String>()?)?;
+                    let order: u32 = t.get_item(3)?.extract()?;
+                    if !s.kind().is_function_of_time() {
+                        return Err(to_py(symdyn::Error::InvalidOption {
+                            what: format!("a time derivative of `{}`, which is not a function of time", s.name()),
+                        }));
+                    }
+                    s.dt_n(order)
+                }
+                "add" | "mul" => {
+                    let idx: Vec<usize> = t.get_item(1)?.extract()?;
+                    let parts = idx.iter().map(|&i| child(&built, i)).collect::<PyResult<Vec<Expr>>>()?;
+                    if tag == "add" { Expr::sum(&parts) } else { Expr::product(&parts) }
+                }
+                "pow" => {
+                    let b = child(&built, t.get_item(1)?.extract()?)?;
+                    let e = child(&built, t.get_item(2)?.extract()?)?;
+                    match e.as_number() {
+                        Some(n) => b.pow(n),
+                        None => {
+                            return Err(PyNotImplementedError::new_err(format!(
+                                "a power with a symbolic exponent ({b})^({e}): symdyn's exponents are numbers"
+                            )));
+                        }
+                    }
+                }
+                "fun" => {
+                    let f = func(&t.get_item(1)?.extract::<String>()?)?;
+                    let idx: Vec<usize> = t.get_item(2)?.extract()?;
+                    let args = idx.iter().map(|&i| child(&built, i)).collect::<PyResult<Vec<Expr>>>()?;
+                    Expr::apply(f, &args)
+                }
+                other => return Err(PyValueError::new_err(format!("unknown node `{other}`"))),
+            };
+            built.push(e);
+        }
+        built.pop().map(|e| PyExpr { e }).ok_or_else(|| PyValueError::new_err("an empty node list"))
+    }
+}
+
+/// A number node.
+fn number_node<'py>(py: Python<'py>, n: &Number) -> PyResult<Bound<'py, PyTuple>> {
+    match n {
+        Number::Float(x) => {
+            PyTuple::new(py, [("float").into_pyobject(py)?.into_any(), x.into_pyobject(py)?.into_any()])
+        }
+        _ => {
+            let s = n.to_string();
+            match s.split_once('/') {
+                Some((p, q)) => PyTuple::new(py, ["rat", p, q]),
+                None => PyTuple::new(py, ["int", s.as_str()]),
+            }
+        }
+    }
+}
+
+/// `e` as a node list, children before parents, each distinct node once.
+pub fn to_nodes<'py>(py: Python<'py>, e: &Expr) -> PyResult<Bound<'py, PyList>> {
+    let order = symdyn::symbolic::postorder(&[e], |_| true);
+    let out = PyList::empty(py);
+    let mut index: HashMap<u64, usize> = HashMap::new();
+    let push = |out: &Bound<'py, PyList>, t: Bound<'py, PyTuple>| -> PyResult<usize> {
+        out.append(t)?;
+        Ok(out.len() - 1)
+    };
+    for node in order {
+        let i = match node.node() {
+            Node::Num(n) => push(&out, number_node(py, n)?)?,
+            Node::Sym(s, 0) => push(&out, PyTuple::new(py, ["sym", s.name(), kind_name(s.kind())])?)?,
+            Node::Sym(s, k) => {
+                let items: [Bound<'py, PyAny>; 4] = [
+                    "der".into_pyobject(py)?.into_any(),
+                    s.name().into_pyobject(py)?.into_any(),
+                    kind_name(s.kind()).into_pyobject(py)?.into_any(),
+                    k.into_pyobject(py)?.into_any(),
+                ];
+                push(&out, PyTuple::new(py, items)?)?
+            }
+            Node::Add(c, terms) => {
+                let mut parts = Vec::new();
+                if !c.is_zero() {
+                    parts.push(push(&out, number_node(py, c)?)?);
+                }
+                for (t, k) in terms.iter() {
+                    let ti = index[&t.id()];
+                    if k.is_one() {
+                        parts.push(ti);
+                    } else {
+                        let ki = push(&out, number_node(py, k)?)?;
+                        parts.push(push(&out, mul_node(py, vec![ki, ti])?)?);
+                    }
+                }
+                push(
+                    &out,
+                    PyTuple::new(py, [("add").into_pyobject(py)?.into_any(), parts.into_pyobject(py)?.into_any()])?,
+                )?
+            }
+            Node::Mul(c, factors) => {
+                let mut parts = Vec::new();
+                if !c.is_one() {
+                    parts.push(push(&out, number_node(py, c)?)?);
+                }
+                for (b, x) in factors.iter() {
+                    let bi = index[&b.id()];
+                    if x.is_one() {
+                        parts.push(bi);
+                    } else {
+                        let xi = push(&out, number_node(py, x)?)?;
+                        let items: [Bound<'py, PyAny>; 3] = [
+                            "pow".into_pyobject(py)?.into_any(),
+                            bi.into_pyobject(py)?.into_any(),
+                            xi.into_pyobject(py)?.into_any(),
+                        ];
+                        parts.push(push(&out, PyTuple::new(py, items)?)?);
+                    }
+                }
+                push(&out, mul_node(py, parts)?)?
+            }
+            Node::Fun(f, args) => {
+                let idx: Vec<usize> = args.iter().map(|a| index[&a.id()]).collect();
+                let items: [Bound<'py, PyAny>; 3] = [
+                    "fun".into_pyobject(py)?.into_any(),
+                    sympy_name(*f).into_pyobject(py)?.into_any(),
+                    idx.into_pyobject(py)?.into_any(),
+                ];
+                push(&out, PyTuple::new(py, items)?)?
+            }
+            Node::Undefined(why) => {
+                return Err(to_py(symdyn::Error::Undefined { reason: why }));
+            }
+        };
+        index.insert(node.id(), i);
+    }
+    Ok(out)
+}
+
+fn mul_node<'py>(py: Python<'py>, parts: Vec<usize>) -> PyResult<Bound<'py, PyTuple>> {
+    PyTuple::new(py, [("mul").into_pyobject(py)?.into_any(), parts.into_pyobject(py)?.into_any()])
+}
+
+/// Registers the classes on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyExpr>()?;
+    m.add_class::<SymbolTable>()?;
+    Ok(())
+}
