@@ -42,6 +42,7 @@ pub(crate) struct ConstrainedScratch<S> {
     out: Vec<S>,
     /// The compiled inputs, for the constraint program.
     input: Vec<S>,
+    /// `A_d` (m x m; `dh/dq_d`, mh x mh, in the projection), factored in place.
     ad: Vec<S>,
     piv: Vec<usize>,
     /// `[C | u0'_d]`, m x (ni + 1).
@@ -53,9 +54,6 @@ pub(crate) struct ConstrainedScratch<S> {
     ft: Vec<S>,
     g: Vec<S>,
     pivm: Vec<usize>,
-    /// The QR elimination's `A_d` (m x m) and right-hand sides (m x (ni + 1)).
-    lu: Vec<S>,
-    rhs: Vec<S>,
     /// The QR's `|R_kk|`.
     norms: Vec<S>,
     /// `L D Lᵀ` scratch: `ni x ni` and `ni`.
@@ -176,8 +174,6 @@ impl Constraints {
             ft: vec![z; ni],
             g: vec![z; nu],
             pivm: vec![0; ni],
-            lu: vec![z; m * m],
-            rhs: vec![z; m * (ni + 1)],
             norms: vec![z; m],
             lw: vec![z; ni * ni],
             ld: vec![z; ni],
@@ -237,14 +233,11 @@ impl Constraints {
         if m > 0 {
             // The fused tape's own elimination, the same operations in the same order (every back-end
             // computes the same numbers): Householder QR of A_d, stable without pivoting.
-            let k1 = ni + 1;
-            w.lu[..m * m].copy_from_slice(&w.ad[..m * m]);
-            w.rhs[..m * k1].copy_from_slice(&w.cw[..m * k1]);
-            householder_solve(&mut Direct, &mut w.lu, m, &mut w.rhs, k1, &mut w.norms);
+            // In place: `ad` becomes R, `cw` the solution.
+            householder_solve(&mut Direct, &mut w.ad[..m * m], m, &mut w.cw[..m * (ni + 1)], ni + 1, &mut w.norms);
             if !qr_well_conditioned(w.norms.iter().map(|v| v.value())) {
                 return Err(Error::ConstraintSingular { what: "speeds", state: Vec::new() });
             }
-            w.cw[..m * k1].copy_from_slice(&w.rhs[..m * k1]);
         }
         // M N, column by column: M[:, i_j] + sum_k M[:, d_k] C[k][j].
         for row in 0..nu {
@@ -337,8 +330,8 @@ impl Constraints {
         }
         let mut abs_pivots = vec![b.constant(0.0); m];
         householder_solve(&mut *b, &mut lu, m, &mut flat, k1, &mut abs_pivots);
-        let rhs: Vec<Vec<Val>> = flat.chunks(k1).map(|c| c.to_vec()).collect();
-        let cw = rhs; // row k: dependent speed k's [C_k | u0'_dk]
+        // Row k: dependent speed k's [C_k | u0'_dk].
+        let cw: Vec<Vec<Val>> = flat.chunks(k1).map(|c| c.to_vec()).collect();
         // M N and g = f - M u0'.
         let mut mn = vec![vec![b.constant(0.0); ni]; nu];
         let mut g = Vec::with_capacity(nu);
@@ -556,11 +549,7 @@ pub(crate) fn householder_solve<V: Copy, A: Arith<V>>(
 
 /// `|R_kk|` all positive and finite, their ratio within [`QR_CONDITION_LIMIT`].
 pub(crate) fn qr_well_conditioned(norms: impl Iterator<Item = f64>) -> bool {
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-    for v in norms {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
+    let (lo, hi) = super::solve::min_max(norms);
     lo > 0.0 && hi.is_finite() && hi <= QR_CONDITION_LIMIT * lo
 }
 

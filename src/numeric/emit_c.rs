@@ -63,6 +63,16 @@ static inline double sd_sign(double x) {
 }
 ";
 
+/// `lo` and `hi`, the least and greatest of the C array `name` of `n` values (NaN compares as neither).
+fn min_max_loop(c: &mut String, name: &str, n: usize) {
+    let _ = writeln!(c, "        double lo = INFINITY, hi = 0.0;");
+    let _ = writeln!(c, "        int i;");
+    let _ = writeln!(c, "        for (i = 0; i < {n}; ++i) {{");
+    let _ = writeln!(c, "            if (!({name}[i] >= lo)) lo = {name}[i];");
+    let _ = writeln!(c, "            if (!({name}[i] <= hi)) hi = {name}[i];");
+    let _ = writeln!(c, "        }}");
+}
+
 /// The end of a function returning the condition estimate from the pivots `d` (names in the code):
 /// `max d / min d`, or `INFINITY` when one is not positive or not a number, or when the constraints'
 /// pivots `da` (the `|R_kk|` of their QR) are not all positive or their ratio passes `1e12`.
@@ -70,24 +80,14 @@ fn condition(c: &mut String, d: &[String], da: &[String]) {
     if !da.is_empty() {
         let _ = writeln!(c, "    {{");
         let _ = writeln!(c, "        const double da[{}] = {{{}}};", da.len(), da.join(", "));
-        let _ = writeln!(c, "        double lo = INFINITY, hi = 0.0;");
-        let _ = writeln!(c, "        int i;");
-        let _ = writeln!(c, "        for (i = 0; i < {}; ++i) {{", da.len());
-        let _ = writeln!(c, "            if (!(da[i] >= lo)) lo = da[i];");
-        let _ = writeln!(c, "            if (!(da[i] <= hi)) hi = da[i];");
-        let _ = writeln!(c, "        }}");
+        min_max_loop(c, "da", da.len());
         let _ = writeln!(c, "        if (!(lo > 0.0 && isfinite(hi) && hi <= 1e12 * lo)) return INFINITY;");
         let _ = writeln!(c, "    }}");
     }
     let list = if d.is_empty() { "0.0".to_string() } else { d.join(", ") };
     let _ = writeln!(c, "    {{");
     let _ = writeln!(c, "        const double d[{}] = {{{list}}};", d.len().max(1));
-    let _ = writeln!(c, "        double lo = INFINITY, hi = 0.0;");
-    let _ = writeln!(c, "        int i;");
-    let _ = writeln!(c, "        for (i = 0; i < {}; ++i) {{", d.len());
-    let _ = writeln!(c, "            if (!(d[i] >= lo)) lo = d[i];");
-    let _ = writeln!(c, "            if (!(d[i] <= hi)) hi = d[i];");
-    let _ = writeln!(c, "        }}");
+    min_max_loop(c, "d", d.len());
     let _ = writeln!(c, "        return (lo > 0.0 && isfinite(hi)) ? hi / lo : INFINITY;");
     let _ = writeln!(c, "    }}");
     c.push_str("}\n");

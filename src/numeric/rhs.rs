@@ -476,18 +476,10 @@ impl StateDerivative {
     /// `A_d`'s pivots.
     pub fn check_pivots(&self, d: &[f64], x: &[f64]) -> Result<f64, Error> {
         let (nm, na) = self.n_pivots();
-        let ratio = |d: &[f64]| {
-            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-            for v in d {
-                lo = lo.min(*v);
-                hi = hi.max(*v);
-            }
-            (lo, hi)
-        };
         if na > 0 && !super::constrained::qr_well_conditioned(d[nm..nm + na].iter().copied()) {
             return Err(Error::ConstraintSingular { what: "speeds", state: x.to_vec() });
         }
-        let (lo, hi) = ratio(&d[..nm]);
+        let (lo, hi) = super::solve::min_max(d[..nm].iter().copied());
         if lo.is_nan() || lo <= 0.0 || !hi.is_finite() {
             return Err(Error::SingularMassMatrix { state: self.layout.describe_state(x) });
         }

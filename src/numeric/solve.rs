@@ -25,6 +25,11 @@ pub struct SolveInfo {
     pub condition: f64,
 }
 
+/// The least and greatest of `values` (`f64::min`/`max`: a NaN is skipped), from `(inf, 0)`.
+pub(crate) fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)))
+}
+
 /// Solves `a x = b` for a symmetric positive definite `a` by `L D Lᵀ` (row-major `n x n`; its lower
 /// triangle is read and overwritten by `L`, and `D` goes on the diagonal); `b` becomes `x`; `w`
 /// (`n x n`) and `inv_d` (`n`) are scratch. `None` when a pivot is not positive (not positive definite,
