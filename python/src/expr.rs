@@ -43,6 +43,103 @@ impl PyExpr {
     fn __hash__(&self) -> u64 {
         self.e.id()
     }
+    fn __add__(&self, other: &Bound<'_, PyAny>) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: &self.e + &expr(other)? })
+    }
+    fn __radd__(&self, other: &Bound<'_, PyAny>) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: &expr(other)? + &self.e })
+    }
+    fn __sub__(&self, other: &Bound<'_, PyAny>) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: &self.e - &expr(other)? })
+    }
+    fn __rsub__(&self, other: &Bound<'_, PyAny>) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: &expr(other)? - &self.e })
+    }
+    fn __mul__(&self, other: &Bound<'_, PyAny>) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: &self.e * &expr(other)? })
+    }
+    fn __rmul__(&self, other: &Bound<'_, PyAny>) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: &expr(other)? * &self.e })
+    }
+    fn __truediv__(&self, other: &Bound<'_, PyAny>) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: self.e.checked_div(&expr(other)?).map_err(to_py)? })
+    }
+    fn __neg__(&self) -> PyExpr {
+        PyExpr { e: -&self.e }
+    }
+    /// `self^(p/q)`.
+    #[pyo3(signature = (p, q = 1))]
+    fn pow(&self, p: i64, q: i64) -> PyResult<PyExpr> {
+        if q == 0 {
+            return Err(PyValueError::new_err("an exponent with denominator zero"));
+        }
+        Ok(PyExpr { e: if q == 1 { self.e.powi(p) } else { self.e.powr(p, q) } })
+    }
+    /// The square root.
+    fn sqrt(&self) -> PyExpr {
+        PyExpr { e: self.e.sqrt() }
+    }
+    /// True when the expression is zero in its canonical form.
+    #[getter]
+    fn is_zero(&self) -> bool {
+        self.e.is_zero()
+    }
+    /// The partial derivative with respect to a leaf (a symbol or a symbol's time derivative).
+    fn diff(&self, var: &PyExpr) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: self.e.diff(&var.e).map_err(to_py)? })
+    }
+    /// The total time derivative.
+    fn dt(&self) -> PyExpr {
+        PyExpr { e: self.e.dt() }
+    }
+    /// `self` with each `(old, new)` pair's leaf `old` replaced by `new`.
+    fn subs(&self, pairs: Vec<(PyRef<'_, PyExpr>, PyRef<'_, PyExpr>)>) -> PyExpr {
+        let pairs: Vec<(Expr, Expr)> = pairs.iter().map(|(a, b)| (a.e.clone(), b.e.clone())).collect();
+        PyExpr { e: self.e.subs(&pairs) }
+    }
+    /// The leaves that are symbols or their derivatives, as `(name, kind, order)`.
+    fn leaves(&self) -> Vec<(String, &'static str, u32)> {
+        self.e
+            .free_symbols()
+            .iter()
+            .filter_map(|l| l.as_symbol().map(|(s, k)| (s.name().to_string(), kind_name(s.kind()), k)))
+            .collect()
+    }
+}
+
+/// An expression argument: a symdyn `Expression`, or a Python int or float.
+fn expr(obj: &Bound<'_, PyAny>) -> PyResult<Expr> {
+    crate::kinematics::expr(obj)
+}
+
+/// `exprs` with their functions of time named in `kinds` (a name to a kind) rebuilt on symbols of
+/// those kinds from `table` (derivatives kept): what the Python layer's expressions, made before the
+/// kinds were known, become once `KanesMethod` knows its coordinates and speeds.
+#[pyfunction]
+pub fn rekind(
+    exprs: Vec<PyRef<'_, PyExpr>>,
+    table: &mut SymbolTable,
+    kinds: HashMap<String, String>,
+) -> PyResult<Vec<PyExpr>> {
+    let all: Vec<Expr> = exprs.iter().map(|e| e.e.clone()).collect();
+    let mut pairs = Vec::new();
+    for leaf in symdyn::symbolic::free_symbols_many(&all) {
+        let Some((s, k)) = leaf.as_symbol() else { continue };
+        if !s.kind().is_function_of_time() {
+            continue;
+        }
+        if let Some(kind) = kinds.get(s.name()) {
+            if kind_name(s.kind()) == kind.as_str() {
+                continue;
+            }
+            let new = table.symbol(s.name(), kind)?;
+            pairs.push((leaf.clone(), new.dt_n(k)));
+        }
+    }
+    if pairs.is_empty() {
+        return Ok(all.into_iter().map(|e| PyExpr { e }).collect());
+    }
+    Ok(symdyn::symbolic::subs_many(&all, &pairs).into_iter().map(|e| PyExpr { e }).collect())
 }
 
 fn kind_name(k: SymbolKind) -> &'static str {
@@ -77,7 +174,7 @@ pub struct SymbolTable {
 }
 
 impl SymbolTable {
-    fn symbol(&mut self, name: &str, kind: &str) -> PyResult<Symbol> {
+    pub(crate) fn symbol(&mut self, name: &str, kind: &str) -> PyResult<Symbol> {
         let k = kind_of(kind)?;
         let key = (name.to_string(), kind_name(k));
         Ok(self.symbols.entry(key).or_insert_with(|| Symbol::new(name, k)).clone())
@@ -233,16 +330,42 @@ fn number_node<'py>(py: Python<'py>, n: &Number) -> PyResult<Bound<'py, PyTuple>
 
 /// `e` as a node list, children before parents, each distinct node once.
 pub fn to_nodes<'py>(py: Python<'py>, e: &Expr) -> PyResult<Bound<'py, PyList>> {
-    let order = symdyn::symbolic::postorder(&[e], |_| true);
+    Ok(to_nodes_shared(py, &[e])?.0)
+}
+
+/// Several expressions as one node list (a node shared between them listed once) and the index of
+/// each root in it.
+#[pyfunction]
+fn nodes_of<'py>(py: Python<'py>, exprs: Vec<PyRef<'py, PyExpr>>) -> PyResult<(Bound<'py, PyList>, Vec<usize>)> {
+    let roots: Vec<&Expr> = exprs.iter().map(|e| &e.e).collect();
+    to_nodes_shared(py, &roots)
+}
+
+fn to_nodes_shared<'py>(py: Python<'py>, roots: &[&Expr]) -> PyResult<(Bound<'py, PyList>, Vec<usize>)> {
+    let order = symdyn::symbolic::postorder(roots, |_| true);
     let out = PyList::empty(py);
     let mut index: HashMap<u64, usize> = HashMap::new();
     let push = |out: &Bound<'py, PyList>, t: Bound<'py, PyTuple>| -> PyResult<usize> {
         out.append(t)?;
         Ok(out.len() - 1)
     };
+    // Numbers (coefficients, exponents) listed once each, however often they occur.
+    let mut numbers: HashMap<String, usize> = HashMap::new();
+    let mut num = |out: &Bound<'py, PyList>, n: &Number| -> PyResult<usize> {
+        let key = match n {
+            Number::Float(x) => format!("f{}", x.to_bits()),
+            _ => n.to_string(),
+        };
+        if let Some(&i) = numbers.get(&key) {
+            return Ok(i);
+        }
+        let i = push(out, number_node(py, n)?)?;
+        numbers.insert(key, i);
+        Ok(i)
+    };
     for node in order {
         let i = match node.node() {
-            Node::Num(n) => push(&out, number_node(py, n)?)?,
+            Node::Num(n) => num(&out, n)?,
             Node::Sym(s, 0) => push(&out, PyTuple::new(py, ["sym", s.name(), kind_name(s.kind())])?)?,
             Node::Sym(s, k) => {
                 let items: [Bound<'py, PyAny>; 4] = [
@@ -256,14 +379,14 @@ pub fn to_nodes<'py>(py: Python<'py>, e: &Expr) -> PyResult<Bound<'py, PyList>> 
             Node::Add(c, terms) => {
                 let mut parts = Vec::new();
                 if !c.is_zero() {
-                    parts.push(push(&out, number_node(py, c)?)?);
+                    parts.push(num(&out, c)?);
                 }
                 for (t, k) in terms.iter() {
                     let ti = index[&t.id()];
                     if k.is_one() {
                         parts.push(ti);
                     } else {
-                        let ki = push(&out, number_node(py, k)?)?;
+                        let ki = num(&out, k)?;
                         parts.push(push(&out, mul_node(py, vec![ki, ti])?)?);
                     }
                 }
@@ -275,14 +398,14 @@ pub fn to_nodes<'py>(py: Python<'py>, e: &Expr) -> PyResult<Bound<'py, PyList>> 
             Node::Mul(c, factors) => {
                 let mut parts = Vec::new();
                 if !c.is_one() {
-                    parts.push(push(&out, number_node(py, c)?)?);
+                    parts.push(num(&out, c)?);
                 }
                 for (b, x) in factors.iter() {
                     let bi = index[&b.id()];
                     if x.is_one() {
                         parts.push(bi);
                     } else {
-                        let xi = push(&out, number_node(py, x)?)?;
+                        let xi = num(&out, x)?;
                         let items: [Bound<'py, PyAny>; 3] = [
                             "pow".into_pyobject(py)?.into_any(),
                             bi.into_pyobject(py)?.into_any(),
@@ -308,7 +431,8 @@ pub fn to_nodes<'py>(py: Python<'py>, e: &Expr) -> PyResult<Bound<'py, PyList>> 
         };
         index.insert(node.id(), i);
     }
-    Ok(out)
+    let at = roots.iter().map(|r| index[&r.id()]).collect();
+    Ok((out, at))
 }
 
 fn mul_node<'py>(py: Python<'py>, parts: Vec<usize>) -> PyResult<Bound<'py, PyTuple>> {
@@ -319,5 +443,7 @@ fn mul_node<'py>(py: Python<'py>, parts: Vec<usize>) -> PyResult<Bound<'py, PyTu
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyExpr>()?;
     m.add_class::<SymbolTable>()?;
+    m.add_function(wrap_pyfunction!(rekind, m)?)?;
+    m.add_function(wrap_pyfunction!(nodes_of, m)?)?;
     Ok(())
 }

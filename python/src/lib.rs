@@ -5,6 +5,8 @@
 mod compiled;
 mod errors;
 mod expr;
+mod kinematics;
+mod mechanics;
 mod models;
 
 use pyo3::prelude::*;
@@ -15,6 +17,8 @@ fn _symdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     models::register(m)?;
     compiled::register(m)?;
     expr::register(m)?;
+    kinematics::register(m)?;
+    mechanics::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -31,11 +31,15 @@ class Bridge:
     """Converts between sympy and symdyn with one table of symbols, so that a name means the same
     symbol in every conversion."""
 
+    #: Nodes with at most this many nodes below them are built by sympy's constructors.
+    SMALL = 16
+
     def __init__(self, time=None):
         self.time = time if time is not None else sp.Symbol("t")
         self.table = SymbolTable()
         self.kinds = {}
         self._functions = {}
+        self._symbols = {}
 
     def declare(self, functions, kind):
         """Declares sympy functions of time (``q(t)``, or their names) as ``kind``: one of
@@ -50,6 +54,7 @@ class Bridge:
         if e == self.time:
             return ("sym", str(e), "time")
         if isinstance(e, sp.Symbol):
+            self._symbols.setdefault(e.name, e)
             return ("sym", e.name, "constant")
         if isinstance(e, AppliedUndef):
             if e.args != (self.time,):
@@ -113,35 +118,80 @@ class Bridge:
     def to_sympy(self, expression):
         """A sympy expression from a symdyn ``Expression``: each distinct node built once, so shared
         parts are shared objects."""
+        return self.to_sympy_many([expression])[0]
+
+    def to_sympy_many(self, expressions):
+        """Several symdyn ``Expression``s as sympy expressions, built from one node list: a part shared
+        between them is built once and shared.
+
+        An expression of at most ``SMALL`` nodes (as a tree) is built by sympy's constructors, so it is
+        in sympy's canonical form and compares equal to what the user writes; a larger one is assembled
+        from its arguments as symdyn ordered them (``_from_args``, no re-sorting): sympy's
+        canonicalization compares deep subtrees at every node, which made the conversion, not the
+        derivation, the cost of a ten-link chain. Either is the same expression; ``expand``,
+        ``simplify`` and the printers treat both alike."""
+        from ._symdyn import nodes_of
+
+        nodes, roots = nodes_of(list(expressions))
         built = []
-        for node in expression.to_nodes():
+        weight = []
+        small = self.SMALL
+        for node in nodes:
             tag = node[0]
-            if tag == "int":
-                v = sp.Integer(int(node[1]))
-            elif tag == "rat":
-                v = sp.Rational(int(node[1]), int(node[2]))
-            elif tag == "float":
-                v = sp.Float(node[1])
-            elif tag in ("sym", "der"):
-                name, kind = node[1], node[2]
-                if kind == "time":
-                    v = self.time
-                elif kind == "constant":
-                    v = sp.Symbol(name)
-                else:
-                    f = self._functions.get(name) or sp.Function(name)
-                    v = f(self.time)
-                    if tag == "der":
-                        v = sp.Derivative(v, (self.time, node[3]))
-            elif tag == "add":
-                v = sp.Add(*[built[i] for i in node[1]])
-            elif tag == "mul":
-                v = sp.Mul(*[built[i] for i in node[1]])
+            if tag in ("add", "mul"):
+                args = [built[i] for i in node[1]]
+                w = 1 + sum(weight[i] for i in node[1])
+                v = sp.Add._from_args(args) if tag == "add" else sp.Mul._from_args(args)
             elif tag == "pow":
-                v = sp.Pow(built[node[1]], built[node[2]])
+                w = 1 + weight[node[1]]
+                v = sp.Pow(built[node[1]], built[node[2]], evaluate=False)
             elif tag == "fun":
-                v = _FROM_NAME[node[1]](*[built[i] for i in node[2]])
+                w = 1 + sum(weight[i] for i in node[2])
+                v = _FROM_NAME[node[1]](*[built[i] for i in node[2]], evaluate=False)
             else:
-                raise ValueError(f"unknown node {tag!r}")
+                w, v = 1, self._leaf_to_sympy(node)
             built.append(v)
-        return built[-1]
+            weight.append(min(w, small + 1))
+        out = []
+        evaluated = {}
+        for r in roots:
+            out.append(self._evaluated(nodes, r, evaluated) if weight[r] <= small else built[r])
+        return out
+
+    def _leaf_to_sympy(self, node):
+        tag = node[0]
+        if tag == "int":
+            return sp.Integer(int(node[1]))
+        if tag == "rat":
+            return sp.Rational(int(node[1]), int(node[2]))
+        if tag == "float":
+            return sp.Float(node[1])
+        if tag in ("sym", "der"):
+            name, kind = node[1], node[2]
+            if kind == "time":
+                return self.time
+            if kind == "constant":
+                return self._symbols.get(name) or sp.Symbol(name)
+            f = self._functions.get(name) or sp.Function(name)
+            v = f(self.time)
+            return sp.Derivative(v, (self.time, node[3])) if tag == "der" else v
+        raise ValueError(f"unknown node {tag!r}")
+
+    def _evaluated(self, nodes, i, memo):
+        """Node ``i`` built by sympy's evaluating constructors (a small tree)."""
+        if i in memo:
+            return memo[i]
+        node = nodes[i]
+        tag = node[0]
+        if tag == "add":
+            v = sp.Add(*[self._evaluated(nodes, j, memo) for j in node[1]])
+        elif tag == "mul":
+            v = sp.Mul(*[self._evaluated(nodes, j, memo) for j in node[1]])
+        elif tag == "pow":
+            v = sp.Pow(self._evaluated(nodes, node[1], memo), self._evaluated(nodes, node[2], memo))
+        elif tag == "fun":
+            v = _FROM_NAME[node[1]](*[self._evaluated(nodes, j, memo) for j in node[2]])
+        else:
+            v = self._leaf_to_sympy(node)
+        memo[i] = v
+        return v

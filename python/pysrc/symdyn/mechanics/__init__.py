@@ -1,0 +1,73 @@
+"""sympy.physics.mechanics's API on symdyn: ``import symdyn.mechanics as me`` in place of
+``import sympy.physics.mechanics as me``.
+
+Scalars in and out are sympy expressions; frames, vectors, dyadics and points keep their measure
+numbers as symdyn expressions (DAGs in Rust) and do every product, change of frame and derivative in
+Rust; ``KanesMethod`` and ``LagrangesMethod`` derive the equations of motion with symdyn and return
+sympy matrices. ``symdyn.compile(kane_method, parameters)`` turns a ``KanesMethod`` into a compiled
+state derivative. What the layer does not support raises ``NotImplementedError`` naming it.
+
+    import sympy as sm
+    import symdyn.mechanics as me
+    q, u = me.dynamicsymbols("q u")
+    m, c, k = sm.symbols("m c k")
+    N = me.ReferenceFrame("N")
+    P = me.Point("P")
+    P.set_vel(N, u * N.x)
+    km = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    km.kanes_equations([me.Particle("pa", P, m)], [(P, (-k * q - c * u) * N.x)])
+    km.mass_matrix, km.forcing          # Matrix([[m]]), Matrix([[-c*u(t) - k*q(t)]])
+"""
+
+from sympy.physics.vector import dynamicsymbols, init_vprinting, vlatex, vpprint, vprint
+from sympy.physics.mechanics import mechanics_printing, msubs
+
+from .bodies import (
+    Force,
+    Inertia,
+    Lagrangian,
+    Particle,
+    RigidBody,
+    Torque,
+    angular_momentum,
+    gravity,
+    kinetic_energy,
+    linear_momentum,
+    potential_energy,
+)
+from .frame import ReferenceFrame
+from .kane import KanesMethod
+from .lagrange import LagrangesMethod
+from .point import Point
+from .vector import (
+    Dyadic,
+    Vector,
+    cross,
+    dot,
+    express,
+    inertia,
+    inertia_of_point_mass,
+    outer,
+    time_derivative,
+)
+
+
+def find_dynamicsymbols(expression, exclude=None, reference_frame=None):
+    """The functions of time in a sympy expression, or in a vector's measure numbers in
+    ``reference_frame``."""
+    from sympy.physics.mechanics import find_dynamicsymbols as find
+
+    if isinstance(expression, Vector):
+        if reference_frame is None:
+            raise ValueError("You must provide reference_frame when passing a vector expression, got None.")
+        expression = expression.to_matrix(reference_frame)
+    return find(expression, exclude=exclude)
+
+
+__all__ = [
+    "Dyadic", "Force", "Inertia", "KanesMethod", "LagrangesMethod", "Lagrangian", "Particle", "Point",
+    "ReferenceFrame", "RigidBody", "Torque", "Vector", "angular_momentum", "cross", "dot",
+    "dynamicsymbols", "express", "find_dynamicsymbols", "gravity", "inertia", "inertia_of_point_mass",
+    "init_vprinting", "kinetic_energy", "linear_momentum", "mechanics_printing", "msubs", "outer",
+    "potential_energy", "time_derivative", "vlatex", "vpprint", "vprint",
+]

@@ -1,0 +1,276 @@
+"""``ReferenceFrame``: sympy's mutable frame, kept as a record of what the user said (its parent, how it
+is oriented, any angular velocity or acceleration set), built into symdyn's immutable frames when a
+question needs them, and rebuilt when the record changes.
+"""
+
+import sympy as sp
+
+from .. import _symdyn
+from . import _core
+from ._core import sd, sym
+from .vector import Vector, _from_terms, _unit
+
+
+class ReferenceFrame:
+    """A reference frame with unit vectors ``x``, ``y``, ``z`` (sympy's ``ReferenceFrame``)."""
+
+    def __init__(self, name, indices=None, latexs=None, variables=None):
+        if not isinstance(name, str):
+            raise TypeError("Need to supply a valid name")
+        if variables is not None:
+            raise NotImplementedError("ReferenceFrame(..., variables=...) (coordinate variables of frames)")
+        self.name = name
+        self.indices = list(indices) if indices is not None else None
+        self.latex_vecs = list(latexs) if latexs is not None else None
+        self._parent = None
+        self._orientation = None  # (kind, args)
+        self._w_link = None  # measure numbers of the angular velocity in the parent, given (a Vector)
+        self._w_loose = {}  # angular velocities set relative to frames that are not related
+        self._alpha = {}  # angular accelerations set by the user
+        self._children = []
+        self._built = {}  # realm (None: the layer's own) -> (parent's symdyn frame, this frame's)
+        self._shadow_frame = None
+        self.x = self._unit(0)
+        self.y = self._unit(1)
+        self.z = self._unit(2)
+
+    def _unit(self, i):
+        v = Vector(0)
+        v._t = {self: _unit(i)}
+        return v
+
+    def __str__(self):
+        return self.name
+
+    __repr__ = __str__
+
+    def __iter__(self):
+        return iter([self.x, self.y, self.z])
+
+    def __getitem__(self, ind):
+        if isinstance(ind, str):
+            names = self.indices or ["x", "y", "z"]
+            if ind in names:
+                return (self.x, self.y, self.z)[names.index(ind)]
+            raise ValueError("Not a defined index")
+        raise NotImplementedError("coordinate variables of frames (frame[0])")
+
+    def _shadow(self):
+        if self._shadow_frame is None:
+            from sympy.physics.vector import ReferenceFrame as SpFrame
+
+            self._shadow_frame = SpFrame(self.name, indices=self.indices, latexs=self.latex_vecs)
+        return self._shadow_frame
+
+    # --- building symdyn frames ----------------------------------------------------------------
+    def _rust(self, realm=None):
+        """This frame as symdyn's (in ``realm``: with its kinds), built from the record."""
+        built = self._built.get(realm)
+        if self._parent is None:
+            if built is None:
+                rf = _symdyn.Frame.root(self.name)
+                _core.register(self, rf)
+                built = (None, rf)
+                self._built[realm] = built
+            return built[1]
+        prf = self._parent._rust(realm)
+        if built is not None and built[0] is prf:
+            return built[1]
+        rf = self._build(prf, realm)
+        self._built[realm] = (prf, rf)
+        return rf
+
+    def _build(self, prf, realm):
+        ex = (lambda e: e) if realm is None else realm.ex
+        kind, args = self._orientation
+
+        def make(w=None):
+            if kind == "axis":
+                axis, angle = args
+                terms = axis._terms() if realm is None else realm.terms(axis)
+                return prf.orient_axis(self.name, terms, ex(angle), w)
+            if kind in ("body", "space"):
+                angles, seq = args
+                return prf.orient_angles(self.name, seq, [ex(a) for a in angles], kind == "space", w)
+            if kind == "quaternion":
+                return prf.orient_quaternion(self.name, [ex(a) for a in args], w)
+            if kind == "dcm":
+                return prf.orient_dcm(self.name, [ex(a) for a in args], w)
+            raise AssertionError(kind)
+
+        rf = make()
+        _core.register(self, rf)
+        if self._w_link is not None:
+            # The given angular velocity as measure numbers in this frame (terms in this very frame
+            # map to the frame just made, whose orientation is the same).
+            if realm is None:
+                terms = [(rf if f is self else f._rust(), *c) for f, c in self._w_link._t.items()]
+            else:
+                terms = [(rf if f is self else realm.frame(f), *realm.many(c)) for f, c in self._w_link._t.items()]
+            w = list(_symdyn.vec_components(terms, rf)) if terms else [_core.ZERO] * 3
+            rf = make(w)
+            _core.register(self, rf)
+        return rf
+
+    def _invalidate(self):
+        self._built = {}
+        for c in self._children:
+            c._invalidate()
+
+    def _ancestors(self):
+        out, f = [], self._parent
+        while f is not None:
+            out.append(f)
+            f = f._parent
+        return out
+
+    # --- orientation ---------------------------------------------------------------------------
+    def _set_orientation(self, parent, kind, args):
+        if not isinstance(parent, ReferenceFrame):
+            raise TypeError(f"{parent!r} is not a ReferenceFrame")
+        if parent is self or self in parent._ancestors():
+            raise NotImplementedError(
+                f"orienting {self.name} relative to {parent.name}, which is oriented relative to {self.name} "
+                "(symdyn's frames form a tree: orient the child relative to the parent)"
+            )
+        if self._parent is not None and self in self._parent._children:
+            self._parent._children.remove(self)
+        self._parent = parent
+        parent._children.append(self)
+        self._orientation = (kind, args)
+        self._w_link = None
+        self._w_loose = {}
+        self._alpha = {}
+        self._invalidate()
+
+    def orient_axis(self, parent, axis, angle):
+        """Rotation by ``angle`` about ``axis`` (a vector fixed in both frames)."""
+        if not isinstance(axis, Vector) and isinstance(angle, Vector):
+            axis, angle = angle, axis
+        if not isinstance(axis, Vector):
+            raise TypeError("the axis must be a Vector")
+        self._set_orientation(parent, "axis", (axis, sd(angle)))
+
+    def orient_explicit(self, parent, dcm):
+        """Orientation by ``dcm``, the matrix sympy takes here (``parent.dcm(self)``)."""
+        m = sp.Matrix(dcm)
+        if m.shape != (3, 3):
+            raise ValueError("the direction cosine matrix must be 3x3")
+        self._set_orientation(parent, "dcm", tuple(sd(x) for x in m.T))
+
+    def orient_dcm(self, parent, dcm):
+        """Orientation by ``dcm = self.dcm(parent)``."""
+        m = sp.Matrix(dcm)
+        self._set_orientation(parent, "dcm", tuple(sd(x) for x in m))
+
+    def orient_body_fixed(self, parent, angles, rotation_order):
+        """Three successive rotations about this frame's axes (``'123'``, ``'zxz'``, ...)."""
+        self._set_orientation(parent, "body", (tuple(sd(a) for a in angles), _sequence(rotation_order)))
+
+    def orient_space_fixed(self, parent, angles, rotation_order):
+        """Three successive rotations about the parent's axes."""
+        self._set_orientation(parent, "space", (tuple(sd(a) for a in angles), _sequence(rotation_order)))
+
+    def orient_quaternion(self, parent, numbers):
+        """Orientation by Euler parameters ``(q0, q1, q2, q3)``, scalar first."""
+        if len(numbers) != 4:
+            raise TypeError("Amounts are a list or tuple of length 4")
+        self._set_orientation(parent, "quaternion", tuple(sd(a) for a in numbers))
+
+    def orient(self, parent, rot_type, amounts, rot_order=""):
+        """sympy's ``orient``: ``'Axis'``, ``'Body'``, ``'Space'``, ``'Quaternion'`` or ``'DCM'``."""
+        t = rot_type.upper()
+        if t == "AXIS":
+            if len(amounts) != 2:
+                raise TypeError("Amounts are a list or tuple of length 2")
+            self.orient_axis(parent, amounts[1], amounts[0])
+        elif t == "DCM":
+            self.orient_explicit(parent, amounts)
+        elif t == "BODY":
+            self.orient_body_fixed(parent, amounts, rot_order)
+        elif t == "SPACE":
+            self.orient_space_fixed(parent, amounts, rot_order)
+        elif t == "QUATERNION":
+            self.orient_quaternion(parent, amounts)
+        else:
+            raise NotImplementedError(f"That is not an implemented rotation: {rot_type}")
+
+    def orientnew(self, newname, rot_type, amounts, rot_order="", variables=None, indices=None, latexs=None):
+        """A new frame oriented relative to this one."""
+        f = ReferenceFrame(newname, indices=indices, latexs=latexs, variables=variables)
+        f.orient(self, rot_type, amounts, rot_order)
+        return f
+
+    # --- questions -----------------------------------------------------------------------------
+    def dcm(self, otherframe):
+        """``^self C ^other`` as a sympy Matrix (row ``i``: this frame's ``i``-th unit vector in the
+        other's), as sympy's ``dcm``."""
+        m = self._rust().dcm(otherframe._rust())
+        return sp.Matrix(3, 3, [sym(e) for e in m])
+
+    def ang_vel_in(self, otherframe):
+        """The angular velocity of this frame in ``otherframe``."""
+        if otherframe in self._w_loose:
+            return self._w_loose[otherframe]
+        if self in otherframe._w_loose:
+            return -otherframe._w_loose[self]
+        try:
+            return _from_terms(self._rust().ang_vel_in(otherframe._rust()))
+        except _symdyn.SymdynError as e:
+            raise ValueError(str(e)) from None
+
+    def ang_acc_in(self, otherframe):
+        """The angular acceleration of this frame in ``otherframe``."""
+        if otherframe in self._alpha:
+            return self._alpha[otherframe]
+        if self in otherframe._alpha:
+            return -otherframe._alpha[self]
+        if otherframe in self._w_loose or self in otherframe._w_loose:
+            return self.ang_vel_in(otherframe).dt(otherframe)
+        try:
+            return _from_terms(self._rust().ang_acc_in(otherframe._rust()))
+        except _symdyn.SymdynError as e:
+            raise ValueError(str(e)) from None
+
+    def set_ang_vel(self, otherframe, value):
+        """Sets the angular velocity of this frame in ``otherframe``."""
+        value = Vector(0) if value == 0 else value
+        if not isinstance(value, Vector):
+            raise TypeError("the angular velocity must be a Vector")
+        if otherframe is self._parent:
+            self._w_link = value
+            self._invalidate()
+        elif self is otherframe._parent:
+            otherframe._w_link = -value
+            otherframe._invalidate()
+        elif self._parent is not None and otherframe in self._ancestors():
+            self._w_link = value - self._parent.ang_vel_in(otherframe)
+            self._invalidate()
+        else:
+            self._w_loose[otherframe] = value
+            otherframe._w_loose.pop(self, None)
+
+    def set_ang_acc(self, otherframe, value):
+        """Sets the angular acceleration of this frame in ``otherframe``."""
+        value = Vector(0) if value == 0 else value
+        if not isinstance(value, Vector):
+            raise TypeError("the angular acceleration must be a Vector")
+        self._alpha[otherframe] = value
+        otherframe._alpha.pop(self, None)
+
+    def partial_velocity(self, frame, *gen_speeds):
+        """The partial angular velocities of this frame in ``frame`` with respect to ``gen_speeds``."""
+        w = self.ang_vel_in(frame)
+        out = tuple(w.diff(u, frame, var_in_dcm=False) for u in gen_speeds)
+        return out[0] if len(out) == 1 else out
+
+
+def _sequence(order):
+    s = str(order).upper().replace("X", "1").replace("Y", "2").replace("Z", "3")
+    if len(s) != 3 or any(c not in "123" for c in s):
+        raise TypeError(f"the rotation order {order!r} is not valid")
+    return s
+
+
+__all__ = ["ReferenceFrame"]
+_ = sym

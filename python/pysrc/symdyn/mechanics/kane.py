@@ -1,0 +1,522 @@
+"""``KanesMethod``: sympy's API, derived by symdyn. The user's frames, points, bodies and loads are
+rebuilt in Rust with the kinds this class learns (``q_ind`` coordinates, ``u_ind`` speeds, every other
+function of time a specified input), symdyn's Kane's method runs, and the mass matrix and forcing come
+back as sympy matrices with their sharing kept."""
+
+import sympy as sp
+
+from .. import _symdyn
+from . import _core
+from ._core import Realm, is_dynamicsymbol, sd, sym
+from .bodies import Particle, RigidBody
+from .frame import ReferenceFrame
+from .point import Point
+from .vector import Vector
+
+
+def _symbols_list(xs, what):
+    xs = list(xs or [])
+    for x in xs:
+        if not is_dynamicsymbol(x):
+            raise ValueError(f"{what} must be dynamicsymbols (functions of time); {x} is not")
+    return xs
+
+
+def _loads(loads):
+    out = []
+    for load in loads or []:
+        if not isinstance(load, (tuple, list)) or len(load) != 2:
+            raise TypeError(f"a load is (Point, Vector) or (ReferenceFrame, Vector), not {load!r}")
+        where, vec = load
+        if isinstance(where, Vector) and isinstance(vec, (Point, ReferenceFrame)):
+            where, vec = vec, where
+        vec = Vector(0) if vec == 0 else vec
+        if not isinstance(vec, Vector):
+            raise TypeError(f"the load on {where} is not a Vector")
+        if not isinstance(where, (Point, ReferenceFrame)):
+            raise TypeError(f"a load acts at a Point or on a ReferenceFrame, not {where!r}")
+        out.append((where, vec))
+    return out
+
+
+def _function_names(exprs):
+    names = set()
+    for e in exprs:
+        for name, kind, _ in e.leaves():
+            if kind == "dynamic":
+                names.add(name)
+    return names
+
+
+def _frame_exprs(frame, seen, out):
+    """The expressions in a frame's record and its ancestors' (for the kinds of their functions)."""
+    f = frame
+    while f is not None and f not in seen:
+        seen.add(f)
+        if f._orientation is not None:
+            kind, args = f._orientation
+            if kind == "axis":
+                axis, angle = args
+                out.append(angle)
+                for c in axis._t.values():
+                    out.extend(c)
+                for g in axis._t:
+                    _frame_exprs(g, seen, out)
+            elif kind in ("body", "space"):
+                out.extend(args[0])
+            else:
+                out.extend(args)
+        if f._w_link is not None:
+            for c in f._w_link._t.values():
+                out.extend(c)
+        f = f._parent
+
+
+class KanesMethod:
+    """Kane's method (sympy's ``KanesMethod``), on symdyn.
+
+    ``KanesMethod(N, q_ind, u_ind, kd_eqs, q_dependent, configuration_constraints, u_dependent,
+    velocity_constraints, u_auxiliary=..., bodies=..., forcelist=...)``; ``kanes_equations(bodies,
+    loads)`` gives ``(fr, frstar)`` and sets ``mass_matrix``, ``forcing``, ``mass_matrix_full``,
+    ``forcing_full``.
+    """
+
+    def __init__(self, frame, q_ind, u_ind, kd_eqs=None, q_dependent=None, configuration_constraints=None,
+                 u_dependent=None, velocity_constraints=None, acceleration_constraints=None, u_auxiliary=None,
+                 bodies=None, forcelist=None, explicit_kinematics=True, kd_eqs_solver="LU",
+                 constraint_solver="LU"):
+        if not isinstance(frame, ReferenceFrame):
+            raise TypeError("An inertial ReferenceFrame must be supplied")
+        if acceleration_constraints is not None:
+            raise NotImplementedError("KanesMethod(acceleration_constraints=...) (symdyn differentiates the velocity constraints)")
+        self._inertial = frame
+        self._q_ind = _symbols_list(q_ind, "Generalized coordinates")
+        self._q_dep = _symbols_list(q_dependent, "Dependent coordinates")
+        self._u_ind = _symbols_list(u_ind, "Generalized speeds")
+        self._u_dep = _symbols_list(u_dependent, "Dependent speeds")
+        self._u_aux = _symbols_list(u_auxiliary, "Auxiliary speeds")
+        self._q = self._q_ind + self._q_dep
+        self._u = self._u_ind + self._u_dep
+        for group in (self._q, self._u + self._u_aux):
+            if len(set(group)) != len(group):
+                raise ValueError("Generalized coordinates and speeds must be unique")
+        self._f_h = list(configuration_constraints or [])
+        self._f_nh = list(velocity_constraints or [])
+        if len(self._f_h) != len(self._q_dep):
+            raise ValueError("There must be an equal number of dependent coordinates and configuration constraints.")
+        if len(self._f_h) + len(self._f_nh) != len(self._u_dep):
+            raise ValueError("There must be an equal number of dependent speeds and velocity constraints.")
+        self.explicit_kinematics = explicit_kinematics
+        self._bodies = list(bodies) if bodies is not None else None
+        self._forcelist = list(forcelist) if forcelist is not None else None
+        self._kd_setup(kd_eqs)
+        self._derived = None
+
+    # --- kinematic differential equations ------------------------------------------------------
+    def _kd_setup(self, kd_eqs):
+        """Splits ``kd_eqs`` into ``K q' + K_u u + f_k = 0`` (checking it linear in both) and solves
+        for ``q'``, in symdyn's expressions (sympy's Jacobians of the same took a third of a second on
+        a ten-link chain)."""
+        t = _core.BRIDGE.time
+        kd = list(kd_eqs or [])
+        if len(kd) != len(self._q):
+            raise ValueError("There must be an equal number of kinematic differential equations and coordinates.")
+        self._qdot = [q.diff(t) for q in self._q]
+        n, nu = len(self._q), len(self._u)
+        kd = [sd(e) for e in kd]
+        qd = [sd(x) for x in self._qdot]
+        us = [sd(x) for x in self._u]
+        qd_names = {x.func.__name__ for x in self._q}
+        u_names = {x.func.__name__ for x in self._u}
+
+        def has(e, names, order):
+            return any(name in names and k == order for name, _, k in e.leaves())
+
+        zero = sd(0)
+        K = [[e.diff(v) for v in qd] for e in kd]
+        if any(has(x, qd_names, 1) for row in K for x in row):
+            raise ValueError("Cannot have nonlinear kinematic differential equations (in the coordinate rates).")
+        rest = [e.subs([(v, zero) for v in qd]) for e in kd]
+        Ku = [[e.diff(v) for v in us] for e in rest]
+        if any(has(x, u_names, 0) for row in Ku for x in row):
+            raise ValueError("Cannot have nonlinear kinematic differential equations (in the speeds).")
+        fk = [e.subs([(v, zero) for v in us]) for e in rest]
+        rhs = []
+        for i in range(n):
+            acc = fk[i]
+            for j in range(nu):
+                if not Ku[i][j].is_zero:
+                    acc = acc + Ku[i][j] * us[j]
+            rhs.append(-acc)
+        diagonal = all(K[i][j].is_zero for i in range(n) for j in range(n) if i != j)
+        if diagonal:
+            if any(K[i][i].is_zero for i in range(n)):
+                raise ValueError("The kinematic differential equations cannot be solved for the coordinate rates.")
+            self._qdot_sd = [rhs[i] / K[i][i] for i in range(n)]
+        else:
+            Ks = sp.Matrix(n, n, _core.sym_many([x for row in K for x in row]))
+            if Ks.det() == 0:
+                raise ValueError("The kinematic differential equations cannot be solved for the coordinate rates.")
+            sol = Ks.LUsolve(sp.Matrix(_core.sym_many(rhs)))
+            self._qdot_sd = [sd(x) for x in sol]
+        self._kd_parts = (K, Ku, fk)
+
+    def _kd_sympy(self):
+        if not hasattr(self, "_kd_sym"):
+            K, Ku, fk = self._kd_parts
+            n, nu = len(self._q), len(self._u)
+            flat = [x for row in K for x in row] + [x for row in Ku for x in row] + list(fk) + list(self._qdot_sd)
+            out = _core.sym_many(flat)
+            a, b = n * n, n * n + n * nu
+            self._kd_sym = (
+                sp.Matrix(n, n, out[:a]) if n else sp.zeros(0, 0),
+                sp.Matrix(n, nu, out[a:b]) if n else sp.zeros(0, nu),
+                sp.Matrix(out[b:b + n]) if n else sp.zeros(0, 1),
+                sp.Matrix(out[b + n:]) if n else sp.zeros(0, 1),
+            )
+        return self._kd_sym
+
+    @property
+    def _qdot_sol(self):
+        return self._kd_sympy()[3]
+
+    @property
+    def _k_kqdot(self):
+        return self._kd_sympy()[0]
+
+    @property
+    def _k_ku(self):
+        return self._kd_sympy()[1]
+
+    @property
+    def _f_k(self):
+        return self._kd_sympy()[2]
+
+    def kindiffdict(self):
+        """``{q': its expression in the speeds}``."""
+        return dict(zip(self._qdot, self._qdot_sol))
+
+    @property
+    def q(self):
+        """The coordinates (independent, then dependent)."""
+        return sp.Matrix(self._q)
+
+    @property
+    def u(self):
+        """The speeds (independent, then dependent)."""
+        return sp.Matrix(self._u)
+
+    @property
+    def bodies(self):
+        """The bodies given."""
+        return self._bodies
+
+    @property
+    def loads(self):
+        """The loads given."""
+        return self._forcelist
+
+    forcelist = loads
+
+    # --- the derivation ------------------------------------------------------------------------
+    def _realm_and_model(self, bodies, loads, values=None):
+        n = self._inertial
+        body_data = []
+        exprs = []
+        for b in bodies:
+            v = b.masscenter.vel(n)
+            for c in v._t.values():
+                exprs.extend(c)
+            exprs.append(sd(b.mass))
+            if isinstance(b, RigidBody):
+                d = b.central_inertia
+                for m in d._t.values():
+                    exprs.extend(m)
+                body_data.append(("rigid", b, v, d))
+            else:
+                body_data.append(("particle", b, v, None))
+        load_data = []
+        for where, vec in loads:
+            for c in vec._t.values():
+                exprs.extend(c)
+            if isinstance(where, Point):
+                v = where.vel(n)
+                for c in v._t.values():
+                    exprs.extend(c)
+                load_data.append(("force", where, v, vec))
+            else:
+                load_data.append(("torque", where, None, vec))
+        seen = set()
+        frames = [n] + [b.frame for b in bodies if isinstance(b, RigidBody)]
+        frames += [w for w, _ in loads if isinstance(w, ReferenceFrame)]
+        for vec in [d[2] for d in body_data] + [d[3] for d in load_data]:
+            frames.extend(vec._t)
+        for d in [d[3] for d in body_data if d[3] is not None]:
+            for fa, fb in d._t:
+                frames.extend((fa, fb))
+        for f in frames:
+            _frame_exprs(f, seen, exprs)
+        cons = [sd(h) for h in self._f_h] + [sd(c) for c in self._f_nh]
+        exprs.extend(cons)
+        kinds = {}
+        for name in _function_names(exprs):
+            kinds[name] = "input"
+        for x in self._q:
+            kinds[x.func.__name__] = "coordinate"
+        for x in self._u + self._u_aux:
+            kinds[x.func.__name__] = "speed"
+        inputs = sorted(name for name, k in kinds.items() if k == "input")
+        realm = Realm(kinds)
+        rbodies = []
+        for kind, b, v, d in body_data:
+            key = id(b.masscenter)
+            if kind == "particle":
+                rbodies.append(("particle", b.name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass))))
+            else:
+                dt = [(realm.frame(fa), realm.frame(fb), realm.many(m)) for (fa, fb), m in d._t.items()]
+                rbodies.append(("rigid", b.name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass)),
+                                realm.frame(b.frame), dt))
+        rloads = []
+        for kind, where, v, vec in load_data:
+            if kind == "force":
+                rloads.append(("force", id(where), where.name, realm.terms(v), realm.terms(vec)))
+            else:
+                rloads.append(("torque", realm.frame(where), realm.terms(vec)))
+        ex = lambda x: realm.ex(sd(x))  # noqa: E731
+        input_exprs = [realm.ex(_core.BRIDGE.table.build([("sym", name, "dynamic")])) for name in inputs]
+        vals = []
+        for s, v in (values or {}).items():
+            vals.append((ex(s), float(v)))
+        model = _symdyn.build_model(
+            realm.frame(n),
+            [ex(q) for q in self._q],
+            [ex(u) for u in self._u],
+            [realm.ex(e) for e in self._qdot_sd],
+            rbodies,
+            rloads,
+            input_exprs,
+            [realm.ex(h) for h in cons[: len(self._f_h)]],
+            [ex(q) for q in self._q_dep],
+            [realm.ex(c) for c in cons[len(self._f_h):]],
+            [ex(u) for u in self._u_dep],
+            [ex(u) for u in self._u_aux],
+            vals,
+        )
+        return realm, model
+
+    def kanes_equations(self, bodies=None, loads=None):
+        """Derives Kane's equations; returns ``(fr, frstar)`` with ``fr + frstar = 0``."""
+        if bodies is None:
+            bodies = self._bodies
+        if loads is None:
+            loads = self._forcelist
+        if bodies is None:
+            raise ValueError("Must supply bodies.")
+        bodies = list(bodies)
+        for b in bodies:
+            if not isinstance(b, (Particle, RigidBody)):
+                raise TypeError(f"{b!r} is not a Particle or RigidBody")
+        self._bodies = bodies
+        self._forcelist = list(loads) if loads is not None else []
+        loads = _loads(self._forcelist)
+        try:
+            realm, model = self._realm_and_model(bodies, loads)
+            m_rows, f, aux, cons = _symdyn.derive(model)
+        except _symdyn.SymdynError as e:
+            raise ValueError(str(e)) from e
+        self._model = model
+        self._raw = (m_rows, f, aux, cons)
+        self._sym = {}
+        self._derived = True
+        return _Equations(self)
+
+    def _converted(self):
+        """M, f, the auxiliary equations and the constraints' matrices as sympy objects (converted
+        together on first use, so shared parts are built once)."""
+        if "M" in self._sym:
+            return self._sym
+        m_rows, f, aux, cons = self._raw
+        n = len(self._u)
+        flat = [e for row in m_rows for e in row] + list(f) + list(aux)
+        if cons is not None:
+            a_rows, _, a, _ = cons
+            flat += [e for row in a_rows for e in row] + list(a)
+        out = _core.sym_many(flat)
+        k = n * n
+        self._sym["M"] = sp.Matrix(n, n, out[:k]) if n else sp.zeros(0, 0)
+        self._sym["f"] = sp.Matrix(out[k:k + n]) if n else sp.zeros(0, 1)
+        k += n
+        self._sym["aux"] = sp.Matrix(out[k:k + len(aux)]) if aux else sp.zeros(0, 1)
+        k += len(aux)
+        self._sym["cons"] = None
+        if cons is not None:
+            a_rows, _, a, dep = cons
+            r = len(a_rows)
+            A = sp.Matrix(r, n, out[k:k + r * n])
+            abias = sp.Matrix(out[k + r * n:k + r * n + r])
+            ind = [i for i in range(n) if i not in dep]
+            C = -A.extract(list(range(r)), dep).LUsolve(A.extract(list(range(r)), ind))
+            N = sp.zeros(n, len(ind))
+            for j, i in enumerate(ind):
+                N[i, j] = 1
+            for j, d in enumerate(dep):
+                N[d, :] = C[j, :]
+            self._sym["cons"] = (A, abias, N)
+        return self._sym
+
+    def _need(self):
+        if self._derived is None:
+            raise AttributeError("Need to compute the equations of motion first (kanes_equations)")
+
+    def _fr_frstar(self):
+        s = self._converted()
+        if "fr" not in s:
+            n = len(self._u)
+            fr, eff = _symdyn.generalized_forces(self._model)
+            conv = _core.sym_many(list(fr[:n]) + list(eff[:n]))
+            fr = sp.Matrix(conv[:n]) if n else sp.zeros(0, 1)
+            frstar = -sp.Matrix(conv[n:]) if n else sp.zeros(0, 1)
+            if s["cons"] is not None:
+                N = s["cons"][2]
+                fr, frstar = N.T * fr, N.T * frstar
+            s["fr"], s["frstar"] = fr, frstar
+        return s["fr"], s["frstar"]
+
+    @property
+    def mass_matrix(self):
+        """``M`` of ``M u' = f`` (for a constrained system: the reduced equations stacked over the
+        velocity constraints' time derivatives, as sympy gives it)."""
+        self._need()
+        s = self._converted()
+        if s["cons"] is not None:
+            A, _, N = s["cons"]
+            return (N.T * s["M"]).col_join(A)
+        return s["M"]
+
+    @property
+    def forcing(self):
+        """``f`` of ``M u' = f``."""
+        self._need()
+        s = self._converted()
+        if s["cons"] is not None:
+            _, abias, N = s["cons"]
+            return (N.T * s["f"]).col_join(-abias)
+        return s["f"]
+
+    @property
+    def mass_matrix_kin(self):
+        """The coordinate rates' coefficients in the kinematic differential equations."""
+        return sp.eye(len(self._q)) if self.explicit_kinematics else self._k_kqdot
+
+    @property
+    def forcing_kin(self):
+        """The kinematic differential equations' right side."""
+        if self.explicit_kinematics:
+            return self._qdot_sol
+        return -(self._k_ku * sp.Matrix(self._u) + self._f_k)
+
+    @property
+    def mass_matrix_full(self):
+        """``[[M_kin, 0], [0, M]]`` for the state ``[q; u]``."""
+        m = self.mass_matrix
+        nq, nu = len(self._q), m.cols
+        top = self.mass_matrix_kin.row_join(sp.zeros(nq, nu))
+        return top.col_join(sp.zeros(m.rows, nq).row_join(m))
+
+    @property
+    def forcing_full(self):
+        """``[f_kin; f]``."""
+        return self.forcing_kin.col_join(self.forcing)
+
+    @property
+    def fr(self):
+        """The generalized active forces."""
+        self._need()
+        return self._fr_frstar()[0]
+
+    @property
+    def frstar(self):
+        """The generalized inertia forces."""
+        self._need()
+        return self._fr_frstar()[1]
+
+    @property
+    def auxiliary_eqs(self):
+        """The equations the auxiliary speeds bring (their non-contributing forces)."""
+        self._need()
+        if not self._u_aux:
+            raise ValueError("No auxiliary speeds have been defined.")
+        return self._converted()["aux"]
+
+    def rhs(self, inv_method=None):
+        """``[q'; u']`` solved symbolically (by sympy's LU solve, as sympy does)."""
+        self._need()
+        if inv_method is None:
+            udot = self.mass_matrix.LUsolve(self.forcing)
+        else:
+            udot = self.mass_matrix.inv(method=inv_method) * self.forcing
+        return self._qdot_sol.col_join(udot)
+
+    def linearize(self, *, A_and_B=False, op_point=None, simplify=False, linear_solver="LU", **kwargs):
+        """``(A, B, r)`` of ``x' = A x + B r`` about ``op_point`` for an unconstrained system
+        (``A_and_B=True``); the other forms and constrained systems raise ``NotImplementedError``."""
+        self._need()
+        if not A_and_B:
+            raise NotImplementedError("KanesMethod.linearize(A_and_B=False) (the implicit M, A, B form)")
+        if self._raw[3] is not None or self._u_aux:
+            raise NotImplementedError("KanesMethod.linearize of a constrained system or one with auxiliary speeds")
+        x = sp.Matrix(self._q + self._u)
+        rhs = self.rhs()
+        from sympy.physics.mechanics import find_dynamicsymbols
+
+        t = _core.BRIDGE.time
+        known = set(self._q) | set(self._u)
+        r = sorted((s for s in find_dynamicsymbols(rhs) if s not in known and not isinstance(s, sp.Derivative)),
+                   key=str)
+        A = rhs.jacobian(x)
+        B = rhs.jacobian(r) if r else sp.zeros(len(x), 0)
+        if op_point is not None:
+            ops = {}
+            for d in op_point if isinstance(op_point, (list, tuple)) else [op_point]:
+                ops.update(d)
+            A, B = A.subs(ops), B.subs(ops)
+        if simplify:
+            A, B = A.applyfunc(sp.simplify), B.applyfunc(sp.simplify)
+        _ = t
+        return A, B, sp.Matrix(r)
+
+    def to_linearizer(self, *args, **kwargs):
+        """Not supported (sympy's ``Linearizer`` object)."""
+        raise NotImplementedError("KanesMethod.to_linearizer (use linearize(A_and_B=True) or symdyn.compile)")
+
+    def _compile_model(self, values):
+        loads = _loads(self._forcelist)
+        _, model = self._realm_and_model(self._bodies, loads, values)
+        return model
+
+
+class _Equations:
+    """What ``kanes_equations`` returns: ``(fr, frstar)``, converted to sympy when first looked at
+    (unpacking, indexing), so a script that reads only ``mass_matrix`` and ``forcing`` pays for
+    those alone."""
+
+    def __init__(self, km):
+        self._km = km
+
+    def _pair(self):
+        return self._km._fr_frstar()
+
+    def __iter__(self):
+        return iter(self._pair())
+
+    def __getitem__(self, i):
+        return self._pair()[i]
+
+    def __len__(self):
+        return 2
+
+    def __eq__(self, other):
+        return tuple(self._pair()) == tuple(other)
+
+    def __repr__(self):
+        return repr(tuple(self._pair()))
