@@ -20,9 +20,11 @@ state derivative. What the layer does not support raises ``NotImplementedError``
 """
 
 from sympy.physics.vector import dynamicsymbols, init_vprinting, vlatex, vpprint, vprint
+from sympy.physics.mechanics import find_dynamicsymbols as _sympy_find_dynamicsymbols
 from sympy.physics.mechanics import mechanics_printing, msubs
 
 from .bodies import (
+    BodyBase,
     Force,
     Inertia,
     Lagrangian,
@@ -55,17 +57,15 @@ from .vector import (
 def find_dynamicsymbols(expression, exclude=None, reference_frame=None):
     """The functions of time in a sympy expression, or in a vector's measure numbers in
     ``reference_frame``."""
-    from sympy.physics.mechanics import find_dynamicsymbols as find
-
     if isinstance(expression, Vector):
         if reference_frame is None:
             raise ValueError("You must provide reference_frame when passing a vector expression, got None.")
         expression = expression.to_matrix(reference_frame)
-    return find(expression, exclude=exclude)
+    return _sympy_find_dynamicsymbols(expression, exclude=exclude)
 
 
 __all__ = [
-    "Dyadic", "Force", "Inertia", "KanesMethod", "LagrangesMethod", "Lagrangian", "Particle", "Point",
+    "BodyBase", "Dyadic", "Force", "Inertia", "KanesMethod", "LagrangesMethod", "Lagrangian", "Particle", "Point",
     "ReferenceFrame", "RigidBody", "Torque", "Vector", "angular_momentum", "cross", "dot",
     "dynamicsymbols", "express", "find_dynamicsymbols", "gravity", "inertia", "inertia_of_point_mass",
     "init_vprinting", "kinetic_energy", "linear_momentum", "mechanics_printing", "msubs", "outer",

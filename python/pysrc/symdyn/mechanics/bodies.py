@@ -64,7 +64,7 @@ class Torque(namedtuple("Torque", ["frame", "torque"])):
         return self.torque
 
 
-class _Body:
+class BodyBase:
     def __init__(self, name, masscenter, mass):
         if not isinstance(name, str):
             raise TypeError("Supply a valid name.")
@@ -105,10 +105,20 @@ class _Body:
     def __str__(self):
         return self.name
 
-    __repr__ = __str__
+    def set_potential_energy(self, scalar):
+        """Deprecated in sympy: set ``potential_energy``."""
+        from sympy.utilities.exceptions import sympy_deprecation_warning
+
+        sympy_deprecation_warning(
+            "The sympy.physics.mechanics.Particle.set_potential_energy() method is deprecated. "
+            "Instead use P.potential_energy = scalar",
+            deprecated_since_version="1.5",
+            active_deprecations_target="deprecated-set-potential-energy",
+        )
+        self.potential_energy = scalar
 
 
-class Particle(_Body):
+class Particle(BodyBase):
     """A point mass (sympy's ``Particle``)."""
 
     def __init__(self, name, point=None, mass=None):
@@ -122,6 +132,9 @@ class Particle(_Body):
     @point.setter
     def point(self, p):
         self.masscenter = p
+
+    def __repr__(self):
+        return f"Particle({self.name!r}, masscenter={self.masscenter}, mass={self.mass})"
 
     def linear_momentum(self, frame):
         """``m v``."""
@@ -145,7 +158,7 @@ class Particle(_Body):
         return inertia_of_point_mass(self.mass, self.point.pos_from(point), frame)
 
 
-class RigidBody(_Body):
+class RigidBody(BodyBase):
     """A rigid body (sympy's ``RigidBody``): a frame, a mass center, a mass and an inertia."""
 
     def __init__(self, name, masscenter=None, frame=None, mass=None, inertia=None):
@@ -211,6 +224,10 @@ class RigidBody(_Body):
     def z(self):
         """The body frame's z."""
         return self.frame.z
+
+    def __repr__(self):
+        return (f"RigidBody({self.name!r}, masscenter={self.masscenter}, frame={self.frame}, "
+                f"mass={self.mass}, inertia={self.inertia})")
 
     def linear_momentum(self, frame):
         """``m v`` of the mass center."""

@@ -4,6 +4,7 @@ question needs them, and rebuilt when the record changes.
 """
 
 import sympy as sp
+from sympy.physics.vector import ReferenceFrame as SpFrame
 
 from .. import _symdyn
 from . import _core
@@ -57,8 +58,6 @@ class ReferenceFrame:
 
     def _shadow(self):
         if self._shadow_frame is None:
-            from sympy.physics.vector import ReferenceFrame as SpFrame
-
             self._shadow_frame = SpFrame(self.name, indices=self.indices, latexs=self.latex_vecs)
         return self._shadow_frame
 

@@ -4,6 +4,7 @@ function of time a specified input), symdyn's Kane's method runs, and the mass m
 back as sympy matrices with their sharing kept."""
 
 import sympy as sp
+from sympy.physics.mechanics import find_dynamicsymbols
 
 from .. import _symdyn
 from . import _core
@@ -104,7 +105,9 @@ class KanesMethod:
         self._f_nh = list(velocity_constraints or [])
         if len(self._f_h) != len(self._q_dep):
             raise ValueError("There must be an equal number of dependent coordinates and configuration constraints.")
-        if len(self._f_h) + len(self._f_nh) != len(self._u_dep):
+        # As in sympy, the velocity constraints include the configuration constraints' time
+        # derivatives; the configuration constraints themselves are kept (for the user), not imposed.
+        if len(self._f_nh) != len(self._u_dep):
             raise ValueError("There must be an equal number of dependent speeds and velocity constraints.")
         self.explicit_kinematics = explicit_kinematics
         self._bodies = list(bodies) if bodies is not None else None
@@ -256,7 +259,7 @@ class KanesMethod:
                 frames.extend((fa, fb))
         for f in frames:
             _frame_exprs(f, seen, exprs)
-        cons = [sd(h) for h in self._f_h] + [sd(c) for c in self._f_nh]
+        cons = [sd(c) for c in self._f_nh]
         exprs.extend(cons)
         kinds = {}
         for name in _function_names(exprs):
@@ -295,9 +298,9 @@ class KanesMethod:
             rbodies,
             rloads,
             input_exprs,
-            [realm.ex(h) for h in cons[: len(self._f_h)]],
-            [ex(q) for q in self._q_dep],
-            [realm.ex(c) for c in cons[len(self._f_h):]],
+            [],
+            [],
+            [realm.ex(c) for c in cons],
             [ex(u) for u in self._u_dep],
             [ex(u) for u in self._u_aux],
             vals,
@@ -373,12 +376,15 @@ class KanesMethod:
         if "fr" not in s:
             n = len(self._u)
             fr, eff = _symdyn.generalized_forces(self._model)
-            conv = _core.sym_many(list(fr[:n]) + list(eff[:n]))
-            fr = sp.Matrix(conv[:n]) if n else sp.zeros(0, 1)
-            frstar = -sp.Matrix(conv[n:]) if n else sp.zeros(0, 1)
+            k = len(fr)
+            conv = _core.sym_many(list(fr) + list(eff))
+            fr, frstar = sp.Matrix(conv[:n]), -sp.Matrix(conv[k:k + n])
             if s["cons"] is not None:
                 N = s["cons"][2]
                 fr, frstar = N.T * fr, N.T * frstar
+            if k > n:  # the auxiliary speeds' rows follow
+                fr = fr.col_join(sp.Matrix(conv[n:k]))
+                frstar = frstar.col_join(-sp.Matrix(conv[k + n:]))
             s["fr"], s["frstar"] = fr, frstar
         return s["fr"], s["frstar"]
 
@@ -467,8 +473,6 @@ class KanesMethod:
             raise NotImplementedError("KanesMethod.linearize of a constrained system or one with auxiliary speeds")
         x = sp.Matrix(self._q + self._u)
         rhs = self.rhs()
-        from sympy.physics.mechanics import find_dynamicsymbols
-
         t = _core.BRIDGE.time
         known = set(self._q) | set(self._u)
         r = sorted((s for s in find_dynamicsymbols(rhs) if s not in known and not isinstance(s, sp.Derivative)),

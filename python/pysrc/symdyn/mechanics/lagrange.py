@@ -34,6 +34,7 @@ class LagrangesMethod:
             raise ValueError("frame must be supplied if forcelist is supplied")
         self.inertial = frame
         self._bodies = bodies
+        self.bodies = bodies
         t = _core.BRIDGE.time
         self._qdots = [q.diff(t) for q in self._q]
         self._qdoubledots = [q.diff(t, 2) for q in self._q]

@@ -7,6 +7,14 @@ import warnings
 from .vector import Vector, _vec
 
 
+def _expressible(v, frame):
+    try:
+        v.express(frame)
+        return True
+    except ValueError:
+        return False
+
+
 class Point:
     """A point (sympy's ``Point``)."""
 
@@ -89,6 +97,8 @@ class Point:
                     if n is not node and n in queue:
                         cyclic = True
                     continue
+                if not _expressible(r, frame):
+                    continue
                 visited.add(n)
                 if frame in n._vel_dict:
                     found.append(n)
@@ -98,7 +108,13 @@ class Point:
         if not found:
             raise ValueError(f"Velocity of point {self.name} has not been defined in ReferenceFrame {frame.name}")
         best = found[0]
-        if len(found) > 1 or cyclic:
+        if cyclic:
+            warnings.warn(
+                "Kinematic loops are defined among the positions of points. This is likely not desired "
+                "and may cause errors in your calculations.",
+                stacklevel=2,
+            )
+        if len(found) > 1:
             warnings.warn(
                 f"Velocity of {self.name} automatically calculated based on point {best.name} but it is "
                 "also possible from points(s): "

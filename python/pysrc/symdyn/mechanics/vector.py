@@ -7,10 +7,21 @@ nine (row by row). Results that are scalars or matrices come back as sympy objec
 """
 
 import sympy as sp
+from sympy.physics.mechanics import find_dynamicsymbols
+from sympy.physics.vector import Dyadic as SpDyadic
+from sympy.physics.vector import Vector as SpVector
 
 from .. import _symdyn
 from . import _core
 from ._core import ZERO, frame_of, sd, sym
+
+
+def _rs(fn, *args):
+    """A Rust kinematics call; frames that are not connected raise ``ValueError`` as in sympy."""
+    try:
+        return fn(*args)
+    except _symdyn.SymdynError as e:
+        raise ValueError(str(e)) from None
 
 
 def _from_terms(terms):
@@ -118,12 +129,12 @@ class Vector:
         other = _vec(other, "a Vector or Dyadic")
         if not self._t or not other._t:
             return sp.S.Zero
-        return sym(_symdyn.vec_dot(self._terms(), other._terms()))
+        return sym(_rs(_symdyn.vec_dot, self._terms(), other._terms()))
 
     def _dot_sd(self, other):
         if not self._t or not other._t:
             return ZERO
-        return _symdyn.vec_dot(self._terms(), other._terms())
+        return _rs(_symdyn.vec_dot, self._terms(), other._terms())
 
     def cross(self, other):
         """The cross product with a vector (a vector) or a dyadic (a dyadic, ``v x D``)."""
@@ -141,7 +152,7 @@ class Vector:
         other = _vec(other, "a Vector or Dyadic")
         if not self._t or not other._t:
             return Vector(0)
-        return _from_terms(_symdyn.vec_cross(self._terms(), other._terms()))
+        return _from_terms(_rs(_symdyn.vec_cross, self._terms(), other._terms()))
 
     def outer(self, other):
         """The outer (dyadic) product."""
@@ -151,7 +162,7 @@ class Vector:
     def _components_sd(self, frame):
         if not self._t:
             return (ZERO, ZERO, ZERO)
-        return _symdyn.vec_components(self._terms(), frame._rust())
+        return _rs(_symdyn.vec_components, self._terms(), frame._rust())
 
     def express(self, otherframe, variables=False):
         """The same vector with its measure numbers in ``otherframe``."""
@@ -169,7 +180,21 @@ class Vector:
         """The time derivative in ``otherframe``."""
         if not self._t:
             return Vector(0)
-        return _from_terms(_symdyn.vec_dt(self._terms(), otherframe._rust()))
+        loose = [f for f in self._t if f is not otherframe and (otherframe in f._w_loose or f in otherframe._w_loose)]
+        if not loose:
+            return _from_terms(_rs(_symdyn.vec_dt, self._terms(), otherframe._rust()))
+        # A frame whose angular velocity in otherframe was set but which is not oriented in it: the
+        # measure numbers' derivatives plus w x v.
+        out = Vector(0)
+        for f, c in self._t.items():
+            part = Vector(0)
+            part._t = {f: c}
+            if f in loose:
+                out = out + _from_terms(_rs(_symdyn.vec_dt, part._terms(), f._rust()))
+                out = out + (f.ang_vel_in(otherframe) ^ part)
+            else:
+                out = out + _from_terms(_rs(_symdyn.vec_dt, part._terms(), otherframe._rust()))
+        return out
 
     def diff(self, var, frame, var_in_dcm=True):
         """The partial derivative with respect to ``var`` (a symbol, a function of time or its
@@ -183,7 +208,7 @@ class Vector:
             return out
         if not self._t:
             return Vector(0)
-        return _from_terms(_symdyn.vec_diff(self._terms(), sd(var), frame._rust()))
+        return _from_terms(_rs(_symdyn.vec_diff, self._terms(), sd(var), frame._rust()))
 
     def magnitude(self):
         """``sqrt(v . v)``, a sympy scalar."""
@@ -237,8 +262,6 @@ class Vector:
 
     def free_dynamicsymbols(self, reference_frame):
         """The functions of time in the measure numbers in ``reference_frame``."""
-        from sympy.physics.mechanics import find_dynamicsymbols
-
         return find_dynamicsymbols(self.to_matrix(reference_frame))
 
     # --- comparison and printing ---------------------------------------------------------------
@@ -269,8 +292,6 @@ class Vector:
         for f, c in self._t.items():
             s = f._shadow()
             out = out + sym(c[0]) * s.x + sym(c[1]) * s.y + sym(c[2]) * s.z
-        from sympy.physics.vector import Vector as SpVector
-
         return out if out != 0 else SpVector(0)
 
     def __str__(self):
@@ -501,8 +522,6 @@ class Dyadic:
 
     def to_sympy(self):
         """The same dyadic as a sympy.physics.vector ``Dyadic`` on shadow frames (for printing)."""
-        from sympy.physics.vector import Dyadic as SpDyadic
-
         out = SpDyadic(0)
         for (fa, fb), m in self._t.items():
             a, b = fa._shadow(), fb._shadow()
