@@ -86,7 +86,7 @@ def load(path):
     return module
 
 
-def tests_of(path):
+def collect_tests(path):
     """``[(name, function)]`` of a test file, or ``[(None, error)]`` if it does not import."""
     try:
         module = load(path)
@@ -113,7 +113,7 @@ def run_one(fn):
 def main():
     passed = failed = 0
     for path in FILES:
-        for name, fn in tests_of(path):
+        for name, fn in collect_tests(path):
             short = os.path.basename(path)
             if name is None:
                 print(f"IMPORT {short}: {type(fn).__name__}: {fn}")

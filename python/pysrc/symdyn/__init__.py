@@ -20,9 +20,35 @@ from ._symdyn import (
     StateDerivative,
     SymdynError,
     __version__,
-    compile,
     lqr,
 )
+from ._symdyn import compile as _compile
+
+
+def compile(model, method="kane", parameters=None):
+    """A compiled state derivative of ``model``: one of ``symdyn.models``, or a
+    ``symdyn.mechanics.KanesMethod`` after ``kanes_equations`` (its state ``[q; u]`` in the
+    method's order, the functions of time it did not name as coordinates or speeds its inputs, in
+    name order). ``parameters`` gives every constant's value, as ``{sympy Symbol or name: value}``
+    (required for a ``KanesMethod``; for a built-in model they replace its defaults)."""
+    from .mechanics.kane import KanesMethod
+
+    if isinstance(model, KanesMethod):
+        if method != "kane":
+            raise ValueError("a KanesMethod compiles by Kane's method")
+        import sympy as sp
+
+        values = {}
+        for k, v in (parameters or {}).items():
+            values[sp.Symbol(k) if isinstance(k, str) else k] = v
+        sd_model = model._compile_model(values)
+        out = _compile(sd_model, "kane")
+        return out
+    out = _compile(model, method)
+    if parameters:
+        out.set_parameters({str(k): v for k, v in parameters.items()})
+    return out
+
 
 __all__ = [
     "ConvergenceError",

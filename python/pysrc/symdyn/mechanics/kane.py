@@ -151,10 +151,8 @@ class KanesMethod:
                 if not Ku[i][j].is_zero:
                     acc = acc + Ku[i][j] * us[j]
             rhs.append(-acc)
-        diagonal = all(K[i][j].is_zero for i in range(n) for j in range(n) if i != j)
+        diagonal = all(K[i][j].is_zero != (i == j) for i in range(n) for j in range(n))
         if diagonal:
-            if any(K[i][i].is_zero for i in range(n)):
-                raise ValueError("The kinematic differential equations cannot be solved for the coordinate rates.")
             self._qdot_sd = [rhs[i] / K[i][i] for i in range(n)]
         else:
             Ks = sp.Matrix(n, n, _core.sym_many([x for row in K for x in row]))
@@ -259,7 +257,9 @@ class KanesMethod:
                 frames.extend((fa, fb))
         for f in frames:
             _frame_exprs(f, seen, exprs)
-        cons = [sd(c) for c in self._f_nh]
+        # Auxiliary speeds are zero in the motion: the constraints hold without them.
+        aux0 = [(sd(u), sd(0)) for u in self._u_aux]
+        cons = [sd(c).subs(aux0) if aux0 else sd(c) for c in self._f_nh]
         exprs.extend(cons)
         kinds = {}
         for name in _function_names(exprs):
@@ -271,13 +271,18 @@ class KanesMethod:
         inputs = sorted(name for name, k in kinds.items() if k == "input")
         realm = Realm(kinds)
         rbodies = []
+        names = set()
         for kind, b, v, d in body_data:
+            name = b.name
+            while name in names:  # symdyn's bodies are named uniquely; sympy's need not be
+                name = name + "'"
+            names.add(name)
             key = id(b.masscenter)
             if kind == "particle":
-                rbodies.append(("particle", b.name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass))))
+                rbodies.append(("particle", name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass))))
             else:
                 dt = [(realm.frame(fa), realm.frame(fb), realm.many(m)) for (fa, fb), m in d._t.items()]
-                rbodies.append(("rigid", b.name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass)),
+                rbodies.append(("rigid", name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass)),
                                 realm.frame(b.frame), dt))
         rloads = []
         for kind, where, v, vec in load_data:
@@ -494,6 +499,7 @@ class KanesMethod:
         raise NotImplementedError("KanesMethod.to_linearizer (use linearize(A_and_B=True) or symdyn.compile)")
 
     def _compile_model(self, values):
+        self._need()
         loads = _loads(self._forcelist)
         _, model = self._realm_and_model(self._bodies, loads, values)
         return model

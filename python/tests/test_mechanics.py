@@ -1,0 +1,224 @@
+"""symdyn.mechanics against the chapter's cart-pole, against sympy.physics.mechanics itself (the same
+script run on both), and against sympy's own test modules."""
+
+import math
+import random
+
+import numpy as np
+import pytest
+import sympy as sp
+import sympy.physics.mechanics as spm
+
+import symdyn
+import symdyn.mechanics as sdm
+
+from sympy_suite import FILES, run_one, collect_tests
+
+
+def cart_pole(me):
+    """The chapter's inverted pendulum on a cart, as a sympy.physics.mechanics script."""
+    x, th = me.dynamicsymbols("x theta")
+    ux, uth = me.dynamicsymbols("u_x u_theta")
+    fc = me.dynamicsymbols("F_c")
+    ma, mb, L, izz, g = sp.symbols("m_A m_B L I_zz g")
+    t = me.dynamicsymbols._t
+    N = me.ReferenceFrame("N")
+    B = N.orientnew("B", "Axis", (-th, N.z))
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    A = O.locatenew("A", x * N.x)
+    A.set_vel(N, x.diff(t) * N.x)
+    G = A.locatenew("G", L * B.y)
+    G.v2pt_theory(A, N, B)
+    cart = me.Particle("cart", A, ma)
+    rod = me.RigidBody("rod", G, B, mb, (me.inertia(B, 0, 0, izz), G))
+    km = me.KanesMethod(N, q_ind=[x, th], u_ind=[ux, uth], kd_eqs=[x.diff(t) - ux, th.diff(t) - uth])
+    km.kanes_equations([cart, rod], [(A, fc * N.x - ma * g * N.y), (G, -mb * g * N.y)])
+    return km, (x, th, ux, uth, fc, ma, mb, L, izz, g)
+
+
+def chain(me, n):
+    """An n-link planar pendulum on a cart (frames by orientnew, velocities by v2pt_theory)."""
+    t = me.dynamicsymbols._t
+    x, ux, F = me.dynamicsymbols("x u_x F")
+    qs = list(me.dynamicsymbols(f"q1:{n + 1}"))
+    us = list(me.dynamicsymbols(f"u1:{n + 1}"))
+    ma, g = sp.symbols("m_A g")
+    ms, ls = sp.symbols(f"m1:{n + 1}"), sp.symbols(f"l1:{n + 1}")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    A = O.locatenew("A", x * N.x)
+    A.set_vel(N, x.diff(t) * N.x)
+    bodies = [me.Particle("cart", A, ma)]
+    loads = [(A, F * N.x - ma * g * N.y)]
+    frame, joint = N, A
+    for i in range(n):
+        B = frame.orientnew(f"B{i + 1}", "Axis", (-qs[i], frame.z))
+        G = joint.locatenew(f"G{i + 1}", ls[i] / 2 * B.y)
+        G.v2pt_theory(joint, N, B)
+        P = joint.locatenew(f"P{i + 1}", ls[i] * B.y)
+        P.v2pt_theory(joint, N, B)
+        ic = ms[i] * ls[i] ** 2 / 12
+        bodies.append(me.RigidBody(f"rod{i + 1}", G, B, ms[i], (me.inertia(B, ic, 0, ic), G)))
+        loads.append((G, -ms[i] * g * N.y))
+        frame, joint = B, P
+    q, u = [x] + qs, [ux] + us
+    km = me.KanesMethod(N, q_ind=q, u_ind=u, kd_eqs=[a.diff(t) - b for a, b in zip(q, u)])
+    km.kanes_equations(bodies, loads)
+    return km, q + u + [F] + [ma, g] + list(ms) + list(ls)
+
+
+def test_cart_pole_is_the_chapters():
+    km, (x, th, ux, uth, fc, ma, mb, L, izz, g) = cart_pole(sdm)
+    M = sp.Matrix([[ma + mb, mb * L * sp.cos(th)], [mb * L * sp.cos(th), izz + mb * L**2]])
+    f = sp.Matrix([fc + mb * L * sp.sin(th) * uth**2, mb * g * L * sp.sin(th)])
+    assert sp.simplify(km.mass_matrix - M) == sp.zeros(2, 2)
+    assert sp.simplify(km.forcing - f) == sp.zeros(2, 1)
+    fr, frstar = km.kanes_equations()
+    udot = sp.Matrix([ux.diff(), uth.diff()])
+    assert sp.simplify(fr + frstar - (f - M * udot)) == sp.zeros(2, 1)
+    assert km.kindiffdict() == {x.diff(): ux, th.diff(): uth}
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_chain_matches_sympy(n):
+    """The same script on sympy and on symdyn: M and f agree at random points (sympy's own
+    derivation is the reference)."""
+    ref, syms = chain(spm, n)
+    ours, syms2 = chain(sdm, n)
+    assert [str(s) for s in syms] == [str(s) for s in syms2]
+    f_ref = sp.lambdify(syms, [ref.mass_matrix, ref.forcing])
+    f_ours = sp.lambdify(syms2, [ours.mass_matrix, ours.forcing])
+    rng = random.Random(7)
+    for _ in range(50):
+        v = [rng.uniform(-2, 2) for _ in syms]
+        for a, b in zip(f_ref(*v), f_ours(*v)):
+            assert np.allclose(np.array(a, dtype=float), np.array(b, dtype=float), rtol=1e-12, atol=1e-12)
+
+
+def test_lagrange_matches_kane():
+    """Lagrange's equations from the layer's Lagrangian against Kane's (speeds are the rates)."""
+    me = sdm
+    t = me.dynamicsymbols._t
+    q1, q2 = me.dynamicsymbols("q1 q2")
+    m, l, g = sp.symbols("m l g")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q1, N.z))
+    B = A.orientnew("B", "Axis", (q2, A.z))
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P1 = O.locatenew("P1", l * A.x)
+    P1.v2pt_theory(O, N, A)
+    P2 = P1.locatenew("P2", l * B.x)
+    P2.v2pt_theory(P1, N, B)
+    pa, pb = me.Particle("pa", P1, m), me.Particle("pb", P2, m)
+    pa.potential_energy = -m * g * P1.pos_from(O).dot(N.x)
+    pb.potential_energy = -m * g * P2.pos_from(O).dot(N.x)
+    lm = me.LagrangesMethod(me.Lagrangian(N, pa, pb), [q1, q2])
+    lm.form_lagranges_equations()
+    km = me.KanesMethod(N, [q1, q2], [q1.diff(t), q2.diff(t)], kd_eqs=[0, 0]) if False else None
+    u1, u2 = me.dynamicsymbols("u1 u2")
+    P1.set_vel(N, P1.vel(N))
+    km = me.KanesMethod(N, [q1, q2], [u1, u2], kd_eqs=[q1.diff(t) - u1, q2.diff(t) - u2])
+    km.kanes_equations([pa, pb], [(P1, m * g * N.x), (P2, m * g * N.x)])
+    to_u = {q1.diff(t): u1, q2.diff(t): u2}
+    assert sp.simplify(lm.mass_matrix.subs(to_u) - km.mass_matrix) == sp.zeros(2, 2)
+    assert sp.simplify(lm.forcing.subs(to_u) - km.forcing) == sp.zeros(2, 1)
+
+
+def test_vectors_match_sympy():
+    """dot, cross, express, dt and dcm on a body-fixed 3-1-3 frame, against sympy's."""
+    out = []
+    for me in (spm, sdm):
+        q1, q2, q3 = me.dynamicsymbols("q1:4")
+        a, b = sp.symbols("a b")
+        N = me.ReferenceFrame("N")
+        B = me.ReferenceFrame("B")
+        B.orient_body_fixed(N, (q1, q2, q3), "313")
+        C = B.orientnew("C", "Axis", (q2, B.x))
+        v = a * B.x + q1 * C.y + b * N.z
+        w = q3 * C.z - a * N.x
+        out.append([v.dot(w), (v ^ w).to_matrix(N), v.express(C).to_matrix(C), v.dt(N).to_matrix(B),
+                    C.dcm(N), C.ang_vel_in(N).to_matrix(N), C.ang_acc_in(N).to_matrix(C),
+                    (me.inertia(B, a, b, a, a) & w).to_matrix(N)])
+    mats = [sp.Matrix([e]) for e in out[0]]
+    dyn = sorted(set().union(*[spm.find_dynamicsymbols(m) for m in mats]), key=str)
+    consts = sorted(set().union(*[m.free_symbols for m in mats]) - {spm.dynamicsymbols._t}, key=str)
+    rng = random.Random(3)
+    for _ in range(20):
+        vals = {s: rng.uniform(-2, 2) for s in dyn + consts}
+        for r, o in zip(*out):
+            d = spm.msubs(sp.Matrix([r]) - sp.Matrix([o]), vals).evalf()
+            assert max(abs(float(x)) for x in d) < 1e-12
+
+
+def test_compile_a_kanes_method():
+    """symdyn.compile on the layer's cart-pole gives the chapter's x' at random states."""
+    km, (x, th, ux, uth, fc, ma, mb, L, izz, g) = cart_pole(sdm)
+    values = {ma: 10.0, mb: 1.0, L: 0.5, izz: 0.08333, g: 9.8}
+    sd = symdyn.compile(km, parameters=values)
+    assert sd.states[:2] == ["x", "theta"]
+    assert sd.inputs == ["F_c"]
+    rng = random.Random(11)
+    for _ in range(100):
+        s = [rng.uniform(-3, 3) for _ in range(4)]
+        F = rng.uniform(-5, 5)
+        d = sd.rhs(0.0, s, [F])
+        c, si = math.cos(s[1]), math.sin(s[1])
+        m = np.array([[10.0 + 1.0, 0.5 * c], [0.5 * c, 0.08333 + 0.25]])
+        f = np.array([F + 0.5 * si * s[3] ** 2, 9.8 * 0.5 * si])
+        assert np.allclose(d, np.concatenate([s[2:], np.linalg.solve(m, f)]), rtol=1e-12, atol=1e-12)
+    with pytest.raises(symdyn.ParameterError):
+        symdyn.compile(km, parameters={ma: 1.0})
+
+
+def test_errors():
+    me = sdm
+    q = me.dynamicsymbols("q")
+    N, B = me.ReferenceFrame("N"), me.ReferenceFrame("B")
+    with pytest.raises(ValueError):
+        N.x.dot(B.x)  # not connected
+    with pytest.raises(TypeError):
+        N.x * N.y
+    with pytest.raises(ValueError):
+        me.KanesMethod(N, [sp.Symbol("q")], [sp.Symbol("u")], kd_eqs=[0])
+    with pytest.raises(NotImplementedError, match="constraints"):
+        me.LagrangesMethod(0, [q], hol_coneqs=[q])
+    with pytest.raises(NotImplementedError, match="variables"):
+        N.x.express(B, variables=True)
+    with pytest.raises(ValueError, match="not been defined"):
+        me.Point("P").vel(N)
+    with pytest.raises(NotImplementedError, match="Foo"):
+        B.orient(N, "Foo", [q, N.z])
+
+
+# sympy's own tests: each one that does not pass is listed with the reason; a listed test that starts
+# passing fails here (strict), so the list stays true.
+KNOWN_FAILURES = {
+    "test_kane.py::test_input_format": "calls KanesMethod._form_fr, a private sympy method",
+    "test_kane.py::test_implicit_kinematics": "compares M and f structurally after sympy's own simplification",
+    "test_kane2.py::test_aux_dep": "kinematic equations not solved (general kd_eqs solve)",
+    "test_kane2.py::test_non_central_inertia": "auxiliary speeds inside velocity constraints",
+    "test_kane2.py::test_sub_qdot": "an auxiliary speed in a frame's angular velocity",
+    "test_kane2.py::test_sub_qdot2": "dependent speeds whose constraint block symdyn finds singular",
+    "test_lagrange.py::test_disc_on_an_incline_plane": "LagrangesMethod with constraints",
+    "test_lagrange.py::test_nonminimal_pendulum": "LagrangesMethod with constraints",
+    "test_point.py::test_auto_acc_derivative": "Point.acc from velocities set in other frames",
+}
+
+
+def _sympy_cases():
+    out = []
+    for path in FILES:
+        for name, fn in collect_tests(path):
+            tid = f"{path.rsplit('/', 1)[1]}::{name}"
+            marks = [pytest.mark.xfail(strict=True, reason=KNOWN_FAILURES[tid])] if tid in KNOWN_FAILURES else []
+            out.append(pytest.param(fn, id=tid, marks=marks))
+    return out
+
+
+@pytest.mark.parametrize("fn", _sympy_cases())
+def test_sympy_suite(fn):
+    err = run_one(fn)
+    assert err is None, err
