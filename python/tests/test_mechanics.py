@@ -197,14 +197,15 @@ def test_errors():
 # passing fails here (strict), so the list stays true.
 KNOWN_FAILURES = {
     "test_kane.py::test_input_format": "calls KanesMethod._form_fr, a private sympy method",
-    "test_kane.py::test_implicit_kinematics": "compares M and f structurally after sympy's own simplification",
-    "test_kane2.py::test_aux_dep": "kinematic equations not solved (general kd_eqs solve)",
-    "test_kane2.py::test_non_central_inertia": "auxiliary speeds inside velocity constraints",
-    "test_kane2.py::test_sub_qdot": "an auxiliary speed in a frame's angular velocity",
-    "test_kane2.py::test_sub_qdot2": "dependent speeds whose constraint block symdyn finds singular",
-    "test_lagrange.py::test_disc_on_an_incline_plane": "LagrangesMethod with constraints",
-    "test_lagrange.py::test_nonminimal_pendulum": "LagrangesMethod with constraints",
-    "test_point.py::test_auto_acc_derivative": "Point.acc from velocities set in other frames",
+    "test_kane.py::test_implicit_kinematics": "asserts a ratio of sympy's count_ops of its implicit and explicit "
+    "forms; symdyn's explicit q' is not sympy's",
+    "test_kane2.py::test_aux_dep": "constrained fr compared structurally after expand; the reduced forms differ",
+    "test_kane2.py::test_non_central_inertia": "auxiliary speed inside the velocity constraints; the reduced "
+    "frstar differs from sympy's after trigsimp",
+    "test_kane2.py::test_sub_qdot": "an auxiliary speed in a frame's angular velocity: symdyn's model refuses it",
+    "test_kane2.py::test_sub_qdot2": "constrained fr compared structurally after trigsimp; the reduced forms differ",
+    "test_lagrange.py::test_disc_on_an_incline_plane": "LagrangesMethod with constraints (not built)",
+    "test_lagrange.py::test_nonminimal_pendulum": "LagrangesMethod with constraints (not built)",
 }
 
 

@@ -198,7 +198,10 @@ class Vector:
 
     def diff(self, var, frame, var_in_dcm=True):
         """The partial derivative with respect to ``var`` (a symbol, a function of time or its
-        derivative), taken in ``frame``."""
+        derivative), taken in ``frame``; with respect to time it is the time derivative in ``frame``,
+        as in sympy."""
+        if var == _core.BRIDGE.time:
+            return self.dt(frame)
         if not var_in_dcm:
             # Differentiate the measure numbers as they are, frames held fixed.
             v = sd(var)
@@ -276,7 +279,7 @@ class Vector:
         if not d._t:
             return True
         frame = next(iter(self._t)) if self._t else next(iter(other._t))
-        return all(sp.expand(sym(c)) == 0 for c in d._components_sd(frame))
+        return all(_is_zero(sym(c)) for c in d._components_sd(frame))
 
     def __ne__(self, other):
         r = self.__eq__(other)
@@ -304,6 +307,13 @@ class Vector:
 
     def _repr_latex_(self):
         return "$" + sp.latex(self.to_sympy()) + "$"
+
+
+def _is_zero(e):
+    """Zero as sympy's vector equality decides it (``expand``), or after ``trigsimp`` where symdyn's
+    products left a ``sin^2 + cos^2`` that sympy's would not have made."""
+    e = sp.expand(e)
+    return e == 0 or sp.expand(sp.trigsimp(e)) == 0
 
 
 def _unit(i):
@@ -512,7 +522,7 @@ class Dyadic:
         if not d._t:
             return True
         frame = next(iter(d._t))[0]
-        return all(sp.expand(x) == 0 for x in d.to_matrix(frame))
+        return all(_is_zero(x) for x in d.to_matrix(frame))
 
     def __ne__(self, other):
         return not self.__eq__(other)
