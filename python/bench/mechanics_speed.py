@@ -3,7 +3,9 @@
 The script is the shared anchors' n-link pendulum on a cart (``models.py``: frames by ``orientnew``,
 velocities by ``v2pt_theory``, ``KanesMethod`` with ``q' - u = 0``), loaded twice with its ``me`` bound
 to each backend. Timed per n: building the model (``nlink(n)``) and ``KanesMethod`` to ``mass_matrix``
-and ``forcing`` (for symdyn that includes converting both back to sympy).
+and ``forcing`` (for symdyn that includes converting both back to sympy). Each backend is warmed up on
+n = 2 first, and before every timed run sympy's cache and the layer's conversion caches are cleared, so
+that no run reuses another's work; the best of ``--repeat`` runs is printed.
 
     python python/bench/mechanics_speed.py ANCHORS_DIR [--backend sympy|symdyn|both] [--n 5 10 20]
     [--repeat R]
@@ -22,7 +24,21 @@ def load_models(anchors, me):
     return mod
 
 
+def clear_caches():
+    from sympy.core.cache import clear_cache
+
+    clear_cache()
+    try:
+        from symdyn.mechanics import _core
+
+        _core._TO_SP.clear()
+        _core._TO_SD.clear()
+    except ImportError:
+        pass
+
+
 def time_one(mod, n):
+    clear_caches()
     t0 = time.perf_counter()
     sym = mod.nlink(n)
     t1 = time.perf_counter()
@@ -49,6 +65,7 @@ def main():
         backends.append(("sympy", sympy.physics.mechanics, 1))
     for name, me, repeat in backends:
         mod = load_models(args.anchors, me)
+        time_one(mod, 2)
         for n in args.n:
             best = None
             for _ in range(repeat):
