@@ -204,8 +204,6 @@ KNOWN_FAILURES = {
     "frstar differs from sympy's after trigsimp",
     "test_kane2.py::test_sub_qdot": "an auxiliary speed in a frame's angular velocity: symdyn's model refuses it",
     "test_kane2.py::test_sub_qdot2": "constrained fr compared structurally after trigsimp; the reduced forms differ",
-    "test_lagrange.py::test_disc_on_an_incline_plane": "LagrangesMethod with constraints (not built)",
-    "test_lagrange.py::test_nonminimal_pendulum": "LagrangesMethod with constraints (not built)",
 }
 
 

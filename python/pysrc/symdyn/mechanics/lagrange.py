@@ -9,6 +9,8 @@ from ._core import Realm, is_dynamicsymbol, sd, sym
 from .frame import ReferenceFrame
 from .point import Point
 from .vector import Vector
+from sympy.physics.mechanics import msubs
+from sympy.physics.vector import dynamicsymbols as _core_dynamicsymbols
 
 
 class LagrangesMethod:
@@ -16,14 +18,15 @@ class LagrangesMethod:
 
     ``LagrangesMethod(Lagrangian, qs, forcelist=None, bodies=None, frame=None)``;
     ``form_lagranges_equations()`` gives the equations and sets ``mass_matrix``, ``forcing``,
-    ``mass_matrix_full``, ``forcing_full``. Constraints (``hol_coneqs``, ``nonhol_coneqs``) raise
-    ``NotImplementedError``.
+    ``mass_matrix_full``, ``forcing_full``. Constraints (``hol_coneqs`` in the coordinates,
+    ``nonhol_coneqs`` linear in their rates) bring multipliers ``lam1, lam2, ...`` (``lam_vec``) as in
+    sympy: ``mass_matrix`` is ``[M, lam_coeffs^T]``, ``solve_multipliers`` solves for them.
     """
 
     def __init__(self, Lagrangian, qs, forcelist=None, bodies=None, frame=None, hol_coneqs=None,
                  nonhol_coneqs=None):
-        if hol_coneqs or nonhol_coneqs:
-            raise NotImplementedError("LagrangesMethod with constraints (hol_coneqs, nonhol_coneqs)")
+        self._hol = list(hol_coneqs or [])
+        self._nonhol = list(nonhol_coneqs or [])
         self._L = sp.Matrix([sp.sympify(Lagrangian)])
         self._q = list(qs)
         for q in self._q:
@@ -39,7 +42,12 @@ class LagrangesMethod:
         self._qdots = [q.diff(t) for q in self._q]
         self._qdoubledots = [q.diff(t, 2) for q in self._q]
         self.lam_vec = sp.Matrix()
+        self.lam_coeffs = sp.Matrix()
         self.eom = None
+        self._forcelist = forcelist
+        m = len(self._hol) + len(self._nonhol)
+        if m:
+            self.lam_vec = sp.Matrix(_core_dynamicsymbols(f"lam1:{m + 1}"))
 
     @property
     def q(self):
@@ -75,7 +83,9 @@ class LagrangesMethod:
         """Lagrange's equations ``d/dt(dL/dq') - dL/dq - Q = 0`` as a sympy column."""
         kinds = {q.func.__name__: "coordinate" for q in self._q}
         L = sd(self._L[0])
-        for name, kind, _ in L.leaves():
+        t = _core.BRIDGE.time
+        cons = [sd(sp.sympify(h).diff(t)) for h in self._hol] + [sd(c) for c in self._nonhol]
+        for name, kind, _ in [x for e in [L] + cons for x in e.leaves()]:
             if kind == "dynamic" and name not in kinds:
                 kinds[name] = "input"
         realm = Realm(kinds)
@@ -95,10 +105,46 @@ class LagrangesMethod:
             rest = ddt.subs(zero_qdd) if zero_qdd else ddt
             f.append(Q[i] + L.diff(q[i]) - rest)
             eom.append(ddt - L.diff(q[i]) - Q[i])
-        self._M = sp.Matrix(n, n, [sym(e) for row in M for e in row])
-        self._f = sp.Matrix([sym(e) for e in f])
-        self.eom = sp.Matrix([sym(e) for e in eom])
+        m = len(cons)
+        flat = [e for row in M for e in row] + f + eom
+        if m:
+            cons = realm.many(cons)
+            lam = [[-c.diff(v) for v in qd] for c in cons]  # lam_coeffs, m x n
+            dcons = [c.dt() for c in cons]
+            m_cd = [[c.diff(v) for v in qdd] for c in dcons]
+            f_cd = [-(c.subs(zero_qdd)) for c in dcons]
+            flat += [e for row in lam for e in row] + [e for row in m_cd for e in row] + f_cd
+        out = _core.sym_many(flat)
+        k = n * n
+        self._M = sp.Matrix(n, n, out[:k])
+        self._f = sp.Matrix(out[k:k + n])
+        eom = sp.Matrix(out[k + n:k + 2 * n])
+        k += 2 * n
+        if m:
+            self.lam_coeffs = sp.Matrix(m, n, out[k:k + m * n])
+            k += m * n
+            self._m_cd = sp.Matrix(m, n, out[k:k + m * n])
+            self._f_cd = sp.Matrix(out[k + m * n:])
+            eom = eom - self.lam_coeffs.T * self.lam_vec
+        self.eom = eom
         return self.eom
+
+    @property
+    def coneqs(self):
+        """The constraints as velocity constraints (the holonomic ones' time derivatives first)."""
+        t = _core.BRIDGE.time
+        return sp.Matrix([sp.sympify(h).diff(t) for h in self._hol] + list(self._nonhol))
+
+    @property
+    def forcelist(self):
+        """The loads given."""
+        return self._forcelist
+
+    @forcelist.setter
+    def forcelist(self, value):
+        self._forcelist = value
+
+    loads = forcelist
 
     def _need(self):
         if self.eom is None:
@@ -106,9 +152,10 @@ class LagrangesMethod:
 
     @property
     def mass_matrix(self):
-        """``M`` of ``M q'' = f``."""
+        """``M`` of ``M q'' = f``, with the multipliers' coefficients ``lam_coeffs^T`` to its right
+        when there are constraints."""
         self._need()
-        return self._M
+        return self._M.row_join(self.lam_coeffs.T) if len(self.lam_vec) else self._M
 
     @property
     def forcing(self):
@@ -119,16 +166,23 @@ class LagrangesMethod:
     @property
     def mass_matrix_full(self):
         """``[[I, 0], [0, M]]`` for the state ``[q; q']``."""
-        n = len(self._q)
-        return sp.eye(n).row_join(sp.zeros(n)).col_join(sp.zeros(n).row_join(self.mass_matrix))
+        n, m = len(self._q), len(self.lam_vec)
+        out = sp.eye(n).row_join(sp.zeros(n, n + m)).col_join(sp.zeros(n, n).row_join(self.mass_matrix))
+        if m:
+            out = out.col_join(sp.zeros(m, n).row_join(self._m_cd).row_join(sp.zeros(m, m)))
+        return out
 
     @property
     def forcing_full(self):
         """``[q'; f]``."""
-        return sp.Matrix(self._qdots).col_join(self.forcing)
+        out = sp.Matrix(self._qdots).col_join(self.forcing)
+        return out.col_join(self._f_cd) if len(self.lam_vec) else out
 
     def rhs(self, inv_method=None, **kwargs):
         """``[q'; q'']`` solved symbolically."""
+        if len(self.lam_vec):
+            mm, ff = self.mass_matrix_full, self.forcing_full
+            return mm.LUsolve(ff) if inv_method is None else mm.inv(method=inv_method) * ff
         qdd = self.mass_matrix.LUsolve(self.forcing) if inv_method is None else (
             self.mass_matrix.inv(method=inv_method) * self.forcing)
         return sp.Matrix(self._qdots).col_join(qdd)
@@ -137,6 +191,24 @@ class LagrangesMethod:
         """Not supported yet."""
         raise NotImplementedError("LagrangesMethod.linearize (use KanesMethod.linearize or symdyn.compile)")
 
-    def solve_multipliers(self, *args, **kwargs):
-        """Not supported (constraints are not)."""
-        raise NotImplementedError("LagrangesMethod.solve_multipliers (constraints are not supported)")
+    def solve_multipliers(self, op_point=None, sol_type="dict"):
+        """The multipliers solved from ``[M, lam^T; m_cd, 0] [q''; lam] = -[f; f_cd]``, sympy's sign (at
+        ``op_point``, a dict or a list of dicts), as a dict or a Matrix."""
+        self._need()
+        k = len(self.lam_vec)
+        if k == 0:
+            raise ValueError("System has no lagrange multipliers to solve for.")
+        ops = {}
+        for d in ([op_point] if isinstance(op_point, dict) else (op_point or [])):
+            ops.update(d)
+        mm = self.mass_matrix.col_join(self._m_cd.row_join(sp.zeros(k, k)))
+        ff = self.forcing.col_join(self._f_cd)
+        if ops:
+            mm, ff = msubs(mm, ops), msubs(ff, ops)
+        # sympy's sign: the multipliers solve the system with the forcing negated.
+        sol = mm.LUsolve(-ff)[-k:, 0]
+        if sol_type == "dict":
+            return dict(zip(self.lam_vec, sol))
+        if sol_type == "Matrix":
+            return sp.Matrix(sol)
+        raise ValueError(f"Unknown sol_type {sol_type}.")
