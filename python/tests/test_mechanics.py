@@ -153,6 +153,42 @@ def test_vectors_match_sympy():
             assert max(abs(float(x)) for x in d) < 1e-12
 
 
+def slider_pendulum(me):
+    """A cart on a prismatic joint with a spring and a damper to the ground, a rod on a pin joint
+    driven by a torque between cart and rod, gravity: System, joints, actuators, pathways."""
+    s_, q, v, u = me.dynamicsymbols("s q v u")
+    m, l, g, k, c, T = sp.symbols("m l g k c T")
+    ground = me.RigidBody("ground")
+    cf, cp = me.ReferenceFrame("C"), me.Point("Cp")
+    cart = me.RigidBody("cart", cp, cf, m, (me.inertia(cf, 1, 1, 1), cp))
+    rf, rp = me.ReferenceFrame("R"), me.Point("Rm")
+    rod = me.RigidBody("rod", rp, rf, m, (me.inertia(rf, m * l**2 / 12, 0, m * l**2 / 12), rp))
+    system = me.System.from_newtonian(ground)
+    system.add_joints(
+        me.PrismaticJoint("slider", ground, cart, coordinates=s_, speeds=v, joint_axis=ground.x),
+        me.PinJoint("pin", cart, rod, coordinates=q, speeds=u, child_point=-l / 2 * rf.y, joint_axis=cf.z),
+    )
+    system.apply_uniform_gravity(-g * ground.y)
+    path = me.LinearPathway(ground.masscenter, cart.masscenter)
+    system.add_actuators(me.LinearSpring(k, path, 1), me.LinearDamper(c, path), me.TorqueActuator(T, cf.z, rod, cart))
+    system.form_eoms()
+    return system, [s_, q, v, u, m, l, g, k, c, T]
+
+
+def test_system_with_joints_and_actuators_matches_sympy():
+    ref, syms = slider_pendulum(spm)
+    ours, syms2 = slider_pendulum(sdm)
+    assert list(ours.q) == list(ref.q) and list(ours.u) == list(ref.u)
+    f_ref = sp.lambdify(syms, [ref.mass_matrix, ref.forcing])
+    f_ours = sp.lambdify(syms2, [ours.mass_matrix, ours.forcing])
+    rng = random.Random(5)
+    for _ in range(50):
+        v = [rng.uniform(0.5, 2.0) for _ in syms]
+        for a, b in zip(f_ref(*v), f_ours(*v)):
+            assert np.allclose(np.array(a, dtype=float), np.array(b, dtype=float), rtol=1e-12, atol=1e-12)
+    assert isinstance(ours.eom_method, sdm.KanesMethod)
+
+
 def test_compile_a_kanes_method():
     """symdyn.compile on the layer's cart-pole gives the chapter's x' at random states."""
     km, (x, th, ux, uth, fc, ma, mb, L, izz, g) = cart_pole(sdm)

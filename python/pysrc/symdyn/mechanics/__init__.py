@@ -37,10 +37,13 @@ from .bodies import (
     linear_momentum,
     potential_energy,
 )
+from .actuators import ForceActuator, LinearDamper, LinearPathway, LinearSpring, TorqueActuator
 from .frame import ReferenceFrame
+from .joints import Joint, PinJoint, PrismaticJoint, WeldJoint
 from .kane import KanesMethod
 from .lagrange import LagrangesMethod
 from .point import Point
+from .system import System
 from .vector import (
     Dyadic,
     Vector,
@@ -65,7 +68,8 @@ def find_dynamicsymbols(expression, exclude=None, reference_frame=None):
 
 
 __all__ = [
-    "BodyBase", "Dyadic", "Force", "Inertia", "KanesMethod", "LagrangesMethod", "Lagrangian", "Particle", "Point",
+    "BodyBase", "Dyadic", "Force", "ForceActuator", "Joint", "LinearDamper", "LinearPathway", "LinearSpring",
+    "PinJoint", "PrismaticJoint", "System", "TorqueActuator", "WeldJoint", "Inertia", "KanesMethod", "LagrangesMethod", "Lagrangian", "Particle", "Point",
     "ReferenceFrame", "RigidBody", "Torque", "Vector", "angular_momentum", "cross", "dot",
     "dynamicsymbols", "express", "find_dynamicsymbols", "gravity", "inertia", "inertia_of_point_mass",
     "init_vprinting", "kinetic_energy", "linear_momentum", "mechanics_printing", "msubs", "outer",
