@@ -219,8 +219,12 @@ def test_errors():
         N.x * N.y
     with pytest.raises(ValueError):
         me.KanesMethod(N, [sp.Symbol("q")], [sp.Symbol("u")], kd_eqs=[0])
-    with pytest.raises(NotImplementedError, match="constraints"):
-        me.LagrangesMethod(0, [q], hol_coneqs=[q])
+    lm = me.LagrangesMethod(q.diff() ** 2, [q])
+    lm.form_lagranges_equations()
+    with pytest.raises(NotImplementedError, match="linearize"):
+        lm.linearize()
+    with pytest.raises(ValueError, match="no lagrange multipliers"):
+        lm.solve_multipliers()
     with pytest.raises(NotImplementedError, match="variables"):
         N.x.express(B, variables=True)
     with pytest.raises(ValueError, match="not been defined"):
