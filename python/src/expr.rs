@@ -79,6 +79,10 @@ impl PyExpr {
     fn sqrt(&self) -> PyExpr {
         PyExpr { e: self.e.sqrt() }
     }
+    /// symdyn's simplification (expansion, then trigonometric reduction), within its size limits.
+    fn simplify(&self) -> PyResult<PyExpr> {
+        Ok(PyExpr { e: self.e.simplify().map_err(to_py)? })
+    }
     /// True when the expression is zero in its canonical form.
     #[getter]
     fn is_zero(&self) -> bool {

@@ -50,32 +50,46 @@ fn dyadic(terms: &Bound<'_, PyAny>) -> PyResult<Dyadic> {
     Ok(d)
 }
 
-/// One point per key: a body's mass center and the point a force acts at are the same point when the
-/// Python layer gives the same key.
-struct Points<'a> {
-    n: &'a symdyn::kinematics::Frame,
-    made: HashMap<u64, Point>,
-}
-
-impl Points<'_> {
-    fn get(&mut self, key: u64, name: &str, vel: &Bound<'_, PyAny>) -> PyResult<Point> {
-        if let Some(p) = self.made.get(&key) {
-            return Ok(p.clone());
-        }
-        let p = Point::builder(name).velocity(self.n, vector(vel)?).build();
-        self.made.insert(key, p.clone());
-        Ok(p)
+/// The model's points by key, made in the order given: `("fixed", key, name)` (at rest in N),
+/// `("located", key, name, parent_key, offset)` (at `offset` from a point made before, its velocity
+/// following from the parent's), `("velocity", key, name, velocity)` (the velocity in N given).
+/// Located chains let Kane's method take the tree form, whose equations grow far slower with the
+/// number of bodies than those from given velocities.
+fn make_points(n: &symdyn::kinematics::Frame, list: &Bound<'_, PyList>) -> PyResult<HashMap<u64, Point>> {
+    let mut made: HashMap<u64, Point> = HashMap::new();
+    for item in list.iter() {
+        let t = item.cast::<PyTuple>()?;
+        let tag: String = t.get_item(0)?.extract()?;
+        let key: u64 = t.get_item(1)?.extract()?;
+        let name: String = t.get_item(2)?.extract()?;
+        let p = match tag.as_str() {
+            "fixed" => Point::fixed_in(name, n),
+            "located" => {
+                let parent: u64 = t.get_item(3)?.extract()?;
+                let parent = made.get(&parent).ok_or_else(|| {
+                    PyValueError::new_err(format!("point `{name}` is located from a point not made yet"))
+                })?;
+                parent.locate(name, vector(&t.get_item(4)?)?)
+            }
+            "velocity" => Point::builder(name).velocity(n, vector(&t.get_item(3)?)?).build(),
+            other => return Err(PyValueError::new_err(format!("unknown point kind `{other}`"))),
+        };
+        made.insert(key, p);
     }
+    Ok(made)
 }
 
-/// Builds a model: `bodies` are `("particle", name, point_key, point_name, velocity, mass)` or
-/// `("rigid", name, point_key, point_name, velocity, mass, frame, inertia)` (velocities in N as
-/// terms, inertia about the mass center as dyadic terms); `loads` are `("force", point_key,
-/// point_name, velocity, force)` or `("torque", frame, torque)`. `qdot` are the kinematic
+fn point_of(points: &HashMap<u64, Point>, key: u64) -> PyResult<Point> {
+    points.get(&key).cloned().ok_or_else(|| PyValueError::new_err(format!("no point with key {key}")))
+}
+
+/// Builds a model: `points` as [`make_points`] takes them; `bodies` are `("particle", name,
+/// point_key, mass)` or `("rigid", name, point_key, mass, frame, inertia)` (inertia about the mass
+/// center as dyadic terms); `loads` are `("force", point_key, force)` or `("torque", frame, torque)`. `qdot` are the kinematic
 /// differential equations solved for the coordinate rates, in the speeds. `values` give parameters'
 /// numbers (for `compile`).
 #[pyfunction]
-#[pyo3(signature = (newtonian, coordinates, speeds, qdot, bodies, loads, inputs, configuration,
+#[pyo3(signature = (newtonian, coordinates, speeds, qdot, points, bodies, loads, inputs, configuration,
     dependent_coordinates, velocity, dependent_speeds, auxiliary, values))]
 #[allow(clippy::too_many_arguments)]
 pub fn build_model(
@@ -83,6 +97,7 @@ pub fn build_model(
     coordinates: Vec<PyRef<'_, PyExpr>>,
     speeds: Vec<PyRef<'_, PyExpr>>,
     qdot: Vec<PyRef<'_, PyExpr>>,
+    points: &Bound<'_, PyList>,
     bodies: &Bound<'_, PyList>,
     loads: &Bound<'_, PyList>,
     inputs: Vec<PyRef<'_, PyExpr>>,
@@ -94,7 +109,7 @@ pub fn build_model(
     values: Vec<(PyRef<'_, PyExpr>, f64)>,
 ) -> PyResult<Model> {
     let n = &newtonian.f;
-    let mut points = Points { n, made: HashMap::new() };
+    let points = make_points(n, points)?;
     let mut b = ModelBuilder::new(n)
         .coordinates(&symbols(&coordinates, "coordinates")?)
         .kinematic_equations(&symbols(&speeds, "speeds")?, &exprs(&qdot))
@@ -103,14 +118,14 @@ pub fn build_model(
         let t = item.cast::<PyTuple>()?;
         let tag: String = t.get_item(0)?.extract()?;
         let name: String = t.get_item(1)?.extract()?;
-        let p = points.get(t.get_item(2)?.extract()?, &t.get_item(3)?.extract::<String>()?, &t.get_item(4)?)?;
-        let mass = expr(&t.get_item(5)?)?;
+        let p = point_of(&points, t.get_item(2)?.extract()?)?;
+        let mass = expr(&t.get_item(3)?)?;
         b = match tag.as_str() {
             "particle" => b.body(Body::particle(name, &p, mass)),
             "rigid" => {
-                let frame = t.get_item(6)?;
+                let frame = t.get_item(4)?;
                 let frame = &frame.cast::<PyFrame>()?.get().f;
-                b.body(Body::rigid(name, frame, &p, mass, dyadic(&t.get_item(7)?)?))
+                b.body(Body::rigid(name, frame, &p, mass, dyadic(&t.get_item(5)?)?))
             }
             other => return Err(PyValueError::new_err(format!("unknown body kind `{other}`"))),
         };
@@ -120,8 +135,8 @@ pub fn build_model(
         let tag: String = t.get_item(0)?.extract()?;
         b = match tag.as_str() {
             "force" => {
-                let p = points.get(t.get_item(1)?.extract()?, &t.get_item(2)?.extract::<String>()?, &t.get_item(3)?)?;
-                b.load(Load::force(&p, vector(&t.get_item(4)?)?))
+                let p = point_of(&points, t.get_item(1)?.extract()?)?;
+                b.load(Load::force(&p, vector(&t.get_item(2)?)?))
             }
             "torque" => {
                 let frame = t.get_item(1)?;

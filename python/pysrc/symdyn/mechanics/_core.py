@@ -61,6 +61,18 @@ def sym(e):
     return s
 
 
+def tidy(e, limit=48):
+    """``e`` simplified by symdyn where it is small (so that a result such as ``Iz - a**2*m +
+    a**2*m*(sin(q)**2 + cos(q)**2)`` reads ``Iz``); large expressions are left as derived."""
+    if e.dag_size > limit:
+        return e
+    try:
+        s = e.simplify()
+    except _symdyn.SymdynError:
+        return e
+    return s if s.dag_size <= e.dag_size else e
+
+
 def sym_many(exprs):
     """Several symdyn Expressions as sympy expressions, converted together (shared parts once)."""
     todo = [e for e in exprs if e not in _TO_SP]

@@ -73,6 +73,64 @@ def _frame_exprs(frame, seen, out):
         f = f._parent
 
 
+def _is_zero_vector(v, frame):
+    """True when ``v`` is zero: its measure numbers, in one of its own frames or in ``frame``, zero
+    after symdyn's simplification (in the frame a chain of rotations ends in, no sums of angles
+    appear that the simplification would have to expand)."""
+    if not v._t:
+        return True
+    for f in list(v._t)[::-1] + [frame]:
+        try:
+            if all(c.is_zero or c.simplify().is_zero for c in v._components_sd(f)):
+                return True
+        except (ValueError, _symdyn.SymdynError):
+            continue
+    return False
+
+
+class _PointChains:
+    """The points a model needs, each made in symdyn as sympy's record implies: at rest in N, located
+    from a point whose velocity is known (where its given velocity is exactly that point's plus the
+    time derivative of the position between them, as ``v2pt_theory`` and sympy's automatic velocities
+    make it), or with its velocity given. Located chains let symdyn's Kane's method take its tree form
+    (a twenty-link chain's equations 30 times smaller than from the velocities)."""
+
+    def __init__(self, frame):
+        self.frame = frame
+        self.specs = []
+        self._state = {}
+
+    def add(self, p):
+        self._resolve(p)
+
+    def _resolve(self, p):
+        state = self._state.get(p)
+        if state is not None:
+            return state == "done"
+        self._state[p] = "busy"
+        n = self.frame
+        v = p.vel(n)
+        spec = None
+        if not v._t:
+            spec = ("fixed", p, None, None)
+        else:
+            for q, r in p._pos_dict.items():
+                if self._state.get(q) == "busy":
+                    continue
+                try:
+                    expected = q.vel(n) + r.dt(n)
+                except ValueError:
+                    continue
+                if _is_zero_vector(v - expected, n) and self._resolve(q):
+                    spec = ("located", p, q, r)
+                    break
+        if spec is None:
+            spec = ("velocity", p, None, v)
+        self.specs.append(spec)
+        self._state[p] = "done"
+        return True
+
+
 class KanesMethod:
     """Kane's method (sympy's ``KanesMethod``), on symdyn.
 
@@ -222,35 +280,36 @@ class KanesMethod:
     # --- the derivation ------------------------------------------------------------------------
     def _realm_and_model(self, bodies, loads, values=None):
         n = self._inertial
-        body_data = []
         exprs = []
+        points = _PointChains(n)
+        body_data = []
         for b in bodies:
-            v = b.masscenter.vel(n)
-            for c in v._t.values():
-                exprs.extend(c)
+            points.add(b.masscenter)
             exprs.append(sd(b.mass))
             if isinstance(b, RigidBody):
                 d = b.central_inertia
                 for m in d._t.values():
                     exprs.extend(m)
-                body_data.append(("rigid", b, v, d))
+                body_data.append(("rigid", b, None, d))
             else:
-                body_data.append(("particle", b, v, None))
+                body_data.append(("particle", b, None, None))
         load_data = []
         for where, vec in loads:
             for c in vec._t.values():
                 exprs.extend(c)
             if isinstance(where, Point):
-                v = where.vel(n)
-                for c in v._t.values():
-                    exprs.extend(c)
-                load_data.append(("force", where, v, vec))
+                points.add(where)
+                load_data.append(("force", where, None, vec))
             else:
                 load_data.append(("torque", where, None, vec))
+        vectors = [spec[3] for spec in points.specs if spec[3] is not None]
+        for vec in vectors:
+            for c in vec._t.values():
+                exprs.extend(c)
         seen = set()
         frames = [n] + [b.frame for b in bodies if isinstance(b, RigidBody)]
         frames += [w for w, _ in loads if isinstance(w, ReferenceFrame)]
-        for vec in [d[2] for d in body_data] + [d[3] for d in load_data]:
+        for vec in vectors + [d[3] for d in load_data]:
             frames.extend(vec._t)
         for d in [d[3] for d in body_data if d[3] is not None]:
             for fa, fb in d._t:
@@ -270,24 +329,31 @@ class KanesMethod:
             kinds[x.func.__name__] = "speed"
         inputs = sorted(name for name, k in kinds.items() if k == "input")
         realm = Realm(kinds)
+        rpoints = []
+        for kind, p, parent, vec in points.specs:
+            if kind == "fixed":
+                rpoints.append(("fixed", id(p), p.name))
+            elif kind == "located":
+                rpoints.append(("located", id(p), p.name, id(parent), realm.terms(vec)))
+            else:
+                rpoints.append(("velocity", id(p), p.name, realm.terms(vec)))
         rbodies = []
         names = set()
-        for kind, b, v, d in body_data:
+        for kind, b, _, d in body_data:
             name = b.name
             while name in names:  # symdyn's bodies are named uniquely; sympy's need not be
                 name = name + "'"
             names.add(name)
             key = id(b.masscenter)
             if kind == "particle":
-                rbodies.append(("particle", name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass))))
+                rbodies.append(("particle", name, key, realm.ex(sd(b.mass))))
             else:
                 dt = [(realm.frame(fa), realm.frame(fb), realm.many(m)) for (fa, fb), m in d._t.items()]
-                rbodies.append(("rigid", name, key, b.masscenter.name, realm.terms(v), realm.ex(sd(b.mass)),
-                                realm.frame(b.frame), dt))
+                rbodies.append(("rigid", name, key, realm.ex(sd(b.mass)), realm.frame(b.frame), dt))
         rloads = []
-        for kind, where, v, vec in load_data:
+        for kind, where, _, vec in load_data:
             if kind == "force":
-                rloads.append(("force", id(where), where.name, realm.terms(v), realm.terms(vec)))
+                rloads.append(("force", id(where), realm.terms(vec)))
             else:
                 rloads.append(("torque", realm.frame(where), realm.terms(vec)))
         ex = lambda x: realm.ex(sd(x))  # noqa: E731
@@ -300,6 +366,7 @@ class KanesMethod:
             [ex(q) for q in self._q],
             [ex(u) for u in self._u],
             [realm.ex(e) for e in self._qdot_sd],
+            rpoints,
             rbodies,
             rloads,
             input_exprs,
@@ -349,7 +416,7 @@ class KanesMethod:
         if cons is not None:
             a_rows, _, a, _ = cons
             flat += [e for row in a_rows for e in row] + list(a)
-        out = _core.sym_many(flat)
+        out = _core.sym_many([_core.tidy(e) for e in flat])
         k = n * n
         self._sym["M"] = sp.Matrix(n, n, out[:k]) if n else sp.zeros(0, 0)
         self._sym["f"] = sp.Matrix(out[k:k + n]) if n else sp.zeros(0, 1)
