@@ -33,6 +33,7 @@ def clear_caches():
 
         _core._TO_SP.clear()
         _core._TO_SD.clear()
+        _core.BRIDGE._leaves.clear()
     except ImportError:
         pass
 

@@ -156,8 +156,8 @@ def test_vectors_match_sympy():
 def slider_pendulum(me):
     """A cart on a prismatic joint with a spring and a damper to the ground, a rod on a pin joint
     driven by a torque between cart and rod, gravity: System, joints, actuators, pathways."""
-    s_, q, v, u = me.dynamicsymbols("s q v u")
-    m, l, g, k, c, T = sp.symbols("m l g k c T")
+    s_, q, v, u, T = me.dynamicsymbols("s q v u T")
+    m, l, g, k, c = sp.symbols("m l g k c")
     ground = me.RigidBody("ground")
     cf, cp = me.ReferenceFrame("C"), me.Point("Cp")
     cart = me.RigidBody("cart", cp, cf, m, (me.inertia(cf, 1, 1, 1), cp))
@@ -187,6 +187,26 @@ def test_system_with_joints_and_actuators_matches_sympy():
         for a, b in zip(f_ref(*v), f_ours(*v)):
             assert np.allclose(np.array(a, dtype=float), np.array(b, dtype=float), rtol=1e-12, atol=1e-12)
     assert isinstance(ours.eom_method, sdm.KanesMethod)
+
+
+def test_compile_a_system_matches_sympys_rhs():
+    """symdyn.compile on the layer's System against sympy's own System's M^-1 f, lambdified."""
+    ref, syms = slider_pendulum(spm)
+    ours, _ = slider_pendulum(sdm)
+    s_, q, v, u, m, l, g, k, c, T = syms
+    values = {m: 1.3, l: 0.7, g: 9.81, k: 5.0, c: 0.2}
+    sd = symdyn.compile(ours, parameters=values)
+    assert sd.states == ["s", "q", "v", "u"] and sd.inputs == ["T"]
+    udot = sp.lambdify([s_, q, v, u, T], (ref.mass_matrix.LUsolve(ref.forcing)).subs(values))
+    rng = random.Random(9)
+    for _ in range(50):
+        x = [rng.uniform(0.2, 2.0) for _ in range(4)]
+        torque = rng.uniform(-1, 1)
+        got = sd.rhs(0.0, x, [torque])
+        want = np.concatenate([x[2:], np.array(udot(*x, torque), dtype=float).ravel()])
+        assert np.allclose(got, want, rtol=1e-10, atol=1e-12)
+    t, X, names = sd.simulate([1.0, 0.1, 0.0, 0.0], 1.0, h=1e-3, r=[0.0])
+    assert names == sd.states and np.all(np.isfinite(X))
 
 
 def test_compile_a_kanes_method():

@@ -26,13 +26,19 @@ from ._symdyn import compile as _compile
 
 
 def compile(model, method="kane", parameters=None):
-    """A compiled state derivative of ``model``: one of ``symdyn.models``, or a
-    ``symdyn.mechanics.KanesMethod`` after ``kanes_equations`` (its state ``[q; u]`` in the
+    """A compiled state derivative of ``model``: one of ``symdyn.models``, a
+    ``symdyn.mechanics.KanesMethod`` after ``kanes_equations`` or a ``System`` after ``form_eoms``
+    (the state ``[q; u]`` in the
     method's order, the functions of time it did not name as coordinates or speeds its inputs, in
     name order). ``parameters`` gives every constant's value, as ``{sympy Symbol or name: value}``
     (required for a ``KanesMethod``; for a built-in model they replace its defaults)."""
     from .mechanics.kane import KanesMethod
+    from .mechanics.system import System
 
+    if isinstance(model, System):
+        if not isinstance(model.eom_method, KanesMethod):
+            raise ValueError("compile a System after form_eoms() with KanesMethod")
+        model = model.eom_method
     if isinstance(model, KanesMethod):
         if method != "kane":
             raise ValueError("a KanesMethod compiles by Kane's method")

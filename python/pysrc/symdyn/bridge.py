@@ -40,6 +40,7 @@ class Bridge:
         self.kinds = {}
         self._functions = {}
         self._symbols = {}
+        self._leaves = {}  # node tuple -> sympy leaf, built once
 
     def declare(self, functions, kind):
         """Declares sympy functions of time (``q(t)``, or their names) as ``kind``: one of
@@ -159,6 +160,13 @@ class Bridge:
         return out
 
     def _leaf_to_sympy(self, node):
+        try:
+            return self._leaves[node]
+        except KeyError:
+            v = self._leaves[node] = self._make_leaf(node)
+            return v
+
+    def _make_leaf(self, node):
         tag = node[0]
         if tag == "int":
             return sp.Integer(int(node[1]))
