@@ -259,10 +259,11 @@ KNOWN_FAILURES = {
     "test_kane.py::test_input_format": "calls KanesMethod._form_fr, a private sympy method",
     "test_kane.py::test_implicit_kinematics": "asserts a ratio of sympy's count_ops of its implicit and explicit "
     "forms; symdyn's explicit q' is not sympy's",
-    "test_kane2.py::test_aux_dep": "constrained fr compared structurally after expand; the reduced forms differ",
-    "test_kane2.py::test_non_central_inertia": "auxiliary speed inside the velocity constraints; the reduced "
-    "frstar differs from sympy's after trigsimp",
-    "test_kane2.py::test_sub_qdot": "an auxiliary speed in a frame's angular velocity: symdyn's model refuses it",
+    "test_kane2.py::test_aux_dep": "auxiliary speeds in the velocity constraints: refused (NotImplementedError)",
+    "test_kane2.py::test_non_central_inertia": "an auxiliary speed in the velocity constraints: refused "
+    "(NotImplementedError) rather than give wrong auxiliary equations",
+    "test_kane2.py::test_sub_qdot": "an auxiliary speed in the kinematic differential equations: refused "
+    "(NotImplementedError) rather than give wrong auxiliary equations",
     "test_kane2.py::test_sub_qdot2": "constrained fr compared structurally after trigsimp; the reduced forms differ",
 }
 

@@ -185,6 +185,12 @@ class KanesMethod:
         self._qdot = [q.diff(t) for q in self._q]
         n, nu = len(self._q), len(self._u)
         kd = [sd(e) for e in kd]
+        aux_names = {u.func.__name__ for u in self._u_aux}
+        if any(name in aux_names for e in kd for name, _, _ in e.leaves()):
+            # Their partial velocities would then reach through q' into every body: symdyn's model
+            # takes auxiliary speeds in velocities only, and zeroing them here would change the
+            # auxiliary equations quietly.
+            raise NotImplementedError("auxiliary speeds in the kinematic differential equations")
         qd = [sd(x) for x in self._qdot]
         us = [sd(x) for x in self._u]
         qd_names = {x.func.__name__ for x in self._q}
@@ -316,9 +322,12 @@ class KanesMethod:
                 frames.extend((fa, fb))
         for f in frames:
             _frame_exprs(f, seen, exprs)
-        # Auxiliary speeds are zero in the motion: the constraints hold without them.
-        aux0 = [(sd(u), sd(0)) for u in self._u_aux]
-        cons = [sd(c).subs(aux0) if aux0 else sd(c) for c in self._f_nh]
+        cons = [sd(c) for c in self._f_nh]
+        aux_names = {u.func.__name__ for u in self._u_aux}
+        if any(name in aux_names for e in cons for name, _, _ in e.leaves()):
+            # The dependent speeds would depend on them, and with them every partial velocity: not
+            # modelled by symdyn (zeroing them would change the auxiliary equations quietly).
+            raise NotImplementedError("auxiliary speeds in the velocity constraints")
         exprs.extend(cons)
         kinds = {}
         for name in _function_names(exprs):
@@ -400,6 +409,7 @@ class KanesMethod:
         except _symdyn.SymdynError as e:
             raise ValueError(str(e)) from e
         self._model = model
+        self._realm = realm
         self._raw = (m_rows, f, aux, cons)
         self._sym = {}
         self._derived = True
@@ -449,7 +459,12 @@ class KanesMethod:
             n = len(self._u)
             fr, eff = _symdyn.generalized_forces(self._model)
             k = len(fr)
-            conv = _core.sym_many(list(fr) + list(eff))
+            both = list(fr) + list(eff)
+            if self._u_aux:  # the auxiliary speeds and their rates are zero in the motion
+                t = _core.BRIDGE.time
+                zero = [(self._realm.ex(sd(x)), sd(0)) for u in self._u_aux for x in (u, u.diff(t))]
+                both = [e.subs(zero) for e in both]
+            conv = _core.sym_many([_core.tidy(e) for e in both])
             fr, frstar = sp.Matrix(conv[:n]), -sp.Matrix(conv[k:k + n])
             if s["cons"] is not None:
                 N = s["cons"][2]
