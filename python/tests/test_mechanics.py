@@ -229,6 +229,27 @@ def test_compile_a_kanes_method():
         symdyn.compile(km, parameters={ma: 1.0})
 
 
+def test_pi_is_exact():
+    """pi crosses as itself: a frame turned by pi/2 - q has cos(q) and sin(q) in its dcm, and a
+    compiled model binds pi to its value."""
+    me = sdm
+    q, u = me.dynamicsymbols("q u")
+    m, g, l = sp.symbols("m g l")
+    N = me.ReferenceFrame("N")
+    B = N.orientnew("B", "Axis", (sp.pi / 2 - q, N.z))
+    assert B.dcm(N) == sp.Matrix([[sp.sin(q), sp.cos(q), 0], [-sp.cos(q), sp.sin(q), 0], [0, 0, 1]])
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", l * B.x)
+    P.v2pt_theory(O, N, B)
+    km = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    km.kanes_equations([me.Particle("p", P, m)], [(P, -m * g * N.y)])
+    rhs = symdyn.compile(km, parameters={m: 2.0, g: 9.81, l: 0.5})
+    # At theta = pi/2 - q from N.x, theta'' = -g cos(theta) / l, so q'' = g sin(q) / l.
+    for qv in (0.0, 0.3, 1.2):
+        assert np.allclose(rhs.rhs(0.0, [qv, 0.0]), [0.0, 9.81 * math.sin(qv) / 0.5], rtol=1e-13, atol=1e-12)
+
+
 def test_errors():
     me = sdm
     q = me.dynamicsymbols("q")
@@ -264,7 +285,6 @@ KNOWN_FAILURES = {
     "(NotImplementedError) rather than give wrong auxiliary equations",
     "test_kane2.py::test_sub_qdot": "an auxiliary speed in the kinematic differential equations: refused "
     "(NotImplementedError) rather than give wrong auxiliary equations",
-    "test_kane2.py::test_sub_qdot2": "constrained fr compared structurally after trigsimp; the reduced forms differ",
 }
 
 

@@ -12,7 +12,8 @@ squares, 2**30 paths, crosses as 30 nodes and comes back with its sharing).
 Symbols: a sympy ``Symbol`` is a constant, except the time symbol (``t`` unless another is given); an
 applied undefined function of time ``q(t)`` (what ``dynamicsymbols`` makes) is a function of time whose
 kind (``coordinate``, ``speed``, ``input`` or ``dynamic``) the bridge is told with ``declare``, else
-``dynamic``; ``Derivative(q(t), (t, n))`` is its n-th derivative. Functions: sin, cos, tan, exp, log,
+``dynamic``; ``Derivative(q(t), (t, n))`` is its n-th derivative; ``pi`` is the constant ``π`` (exact,
+bound to its value where numbers are needed). Functions: sin, cos, tan, exp, log,
 Abs, sign, atan2, and powers with numeric exponents (``sqrt`` included). Anything else raises
 ``NotImplementedError`` naming it.
 """
@@ -25,6 +26,8 @@ from ._symdyn import SymbolTable
 _FUNCTIONS = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.exp: "exp", sp.log: "log", sp.Abs: "Abs",
               sp.sign: "sign", sp.atan2: "atan2"}
 _FROM_NAME = {v: k for k, v in _FUNCTIONS.items()}
+#: The name pi goes by in symdyn (a constant that is not a user's symbol).
+PI = "π"
 
 
 class Bridge:
@@ -78,7 +81,9 @@ class Bridge:
         if isinstance(e, sp.Float):
             return ("float", float(e))
         if e is sp.pi:
-            return ("float", float(sp.pi))
+            # Exact: a constant of its own (its value is bound where numbers are needed), so that
+            # sin(pi/2 - q) stays exact and comes back as sympy's cos(q).
+            return ("sym", PI, "constant")
         return None
 
     def to_symdyn(self, expr):
@@ -179,6 +184,8 @@ class Bridge:
             if kind == "time":
                 return self.time
             if kind == "constant":
+                if name == PI:
+                    return sp.pi
                 return self._symbols.get(name) or sp.Symbol(name)
             f = self._functions.get(name) or sp.Function(name)
             v = f(self.time)

@@ -3,10 +3,13 @@ rebuilt in Rust with the kinds this class learns (``q_ind`` coordinates, ``u_ind
 function of time a specified input), symdyn's Kane's method runs, and the mass matrix and forcing come
 back as sympy matrices with their sharing kept."""
 
+import math
+
 import sympy as sp
 from sympy.physics.mechanics import find_dynamicsymbols
 
 from .. import _symdyn
+from ..bridge import PI
 from . import _core
 from ._core import Realm, is_dynamicsymbol, sd, sym
 from .bodies import Particle, RigidBody
@@ -367,7 +370,7 @@ class KanesMethod:
                 rloads.append(("torque", realm.frame(where), realm.terms(vec)))
         ex = lambda x: realm.ex(sd(x))  # noqa: E731
         input_exprs = [realm.ex(_core.BRIDGE.table.build([("sym", name, "dynamic")])) for name in inputs]
-        vals = []
+        vals = [(realm.ex(_core.BRIDGE.table.build([("sym", PI, "constant")])), math.pi)]
         for s, v in (values or {}).items():
             vals.append((ex(s), float(v)))
         model = _symdyn.build_model(
