@@ -278,8 +278,8 @@ def test_errors():
 # passing fails here (strict), so the list stays true.
 KNOWN_FAILURES = {
     "test_kane.py::test_input_format": "calls KanesMethod._form_fr, a private sympy method",
-    "test_kane.py::test_implicit_kinematics": "asserts a ratio of sympy's count_ops of its implicit and explicit "
-    "forms; symdyn's explicit q' is not sympy's",
+    "test_kane.py::test_implicit_kinematics": "asserts sympy's count_ops ratio of its implicit to explicit forms "
+    "(0.10 here, sympy's 0.02) and a structural equality after simplify",
     "test_kane2.py::test_aux_dep": "auxiliary speeds in the velocity constraints: refused (NotImplementedError)",
     "test_kane2.py::test_non_central_inertia": "an auxiliary speed in the velocity constraints: refused "
     "(NotImplementedError) rather than give wrong auxiliary equations",

@@ -183,6 +183,7 @@ class KanesMethod:
         a ten-link chain)."""
         t = _core.BRIDGE.time
         kd = list(kd_eqs or [])
+        self._kd_given = kd
         if len(kd) != len(self._q):
             raise ValueError("There must be an equal number of kinematic differential equations and coordinates.")
         self._qdot = [q.diff(t) for q in self._q]
@@ -227,21 +228,22 @@ class KanesMethod:
                 raise ValueError("The kinematic differential equations cannot be solved for the coordinate rates.")
             sol = Ks.LUsolve(sp.Matrix(_core.sym_many(rhs)))
             self._qdot_sd = [sd(x) for x in sol]
-        self._kd_parts = (K, Ku, fk)
 
     def _kd_sympy(self):
+        """The split of the kinematic differential equations as sympy matrices, formed by sympy from
+        the user's own equations (so that ``mass_matrix_kin * q' - forcing_kin`` gives them back as
+        written), and the solution for ``q'`` converted from symdyn's."""
         if not hasattr(self, "_kd_sym"):
-            K, Ku, fk = self._kd_parts
             n, nu = len(self._q), len(self._u)
-            flat = [x for row in K for x in row] + [x for row in Ku for x in row] + list(fk) + list(self._qdot_sd)
-            out = _core.sym_many(flat)
-            a, b = n * n, n * n + n * nu
-            self._kd_sym = (
-                sp.Matrix(n, n, out[:a]) if n else sp.zeros(0, 0),
-                sp.Matrix(n, nu, out[a:b]) if n else sp.zeros(0, nu),
-                sp.Matrix(out[b:b + n]) if n else sp.zeros(0, 1),
-                sp.Matrix(out[b + n:]) if n else sp.zeros(0, 1),
-            )
+            if not n:
+                self._kd_sym = (sp.zeros(0, 0), sp.zeros(0, nu), sp.zeros(0, 1), sp.zeros(0, 1))
+                return self._kd_sym
+            kd = sp.Matrix(self._kd_given)
+            K = kd.jacobian(self._qdot)
+            rest = kd.subs({qd: 0 for qd in self._qdot})
+            Ku = rest.jacobian(self._u)
+            fk = rest.subs({u: 0 for u in self._u})
+            self._kd_sym = (K, Ku, fk, sp.Matrix(_core.sym_many([_core.tidy(e) for e in self._qdot_sd])))
         return self._kd_sym
 
     @property
@@ -509,7 +511,8 @@ class KanesMethod:
         """The kinematic differential equations' right side."""
         if self.explicit_kinematics:
             return self._qdot_sol
-        return -(self._k_ku * sp.Matrix(self._u) + self._f_k)
+        # K q' - kd: so that mass_matrix_kin * q' - forcing_kin is the user's equations as written.
+        return self._k_kqdot * sp.Matrix(self._qdot) - sp.Matrix(self._kd_given)
 
     @property
     def mass_matrix_full(self):
