@@ -6,6 +6,7 @@ of sympy's is copied into this repository), with ``sympy.physics.mechanics`` and
 tests run, and runs its ``test_*`` functions.
 
     python python/tests/sympy_suite.py          # a line per test, then the totals
+    python python/tests/sympy_suite.py --more   # and sympy's kinematics, joint and System tests
 """
 
 import contextlib
@@ -29,6 +30,17 @@ FILES = [
     "physics/mechanics/tests/test_particle.py",
     "physics/mechanics/tests/test_rigidbody.py",
     "physics/vector/tests/test_point.py",
+]
+
+# Beyond the derivation tests: the kinematics, joints, System, actuators and pathways (``--more``).
+MORE = [
+    "physics/vector/tests/test_frame.py",
+    "physics/vector/tests/test_vector.py",
+    "physics/vector/tests/test_dyadic.py",
+    "physics/mechanics/tests/test_joint.py",
+    "physics/mechanics/tests/test_system.py",
+    "physics/mechanics/tests/test_actuator.py",
+    "physics/mechanics/tests/test_pathway.py",
 ]
 
 POINTED = ("sympy.physics.mechanics", "sympy.physics.vector")
@@ -112,7 +124,8 @@ def run_one(fn):
 
 def main():
     passed = failed = 0
-    for path in FILES:
+    files = FILES + (MORE if "--more" in sys.argv else [])
+    for path in files:
         for name, fn in collect_tests(path):
             short = os.path.basename(path)
             if name is None:

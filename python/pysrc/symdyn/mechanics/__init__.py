@@ -57,6 +57,34 @@ from .vector import (
 )
 
 
+def _unsupported(name, base=object):
+    """A name of sympy's that the layer has not built: importable, and ``NotImplementedError`` naming
+    it when used."""
+
+    def __init__(self, *args, **kwargs):
+        raise NotImplementedError(f"{name} is not supported by symdyn.mechanics")
+
+    return type(name, (base,), {"__init__": __init__, "__doc__": f"sympy's {name}: not supported here."})
+
+
+# sympy names the layer has not built (each raises NotImplementedError naming itself when made).
+ActuatorBase = _unsupported("ActuatorBase")
+CoordinateSym = _unsupported("CoordinateSym")
+CylindricalJoint = _unsupported("CylindricalJoint")
+DuffingSpring = _unsupported("DuffingSpring")
+JointsMethod = _unsupported("JointsMethod")
+Linearizer = _unsupported("Linearizer")
+ObstacleSetPathway = _unsupported("ObstacleSetPathway")
+PathwayBase = _unsupported("PathwayBase")
+PlanarJoint = _unsupported("PlanarJoint")
+SphericalJoint = _unsupported("SphericalJoint")
+SymbolicSystem = _unsupported("SymbolicSystem")
+WrappingPathway = _unsupported("WrappingPathway")
+WrappingCylinder = _unsupported("WrappingCylinder")
+WrappingSphere = _unsupported("WrappingSphere")
+WrappingGeometryBase = _unsupported("WrappingGeometryBase")
+
+
 def find_dynamicsymbols(expression, exclude=None, reference_frame=None):
     """The functions of time in a sympy expression, or in a vector's measure numbers in
     ``reference_frame``."""

@@ -75,7 +75,10 @@ class ReferenceFrame:
         prf = self._parent._rust(realm)
         if built is not None and built[0] is prf:
             return built[1]
-        rf = self._build(prf, realm)
+        try:
+            rf = self._build(prf, realm)
+        except _symdyn.SymdynError as e:  # not a rotation, a zero quaternion, an axis not fixed
+            raise ValueError(str(e)) from None
         self._built[realm] = (prf, rf)
         return rf
 

@@ -213,6 +213,10 @@ class Vector:
             return Vector(0)
         return _from_terms(_rs(_symdyn.vec_diff, self._terms(), sd(var), frame._rust()))
 
+    def angle_between(self, vec):
+        """The angle between this vector and ``vec``: ``acos(a . b / (|a| |b|))``."""
+        return sp.acos(self.dot(vec) / (self.magnitude() * vec.magnitude()))
+
     def magnitude(self):
         """``sqrt(v . v)``, a sympy scalar."""
         return sp.sqrt(self.dot(self))
@@ -501,6 +505,14 @@ class Dyadic:
     def simplify(self):
         """sympy's ``simplify`` on every entry."""
         return self.applyfunc(sp.simplify)
+
+    def xreplace(self, rule):
+        """sympy's ``xreplace`` on every entry."""
+        return self.applyfunc(lambda x: x.xreplace(rule))
+
+    def evalf(self, n=15, subs=None, **kwargs):
+        """sympy's ``evalf`` on every entry."""
+        return self.applyfunc(lambda x: x.evalf(n, subs=subs, **kwargs))
 
     @property
     def args(self):
