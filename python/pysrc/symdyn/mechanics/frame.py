@@ -9,7 +9,7 @@ from sympy.physics.vector import ReferenceFrame as SpFrame
 from .. import _symdyn
 from . import _core
 from ._core import sd, sym
-from .vector import Vector, _from_terms, _unit
+from .vector import Vector, _from_terms, _unit, _vec
 
 
 class ReferenceFrame:
@@ -236,7 +236,7 @@ class ReferenceFrame:
 
     def set_ang_vel(self, otherframe, value):
         """Sets the angular velocity of this frame in ``otherframe``."""
-        value = Vector(0) if value == 0 else value
+        value = value if isinstance(value, Vector) else _vec(value, "a Vector")
         if not isinstance(value, Vector):
             raise TypeError("the angular velocity must be a Vector")
         if otherframe is self._parent:
@@ -254,7 +254,7 @@ class ReferenceFrame:
 
     def set_ang_acc(self, otherframe, value):
         """Sets the angular acceleration of this frame in ``otherframe``."""
-        value = Vector(0) if value == 0 else value
+        value = value if isinstance(value, Vector) else _vec(value, "a Vector")
         if not isinstance(value, Vector):
             raise TypeError("the angular acceleration must be a Vector")
         self._alpha[otherframe] = value

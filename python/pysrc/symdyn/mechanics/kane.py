@@ -15,7 +15,7 @@ from ._core import Realm, is_dynamicsymbol, sd, sym
 from .bodies import Particle, RigidBody
 from .frame import ReferenceFrame
 from .point import Point
-from .vector import Vector
+from .vector import Vector, _vec
 
 
 def _symbols_list(xs, what):
@@ -34,7 +34,7 @@ def _loads(loads):
         where, vec = load
         if isinstance(where, Vector) and isinstance(vec, (Point, ReferenceFrame)):
             where, vec = vec, where
-        vec = Vector(0) if vec == 0 else vec
+        vec = vec if isinstance(vec, Vector) else _vec(vec, "a Vector")
         if not isinstance(vec, Vector):
             raise TypeError(f"the load on {where} is not a Vector")
         if not isinstance(where, (Point, ReferenceFrame)):

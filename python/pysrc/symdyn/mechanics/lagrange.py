@@ -8,7 +8,7 @@ from . import _core
 from ._core import Realm, is_dynamicsymbol, sd, sym
 from .frame import ReferenceFrame
 from .point import Point
-from .vector import Vector
+from .vector import Vector, _vec
 from sympy.physics.mechanics import msubs
 from sympy.physics.vector import dynamicsymbols as _core_dynamicsymbols
 
@@ -67,7 +67,7 @@ class LagrangesMethod:
         qd = [sd(x) for x in self._qdots]
         for load in self.forcelist:
             where, vec = load
-            vec = Vector(0) if vec == 0 else vec
+            vec = vec if isinstance(vec, Vector) else _vec(vec, "a Vector")
             if isinstance(where, Point):
                 v = where.vel(self.inertial)
             elif isinstance(where, ReferenceFrame):

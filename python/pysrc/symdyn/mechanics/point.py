@@ -131,7 +131,7 @@ class Point:
         if frame in self._acc_dict:
             return self._acc_dict[frame]
         v = self.vel(frame)
-        if v == 0:
+        if not v._t:
             return Vector(0)
         return v.dt(frame)
 

@@ -283,7 +283,7 @@ class Vector:
         if not d._t:
             return True
         frame = next(iter(self._t)) if self._t else next(iter(other._t))
-        return all(_is_zero(sym(c)) for c in d._components_sd(frame))
+        return all(_is_zero_sd(c) for c in d._components_sd(frame))
 
     def __ne__(self, other):
         r = self.__eq__(other)
@@ -318,6 +318,19 @@ def _is_zero(e):
     products left a ``sin^2 + cos^2`` that sympy's would not have made."""
     e = sp.expand(e)
     return e == 0 or sp.expand(sp.trigsimp(e)) == 0
+
+
+def _is_zero_sd(c):
+    """A symdyn measure number is zero: canonically, by symdyn's simplification, or else as sympy
+    decides (``_is_zero``)."""
+    if c.is_zero:
+        return True
+    try:
+        if c.simplify().is_zero:
+            return True
+    except _symdyn.SymdynError:
+        pass
+    return _is_zero(sym(c))
 
 
 def _unit(i):
