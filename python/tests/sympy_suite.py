@@ -38,7 +38,7 @@ MORE = [
     "physics/vector/tests/test_vector.py",
     "physics/vector/tests/test_dyadic.py",
     "physics/mechanics/tests/test_joint.py",
-    "physics/mechanics/tests/test_system.py",
+    "physics/mechanics/tests/test_system_class.py",
     "physics/mechanics/tests/test_actuator.py",
     "physics/mechanics/tests/test_pathway.py",
 ]

@@ -73,8 +73,8 @@ def test_sharing_crosses_as_a_dag():
 def test_what_has_no_counterpart_is_refused_by_name():
     b = Bridge()
     x = sp.Symbol("x")
-    with pytest.raises(NotImplementedError, match="asin"):
-        b.to_symdyn(sp.asin(x))
+    with pytest.raises(NotImplementedError, match="asinh"):
+        b.to_symdyn(sp.asinh(x))
     with pytest.raises(NotImplementedError, match="symbolic exponent"):
         b.to_symdyn(x**m)
     with pytest.raises(NotImplementedError, match="derivative"):
@@ -83,3 +83,16 @@ def test_what_has_no_counterpart_is_refused_by_name():
         b.to_symdyn(sp.Function("f")(x))
     with pytest.raises(ValueError):
         b.declare([q1], "wheel")
+
+
+def test_inverse_trigonometric_functions_cross_as_atan2():
+    """atan, asin and acos become symdyn's atan2 of the same value (and atan comes back as atan)."""
+    x = sp.Symbol("x")
+    b = Bridge()
+    assert b.to_sympy(b.to_symdyn(sp.atan(x))) == sp.atan(x)
+    rng = random.Random(4)
+    for f in (sp.atan(3 * x), sp.asin(x), sp.acos(x), sp.asin(x / 2) * sp.acos(x) + sp.atan(x) ** 2):
+        back = b.to_sympy(b.to_symdyn(f))
+        for _ in range(20):
+            v = rng.uniform(-0.99, 0.99)
+            assert abs(float(back.subs(x, v)) - float(f.subs(x, v))) < 1e-13

@@ -14,7 +14,8 @@ applied undefined function of time ``q(t)`` (what ``dynamicsymbols`` makes) is a
 kind (``coordinate``, ``speed``, ``input`` or ``dynamic``) the bridge is told with ``declare``, else
 ``dynamic``; ``Derivative(q(t), (t, n))`` is its n-th derivative; ``pi`` is the constant ``π`` (exact,
 bound to its value where numbers are needed). Functions: sin, cos, tan, exp, log,
-Abs, sign, atan2, and powers with numeric exponents (``sqrt`` included). Anything else raises
+Abs, sign, atan2 (``atan``, ``asin``, ``acos`` as ``atan2`` of the same value), and powers with numeric
+exponents (``sqrt`` included). Anything else raises
 ``NotImplementedError`` naming it.
 """
 
@@ -28,6 +29,31 @@ _FUNCTIONS = {sp.sin: "sin", sp.cos: "cos", sp.tan: "tan", sp.exp: "exp", sp.log
 _FROM_NAME = {v: k for k, v in _FUNCTIONS.items()}
 #: The name pi goes by in symdyn (a constant that is not a user's symbol).
 PI = "π"
+
+
+def _function(name, args, evaluate):
+    """sympy's function ``name`` of ``args``; ``atan2(y, 1)`` is ``atan(y)``."""
+    if name == "atan2" and args[1] == 1:
+        return sp.atan(args[0], evaluate=evaluate)
+    return _FROM_NAME[name](*args, evaluate=evaluate)
+
+
+def _inverse_trig(func, x, nodes):
+    """``atan(x)``, ``asin(x)``, ``acos(x)`` as symdyn's ``atan2`` (exact identities, on ``[-1, 1]`` for
+    the last two): ``atan2(x, 1)``, ``atan2(x, sqrt(1 - x^2))``, ``atan2(sqrt(1 - x^2), x)``. The extra
+    nodes are appended to ``nodes``; the returned node is the ``atan2``."""
+
+    def push(node):
+        nodes.append(node)
+        return len(nodes) - 1
+
+    one = push(("int", "1"))
+    if func is sp.atan:
+        return ("fun", "atan2", [x, one])
+    x2 = push(("pow", x, push(("int", "2"))))
+    rest = push(("add", [one, push(("mul", [push(("int", "-1")), x2]))]))
+    root = push(("pow", rest, push(("rat", "1", "2"))))
+    return ("fun", "atan2", [x, root] if func is sp.asin else [root, x])
 
 
 class Bridge:
@@ -115,6 +141,8 @@ class Bridge:
                 node = ("pow", args[0], args[1])
             elif e.func in _FUNCTIONS:
                 node = ("fun", _FUNCTIONS[e.func], args)
+            elif e.func in (sp.atan, sp.asin, sp.acos):
+                node = _inverse_trig(e.func, args[0], nodes)
             else:
                 raise NotImplementedError(f"{type(e).__name__} ({e}) has no symdyn counterpart")
             index[e] = len(nodes)
@@ -153,7 +181,7 @@ class Bridge:
                 v = sp.Pow(built[node[1]], built[node[2]], evaluate=False)
             elif tag == "fun":
                 w = 1 + sum(weight[i] for i in node[2])
-                v = _FROM_NAME[node[1]](*[built[i] for i in node[2]], evaluate=False)
+                v = _function(node[1], [built[i] for i in node[2]], False)
             else:
                 w, v = 1, self._leaf_to_sympy(node)
             built.append(v)
@@ -205,7 +233,7 @@ class Bridge:
         elif tag == "pow":
             v = sp.Pow(self._evaluated(nodes, node[1], memo), self._evaluated(nodes, node[2], memo))
         elif tag == "fun":
-            v = _FROM_NAME[node[1]](*[self._evaluated(nodes, j, memo) for j in node[2]])
+            v = _function(node[1], [self._evaluated(nodes, j, memo) for j in node[2]], True)
         else:
             v = self._leaf_to_sympy(node)
         memo[i] = v

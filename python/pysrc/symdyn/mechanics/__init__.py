@@ -69,6 +69,8 @@ def _unsupported(name, base=object):
 
 # sympy names the layer has not built (each raises NotImplementedError naming itself when made).
 ActuatorBase = _unsupported("ActuatorBase")
+Body = _unsupported("Body")
+CoulombKineticFriction = _unsupported("CoulombKineticFriction")
 CoordinateSym = _unsupported("CoordinateSym")
 CylindricalJoint = _unsupported("CylindricalJoint")
 DuffingSpring = _unsupported("DuffingSpring")

@@ -33,7 +33,8 @@ class Joint:
             raise NotImplementedError(f"{type(self).__name__}(child_interframe=...) other than the child's frame")
         self._child_interframe = getattr(child, "frame", None)
         t = dynamicsymbols._t
-        self._kdes = sp.Matrix([q.diff(t) - u for q, u in zip(self._coordinates, self._speeds)])
+        kdes = [u - q.diff(t) for q, u in zip(self._coordinates, self._speeds)]
+        self._kdes = sp.Matrix(kdes) if kdes else sp.zeros(0, 1)
 
     def _symbols(self, given, letter, n):
         if n == 0:
@@ -66,10 +67,9 @@ class Joint:
         raise NotImplementedError(f"{type(self).__name__}({which}_interframe=<{type(f).__name__}>): give a ReferenceFrame")
 
     def __str__(self):
-        return self._name
-
-    def __repr__(self):
         return f"{type(self).__name__}: {self._name}  parent: {self._parent}  child: {self._child}"
+
+    __repr__ = __str__
 
     @property
     def name(self):
@@ -98,7 +98,7 @@ class Joint:
 
     @property
     def kdes(self):
-        """``q' - u = 0``, one per coordinate."""
+        """``u - q' = 0``, one per coordinate (sympy's sign)."""
         return self._kdes
 
     @property
