@@ -117,9 +117,7 @@ def test_lagrange_matches_kane():
     pb.potential_energy = -m * g * P2.pos_from(O).dot(N.x)
     lm = me.LagrangesMethod(me.Lagrangian(N, pa, pb), [q1, q2])
     lm.form_lagranges_equations()
-    km = me.KanesMethod(N, [q1, q2], [q1.diff(t), q2.diff(t)], kd_eqs=[0, 0]) if False else None
     u1, u2 = me.dynamicsymbols("u1 u2")
-    P1.set_vel(N, P1.vel(N))
     km = me.KanesMethod(N, [q1, q2], [u1, u2], kd_eqs=[q1.diff(t) - u1, q2.diff(t) - u2])
     km.kanes_equations([pa, pb], [(P1, m * g * N.x), (P2, m * g * N.x)])
     to_u = {q1.diff(t): u1, q2.diff(t): u2}

@@ -146,8 +146,7 @@ class Particle(BodyBase):
 
     def kinetic_energy(self, frame):
         """``m v . v / 2`` (a sympy scalar)."""
-        v = self.point.vel(frame)
-        return sym(v._dot_sd(v) * sd(self.mass) / 2)
+        return sym(self._kinetic_sd(frame))
 
     def _kinetic_sd(self, frame):
         v = self.point.vel(frame)

@@ -275,4 +275,3 @@ def _sequence(order):
 
 
 __all__ = ["ReferenceFrame"]
-_ = sym

@@ -11,11 +11,11 @@ from sympy.physics.mechanics import find_dynamicsymbols
 from .. import _symdyn
 from ..bridge import PI
 from . import _core
-from ._core import Realm, is_dynamicsymbol, sd, sym
+from ._core import Realm, is_dynamicsymbol, sd
 from .bodies import Particle, RigidBody
 from .frame import ReferenceFrame
 from .point import Point
-from .vector import Vector, _vec
+from .vector import Vector, _vec, _zero_by_symdyn
 
 
 def _symbols_list(xs, what):
@@ -84,9 +84,9 @@ def _is_zero_vector(v, frame):
         return True
     for f in list(v._t)[::-1] + [frame]:
         try:
-            if all(c.is_zero or c.simplify().is_zero for c in v._components_sd(f)):
+            if all(_zero_by_symdyn(c) for c in v._components_sd(f)):
                 return True
-        except (ValueError, _symdyn.SymdynError):
+        except ValueError:
             continue
     return False
 
@@ -566,7 +566,6 @@ class KanesMethod:
             raise NotImplementedError("KanesMethod.linearize of a constrained system or one with auxiliary speeds")
         x = sp.Matrix(self._q + self._u)
         rhs = self.rhs()
-        t = _core.BRIDGE.time
         known = set(self._q) | set(self._u)
         r = sorted((s for s in find_dynamicsymbols(rhs) if s not in known and not isinstance(s, sp.Derivative)),
                    key=str)
@@ -579,7 +578,6 @@ class KanesMethod:
             A, B = A.subs(ops), B.subs(ops)
         if simplify:
             A, B = A.applyfunc(sp.simplify), B.applyfunc(sp.simplify)
-        _ = t
         return A, B, sp.Matrix(r)
 
     def to_linearizer(self, *args, **kwargs):

@@ -5,10 +5,10 @@ Lagrangian's DAG."""
 import sympy as sp
 
 from . import _core
-from ._core import Realm, is_dynamicsymbol, sd, sym
+from ._core import Realm, is_dynamicsymbol, sd
 from .frame import ReferenceFrame
 from .point import Point
-from .vector import Vector, _vec
+from .kane import _loads
 from sympy.physics.mechanics import msubs
 from sympy.physics.vector import dynamicsymbols as _core_dynamicsymbols
 
@@ -65,15 +65,8 @@ class LagrangesMethod:
         if not self.forcelist:
             return out
         qd = [sd(x) for x in self._qdots]
-        for load in self.forcelist:
-            where, vec = load
-            vec = vec if isinstance(vec, Vector) else _vec(vec, "a Vector")
-            if isinstance(where, Point):
-                v = where.vel(self.inertial)
-            elif isinstance(where, ReferenceFrame):
-                v = where.ang_vel_in(self.inertial)
-            else:
-                raise TypeError(f"a load acts at a Point or on a ReferenceFrame, not {where!r}")
+        for where, vec in _loads(self.forcelist):
+            v = where.vel(self.inertial) if isinstance(where, Point) else where.ang_vel_in(self.inertial)
             for i in range(n):
                 partial = v.diff(qd[i], self.inertial, var_in_dcm=False)
                 out[i] = out[i] + partial._dot_sd(vec)

@@ -320,17 +320,20 @@ def _is_zero(e):
     return e == 0 or sp.expand(sp.trigsimp(e)) == 0
 
 
-def _is_zero_sd(c):
-    """A symdyn measure number is zero: canonically, by symdyn's simplification, or else as sympy
-    decides (``_is_zero``)."""
+def _zero_by_symdyn(c):
+    """A symdyn measure number is zero canonically or after symdyn's simplification (``False`` where
+    that cannot tell)."""
     if c.is_zero:
         return True
     try:
-        if c.simplify().is_zero:
-            return True
+        return c.simplify().is_zero
     except _symdyn.SymdynError:
-        pass
-    return _is_zero(sym(c))
+        return False
+
+
+def _is_zero_sd(c):
+    """A symdyn measure number is zero: as symdyn decides, or else as sympy does (``_is_zero``)."""
+    return _zero_by_symdyn(c) or _is_zero(sym(c))
 
 
 def _unit(i):
