@@ -58,7 +58,7 @@ fn bench_bicycle(c: &mut Criterion) {
 }
 
 fn bench_bicycle_simulation(c: &mut Criterion) {
-    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
     use symdyn::numeric::MechanicalSystem;
     let mut g = c.benchmark_group("bicycle_simulation");
     g.sample_size(10);
@@ -70,7 +70,9 @@ fn bench_bicycle_simulation(c: &mut Criterion) {
     let x0 = rhs.make_consistent(0.0, &x, &p).expect("consistent");
     let run = |rhs: &StateDerivative| {
         let mut sys = MechanicalSystem::new(rhs, &p);
-        ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).expect("runs")
+        ExplicitRk::rk4()
+            .integrate(&mut sys, 0.0, &x0, FixedSteps::new(1e-3, 10_000), &Output::every(100), &mut [])
+            .expect("runs")
     };
     g.bench_function("rk4_10s_projected", |b| b.iter(|| black_box(run(&rhs))));
     #[cfg(feature = "jit")]

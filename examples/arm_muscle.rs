@@ -6,7 +6,7 @@
 //! `cargo run --release --example arm_muscle`
 
 use symdyn::dynamics::kane;
-use symdyn::integrate::{ExplicitRk, Output};
+use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::numeric::{MechanicalSystem, StateDerivative};
 use symdyn::symbolic::Symbol;
 use symdyn::system::{FirstOrderActivation, Inertia, Joint, Musculotendon, Pathway, System, xyz};
@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let biceps =
         Musculotendon::new(path, activation.activation.expr(), &f_max, &l_opt, &l_slack).max_fiber_velocity(&v_max);
     sys.add(&biceps)?;
-    activation.add_to(&mut sys);
+    activation.add_to(&mut sys)?;
     sys.gravity(-(sys.newtonian().y() * &g));
     let rhs = StateDerivative::new(&kane(&sys.build()?)?)?;
     println!("derived and compiled in {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
@@ -46,8 +46,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .set("v_M_max", 1.0)
         .finish()?;
     let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(|t, _x, r| r[0] = if t >= 0.1 { 1.0 } else { 0.0 });
-    let traj =
-        ExplicitRk::rk4().integrate(&mut sim, 0.0, &[0.0, 0.0, 0.0], 1e-4, 10_000, &Output::every(1000), &mut [])?;
+    let traj = ExplicitRk::rk4().integrate(
+        &mut sim,
+        0.0,
+        &[0.0, 0.0, 0.0],
+        FixedSteps::new(1e-4, 10_000),
+        &Output::every(1000),
+        &mut [],
+    )?;
     let q_name = sys.coordinates(elbow)?[0].name().to_string();
     let (q, a) = (traj.column(&q_name)?, traj.column("a_biceps")?);
     for (i, t) in traj.times().iter().enumerate() {

@@ -6,7 +6,7 @@
 //! `cargo run --release --features plot --example cart_pole [-- --out DIR]` (default `target/cart_pole/`)
 
 use symdyn::dynamics::{Gravity, generalized_active_forces, generalized_effective_forces, kane, lagrange};
-use symdyn::integrate::{ExplicitRk, Output};
+use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::models::cart_pole;
 use symdyn::numeric::{Energy, MechanicalSystem, StateDerivative};
 
@@ -85,8 +85,7 @@ fn main() -> Result<(), symdyn::Error> {
             &mut MechanicalSystem::new(&kn, &p),
             0.0,
             &[0.0, 0.1, 0.0, 0.0],
-            1e-3,
-            10_000,
+            FixedSteps::new(1e-3, 10_000),
             &Output::every(1),
             &mut [],
         )

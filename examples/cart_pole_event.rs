@@ -4,7 +4,7 @@
 //! `cargo run --release --example cart_pole_event`
 
 use symdyn::dynamics::kane;
-use symdyn::integrate::{DormandPrince, Event, ExplicitRk, Output, Stop};
+use symdyn::integrate::{DormandPrince, Event, ExplicitRk, FixedSteps, Output, Stop};
 use symdyn::models::cart_pole;
 use symdyn::numeric::{MechanicalSystem, StateDerivative};
 
@@ -20,8 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &mut MechanicalSystem::new(&rhs, &p),
         0.0,
         &x0,
-        1e-3,
-        10_000,
+        FixedSteps::new(1e-3, 10_000),
         &Output::every(100),
         &mut events,
     )?;

@@ -6,7 +6,7 @@
 
 use nalgebra::DMatrix;
 use symdyn::dynamics::kane;
-use symdyn::integrate::{ExplicitRk, Output};
+use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::models::cart_pole;
 use symdyn::numeric::{Linearizer, MechanicalSystem, StateDerivative, eigenvalues, lqr};
 
@@ -58,8 +58,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let control = move |x: &[f64]| -(0..4).map(|i| gain[i] * x[i]).sum::<f64>();
     let c2 = control.clone();
     let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(move |_t, x, r| r[0] = c2(x));
-    let mut traj =
-        ExplicitRk::rk4().integrate(&mut sys, 0.0, &[0.0, 0.3, 0.0, 0.0], 1e-3, 10_000, &Output::every(10), &mut [])?;
+    let mut traj = ExplicitRk::rk4().integrate(
+        &mut sys,
+        0.0,
+        &[0.0, 0.3, 0.0, 0.0],
+        FixedSteps::new(1e-3, 10_000),
+        &Output::every(10),
+        &mut [],
+    )?;
     let theta = traj.column("theta")?;
     let worst = traj.times().iter().zip(&theta).filter(|(t, _)| **t >= 9.0).map(|(_, v)| v.abs()).fold(0.0, f64::max);
     println!("max |theta| over the last second: {}", c_exp3(worst));

@@ -5,7 +5,7 @@
 //! `cargo run --release --example four_bar`
 
 use symdyn::dynamics::{Gravity, kane, lagrange};
-use symdyn::integrate::{ExplicitRk, Output};
+use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::models::four_bar;
 use symdyn::numeric::{DriftControl, Energy, MechanicalSystem, StateDerivative};
 
@@ -32,14 +32,16 @@ fn main() -> Result<(), symdyn::Error> {
     let (h, steps) = (1e-3, 10_000);
     let t = std::time::Instant::now();
     let mut sys = MechanicalSystem::new(&kn, &p);
-    let traj =
-        ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, h, steps, &Output::every(10), &mut []).map_err(|f| f.error)?;
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &x0, FixedSteps::new(h, steps), &Output::every(10), &mut [])
+        .map_err(|f| f.error)?;
     let run = t.elapsed();
     let worst = sys.residuals_along(&traj)?.iter().map(|r| r.max()).fold(0.0, f64::max);
     let last = traj.state(traj.len() - 1).unwrap();
     let mut free = MechanicalSystem::new(&kn, &p).with_drift_control(DriftControl::None);
-    let drift =
-        ExplicitRk::rk4().integrate(&mut free, 0.0, &x0, h, steps, &Output::every(10), &mut []).map_err(|f| f.error)?;
+    let drift = ExplicitRk::rk4()
+        .integrate(&mut free, 0.0, &x0, FixedSteps::new(h, steps), &Output::every(10), &mut [])
+        .map_err(|f| f.error)?;
     let drifted = free.residuals_along(&drift)?.iter().map(|r| r.max()).fold(0.0, f64::max);
     let e1 = energy.at(10.0, last, &[], &p)?;
     println!("simulated 10 s (RK4, h = 1 ms, projection) in {:.2} ms", run.as_secs_f64() * 1e3);

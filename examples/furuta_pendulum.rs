@@ -9,7 +9,7 @@
 
 use nalgebra::DMatrix;
 use symdyn::dynamics::kane;
-use symdyn::integrate::{ExplicitRk, Output};
+use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::numeric::{Linearizer, MechanicalSystem, StateDerivative, lqr};
 use symdyn::symbolic::Symbol;
 use symdyn::system::{Actuator, Inertia, Joint, LinearDamper, LinearSpring, System, xyz};
@@ -60,8 +60,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let kk = gain.clone();
     let mut sim =
         MechanicalSystem::new(&rhs, &p).with_inputs(move |_t, x, r| r[0] = -(0..4).map(|i| kk[i] * x[i]).sum::<f64>());
-    let traj =
-        ExplicitRk::rk4().integrate(&mut sim, 0.0, &[0.0, 0.2, 0.0, 0.0], 1e-3, 10_000, &Output::every(10), &mut [])?;
+    let traj = ExplicitRk::rk4().integrate(
+        &mut sim,
+        0.0,
+        &[0.0, 0.2, 0.0, 0.0],
+        FixedSteps::new(1e-3, 10_000),
+        &Output::every(10),
+        &mut [],
+    )?;
     let hinge_angle = traj.column(sys.coordinates(hinge)?[0].name())?;
     let worst =
         traj.times().iter().zip(&hinge_angle).filter(|(t, _)| **t >= 9.0).map(|(_, v)| v.abs()).fold(0.0, f64::max);

@@ -8,7 +8,7 @@
 
 use nalgebra::DMatrix;
 use symdyn::dynamics::{Load, kane};
-use symdyn::integrate::{ExplicitRk, Output};
+use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::numeric::{MechanicalSystem, StateDerivative, lqr};
 use symdyn::symbolic::Symbol;
 use symdyn::system::{Inertia, Joint, System, TorqueActuator, xyz};
@@ -73,7 +73,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut x0 = vec![1.0, -0.5, 0.5, half.cos(), half.sin() * tilt[0] / n, half.sin() * tilt[1] / n, 0.0];
     x0.extend([0.0; 6]);
     let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(move |_t, x, r| control(x, r));
-    let traj = ExplicitRk::rk4().integrate(&mut sim, 0.0, &x0, 1e-3, 10_000, &Output::every(10), &mut [])?;
+    let traj =
+        ExplicitRk::rk4().integrate(&mut sim, 0.0, &x0, FixedSteps::new(1e-3, 10_000), &Output::every(10), &mut [])?;
     let last = traj.state(traj.len() - 1).ok_or("an empty trajectory")?;
     let offset = (last[0] * last[0] + last[1] * last[1] + last[2] * last[2]).sqrt();
     let norm = (3..7).map(|i| last[i] * last[i]).sum::<f64>().sqrt();

@@ -352,7 +352,7 @@ fn bicycle_runs() -> Result<(), symdyn::Error> {
 /// The chapter's 10 s RK4 run of the cart-pole at h = 1 ms (40,000 state-derivative calls), recording
 /// every step, per back-end: median wall time of 11 runs.
 fn rk4_runs() -> Result<(), symdyn::Error> {
-    use symdyn::integrate::{ExplicitRk, FnSystem, OdeSystem, Output};
+    use symdyn::integrate::{ExplicitRk, FixedSteps, FnSystem, OdeSystem, Output};
     let cp = models::cart_pole();
     let rhs = StateDerivative::new(&kane(&cp.model)?)?;
     let p = rhs.layout().parameters_from(&cp.parameters())?;
@@ -362,7 +362,9 @@ fn rk4_runs() -> Result<(), symdyn::Error> {
         let mut times: Vec<f64> = (0..11)
             .map(|_| {
                 let t = Instant::now();
-                let traj = rk4.integrate(sys, 0.0, x0, 1e-3, 10_000, &Output::every(1), &mut []).expect("runs");
+                let traj = rk4
+                    .integrate(sys, 0.0, x0, FixedSteps::new(1e-3, 10_000), &Output::every(1), &mut [])
+                    .expect("runs");
                 let ms = t.elapsed().as_secs_f64() * 1e3;
                 black_box(traj.last());
                 ms

@@ -200,11 +200,11 @@ pub enum Error {
         /// The layout's parameter names.
         known: String,
     },
-    /// A parameter of the layout was given no value.
-    #[error("parameter `{name}` has no value: bind it by name or symbol")]
+    /// Parameters of the layout given no value, every one of them named.
+    #[error("{} without a value: {}; bind {} by name or symbol", if names.len() == 1 { "a parameter" } else { "parameters" }, names.join(", "), if names.len() == 1 { "it" } else { "them" })]
     MissingParameter {
-        /// The parameter.
-        name: String,
+        /// The parameters, in the layout's order.
+        names: Vec<String>,
     },
     /// A name that two different symbols print as, so that binding by name cannot tell them apart.
     #[error("`{name}` names two different symbols: bind by symbol, or give them distinct names")]
@@ -529,5 +529,42 @@ pub enum Error {
         name: String,
         /// What is wrong.
         why: &'static str,
+    },
+    /// A symbol declared in a role its kind cannot take (a coordinate passed as an input).
+    #[error("`{name}` is declared as {role} but is a {kind} symbol: make it with `Symbol::{maker}`")]
+    WrongKind {
+        /// The symbol.
+        name: String,
+        /// The role it was declared in ("a constant", "an input").
+        role: &'static str,
+        /// Its kind as made.
+        kind: String,
+        /// The constructor that makes a symbol of the role's kind.
+        maker: &'static str,
+    },
+    /// A handle (a body or joint id) made by another [`crate::system::System`].
+    #[error("{what} {index} belongs to another System: use the ids this System returned")]
+    ForeignHandle {
+        /// "body" or "joint".
+        what: &'static str,
+        /// Its index in the system that made it.
+        index: usize,
+    },
+    /// A name owned by the system itself (the ground's frame).
+    #[error("the name `{name}` is taken by {owner}: choose another")]
+    ReservedName {
+        /// The name.
+        name: String,
+        /// What owns it.
+        owner: &'static str,
+    },
+    /// A joint whose speeds the user named without saying whether they are the angles' rates or the
+    /// angular velocity's measure numbers (the two give different equations, both plausible).
+    #[error(
+        "joint `{joint}` names its speeds but not what they are: add `.speeds_as(JointSpeeds::Rates)` (the angles' rates, u = q', as sympy's joints) or `.speeds_as(JointSpeeds::AngularVelocity)` (the angular velocity in the child's joint frame, the default for unnamed speeds)"
+    )]
+    SpeedsUnstated {
+        /// The joint.
+        joint: String,
     },
 }

@@ -47,10 +47,10 @@ fn plot_error(e: impl std::fmt::Display) -> Error {
 /// extension), with `title` on top.
 ///
 /// ```
-/// use symdyn::integrate::{ExplicitRk, FnSystem, Output};
+/// use symdyn::integrate::{ExplicitRk, FixedSteps, FnSystem, Output};
 /// let mut sys = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| { dx[0] = x[1]; dx[1] = -x[0]; Ok(()) })
 ///     .with_names(&["x", "x'"]);
-/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0, 0.0], 0.01, 700, &Output::every(1), &mut []).unwrap();
+/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0, 0.0], FixedSteps::new(0.01, 700), &Output::every(1), &mut []).unwrap();
 /// let path = std::env::temp_dir().join("symdyn_doc_oscillator.svg");
 /// symdyn::plot::plot_columns(&traj, &["x", "x'"], &path, "harmonic oscillator")?;
 /// assert!(std::fs::read_to_string(&path)?.contains("<svg"));

@@ -2,7 +2,7 @@
 //! long runs where they would drift, energy is conserved, and every integrator honours the projection.
 
 use symdyn::dynamics::kane;
-use symdyn::integrate::{DormandPrince, ExplicitRk, Output};
+use symdyn::integrate::{DormandPrince, ExplicitRk, FixedSteps, Output};
 use symdyn::models::{bicycle, four_bar, rolling_disc};
 use symdyn::numeric::{DriftControl, Energy, MechanicalSystem, StateDerivative};
 
@@ -15,7 +15,9 @@ fn four_bar_projection_holds_the_loop_over_a_long_run_and_energy_is_conserved() 
     let energy = Energy::new(&fb.model, rhs.layout()).unwrap();
     let e0 = energy.at(0.0, &x0, &[], &p).unwrap();
     let mut sys = MechanicalSystem::new(&rhs, &p);
-    let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 100_000, &Output::every(100), &mut []).unwrap();
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &x0, FixedSteps::new(1e-3, 100_000), &Output::every(100), &mut [])
+        .unwrap();
     let res = sys.residuals_along(&traj).unwrap();
     let worst = res.iter().map(|r| r.max()).fold(0.0, f64::max);
     assert!(worst <= 1e-11, "residual {worst:e} over 100 s");
@@ -25,7 +27,9 @@ fn four_bar_projection_holds_the_loop_over_a_long_run_and_energy_is_conserved() 
     assert!(drift < 1e-6 * e0.abs().max(1.0), "energy drift {drift:e}");
     // Without projection the same run leaves the loop.
     let mut free = MechanicalSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
-    let traj = ExplicitRk::rk4().integrate(&mut free, 0.0, &x0, 1e-3, 100_000, &Output::every(100), &mut []).unwrap();
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut free, 0.0, &x0, FixedSteps::new(1e-3, 100_000), &Output::every(100), &mut [])
+        .unwrap();
     let drifted = free.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
     assert!(drifted > 100.0 * worst, "without projection {drifted:e}, with {worst:e}");
 }
@@ -52,7 +56,9 @@ fn rolling_disc_conserves_energy_and_rolls() {
     let energy = Energy::new(&disc.model, rhs.layout()).unwrap();
     let e0 = energy.at(0.0, &x0, &[], &p).unwrap();
     let mut sys = MechanicalSystem::new(&rhs, &p);
-    let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).unwrap();
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &x0, FixedSteps::new(1e-3, 10_000), &Output::every(100), &mut [])
+        .unwrap();
     let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.velocity).fold(0.0, f64::max);
     assert!(worst < 1e-12, "{worst:e}");
     let e = energy.along(&traj, &p, |_, _| Vec::new()).unwrap();
@@ -70,7 +76,9 @@ fn bicycle_runs_upright_above_the_weave_speed_and_holds_its_contact() {
     x[8 + 3] = 0.5;
     let x0 = rhs.make_consistent(0.0, &x, &p).unwrap();
     let mut sys = MechanicalSystem::new(&rhs, &p);
-    let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 10_000, &Output::every(100), &mut []).unwrap();
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &x0, FixedSteps::new(1e-3, 10_000), &Output::every(100), &mut [])
+        .unwrap();
     let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
     assert!(worst <= 1e-11, "{worst:e}");
     let last = traj.state(traj.len() - 1).unwrap();
@@ -108,7 +116,9 @@ fn bead_on_a_rotating_rod_follows_the_closed_form() {
     let x0 = rhs.make_consistent(0.0, &[1.0, 0.0, 0.0, 0.0], &p).unwrap();
     assert!((x0[3] - 0.5).abs() < 1e-15, "y' = w r at t = 0: {}", x0[3]);
     let mut sys = MechanicalSystem::new(&rhs, &p);
-    let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 2000, &Output::every(100), &mut []).unwrap();
+    let traj = ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &x0, FixedSteps::new(1e-3, 2000), &Output::every(100), &mut [])
+        .unwrap();
     for k in 0..traj.len() {
         let (tk, s) = (traj.times()[k], traj.state(k).unwrap());
         let r = (0.5 * tk).cosh();

@@ -12,7 +12,7 @@ use std::sync::OnceLock;
 use std::time::Duration;
 use symdyn::Error;
 use symdyn::dynamics::kane;
-use symdyn::integrate::{DormandPrince, Event, ExplicitRk, FnSystem, Output, Tolerance, Trajectory};
+use symdyn::integrate::{DormandPrince, Event, ExplicitRk, FixedSteps, FnSystem, Output, Tolerance, Trajectory};
 use symdyn::numeric::{DriftControl, Linearizer, Parameters, StateDerivative, Tape, eigenvalues, lqr};
 use symdyn::symbolic::{Bindings, Expr, Symbol};
 
@@ -171,7 +171,14 @@ fn run(ops: &[Op]) -> Result<(), TestCaseError> {
                         dx[1] = -x[0];
                         Ok(())
                     });
-                    let _ = rk.integrate(&mut sys, 0.0, &[1.0, 0.0], at(v, 9), 20, &Output::every(3), &mut []);
+                    let _ = rk.integrate(
+                        &mut sys,
+                        0.0,
+                        &[1.0, 0.0],
+                        FixedSteps::new(at(v, 9), 20),
+                        &Output::every(3),
+                        &mut [],
+                    );
                 }
             }
             // Dormand-Prince with random settings and an event with a random tolerance.
@@ -212,7 +219,14 @@ fn run(ops: &[Op]) -> Result<(), TestCaseError> {
                 let steps =
                     if ends_early { [0usize, 1, 7, 1 << 20, 1 << 40, usize::MAX][small % 6] } else { small * 3 };
                 let mut ev = [Event { tolerance: at(v, 2), ..Event::stop_when(|_t, x: &[f64]| x[0] - 0.3) }];
-                let _ = ExplicitRk::rk4().integrate(&mut sys, t0, &[0.0], h, steps, &Output::every(1), &mut ev);
+                let _ = ExplicitRk::rk4().integrate(
+                    &mut sys,
+                    t0,
+                    &[0.0],
+                    FixedSteps::new(h, steps),
+                    &Output::every(1),
+                    &mut ev,
+                );
             }
             // Trajectories: rows of wrong lengths, awkward names, and CSV out and back.
             7 => {
@@ -283,8 +297,14 @@ fn run(ops: &[Op]) -> Result<(), TestCaseError> {
                 let drift = if small == 0 { DriftControl::None } else { DriftControl::Projection { tol } };
                 let mut sys =
                     symdyn::numeric::MechanicalSystem::new(&m.four_bar, &m.four_bar_params).with_drift_control(drift);
-                let r =
-                    ExplicitRk::rk4().integrate(&mut sys, 0.0, &m.four_bar_x0, 1e-3, 20, &Output::every(5), &mut []);
+                let r = ExplicitRk::rk4().integrate(
+                    &mut sys,
+                    0.0,
+                    &m.four_bar_x0,
+                    FixedSteps::new(1e-3, 20),
+                    &Output::every(5),
+                    &mut [],
+                );
                 if small != 0 && (tol.is_nan() || tol < 0.0) {
                     prop_assert!(r.is_err(), "simulated with drift tolerance {tol}");
                 }

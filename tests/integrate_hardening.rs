@@ -2,7 +2,9 @@
 //! Every one of these once panicked, hung, or answered with a wrong number or the wrong words.
 
 use symdyn::Error;
-use symdyn::integrate::{DormandPrince, Event, ExplicitRk, FnSystem, OdeSystem, Output, Stop, Tolerance, Trajectory};
+use symdyn::integrate::{
+    DormandPrince, Event, ExplicitRk, FixedSteps, FnSystem, OdeSystem, Output, Stop, Tolerance, Trajectory,
+};
 
 /// x' = 1.
 fn ramp() -> impl OdeSystem {
@@ -76,13 +78,27 @@ fn huge_step_counts_grow_the_trajectory_as_steps_are_taken() {
     // A run that would need 8 TB preallocated ends early by a terminal event.
     for steps in [1_000_000_000usize, 1_000_000_000_000] {
         let mut ev = [Event::stop_when(|_t, x: &[f64]| x[0] - 0.5)];
-        let tr = ExplicitRk::rk4().integrate(&mut ramp(), 0.0, &[0.0], 0.01, steps, &Output::every(1), &mut ev);
+        let tr = ExplicitRk::rk4().integrate(
+            &mut ramp(),
+            0.0,
+            &[0.0],
+            FixedSteps::new(0.01, steps),
+            &Output::every(1),
+            &mut ev,
+        );
         let tr = tr.unwrap();
         assert!(matches!(tr.stop(), Some(Stop::Event { .. })));
         assert!((tr.last().unwrap().1[0] - 0.5).abs() < 1e-9 && tr.len() < 100);
     }
     // usize::MAX steps of 0.01 end near t = 1.8e17, where times cannot resolve the step: refused.
-    let r = ExplicitRk::rk4().integrate(&mut ramp(), 0.0, &[0.0], 0.01, usize::MAX, &Output::every(1), &mut []);
+    let r = ExplicitRk::rk4().integrate(
+        &mut ramp(),
+        0.0,
+        &[0.0],
+        FixedSteps::new(0.01, usize::MAX),
+        &Output::every(1),
+        &mut [],
+    );
     assert!(matches!(r.unwrap_err().error, Error::InvalidOption { .. }));
     // The fixed-size path (no events) with a failing system after a few steps: no preallocation either.
     let mut failing = FnSystem::new(1, |t, _x: &[f64], dx: &mut [f64]| {
@@ -92,7 +108,14 @@ fn huge_step_counts_grow_the_trajectory_as_steps_are_taken() {
         dx[0] = 1.0;
         Ok(())
     });
-    let f = ExplicitRk::rk4().integrate(&mut failing, 0.0, &[0.0], 0.01, 1 << 40, &Output::every(1), &mut []);
+    let f = ExplicitRk::rk4().integrate(
+        &mut failing,
+        0.0,
+        &[0.0],
+        FixedSteps::new(0.01, 1 << 40),
+        &Output::every(1),
+        &mut [],
+    );
     assert!(f.unwrap_err().trajectory.len() < 10);
 }
 
@@ -100,10 +123,13 @@ fn huge_step_counts_grow_the_trajectory_as_steps_are_taken() {
 fn fixed_step_times_far_from_zero_are_refused_when_unresolvable() {
     // At t0 = 1e17 doubles are 16 apart: a step of 1 cannot be represented. Refused, not run with
     // repeated times and a state that moved 16 per step.
-    let r = ExplicitRk::rk4().integrate(&mut ramp(), 1e17, &[0.0], 1.0, 10, &Output::every(1), &mut []);
+    let r =
+        ExplicitRk::rk4().integrate(&mut ramp(), 1e17, &[0.0], FixedSteps::new(1.0, 10), &Output::every(1), &mut []);
     assert!(matches!(r.unwrap_err().error, Error::InvalidOption { what } if what.contains("too coarse")));
     // Where it is resolvable, times are t0 + k h exactly and the state is right.
-    let tr = ExplicitRk::rk4().integrate(&mut ramp(), 1e9, &[0.0], 0.1, 10, &Output::every(1), &mut []).unwrap();
+    let tr = ExplicitRk::rk4()
+        .integrate(&mut ramp(), 1e9, &[0.0], FixedSteps::new(0.1, 10), &Output::every(1), &mut [])
+        .unwrap();
     for (k, t) in tr.times().iter().enumerate() {
         assert_eq!(*t, 1e9 + 0.1 * k as f64);
     }
@@ -116,7 +142,9 @@ fn events_with_zero_or_nan_tolerance_at_time_zero_finish() {
     // resolution for a zero tolerance; NaN is refused.
     let g = |_t: f64, x: &[f64]| x[0];
     let mut ev = [Event { tolerance: 0.0, ..Event::stop_when(g) }];
-    let tr = ExplicitRk::rk4().integrate(&mut ramp(), -1.0, &[-1.0], 0.25, 8, &Output::every(1), &mut ev).unwrap();
+    let tr = ExplicitRk::rk4()
+        .integrate(&mut ramp(), -1.0, &[-1.0], FixedSteps::new(0.25, 8), &Output::every(1), &mut ev)
+        .unwrap();
     let Some(Stop::Event { t, .. }) = tr.stop() else { panic!("no event") };
     assert!(t.abs() < 1e-15, "{t}");
     let mut ev = [Event { tolerance: 0.0, ..Event::stop_when(g) }];
@@ -125,7 +153,14 @@ fn events_with_zero_or_nan_tolerance_at_time_zero_finish() {
     assert!(t.abs() < 1e-12, "{t}");
     for tol in [f64::NAN, -1.0, f64::INFINITY] {
         let mut ev = [Event { tolerance: tol, ..Event::stop_when(g) }];
-        let r = ExplicitRk::rk4().integrate(&mut ramp(), -1.0, &[-1.0], 0.25, 8, &Output::every(1), &mut ev);
+        let r = ExplicitRk::rk4().integrate(
+            &mut ramp(),
+            -1.0,
+            &[-1.0],
+            FixedSteps::new(0.25, 8),
+            &Output::every(1),
+            &mut ev,
+        );
         assert!(matches!(r.unwrap_err().error, Error::InvalidOption { .. }));
         let mut ev = [Event { tolerance: tol, ..Event::stop_when(g) }];
         let r = DormandPrince::default().integrate(&mut ramp(), -1.0, &[-1.0], 1.0, &Output::every(1), &mut ev);

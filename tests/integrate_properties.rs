@@ -4,7 +4,9 @@
 
 use symdyn::Error;
 use symdyn::dynamics::{Gravity, kane, lagrange};
-use symdyn::integrate::{DormandPrince, Event, ExplicitRk, FnSystem, OdeSystem, Output, Stop, Tolerance, Trajectory};
+use symdyn::integrate::{
+    DormandPrince, Event, ExplicitRk, FixedSteps, FnSystem, OdeSystem, Output, Stop, Tolerance, Trajectory,
+};
 use symdyn::models;
 use symdyn::numeric::{Energy, MechanicalSystem, StateDerivative};
 
@@ -26,7 +28,8 @@ fn nonautonomous() -> impl OdeSystem {
 }
 
 fn final_error(sys: &mut dyn OdeSystem, rk: &ExplicitRk, x0: &[f64], t1: f64, steps: usize, exact: &[f64]) -> f64 {
-    let traj = rk.integrate(sys, 0.0, x0, t1 / steps as f64, steps, &Output::every(steps), &mut []).unwrap();
+    let traj =
+        rk.integrate(sys, 0.0, x0, FixedSteps::new(t1 / steps as f64, steps), &Output::every(steps), &mut []).unwrap();
     let (_, x) = traj.last().unwrap();
     x.iter().zip(exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
 }
@@ -119,8 +122,7 @@ fn the_chapters_cart_pole_run_matches_the_independent_reference() {
             &mut MechanicalSystem::new(&rhs, &p),
             0.0,
             &[0.0, 0.1, 0.0, 0.0],
-            1e-3,
-            10_000,
+            FixedSteps::new(1e-3, 10_000),
             &Output::every(1),
             &mut [],
         )
@@ -208,7 +210,14 @@ fn dense_output_matches_steps_taken_to_the_requested_times() {
 fn rk4_output_at_times_is_a_partial_step() {
     let rk = ExplicitRk::rk4();
     let tr = rk
-        .integrate(&mut oscillator(), 0.0, &[1.0, 0.0], 0.01, 300, &Output::at(&[0.0, 0.005, 1.0, 2.995]), &mut [])
+        .integrate(
+            &mut oscillator(),
+            0.0,
+            &[1.0, 0.0],
+            FixedSteps::new(0.01, 300),
+            &Output::at(&[0.0, 0.005, 1.0, 2.995]),
+            &mut [],
+        )
         .unwrap();
     assert_eq!(tr.times(), &[0.0, 0.005, 1.0, 2.995]);
     for i in 0..4 {
@@ -226,8 +235,7 @@ fn a_terminal_event_stops_the_cart_pole_when_the_pole_is_horizontal() {
             &mut MechanicalSystem::new(&rhs, &p),
             0.0,
             &[0.0, 0.1, 0.0, 0.0],
-            1e-3,
-            10_000,
+            FixedSteps::new(1e-3, 10_000),
             &Output::every(1),
             &mut events,
         )
@@ -256,7 +264,14 @@ fn a_terminal_event_stops_the_cart_pole_when_the_pole_is_horizontal() {
 fn a_non_terminal_event_is_recorded_at_every_crossing() {
     let mut events = [Event::record_when(|_t, x: &[f64]| x[0]).direction(symdyn::integrate::Direction::Falling)];
     let tr = ExplicitRk::rk4()
-        .integrate(&mut oscillator(), 0.0, &[1.0, 0.0], 1e-3, 13_000, &Output::every(1000), &mut events)
+        .integrate(
+            &mut oscillator(),
+            0.0,
+            &[1.0, 0.0],
+            FixedSteps::new(1e-3, 13_000),
+            &Output::every(1000),
+            &mut events,
+        )
         .unwrap();
     // cos t falls through zero at pi/2 and 5 pi/2 before t = 13 (and rises at 3 pi/2, 7 pi/2: not counted).
     let hits: Vec<f64> = tr.events().iter().map(|(_, t)| *t).collect();
@@ -276,7 +291,9 @@ fn a_failed_run_keeps_its_trajectory_and_names_where() {
         Ok(())
     })
     .with_names(&["x"]);
-    let f = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[0.0], 0.1, 10, &Output::every(1), &mut []).unwrap_err();
+    let f = ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &[0.0], FixedSteps::new(0.1, 10), &Output::every(1), &mut [])
+        .unwrap_err();
     assert!(matches!(f.error, Error::SingularMassMatrix { .. }));
     assert!((f.t - 0.5).abs() < 1e-12, "{}", f.t);
     assert!((f.state[0] - 0.5).abs() < 1e-12);
@@ -303,7 +320,9 @@ fn a_blow_up_underflows_the_step_and_a_step_limit_stops_the_run() {
         .unwrap_err();
     assert_eq!(f.error, Error::TooManySteps { t: f.t, steps: 10 });
     // RK4 through the blow-up: the state stops being finite, and the error says which component.
-    let f = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0], 0.1, 30, &Output::every(1), &mut []).unwrap_err();
+    let f = ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &[1.0], FixedSteps::new(0.1, 30), &Output::every(1), &mut [])
+        .unwrap_err();
     assert!(matches!(f.error, Error::NonFiniteState { .. }), "{}", f.error);
 }
 
@@ -312,19 +331,26 @@ fn bad_settings_are_typed_errors() {
     let rk = ExplicitRk::rk4();
     let bad = |r: Result<Trajectory, Box<symdyn::integrate::SimulationFailure>>| r.unwrap_err().error;
     assert!(matches!(
-        bad(rk.integrate(&mut oscillator(), 0.0, &[1.0], 0.1, 3, &Output::every(1), &mut [])),
+        bad(rk.integrate(&mut oscillator(), 0.0, &[1.0], FixedSteps::new(0.1, 3), &Output::every(1), &mut [])),
         Error::LengthMismatch { .. }
     ));
     assert!(matches!(
-        bad(rk.integrate(&mut oscillator(), 0.0, &[f64::NAN, 0.0], 0.1, 3, &Output::every(1), &mut [])),
+        bad(rk.integrate(
+            &mut oscillator(),
+            0.0,
+            &[f64::NAN, 0.0],
+            FixedSteps::new(0.1, 3),
+            &Output::every(1),
+            &mut []
+        )),
         Error::NonFiniteValue { .. }
     ));
     assert!(matches!(
-        bad(rk.integrate(&mut oscillator(), 0.0, &[1.0, 0.0], 0.0, 3, &Output::every(1), &mut [])),
+        bad(rk.integrate(&mut oscillator(), 0.0, &[1.0, 0.0], FixedSteps::new(0.0, 3), &Output::every(1), &mut [])),
         Error::InvalidOption { .. }
     ));
     assert!(matches!(
-        bad(rk.integrate(&mut oscillator(), 0.0, &[1.0, 0.0], 0.1, 3, &Output::at(&[5.0]), &mut [])),
+        bad(rk.integrate(&mut oscillator(), 0.0, &[1.0, 0.0], FixedSteps::new(0.1, 3), &Output::at(&[5.0]), &mut [])),
         Error::InvalidOption { .. }
     ));
     let dp = DormandPrince::new(1e-6, 1e-9);

@@ -170,12 +170,19 @@ fn lqr_balances_the_cart_pole_and_the_two_link_chain() {
     let d2 = lqr(&l2.a, &l2.b, &DMatrix::identity(6, 6), &DMatrix::identity(1, 1)).unwrap();
     assert!(d2.relative_residual < 1e-10 && d2.closed_loop.iter().all(|z| z.re < 0.0));
     // And the nonlinear chain under r = -K x, from a 0.05 rad lean of the first link, comes back.
-    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
     let k = d2.k.clone();
     let mut sys = symdyn::numeric::MechanicalSystem::new(&rhs2, &p2)
         .with_inputs(move |_t, x, r| r[0] = -(0..6).map(|i| k[(0, i)] * x[i]).sum::<f64>());
     let tr = ExplicitRk::rk4()
-        .integrate(&mut sys, 0.0, &[0.0, 0.05, 0.0, 0.0, 0.0, 0.0], 1e-3, 15_000, &Output::every(100), &mut [])
+        .integrate(
+            &mut sys,
+            0.0,
+            &[0.0, 0.05, 0.0, 0.0, 0.0, 0.0],
+            FixedSteps::new(1e-3, 15_000),
+            &Output::every(100),
+            &mut [],
+        )
         .unwrap();
     let (_, x) = tr.last().unwrap();
     // The links stand (angles and rates near zero); the heavy cart drifts back slowly (Q = I).

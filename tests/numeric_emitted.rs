@@ -237,3 +237,31 @@ fn emitted_batches_give_the_scalar_emitted_function_bit_for_bit() {
         }
     }
 }
+
+/// A NaN in the state reaches the pivots; the emitted code must say so by an infinite condition
+/// estimate, as the C does (`f64::min` skips NaN, and the estimate came out 1 with NaN in `x'`).
+#[test]
+fn a_nan_state_gives_an_infinite_condition_estimate() {
+    let p = [1.0, 0.1, 0.5, 0.01, 9.81];
+    let mut dx = [0.0; 4];
+    let cond = cart_pole_rs::rhs(0.0, &[0.0, f64::NAN, 0.0, 0.0], &[0.0], &p, &mut dx);
+    assert_eq!(cond, f64::INFINITY, "dx = {dx:?}");
+    let cond = cart_pole_rs::rhs(0.0, &[0.0, 0.3, 0.0, 0.0], &[0.0], &p, &mut dx);
+    assert!(cond.is_finite() && cond >= 1.0);
+    // The batch: one NaN lane among good ones.
+    let n = symdyn::numeric::BATCH_LANES + 1;
+    let nx = npc10_batch_rs::RHS_BATCH_STATES.len();
+    let np = npc10_batch_rs::RHS_BATCH_PARAMETERS.len();
+    let nr = npc10_batch_rs::RHS_BATCH_INPUTS.len();
+    let params: Vec<f64> = (0..np).map(|k| 0.5 + 0.1 * k as f64).collect();
+    let params: [f64; 22] = params.try_into().unwrap_or_else(|v: Vec<f64>| panic!("{} parameters", v.len()));
+    let t = vec![0.0; n];
+    let mut x = vec![0.1; n * nx];
+    x[2 * nx + 1] = f64::NAN;
+    let r = vec![0.0; n * nr];
+    let mut dx = vec![0.0; n * nx];
+    let mut cond = vec![0.0; n];
+    npc10_batch_rs::rhs_batch(&t, &x, &r, &params, &mut dx, &mut cond);
+    assert_eq!(cond[2], f64::INFINITY);
+    assert!(cond.iter().enumerate().all(|(k, c)| k == 2 || c.is_finite()), "{cond:?}");
+}

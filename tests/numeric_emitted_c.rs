@@ -249,3 +249,32 @@ fn the_header_names_every_index() {
     // A name that is not an identifier is refused, as for emitted Rust.
     assert!(matches!(rhs.emit_c("my-rhs"), Err(symdyn::Error::InvalidName { .. })));
 }
+
+/// Names that C cannot take: symbols holding `/*` or a bidirectional control (U+202E) in the header's
+/// comments, parameters whose macros collided (`a-b`, `a.b`, `a_b`), and function names C reserves.
+/// The source compiles under `-Wall -Werror`, and each identifier-like name keeps its own macro.
+#[test]
+fn awkward_names_compile_and_keep_their_macros() {
+    use symdyn::symbolic::{Expr, Symbol};
+    use symdyn::system::{Joint, System};
+    let names = ["a-b", "a.b", "a_b", "x/*y", "z\u{202e}w", "u*/v"];
+    let syms: Vec<Symbol> = names.iter().map(|n| Symbol::constant(*n)).collect();
+    let mass = Expr::sum(&syms.iter().map(Symbol::expr).collect::<Vec<_>>());
+    let mut sys = System::new();
+    let a = sys.particle("a", mass).unwrap();
+    sys.join(Joint::prismatic("s", sys.ground(), a)).unwrap();
+    sys.constants(&syms);
+    let rhs = StateDerivative::new(&kane(&sys.build().unwrap()).unwrap()).unwrap();
+    let params = rhs.layout().parameter_names();
+    let c = rhs.emit_c("awkward").unwrap();
+    let index = |n: &str| params.iter().position(|p| p == n).unwrap();
+    assert!(c.header.contains(&format!("#define AWKWARD_P_a_b {} ", index("a_b"))), "{}", c.header);
+    assert!(!c.header.contains('\u{202e}') && c.header.is_ascii());
+    build("awkward", &rhs);
+    for bad in ["double", "int", "sin", "sqrt", "sinf", "NAN", "isfinite", "sd_powi", "main", "_math"] {
+        let e = rhs.emit_c(bad).unwrap_err();
+        assert!(matches!(e, symdyn::Error::InvalidName { .. }), "{bad}: {e}");
+    }
+    // Names that only look close are fine.
+    rhs.emit_c("sine").unwrap();
+}

@@ -62,7 +62,10 @@ fn unknown_missing_and_ambiguous_parameters() {
     let (cp, rhs) = cart_pole_rhs();
     let l = rhs.layout();
     assert!(matches!(l.bind().set("mass", 1.0).finish(), Err(Error::UnknownParameter { name, .. }) if name == "mass"));
-    assert_eq!(l.bind().set("m_A", 10.0).finish().unwrap_err(), Error::MissingParameter { name: "m_B".into() });
+    assert_eq!(
+        l.bind().set("m_A", 10.0).finish().unwrap_err(),
+        Error::MissingParameter { names: ["m_B", "L", "I_zz", "g"].map(String::from).to_vec() }
+    );
     assert!(matches!(l.bind().set(&cp.g, f64::NAN).finish(), Err(Error::NonFiniteValue { what: "parameter", .. })));
     // Two different symbols that print alike are refused when the model is built
     // (tests/dynamics_errors.rs), so binding by name is never ambiguous.
@@ -229,7 +232,7 @@ fn layout_orders_are_chosen_explicitly() {
     assert_eq!(re.parameter_names(), ["g", "l2", "l1", "m2", "m1"]);
     assert_eq!(
         layout.clone().with_parameter_order(std::slice::from_ref(&dp.g)).unwrap_err(),
-        Error::MissingParameter { name: "m1".into() }
+        Error::MissingParameter { names: layout.parameter_names().into_iter().filter(|n| n != "g").collect() }
     );
     assert!(matches!(
         layout.clone().with_parameter_order(&[Symbol::constant("zeta")]),

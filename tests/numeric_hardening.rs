@@ -190,8 +190,7 @@ fn projection_with_a_nan_or_negative_tolerance_is_refused() {
         &mut sys,
         0.0,
         &x0,
-        1e-3,
-        10,
+        symdyn::integrate::FixedSteps::new(1e-3, 10),
         &symdyn::integrate::Output::every(1),
         &mut [],
     );

@@ -3,7 +3,7 @@
 #![cfg(feature = "plot")]
 
 use symdyn::Error;
-use symdyn::integrate::{ExplicitRk, FnSystem, Output};
+use symdyn::integrate::{ExplicitRk, FixedSteps, FnSystem, Output};
 
 fn trajectory() -> symdyn::integrate::Trajectory {
     let mut sys = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| {
@@ -12,7 +12,9 @@ fn trajectory() -> symdyn::integrate::Trajectory {
         Ok(())
     })
     .with_names(&["theta", "theta'"]);
-    ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0, 0.0], 0.01, 500, &Output::every(1), &mut []).unwrap()
+    ExplicitRk::rk4()
+        .integrate(&mut sys, 0.0, &[1.0, 0.0], FixedSteps::new(0.01, 500), &Output::every(1), &mut [])
+        .unwrap()
 }
 
 #[test]

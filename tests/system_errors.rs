@@ -52,7 +52,7 @@ fn names_used_twice_and_bodies_of_another_system() {
     assert!(matches!(sys.join(Joint::prismatic("s", a, b)), Err(Error::DefinedTwice { what: "joint", .. })));
     let mut other = System::new();
     let e = other.join(Joint::pin("j", other.ground(), b)).unwrap_err();
-    assert_eq!(e, Error::UnknownIndex { what: "body", index: 2, count: 1 });
+    assert_eq!(e, Error::ForeignHandle { what: "body", index: 2 });
 }
 
 #[test]

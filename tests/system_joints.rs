@@ -432,16 +432,16 @@ fn four_bar_from_pins_with_a_loop_closing_joint_moves_like_the_model() {
         assert!((a - b).abs() < 1e-10 * (1.0 + b.abs()), "{dj:?} vs {expect:?}");
     }
     // And along a second of motion, RK4 at 1 ms with projection, the crank angles agree.
-    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
     use symdyn::numeric::MechanicalSystem;
     let mut sr = MechanicalSystem::new(&reference, &pr);
     let mut sj = MechanicalSystem::new(&joints, &pj);
     let tr = ExplicitRk::rk4()
-        .integrate(&mut sr, 0.0, &x0, 1e-3, 1000, &Output::every(100), &mut [])
+        .integrate(&mut sr, 0.0, &x0, FixedSteps::new(1e-3, 1000), &Output::every(100), &mut [])
         .map_err(|f| f.error)
         .unwrap();
     let tj = ExplicitRk::rk4()
-        .integrate(&mut sj, 0.0, &xj, 1e-3, 1000, &Output::every(100), &mut [])
+        .integrate(&mut sj, 0.0, &xj, FixedSteps::new(1e-3, 1000), &Output::every(100), &mut [])
         .map_err(|f| f.error)
         .unwrap();
     for k in 0..tr.len() {
@@ -606,11 +606,11 @@ fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
     let p = rhs.layout().bind().set("A", 1.0).set("B", 2.0).set("C", 3.0).set("m", 1.0).finish().unwrap();
     // Spinning near the intermediate axis: the tumbling motion turns the quaternion everywhere.
     let x0 = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.01, 2.0, 0.01, 0.1, 0.0, 0.0];
-    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
     use symdyn::numeric::{DriftControl, MechanicalSystem};
     let mut s = MechanicalSystem::new(&rhs, &p);
     let traj = ExplicitRk::rk4()
-        .integrate(&mut s, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut [])
+        .integrate(&mut s, 0.0, &x0, FixedSteps::new(1e-3, 100_000), &Output::every(1000), &mut [])
         .map_err(|f| f.error)
         .unwrap();
     let last = traj.state(traj.len() - 1).unwrap();
@@ -622,7 +622,7 @@ fn free_body_keeps_a_unit_quaternion_for_100_seconds() {
     // Without projection the norm drifts only by the integrator's error.
     let mut free = MechanicalSystem::new(&rhs, &p).with_drift_control(DriftControl::None);
     let drift = ExplicitRk::rk4()
-        .integrate(&mut free, 0.0, &x0, 1e-3, 100_000, &Output::every(1000), &mut [])
+        .integrate(&mut free, 0.0, &x0, FixedSteps::new(1e-3, 100_000), &Output::every(1000), &mut [])
         .map_err(|f| f.error)
         .unwrap();
     let last = drift.state(drift.len() - 1).unwrap();
@@ -670,7 +670,7 @@ fn double_pendulum_from_pins_matches_the_hand_built_model() {
 /// quaternion at unit norm, and `Linearizer` gives the 13-state linearization.
 #[test]
 fn free_joint_through_the_unconstrained_evaluator_system_and_linearizer() {
-    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
     use symdyn::numeric::{Linearizer, MechanicalSystem};
     let mut sys = System::new();
     let body = sys.rigid_body("B", c("m"), Inertia::principal(c("A"), c("Bb"), c("C"))).unwrap();
@@ -694,7 +694,7 @@ fn free_joint_through_the_unconstrained_evaluator_system_and_linearizer() {
     }
     let mut ms = MechanicalSystem::new(&plain, &pp);
     let traj = ExplicitRk::rk4()
-        .integrate(&mut ms, 0.0, &x, 1e-3, 20_000, &Output::every(1000), &mut [])
+        .integrate(&mut ms, 0.0, &x, FixedSteps::new(1e-3, 20_000), &Output::every(1000), &mut [])
         .map_err(|f| f.error)
         .unwrap();
     let last = traj.state(traj.len() - 1).unwrap();

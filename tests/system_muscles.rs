@@ -73,7 +73,7 @@ fn elbow() -> (System, FirstOrderActivation, Musculotendon, Symbol) {
     let mt = Musculotendon::new(Pathway::linear(&origin, &insertion).unwrap(), act.activation.expr(), 500, 0.1, 0.2)
         .max_fiber_velocity(1.0);
     sys.add(&mt).unwrap();
-    act.add_to(&mut sys);
+    act.add_to(&mut sys).unwrap();
     sys.gravity(-(sys.newtonian().y() * &g));
     let q = sys.coordinates(j).unwrap()[0].clone();
     (sys, act, mt, q)
@@ -123,9 +123,9 @@ fn an_excitation_step_activates_the_muscle_and_flexes_the_elbow() {
     let p =
         rhs.layout().bind().set("m", 1.5).set("l", 0.3).set("g", 9.81).set("h", 0.3).set("d", 0.05).finish().unwrap();
     let mut s = MechanicalSystem::new(&rhs, &p).with_inputs(|_t, _x, r| r[0] = 1.0);
-    use symdyn::integrate::{ExplicitRk, Output};
+    use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
     let traj = ExplicitRk::rk4()
-        .integrate(&mut s, 0.0, &[0.0, 0.01, 0.0], 1e-4, 5000, &Output::every(100), &mut [])
+        .integrate(&mut s, 0.0, &[0.0, 0.01, 0.0], FixedSteps::new(1e-4, 5000), &Output::every(100), &mut [])
         .map_err(|f| f.error)
         .unwrap();
     let a = traj.column("a_biceps").unwrap();

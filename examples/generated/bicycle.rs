@@ -3820,8 +3820,13 @@ pub fn rhs(t: f64, x: &[f64; 16], r: &[f64; 2], p: &[f64; 26], dx: &mut [f64; 16
     let da: [f64; 5] = [s[489], s[490], s[491], s[492], s[493]];
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for v in da {
-        lo = lo.min(v);
-        hi = hi.max(v);
+        // NaN compares as neither: it becomes lo, and the estimate infinite.
+        if !(v >= lo) {
+            lo = v;
+        }
+        if !(v <= hi) {
+            hi = v;
+        }
     }
     if !(lo > 0.0 && hi.is_finite() && hi <= 1e12 * lo) {
         return f64::INFINITY;
@@ -3829,8 +3834,13 @@ pub fn rhs(t: f64, x: &[f64; 16], r: &[f64; 2], p: &[f64; 26], dx: &mut [f64; 16
     let d: [f64; 3] = [s[486], s[487], s[488]];
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for v in d {
-        lo = lo.min(v);
-        hi = hi.max(v);
+        // NaN compares as neither: it becomes lo, and the estimate infinite.
+        if !(v >= lo) {
+            lo = v;
+        }
+        if !(v <= hi) {
+            hi = v;
+        }
     }
     if lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY }
 }

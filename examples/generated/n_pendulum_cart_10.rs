@@ -2706,8 +2706,13 @@ pub fn rhs(t: f64, x: &[f64; 22], r: &[f64; 1], p: &[f64; 22], dx: &mut [f64; 22
     let d: [f64; 11] = [s[430], s[431], s[432], s[433], s[434], s[435], s[436], s[437], s[438], s[439], s[440]];
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for v in d {
-        lo = lo.min(v);
-        hi = hi.max(v);
+        // NaN compares as neither: it becomes lo, and the estimate infinite.
+        if !(v >= lo) {
+            lo = v;
+        }
+        if !(v <= hi) {
+            hi = v;
+        }
     }
     if lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY }
 }

@@ -2777,14 +2777,22 @@ pub fn rhs_batch_lanes(t: &[f64; 4], x: &[[f64; 4]; 22], r: &[[f64; 4]; 1], p: &
     for j in 0..L {
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         for v in &da {
-            lo = lo.min(v[j]);
-            hi = hi.max(v[j]);
+            if !(v[j] >= lo) {
+                lo = v[j];
+            }
+            if !(v[j] <= hi) {
+                hi = v[j];
+            }
         }
         let eliminated = da.is_empty() || (lo > 0.0 && hi.is_finite() && hi <= 1e12 * lo);
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         for v in &d {
-            lo = lo.min(v[j]);
-            hi = hi.max(v[j]);
+            if !(v[j] >= lo) {
+                lo = v[j];
+            }
+            if !(v[j] <= hi) {
+                hi = v[j];
+            }
         }
         cond[j] = if eliminated && lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY };
     }

@@ -11067,8 +11067,13 @@ pub fn rhs(t: f64, x: &[f64; 42], r: &[f64; 1], p: &[f64; 42], dx: &mut [f64; 42
     let d: [f64; 21] = [s[852], s[1589], s[1590], s[1591], s[1592], s[1593], s[1594], s[1595], s[1596], s[1597], s[1598], s[1599], s[1600], s[1601], s[1602], s[1603], s[1604], s[1605], s[1606], s[1607], s[1608]];
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for v in d {
-        lo = lo.min(v);
-        hi = hi.max(v);
+        // NaN compares as neither: it becomes lo, and the estimate infinite.
+        if !(v >= lo) {
+            lo = v;
+        }
+        if !(v <= hi) {
+            hi = v;
+        }
     }
     if lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY }
 }

@@ -266,8 +266,13 @@ pub fn rhs(t: f64, x: &[f64; 8], r: &[f64; 1], p: &[f64; 8], dx: &mut [f64; 8]) 
     let d: [f64; 4] = [s[4], s[5], s[6], s[7]];
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for v in d {
-        lo = lo.min(v);
-        hi = hi.max(v);
+        // NaN compares as neither: it becomes lo, and the estimate infinite.
+        if !(v >= lo) {
+            lo = v;
+        }
+        if !(v <= hi) {
+            hi = v;
+        }
     }
     if lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY }
 }

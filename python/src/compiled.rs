@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2}
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use symdyn::dynamics::{Gravity, kane, kane_by_bodies, lagrange};
-use symdyn::integrate::{DormandPrince, ExplicitRk, Output};
+use symdyn::integrate::{DormandPrince, ExplicitRk, FixedSteps, Output};
 use symdyn::numeric::{BatchWorkspace, MechanicalSystem, Parameters, RhsWorkspace, StateDerivative};
 
 /// `obj` (a 1-d numpy array of floats, or any sequence of numbers) into `out`.
@@ -337,7 +337,7 @@ impl PyStateDerivative {
                     }));
                 }
                 let steps = (t_end / h).round() as usize;
-                ExplicitRk::rk4().integrate(&mut sys, 0.0, &self.x, h, steps, &output, &mut [])
+                ExplicitRk::rk4().integrate(&mut sys, 0.0, &self.x, FixedSteps::new(h, steps), &output, &mut [])
             }
             "dopri" => DormandPrince::new(rtol, atol).integrate(&mut sys, 0.0, &self.x, t_end, &output, &mut []),
             other => {

@@ -291,6 +291,7 @@ impl ModelBuilder {
                 return Err(Error::DefinedTwice { what: "coordinate", name: q.name().into() });
             }
         }
+        check_declarations(&self.constants, &self.inputs)?;
         let mut names = HashSet::new();
         for b in &self.bodies {
             if !names.insert(b.name().to_string()) {
@@ -688,6 +689,40 @@ fn check_name(name: &str) -> Result<(), Error> {
         return Ok(());
     };
     Err(Error::InvalidName { name: name.escape_debug().to_string(), why })
+}
+
+/// Declared constants are constants and inputs are inputs, each declared once: a constant declared
+/// twice could not be bound (by symbol it had no value, by name it named two slots), and an input
+/// declared twice or a coordinate declared as an input was dropped without a word.
+fn check_declarations(constants: &[Symbol], inputs: &[Symbol]) -> Result<(), Error> {
+    let mut seen = HashSet::new();
+    for c in constants {
+        if c.kind() != SymbolKind::Constant {
+            return Err(Error::WrongKind {
+                name: c.name().into(),
+                role: "a constant",
+                kind: format!("{:?}", c.kind()).to_lowercase(),
+                maker: "constant",
+            });
+        }
+        if !seen.insert(c.id()) {
+            return Err(Error::DefinedTwice { what: "constant", name: c.name().into() });
+        }
+    }
+    for r in inputs {
+        if !matches!(r.kind(), SymbolKind::Input | SymbolKind::Dynamic) {
+            return Err(Error::WrongKind {
+                name: r.name().into(),
+                role: "an input",
+                kind: format!("{:?}", r.kind()).to_lowercase(),
+                maker: "input",
+            });
+        }
+        if !seen.insert(r.id()) {
+            return Err(Error::DefinedTwice { what: "input", name: r.name().into() });
+        }
+    }
+    Ok(())
 }
 
 /// Two different symbols that print alike would be indistinguishable in printed equations and in

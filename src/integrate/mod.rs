@@ -13,14 +13,14 @@
 //! the trajectory computed up to there.
 //!
 //! ```
-//! use symdyn::integrate::{ExplicitRk, FnSystem, Output};
+//! use symdyn::integrate::{ExplicitRk, FixedSteps, FnSystem, Output};
 //! // x'' = -x from x = 1, x' = 0: x(t) = cos t.
 //! let mut sys = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| {
 //!     dx[0] = x[1];
 //!     dx[1] = -x[0];
 //!     Ok(())
 //! });
-//! let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0, 0.0], 1e-3, 1000, &Output::every(100), &mut [])?;
+//! let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0, 0.0], FixedSteps::new(1e-3, 1000), &Output::every(100), &mut [])?;
 //! let (_, last) = traj.last().expect("a finished run has samples");
 //! assert!((last[0] - 1f64.cos()).abs() < 1e-12);
 //! # Ok::<(), Box<symdyn::integrate::SimulationFailure>>(())
@@ -33,7 +33,7 @@ mod trajectory;
 
 pub use dopri::{DormandPrince, Tolerance};
 pub use observe::{Direction, Event, EventFn, Output, SimulationFailure, Stop};
-pub use rk::ExplicitRk;
+pub use rk::{ExplicitRk, FixedSteps};
 pub use trajectory::Trajectory;
 
 use crate::Error;

@@ -124,6 +124,59 @@ struct Stages {
     y: Vec<f64>,
 }
 
+/// `n` steps of size `h`: what a fixed-step method is asked to take.
+///
+/// ```
+/// use symdyn::integrate::FixedSteps;
+/// let s = FixedSteps::new(1e-3, 1000);
+/// assert_eq!((s.h, s.n), (1e-3, 1000));
+/// assert_eq!(FixedSteps::covering(1.0, 1e-3), FixedSteps::new(1.0 / 1000.0, 1000));
+/// ```
+///
+/// A step size where Dormand-Prince wants its final time does not compile (nor the other way round):
+///
+/// ```compile_fail
+/// use symdyn::integrate::{DormandPrince, FixedSteps, FnSystem, Output};
+/// let mut sys = FnSystem::new(1, |_t, x: &[f64], dx: &mut [f64]| {
+///     dx[0] = -x[0];
+///     Ok(())
+/// });
+/// let _ = DormandPrince::default().integrate(&mut sys, 0.0, &[1.0], FixedSteps::new(1e-3, 1000), &Output::every(1), &mut []);
+/// ```
+///
+/// ```compile_fail
+/// use symdyn::integrate::{ExplicitRk, FnSystem, Output};
+/// let mut sys = FnSystem::new(1, |_t, x: &[f64], dx: &mut [f64]| {
+///     dx[0] = -x[0];
+///     Ok(())
+/// });
+/// let _ = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[1.0], 1.0, &Output::every(1), &mut []);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FixedSteps {
+    /// The step size (negative to integrate backwards).
+    pub h: f64,
+    /// How many steps.
+    pub n: usize,
+}
+
+impl FixedSteps {
+    /// `n` steps of size `h`.
+    pub fn new(h: f64, n: usize) -> FixedSteps {
+        FixedSteps { h, n }
+    }
+    /// Steps of size at most `max_h` (in magnitude) that end exactly at `duration`: `ceil(duration /
+    /// max_h)` of them. A duration or step that is not finite or not positive gives zero steps of
+    /// size NaN, which [`ExplicitRk::integrate`] refuses with its error.
+    pub fn covering(duration: f64, max_h: f64) -> FixedSteps {
+        let k = (duration / max_h).ceil();
+        if !(duration > 0.0 && max_h > 0.0 && k.is_finite() && k >= 1.0 && k <= usize::MAX as f64) {
+            return FixedSteps { h: f64::NAN, n: 0 };
+        }
+        FixedSteps { h: duration / k, n: k as usize }
+    }
+}
+
 impl ExplicitRk {
     /// A method from its tableau: `a[i]` holds the `i` coefficients of stage `i` (row 0 empty).
     ///
@@ -332,23 +385,26 @@ impl ExplicitRk {
         Ok(traj)
     }
 
-    /// Integrates `steps` steps of size `h` from `(t0, x0)`, recording as `output` asks and watching
-    /// `events`; the trajectory's [`Trajectory::stop`] says how it ended.
+    /// Integrates `steps.n` steps of size `steps.h` from `(t0, x0)`, recording as `output` asks and
+    /// watching `events`; the trajectory's [`Trajectory::stop`] says how it ended.
+    ///
+    /// The steps are a [`FixedSteps`], not two numbers, so that this call and
+    /// [`crate::integrate::DormandPrince::integrate`] (whose fourth argument is the final time) cannot
+    /// be mistaken for one another.
     ///
     /// # Errors
     /// A [`SimulationFailure`] with the error (bad initial state or step, the system's own errors, a state
     /// that stops being finite), the time and state where it happened, and the trajectory before it.
-    #[allow(clippy::too_many_arguments)]
     pub fn integrate<S: OdeSystem + ?Sized>(
         &self,
         sys: &mut S,
         t0: f64,
         x0: &[f64],
-        h: f64,
-        steps: usize,
+        steps: FixedSteps,
         output: &Output,
         events: &mut [Event<'_>],
     ) -> Result<Trajectory, Box<SimulationFailure>> {
+        let FixedSteps { h, n: steps } = steps;
         let names = sys.state_names();
         let mut traj = Trajectory::new(names);
         let n = sys.dim();

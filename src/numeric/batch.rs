@@ -305,6 +305,11 @@ impl StateDerivative {
         if m == 0 {
             return Ok(());
         }
+        if nx == 0 {
+            // No states (every body welded to the ground): nothing to split across threads, and
+            // chunks of zero length are not chunks.
+            return self.eval_batch(&mut workspaces[0], t, x, r, p, dx);
+        }
         let part = m.div_ceil(workspaces.len()).next_multiple_of(LANES);
         let results: Vec<Result<(), Error>> =
             dx.par_chunks_mut(part * nx)

@@ -368,7 +368,7 @@ impl StateDerivative {
         if na > 0 {
             let _ = writeln!(s, "    let da: [f64; {na}] = [{}];", outs[nx + n..nx + n + na].join(", "));
             s.push_str("    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);\n");
-            s.push_str("    for v in da {\n        lo = lo.min(v);\n        hi = hi.max(v);\n    }\n");
+            s.push_str("    for v in da {\n        // NaN compares as neither: it becomes lo, and the estimate infinite.\n        if !(v >= lo) {\n            lo = v;\n        }\n        if !(v <= hi) {\n            hi = v;\n        }\n    }\n");
             s.push_str(
                 "    if !(lo > 0.0 && hi.is_finite() && hi <= 1e12 * lo) {\n        return f64::INFINITY;\n    }\n",
             );
@@ -376,7 +376,7 @@ impl StateDerivative {
         let pivots: Vec<String> = outs[nx..nx + n].to_vec();
         let _ = writeln!(s, "    let d: [f64; {n}] = [{}];", pivots.join(", "));
         s.push_str("    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);\n");
-        s.push_str("    for v in d {\n        lo = lo.min(v);\n        hi = hi.max(v);\n    }\n");
+        s.push_str("    for v in d {\n        // NaN compares as neither: it becomes lo, and the estimate infinite.\n        if !(v >= lo) {\n            lo = v;\n        }\n        if !(v <= hi) {\n            hi = v;\n        }\n    }\n");
         s.push_str("    if lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY }\n}\n");
         Ok(s)
     }

@@ -188,12 +188,12 @@ impl StateDerivative {
         s.push_str("    for j in 0..L {\n");
         s.push_str("        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);\n");
         s.push_str(
-            "        for v in &da {\n            lo = lo.min(v[j]);\n            hi = hi.max(v[j]);\n        }\n",
+            "        for v in &da {\n            if !(v[j] >= lo) {\n                lo = v[j];\n            }\n            if !(v[j] <= hi) {\n                hi = v[j];\n            }\n        }\n",
         );
         s.push_str("        let eliminated = da.is_empty() || (lo > 0.0 && hi.is_finite() && hi <= 1e12 * lo);\n");
         s.push_str("        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);\n");
         s.push_str(
-            "        for v in &d {\n            lo = lo.min(v[j]);\n            hi = hi.max(v[j]);\n        }\n",
+            "        for v in &d {\n            if !(v[j] >= lo) {\n                lo = v[j];\n            }\n            if !(v[j] <= hi) {\n                hi = v[j];\n            }\n        }\n",
         );
         s.push_str(
             "        cond[j] = if eliminated && lo > 0.0 && hi.is_finite() { hi / lo } else { f64::INFINITY };\n",

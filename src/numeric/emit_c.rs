@@ -17,33 +17,233 @@ pub struct EmittedC {
     pub source: String,
 }
 
-/// `x'` → `x_d`, anything else not a letter, digit or `_` → `_`; unique within `used` (an index is
-/// appended where two names would meet).
-fn macro_part(name: &str, used: &mut Vec<String>) -> String {
-    let mut s = String::new();
-    for c in name.chars() {
-        match c {
-            '\'' => s.push_str("_d"),
-            c if c.is_ascii_alphanumeric() || c == '_' => s.push(c),
-            _ => s.push('_'),
-        }
-    }
-    if s.is_empty() {
-        s.push('_');
-    }
-    let mut unique = s.clone();
-    let mut k = 2;
-    while used.contains(&unique) {
-        unique = format!("{s}_{k}");
-        k += 1;
-    }
-    used.push(unique.clone());
-    unique
+/// The macro suffix of each name: a name that is already a C identifier keeps its own (so that
+/// `a_b` is `P_a_b` whatever else the layout holds); the others are spelled with `_` for each
+/// character that cannot appear (`'` as `_d`) and numbered `_2`, `_3`, ... past every name taken.
+fn macro_parts(names: &[String]) -> Vec<String> {
+    let is_ident = |n: &str| {
+        !n.is_empty()
+            && !n.starts_with(|c: char| c.is_ascii_digit())
+            && n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    };
+    let mut used: Vec<String> = names.iter().filter(|n| is_ident(n)).cloned().collect();
+    names
+        .iter()
+        .map(|name| {
+            if is_ident(name) {
+                return name.clone();
+            }
+            let mut s = String::new();
+            for c in name.chars() {
+                match c {
+                    '\'' => s.push_str("_d"),
+                    c if c.is_ascii_alphanumeric() || c == '_' => s.push(c),
+                    _ => s.push('_'),
+                }
+            }
+            if s.is_empty() {
+                s.push('_');
+            }
+            let mut unique = s.clone();
+            let mut k = 2;
+            while used.contains(&unique) {
+                unique = format!("{s}_{k}");
+                k += 1;
+            }
+            used.push(unique.clone());
+            unique
+        })
+        .collect()
 }
 
-/// A C comment's text: no `*/` can close it early, no line break can end a `//` line.
+/// A C comment's text, in printable ASCII: no `*/` can close it early and no `/*` open a nested one
+/// (`-Wcomment`), no line break can end it, and every other character (a bidirectional control such
+/// as U+202E, which `-Wbidi-chars` refuses) is written as its `\u{..}` escape.
 fn comment(text: &str) -> String {
-    text.replace("*/", "* /").replace(['\n', '\r'], " ")
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        if c == ' ' || c.is_ascii_graphic() {
+            out.push(c);
+        } else {
+            out.extend(c.escape_unicode());
+        }
+    }
+    while out.contains("*/") || out.contains("/*") {
+        out = out.replace("*/", "* /").replace("/*", "/ *");
+    }
+    out
+}
+
+/// C99's keywords, `<math.h>`'s names (functions with their `f` and `l` forms, macros and types),
+/// `main` and the helpers the source defines: a function of one of these names would not compile,
+/// or would compile into something else.
+const C_RESERVED: &[&str] = &[
+    "auto",
+    "break",
+    "case",
+    "char",
+    "const",
+    "continue",
+    "default",
+    "do",
+    "double",
+    "else",
+    "enum",
+    "extern",
+    "float",
+    "for",
+    "goto",
+    "if",
+    "inline",
+    "int",
+    "long",
+    "register",
+    "restrict",
+    "return",
+    "short",
+    "signed",
+    "sizeof",
+    "static",
+    "struct",
+    "switch",
+    "typedef",
+    "union",
+    "unsigned",
+    "void",
+    "volatile",
+    "while",
+    "main",
+    "sd_powi",
+    "sd_sign",
+    "NAN",
+    "INFINITY",
+    "HUGE_VAL",
+    "HUGE_VALF",
+    "HUGE_VALL",
+    "FP_NAN",
+    "FP_INFINITE",
+    "FP_ZERO",
+    "FP_SUBNORMAL",
+    "FP_NORMAL",
+    "FP_FAST_FMA",
+    "FP_ILOGB0",
+    "FP_ILOGBNAN",
+    "MATH_ERRNO",
+    "MATH_ERREXCEPT",
+    "math_errhandling",
+    "float_t",
+    "double_t",
+    "fpclassify",
+    "isfinite",
+    "isinf",
+    "isnan",
+    "isnormal",
+    "signbit",
+    "isgreater",
+    "isgreaterequal",
+    "isless",
+    "islessequal",
+    "islessgreater",
+    "isunordered",
+    "bool",
+    "true",
+    "false",
+    "asm",
+    "fortran",
+    "errno",
+    "signgam",
+];
+
+/// `<math.h>`'s functions, each also with the suffixes `f` and `l`.
+const C_MATH: &[&str] = &[
+    "acos",
+    "asin",
+    "atan",
+    "atan2",
+    "cos",
+    "sin",
+    "tan",
+    "acosh",
+    "asinh",
+    "atanh",
+    "cosh",
+    "sinh",
+    "tanh",
+    "exp",
+    "exp2",
+    "expm1",
+    "frexp",
+    "ilogb",
+    "ldexp",
+    "log",
+    "log10",
+    "log1p",
+    "log2",
+    "logb",
+    "modf",
+    "scalbn",
+    "scalbln",
+    "cbrt",
+    "fabs",
+    "hypot",
+    "pow",
+    "sqrt",
+    "erf",
+    "erfc",
+    "lgamma",
+    "tgamma",
+    "ceil",
+    "floor",
+    "nearbyint",
+    "rint",
+    "lrint",
+    "llrint",
+    "round",
+    "lround",
+    "llround",
+    "trunc",
+    "fmod",
+    "remainder",
+    "remquo",
+    "copysign",
+    "nan",
+    "nextafter",
+    "nexttoward",
+    "fdim",
+    "fmax",
+    "fmin",
+    "fma",
+    "j0",
+    "j1",
+    "jn",
+    "y0",
+    "y1",
+    "yn",
+    "gamma",
+    "finite",
+    "drem",
+    "significand",
+    "scalb",
+    "exp10",
+    "pow10",
+    "sincos",
+];
+
+/// `name` as the C functions' name: an identifier (as for Rust) that is none of C's reserved names
+/// and does not start with `_` (reserved to the implementation: `_math`'s include guard `_MATH_H`
+/// is glibc's own).
+fn check_c_name(name: &str) -> Result<(), Error> {
+    check_identifier(name)?;
+    let why = if name.starts_with('_') {
+        "C reserves names that start with `_` (its include guard would be the C library's)"
+    } else if C_RESERVED.contains(&name) {
+        "it is a C keyword or a name <math.h> or the emitted source defines"
+    } else if C_MATH.iter().any(|m| name == *m || name.strip_suffix(['f', 'l']) == Some(m)) {
+        "it is a function of <math.h>"
+    } else {
+        return Ok(());
+    };
+    Err(Error::InvalidName { name: name.escape_debug().to_string(), why })
 }
 
 const HELPERS: &str = "\
@@ -125,9 +325,11 @@ impl StateDerivative {
     ///
     /// # Errors
     /// [`Error::InvalidName`] when `name` is not an identifier (ASCII letters, digits and `_`, not a
-    /// Rust keyword: the same rule as [`StateDerivative::emit_rust`]).
+    /// Rust keyword: the same rule as [`StateDerivative::emit_rust`]), or is one C reserves: a keyword
+    /// (`double`), a name of `<math.h>` (`sin`, `sqrt`, `NAN`, `isfinite`), `main`, the source's own
+    /// helpers (`sd_powi`), or one starting with `_`.
     pub fn emit_c(&self, name: &str) -> Result<EmittedC, Error> {
-        check_identifier(name)?;
+        check_c_name(name)?;
         let l = self.layout();
         let (nx, nr, np, nu) = (l.n_states(), l.n_inputs(), l.n_parameters(), self.dof());
         let (nm, na) = self.n_pivots();
@@ -156,9 +358,7 @@ impl StateDerivative {
         let _ = writeln!(h, "#define {upper}_NP {np} /* parameters p */\n");
         let groups = [("X", "x", l.state_names()), ("R", "r", l.input_names()), ("P", "p", l.parameter_names())];
         for (tag, array, names) in groups {
-            let mut used = Vec::new();
-            for (i, n) in names.iter().enumerate() {
-                let part = macro_part(n, &mut used);
+            for (i, (n, part)) in names.iter().zip(macro_parts(&names)).enumerate() {
                 let _ = writeln!(h, "#define {upper}_{tag}_{part} {i} /* {array}[{i}]: {} */", comment(n));
             }
             if !names.is_empty() {

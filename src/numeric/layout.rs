@@ -31,17 +31,38 @@ pub struct Layout {
     speeds: Vec<Expr>,
     inputs: Vec<Symbol>,
     parameters: Vec<Symbol>,
+    /// Parameters the equations never read (declared constants that cancelled out): binding them is
+    /// optional.
+    unused: Vec<Symbol>,
 }
 
 impl Layout {
     /// The layout of an [`Eom`].
     pub fn of(eom: &Eom) -> Layout {
+        // What the equations read; a constrained system's projection reads its constraints too, so
+        // there every parameter counts as read.
+        let unused = if eom.constraints().is_some() {
+            Vec::new()
+        } else {
+            let mut roots: Vec<Expr> = eom.mass_matrix().iter().cloned().collect();
+            roots.extend(eom.forcing().iter().cloned());
+            roots.extend(eom.kinematic_equations().iter().cloned());
+            roots.extend(eom.auxiliary_equations().iter().cloned());
+            let read = crate::symbolic::free_symbols_many(&roots);
+            eom.constants().iter().filter(|s| !read.contains(&s.expr())).cloned().collect()
+        };
         Layout {
             coordinates: eom.coordinates().to_vec(),
             speeds: eom.speeds().to_vec(),
             inputs: eom.inputs().to_vec(),
             parameters: eom.constants().to_vec(),
+            unused,
         }
+    }
+
+    /// The parameters the equations never read (binding them is optional).
+    pub fn unused_parameters(&self) -> &[Symbol] {
+        &self.unused
     }
 
     fn reordered(list: &[Symbol], order: &[Symbol], what: &'static str) -> Result<Vec<Symbol>, Error> {
@@ -50,10 +71,9 @@ impl Layout {
                 return Err(Error::UnknownParameter { name: s.name().to_string(), known: names(list).join(", ") });
             }
         }
-        for s in list {
-            if !order.contains(s) {
-                return Err(Error::MissingParameter { name: s.name().to_string() });
-            }
+        let missing: Vec<String> = list.iter().filter(|s| !order.contains(s)).map(|s| s.name().to_string()).collect();
+        if !missing.is_empty() {
+            return Err(Error::MissingParameter { names: missing });
         }
         if order.len() != list.len() {
             return Err(Error::LengthMismatch { what, expected: list.len(), got: order.len() });
@@ -151,7 +171,7 @@ impl Layout {
     /// Binds every parameter from `bindings` (extra bindings are ignored).
     ///
     /// # Errors
-    /// [`Error::MissingParameter`] naming the first parameter without a value.
+    /// [`Error::MissingParameter`] naming every parameter the equations use without a value.
     pub fn parameters_from(&self, bindings: &Bindings) -> Result<Parameters, Error> {
         let mut b = self.bind();
         for s in &self.parameters {
@@ -277,18 +297,23 @@ impl ParameterBinder<'_> {
     ///
     /// # Errors
     /// The first bad `set` ([`Error::UnknownParameter`], [`Error::AmbiguousName`],
-    /// [`Error::NonFiniteValue`]), else [`Error::MissingParameter`] for a parameter left unbound.
+    /// [`Error::NonFiniteValue`]), else [`Error::MissingParameter`] naming every parameter left
+    /// unbound that the equations use (one they never read, a declared constant that cancelled out,
+    /// may be left: it is NaN in [`Parameters::values`]).
     pub fn finish(self) -> Result<Parameters, Error> {
         if let Some(e) = self.error {
             return Err(e);
         }
-        let mut values = Vec::with_capacity(self.values.len());
-        for (i, v) in self.values.iter().enumerate() {
-            match v {
-                Some(v) => values.push(*v),
-                None => return Err(Error::MissingParameter { name: self.layout.parameters[i].name().to_string() }),
-            }
+        let l = self.layout;
+        let missing: Vec<String> = (0..self.values.len())
+            .filter(|&i| self.values[i].is_none() && !l.unused.contains(&l.parameters[i]))
+            .map(|i| l.parameters[i].name().to_string())
+            .collect();
+        if !missing.is_empty() {
+            return Err(Error::MissingParameter { names: missing });
         }
+        // A parameter the equations never read may stay unbound: NaN marks it (it reaches nothing).
+        let values = self.values.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
         Ok(Parameters { symbols: self.layout.parameters.clone(), values })
     }
 }

@@ -33,14 +33,14 @@ pub enum DriftControl {
 ///
 /// ```
 /// use symdyn::dynamics::kane;
-/// use symdyn::integrate::{ExplicitRk, Output};
+/// use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 /// use symdyn::numeric::{MechanicalSystem, StateDerivative};
 /// let cp = symdyn::models::cart_pole();
 /// let rhs = StateDerivative::new(&kane(&cp.model)?)?;
 /// let p = rhs.layout().parameters_from(&cp.parameters())?;
 /// // Feedback F_c = -K x on the cart-pole (gains for illustration only).
 /// let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(|_t, x, r| r[0] = 2.0 * x[0] + 120.0 * x[1] + 4.0 * x[2] + 20.0 * x[3]);
-/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[0.0, 0.1, 0.0, 0.0], 1e-3, 1000, &Output::every(10), &mut []).unwrap();
+/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &[0.0, 0.1, 0.0, 0.0], FixedSteps::new(1e-3, 1000), &Output::every(10), &mut []).unwrap();
 /// assert_eq!(traj.state_names(), ["x", "theta", "x'", "theta'"]);
 ///
 /// // A closed loop: the same type, the state kept on the constraints.
@@ -49,7 +49,7 @@ pub enum DriftControl {
 /// let p = rhs.layout().parameters_from(&fb.parameters())?;
 /// let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p)?;
 /// let mut sys = MechanicalSystem::new(&rhs, &p);
-/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, 1e-3, 2000, &Output::every(100), &mut []).unwrap();
+/// let traj = ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, FixedSteps::new(1e-3, 2000), &Output::every(100), &mut []).unwrap();
 /// let worst = sys.residuals_along(&traj)?.iter().map(|r| r.max()).fold(0.0, f64::max);
 /// assert!(worst < 1e-11);
 /// # Ok::<(), symdyn::Error>(())

@@ -6,7 +6,7 @@ use crate::symbolic::Expr;
 
 /// A body of a [`super::System`], by its place in it. The ground is [`super::System::ground`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct BodyId(pub(crate) usize);
+pub struct BodyId(pub(crate) usize, pub(crate) u64);
 
 /// A body's inertia about its mass centre, as measure numbers in its own frame.
 ///

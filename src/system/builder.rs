@@ -38,6 +38,8 @@ struct JointRecord {
 /// ```
 #[derive(Clone, Debug)]
 pub struct System {
+    /// This system's tag, carried by the ids it hands out so that another system's are refused.
+    tag: u64,
     newtonian: Frame,
     origin: Point,
     bodies: Vec<BodyDef>,
@@ -76,7 +78,9 @@ impl System {
             frame: Some(n.clone()),
             mass_center: Some(o.clone()),
         };
+        static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
         System {
+            tag: NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             newtonian: n.clone(),
             origin: o.clone(),
             bodies: vec![ground],
@@ -96,7 +100,7 @@ impl System {
 
     /// The ground (the Newtonian frame, as a body).
     pub fn ground(&self) -> BodyId {
-        BodyId(0)
+        BodyId(0, self.tag)
     }
     /// The Newtonian frame.
     pub fn newtonian(&self) -> &Frame {
@@ -108,11 +112,14 @@ impl System {
     }
 
     fn add_body(&mut self, name: &str, mass: Expr, kind: BodyKind) -> Result<BodyId, Error> {
+        if name == self.bodies[0].name {
+            return Err(Error::ReservedName { name: name.into(), owner: "the ground (the Newtonian frame)" });
+        }
         if self.bodies.iter().any(|b| b.name == name) {
             return Err(Error::DefinedTwice { what: "body", name: name.into() });
         }
         self.bodies.push(BodyDef { name: name.into(), mass, kind, frame: None, mass_center: None });
-        Ok(BodyId(self.bodies.len() - 1))
+        Ok(BodyId(self.bodies.len() - 1, self.tag))
     }
     /// Adds a rigid body of `mass` and central `inertia` (in its own frame); a joint attaches it.
     ///
@@ -130,6 +137,9 @@ impl System {
     }
 
     fn body_def(&self, b: BodyId) -> Result<&BodyDef, Error> {
+        if b.1 != self.tag {
+            return Err(Error::ForeignHandle { what: "body", index: b.0 });
+        }
         self.bodies.get(b.0).ok_or(Error::UnknownIndex { what: "body", index: b.0, count: self.bodies.len() })
     }
     fn attached(&self, b: BodyId, needed_by: &str) -> Result<(&Frame, &Point), Error> {
@@ -140,6 +150,9 @@ impl System {
         }
     }
     fn record(&self, j: JointId) -> Result<&JointRecord, Error> {
+        if j.1 != self.tag {
+            return Err(Error::ForeignHandle { what: "joint", index: j.0 });
+        }
         self.joints.get(j.0).ok_or(Error::UnknownIndex { what: "joint", index: j.0, count: self.joints.len() })
     }
 
@@ -183,7 +196,7 @@ impl System {
             c.mass_center = Some(motion.mass_center.clone());
             self.joints.push(JointRecord { joint, motion: Some(motion) });
         }
-        Ok(JointId(self.joints.len() - 1))
+        Ok(JointId(self.joints.len() - 1, self.tag))
     }
 
     /// The frame of an attached body (the ground's is `N`).
@@ -358,7 +371,8 @@ impl System {
         }
         let mut bodies = Vec::new();
         for (i, b) in self.bodies.iter().enumerate().skip(1) {
-            let (f, p) = self.attached(BodyId(i), "System::build (every body must be attached by a joint)")?;
+            let (f, p) =
+                self.attached(BodyId(i, self.tag), "System::build (every body must be attached by a joint)")?;
             bodies.push(match &b.kind {
                 BodyKind::Rigid(inertia) => Body::rigid(&b.name, f, p, b.mass.clone(), inertia.dyadic(f)),
                 _ => Body::particle(&b.name, p, b.mass.clone()),

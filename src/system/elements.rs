@@ -105,7 +105,7 @@ impl Site {
 }
 
 /// A parameter that is a number must be finite and not negative (a symbol is the user's to keep so).
-fn not_negative(element: &'static str, what: &'static str, e: &Expr) -> Result<(), Error> {
+pub(crate) fn not_negative(element: &'static str, what: &'static str, e: &Expr) -> Result<(), Error> {
     if e.as_number().is_some_and(|n| n.to_f64() < 0.0 || !n.to_f64().is_finite()) {
         return Err(Error::InvalidElement { element, why: what, value: e.to_string() });
     }
@@ -352,6 +352,7 @@ impl ForceElement for CoulombFriction {
     fn apply(&self, sys: &System) -> Result<Applied, Error> {
         let el = "Coulomb friction";
         not_negative(el, "the kinetic coefficient must not be negative", &self.kinetic)?;
+        not_negative(el, "the normal force must not be negative", &self.normal)?;
         let (length, v) = self.site.measure(sys)?;
         let measured = Some(&length);
         let sign = match &self.sign {
@@ -364,6 +365,7 @@ impl ForceElement for CoulombFriction {
         let mut level = &self.kinetic * &self.normal;
         if let Some((mu_s, v_s)) = &self.stribeck {
             not_negative(el, "the static coefficient must not be negative", mu_s)?;
+            positive(el, "the Stribeck velocity must be positive", v_s)?;
             let decay = (-(&v / v_s).powi(2)).exp();
             level += (mu_s - &self.kinetic) * &self.normal * decay;
         }

@@ -9,7 +9,7 @@
 //! pulling the pathway's ends together.
 
 use super::System;
-use super::elements::{Applied, ForceElement};
+use super::elements::{Applied, ForceElement, not_negative, positive};
 use super::pathways::Pathway;
 use crate::Error;
 use crate::symbolic::{Expr, Symbol};
@@ -93,9 +93,18 @@ impl FirstOrderActivation {
         (a2 + a3) * (e - a)
     }
     /// Adds the activation to `sys` as a first-order state and its excitation as an input.
-    pub fn add_to(&self, sys: &mut System) {
+    ///
+    /// # Errors
+    /// [`Error::InvalidElement`] for a time constant or smoothing that is a number not positive and
+    /// finite (a zero `tau_a` divided by an exact zero later, naming nothing).
+    pub fn add_to(&self, sys: &mut System) -> Result<(), Error> {
+        let el = "first-order activation";
+        positive(el, "the activation time constant tau_a must be positive and finite", &self.tau_a)?;
+        positive(el, "the deactivation time constant tau_d must be positive and finite", &self.tau_d)?;
+        positive(el, "the smoothing b must be positive and finite", &self.b)?;
         sys.first_order_state(&self.activation, self.rate());
         sys.inputs(std::slice::from_ref(&self.excitation));
+        Ok(())
     }
 }
 
@@ -189,14 +198,19 @@ impl Musculotendon {
 
 impl ForceElement for Musculotendon {
     fn apply(&self, _sys: &System) -> Result<Applied, Error> {
-        for (what, e) in [
-            ("the peak isometric force must be positive", &self.peak_force),
-            ("the optimal fibre length must be positive", &self.optimal_fiber_length),
-            ("the maximal fibre velocity must be positive", &self.max_fiber_velocity),
-        ] {
-            if e.as_number().is_some_and(|n| n.to_f64() <= 0.0 || n.to_f64().is_nan()) {
-                return Err(Error::InvalidElement { element: "musculotendon", why: what, value: e.to_string() });
-            }
+        let el = "musculotendon";
+        positive(el, "the peak isometric force must be positive and finite", &self.peak_force)?;
+        positive(el, "the optimal fibre length must be positive and finite", &self.optimal_fiber_length)?;
+        positive(el, "the maximal fibre velocity must be positive and finite", &self.max_fiber_velocity)?;
+        not_negative(el, "the tendon slack length must not be negative", &self.tendon_slack_length)?;
+        not_negative(el, "the fibre damping must not be negative", &self.fiber_damping)?;
+        not_negative(el, "the optimal pennation must lie in [0, pi/2)", &self.optimal_pennation)?;
+        if self.optimal_pennation.as_number().is_some_and(|n| n.to_f64() >= std::f64::consts::FRAC_PI_2) {
+            return Err(Error::InvalidElement {
+                element: el,
+                why: "the optimal pennation must lie in [0, pi/2)",
+                value: self.optimal_pennation.to_string(),
+            });
         }
         // Tension pulls the ends together: a negative force along the pathway.
         Ok(Applied { loads: self.pathway.loads(&-self.tendon_force()?)?, potential: None })

@@ -9,7 +9,7 @@ use super::elements::positive;
 use crate::Error;
 use crate::dynamics::Load;
 use crate::kinematics::{Point, Vector};
-use crate::symbolic::Expr;
+use crate::symbolic::{Evaluator, Expr};
 
 /// What a force element acts along.
 ///
@@ -68,6 +68,33 @@ pub enum Pathway {
     },
 }
 
+/// Refuses an end off a wrapping surface: `residual` (its squared distance from the surface's
+/// axis or centre less the squared radius) must vanish identically, or at least at two generic points
+/// of its leaves where simplification cannot show it (a geodesic between points off the surface has
+/// no meaning: the length came out as if they were on it).
+fn on_surface(element: &'static str, end: &Point, residual: &Expr, radius: &Expr) -> Result<(), Error> {
+    if residual.is_equivalent(&Expr::zero())? {
+        return Ok(());
+    }
+    let r2 = radius.powi(2);
+    let ev = Evaluator::new(&[residual.clone(), r2]);
+    let mut out = [0.0; 2];
+    for shift in [0.0, 0.29] {
+        let values: Vec<f64> = (0..ev.leaves().len())
+            .map(|i| 0.31 + shift + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract())
+            .collect();
+        ev.eval_leaves(&values, &mut out)?;
+        if !(out[0].abs() <= 1e-9 * out[1].abs().max(f64::MIN_POSITIVE)) {
+            return Err(Error::InvalidElement {
+                element,
+                why: "each end must lie on the surface (its distance from the centre or axis equal to the radius)",
+                value: end.name().to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
 fn distinct(what: &'static str, a: &Point, b: &Point) -> Result<(), Error> {
     if a == b || b.pos_from(a).is_ok_and(|r| r.is_zero()) {
         return Err(Error::ZeroLengthPathway { what, a: a.name().into(), b: b.name().into() });
@@ -106,11 +133,15 @@ impl Pathway {
     ///
     /// # Errors
     /// [`Error::ZeroLengthPathway`] when the ends coincide; [`Error::InvalidElement`] for a radius that
-    /// is a number not positive.
+    /// is a number not positive, or for an end off the surface.
     pub fn sphere(a: &Point, b: &Point, center: &Point, radius: impl Into<Expr>) -> Result<Pathway, Error> {
         let radius = radius.into();
         distinct("over a sphere", a, b)?;
         positive("sphere pathway", "the radius must be positive", &radius)?;
+        for end in [a, b] {
+            let r = end.pos_from(center)?;
+            on_surface("sphere pathway", end, &(r.dot(&r)? - radius.powi(2)), &radius)?;
+        }
         Ok(Pathway::Sphere { a: a.clone(), b: b.clone(), center: center.clone(), radius })
     }
     /// Over a cylinder of `radius` about `axis` through `center`, from `a` to `b` (both on its surface).
@@ -131,6 +162,11 @@ impl Pathway {
             return Err(Error::ZeroVector { what: "the axis of a cylinder pathway".into() });
         }
         let axis = axis.normalize()?;
+        for end in [a, b] {
+            let r = end.pos_from(center)?;
+            let along = r.dot(&axis)?;
+            on_surface("cylinder pathway", end, &(r.dot(&r)? - along.powi(2) - radius.powi(2)), &radius)?;
+        }
         Ok(Pathway::Cylinder { a: a.clone(), b: b.clone(), center: center.clone(), axis, radius })
     }
 

@@ -58,8 +58,8 @@ pub(crate) fn loop_residuals(
     let jn = &joint.name;
     let p = joint_frame(parent_frame, &joint.parent_frame, format!("{jn}_P"))?;
     let c = joint_frame(child_frame, &joint.child_frame, format!("{jn}_C"))?;
-    let pp = joint_point(parent_cm, parent_frame, &joint.parent_point, format!("{jn}_Pp"));
-    let pc = joint_point(child_cm, child_frame, &joint.child_point, format!("{jn}_Pc"));
+    let pp = joint_point(parent_cm, parent_frame, &joint.parent_point, format!("{jn}_Pp"))?;
+    let pc = joint_point(child_cm, child_frame, &joint.child_point, format!("{jn}_Pc"))?;
     let r = pc.pos_from(&pp)?.components_in(&p)?;
     let along = |d: &[Expr; 3]| Expr::sum(&[&r[0] * &d[0], &r[1] * &d[1], &r[2] * &d[2]]);
     let dot = |a: &Vector, b: &Vector| a.dot(b);

@@ -20,7 +20,7 @@ use crate::symbolic::{Expr, Symbol};
 
 /// A joint of a [`super::System`], by its place in it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct JointId(pub(crate) usize);
+pub struct JointId(pub(crate) usize, pub(crate) u64);
 
 /// What the generalized speeds of a rotational joint are.
 ///
@@ -169,7 +169,8 @@ pub struct Joint {
     pub(crate) child_frame: JointFrame,
     pub(crate) coordinates: Option<Vec<Symbol>>,
     pub(crate) speeds: Option<Vec<Symbol>>,
-    pub(crate) speed_choice: JointSpeeds,
+    /// What the speeds are, when the user said so.
+    pub(crate) speed_choice: Option<JointSpeeds>,
 }
 
 impl Joint {
@@ -185,7 +186,7 @@ impl Joint {
             child_frame: JointFrame::Body,
             coordinates: None,
             speeds: None,
-            speed_choice: JointSpeeds::default(),
+            speed_choice: None,
         }
     }
     /// A pin (revolute) joint: one rotation about an axis ([`Joint::axis`], default `x`).
@@ -287,14 +288,17 @@ impl Joint {
         self.coordinates = Some(q.to_vec());
         self
     }
-    /// Names the speeds (default `u_<joint>`, or `u0_<joint>, ...`).
+    /// Names the speeds (default `u_<joint>`, or `u0_<joint>, ...`). A spherical joint's named speeds
+    /// need [`Joint::speeds_as`] too: they could be the angles' rates (sympy's) or the angular
+    /// velocity's measure numbers, and [`crate::system::System::join`] refuses to guess
+    /// ([`crate::Error::SpeedsUnstated`]).
     pub fn speeds(mut self, u: &[Symbol]) -> Joint {
         self.speeds = Some(u.to_vec());
         self
     }
     /// Chooses what the speeds of a rotational joint are ([`JointSpeeds`]).
     pub fn speeds_as(mut self, choice: JointSpeeds) -> Joint {
-        self.speed_choice = choice;
+        self.speed_choice = Some(choice);
         self
     }
     /// The joint's name.

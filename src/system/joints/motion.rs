@@ -55,6 +55,29 @@ pub(crate) fn unit(l: &[Expr; 3], what: &str) -> Result<[Expr; 3], Error> {
     if l.iter().any(Expr::is_time_dependent) {
         return Err(Error::InvalidName { name: what.to_string(), why: "an axis must not change with time" });
     }
+    // Numeric measure numbers are scaled by the largest first, so that only direction matters:
+    // (0, 0, 1e200) squared to infinity ("the zero vector") and (0, 0, 1e-200) to a subnormal.
+    let numbers: Option<Vec<f64>> = l.iter().map(|e| e.as_number().map(|n| n.to_f64())).collect();
+    let scaled: [Expr; 3];
+    let l = match numbers {
+        Some(v) => {
+            let big = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if l.iter().all(|e| e.as_number().is_some_and(|n| n.is_exact())) {
+                // Exact numbers square without overflow.
+                l
+            } else if big == 0.0 {
+                return Err(Error::ZeroVector { what: what.to_string() });
+            } else {
+                scaled = std::array::from_fn(|i| {
+                    let x = v[i] / big;
+                    // The largest becomes exactly one: kept exact, as are zeros.
+                    if x == x.trunc() { Expr::int(x as i64) } else { Expr::float(x) }
+                });
+                &scaled
+            }
+        }
+        None => l,
+    };
     let n2 = Expr::sum(&[l[0].powi(2), l[1].powi(2), l[2].powi(2)]).simplify()?;
     if n2.is_zero() || l.iter().all(Expr::is_zero) {
         return Err(Error::ZeroVector { what: what.to_string() });
@@ -70,7 +93,7 @@ pub(crate) fn unit(l: &[Expr; 3], what: &str) -> Result<[Expr; 3], Error> {
 /// taking `b_x` onto it: `R = I + [k]x + [k]x^2 / (1 + c)` with `k = b_x x v`, `c = b_x . v`.
 pub(crate) fn align_x(v: &[Expr; 3], what: &str) -> Result<Mat3, Error> {
     let v = unit(v, what)?;
-    if v[0].as_number().is_some_and(|c| c.to_f64() == -1.0) {
+    if v[1].is_zero() && v[2].is_zero() && v[0].as_number().is_some_and(|c| c.to_f64() < 0.0) {
         // Opposite to b_x: half a turn about b_z.
         let m1 = -Expr::one();
         return Ok(Mat3::new(
@@ -98,7 +121,13 @@ pub(crate) fn align_x(v: &[Expr; 3], what: &str) -> Result<Mat3, Error> {
         Expr::zero(),
     );
     let sq = crate::kinematics::frame_mat_mul(&skew, &skew);
-    let inv = (Expr::one() + &c).powi(-1);
+    // 1/(1 + c), where c = v_x, is (1 - c)/(v_y^2 + v_z^2) for a unit v; near -x (c close to -1)
+    // the second form keeps its digits where 1 + c cancels them (the frame came out not orthonormal).
+    let inv = if c.as_number().is_some_and(|n| n.to_f64() < 0.0) {
+        (Expr::one() - &c) / (v[1].powi(2) + v[2].powi(2))
+    } else {
+        (Expr::one() + &c).powi(-1)
+    };
     let r = Mat3::from_fn(|i, j| {
         let id = if i == j { Expr::one() } else { Expr::zero() };
         (id + &skew[(i, j)] + &sq[(i, j)] * &inv).simplify().unwrap_or_else(|_| Expr::zero())
@@ -109,11 +138,29 @@ pub(crate) fn align_x(v: &[Expr; 3], what: &str) -> Result<Mat3, Error> {
 
 /// A point fixed in a body where a joint sits: its mass centre, an offset from it in its frame, or a
 /// point the user gave.
-pub(crate) fn joint_point(cm: &Point, body: &Frame, jp: &JointPoint, name: String) -> Point {
+///
+/// # Errors
+/// [`Error::NotFixedInFrame`] for a point the user gave that moves in the body (another body's mass
+/// centre): a load on the joint would then act on the wrong body, as sympy refuses too.
+pub(crate) fn joint_point(cm: &Point, body: &Frame, jp: &JointPoint, name: String) -> Result<Point, Error> {
     match jp {
-        JointPoint::MassCenter => cm.clone(),
-        JointPoint::Offset(o) => cm.locate(name, Vector::new(body, o.clone())),
-        JointPoint::Point(pt) => pt.clone(),
+        JointPoint::MassCenter => Ok(cm.clone()),
+        JointPoint::Offset(o) => Ok(cm.locate(name, Vector::new(body, o.clone()))),
+        JointPoint::Point(pt) => {
+            let not_fixed = || Error::NotFixedInFrame {
+                point: pt.name().into(),
+                other: cm.name().into(),
+                frame: body.name().into(),
+            };
+            if pt == cm || (pt.is_fixed_in(body) && cm.is_fixed_in(body)) {
+                return Ok(pt.clone());
+            }
+            let r = pt.pos_from(cm).map_err(|_| not_fixed())?;
+            if !r.dt(body)?.is_equivalent(&Vector::zero(), body)? {
+                return Err(not_fixed());
+            }
+            Ok(pt.clone())
+        }
     }
 }
 
@@ -179,7 +226,7 @@ pub(crate) fn joint_motion(
 ) -> Result<Motion, Error> {
     let jn = &joint.name;
     let p = joint_frame(parent_frame, &joint.parent_frame, format!("{jn}_P"))?;
-    let pp = joint_point(parent_cm, parent_frame, &joint.parent_point, format!("{jn}_Pp"));
+    let pp = joint_point(parent_cm, parent_frame, &joint.parent_point, format!("{jn}_Pp"))?;
     let (q, u) = symbols(joint)?;
     let qe: Vec<Expr> = q.iter().map(Symbol::expr).collect();
     let ue: Vec<Expr> = u.iter().map(Symbol::expr).collect();
@@ -246,7 +293,14 @@ pub(crate) fn joint_motion(
             } else {
                 Orientation::BodyFixed { sequence: *sequence, angles }
             };
-            let c = match joint.speed_choice {
+            // Speeds the user names without saying what they are could be either: code ported from
+            // sympy (rates) built, ran and was off by a relative 2.3. Named speeds need the choice.
+            let choice = match (joint.speed_choice, &joint.speeds) {
+                (Some(c), _) => c,
+                (None, None) => JointSpeeds::default(),
+                (None, Some(_)) => return Err(Error::SpeedsUnstated { joint: jn.clone() }),
+            };
+            let c = match choice {
                 JointSpeeds::Rates => {
                     let scratch = p.orient(format!("{jn}_rates"), orientation.clone())?;
                     let w = scratch.ang_vel_in(&p)?;
