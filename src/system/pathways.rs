@@ -84,7 +84,7 @@ fn on_surface(element: &'static str, end: &Point, residual: &Expr, radius: &Expr
             .map(|i| 0.31 + shift + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract())
             .collect();
         ev.eval_leaves(&values, &mut out)?;
-        if !(out[0].abs() <= 1e-9 * out[1].abs().max(f64::MIN_POSITIVE)) {
+        if out[0].is_nan() || out[0].abs() > 1e-9 * out[1].abs().max(f64::MIN_POSITIVE) {
             return Err(Error::InvalidElement {
                 element,
                 why: "each end must lie on the surface (its distance from the centre or axis equal to the radius)",
