@@ -76,6 +76,15 @@ fn bench_compile(c: &mut Criterion) {
             });
         }
     }
+    // The six-axis arm with its constants as parameters and as the UR5's decimals.
+    let arm = symdyn::models::six_axis_arm().expect("builds");
+    let symbolic = kane(&arm.model).expect("derives");
+    let decimal = arm.ur5_decimal_equations().expect("derives");
+    for (form, eom) in [("six_axis_arm_symbolic", &symbolic), ("six_axis_arm_decimal", &decimal)] {
+        g.bench_with_input(BenchmarkId::new("tape", form), eom, |b, eom| {
+            b.iter(|| StateDerivative::new(black_box(eom)).expect("compiles"))
+        });
+    }
     g.finish();
 }
 

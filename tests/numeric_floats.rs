@@ -84,7 +84,30 @@ fn cases() -> Vec<(&'static str, Eom, Bindings)> {
     out.push(("rolling_disc", kane(&disc.model).unwrap(), disc.parameters()));
     let bike = models::bicycle();
     out.push(("bicycle", kane(&bike.model).unwrap(), bike.benchmark()));
+    let arm = models::six_axis_arm().unwrap();
+    out.push(("six_axis_arm (UR5 values)", kane(&arm.model).unwrap(), arm.ur5()));
     out
+}
+
+/// Decimals reach the code as the user wrote them: `4.9e-12 x + x y` normalized by its first
+/// coefficient had put `1/4.9e-12 = 204223803255.97333` into the tape, to be multiplied back.
+#[test]
+fn decimal_constants_reach_the_tape_as_written() {
+    let (x, y) = (Symbol::coordinate("x").expr(), Symbol::coordinate("y").expr());
+    let e = Expr::float(4.9e-12) * &x + &x * &y * Expr::float(0.089159) + Expr::float(-0.39225) * &y;
+    let t = Tape::compile(std::slice::from_ref(&e), &[x.clone(), y.clone()]).unwrap();
+    for c in t.constants() {
+        assert!(
+            [4.9e-12, 0.089159, 0.39225, -0.39225, 0.0, 1.0, -1.0].contains(c),
+            "constant {c:e} is not one the user wrote: {:?}",
+            t.constants()
+        );
+    }
+    for (a, b) in [(0.3, -1.7), (2.5, 0.25)] {
+        let want = 4.9e-12 * a + a * b * 0.089159 - 0.39225 * b;
+        let got = eval_tape(&t, &[a, b])[0];
+        assert!((got - want).abs() <= 1e-15 * want.abs().max(1.0), "{got} against {want}");
+    }
 }
 
 fn compile(eom: &Eom) -> StateDerivative {

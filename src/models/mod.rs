@@ -1,6 +1,7 @@
 //! Models built on the layers: the chapter's cart-pole, the anchors' n-link pendulum on a cart, a double
 //! pendulum, and two 3D rigid bodies (a spinning top, and a body in free rotation with speeds that are
-//! not coordinate rates); a three-link spatial arm built from joints and force elements.
+//! not coordinate rates); a three-link spatial arm built from joints and force elements, and a six-axis arm in the UR5's
+//! layout with its published (decimal) values.
 
 mod bicycle;
 mod cart_pole;
@@ -9,6 +10,7 @@ mod four_bar;
 mod free_body;
 mod n_pendulum_cart;
 mod rolling_disc;
+mod six_axis_arm;
 mod spatial_arm;
 mod spinning_top;
 
@@ -21,6 +23,7 @@ pub use n_pendulum_cart::{NPendulumCart, n_pendulum_cart};
 pub use rolling_disc::{
     RollingDisc, rolling_disc, rolling_disc_in_rates, rolling_disc_rolling, rolling_disc_with_dependent_speeds,
 };
+pub use six_axis_arm::{SixAxisArm, six_axis_arm};
 pub use spatial_arm::{SpatialArm, spatial_arm};
 pub use spinning_top::{SpinningTop, spinning_top};
 

@@ -73,12 +73,16 @@ enum Atom {
     Fun(Func, Vec<u64>, u64),
     Opaque(u64),
     RealPow(u64, Number),
+    /// A decimal constant as the user wrote it (its magnitude; the sign is the coefficient's).
+    Const(f64),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum AtomKey {
     Node(u64),
     RealPow(u64, u64, i64),
+    /// A decimal constant by its bits: the same bits are the same constant, and nothing else is.
+    Const(u64),
 }
 
 #[derive(Clone, Debug)]
@@ -279,7 +283,7 @@ pub(crate) fn lower_shared(
     let mut needed: Vec<u64> = all.iter().map(Expr::id).collect();
     for a in &lw.atoms {
         match a {
-            Atom::Leaf(_) => {}
+            Atom::Leaf(_) | Atom::Const(_) => {}
             Atom::Fun(_, args, _) => needed.extend(args.iter().copied()),
             Atom::Opaque(e) | Atom::RealPow(e, _) => needed.push(*e),
         }
@@ -359,16 +363,34 @@ impl Lowerer {
         self.atom(AtomKey::Node(id), || Atom::Opaque(id))
     }
 
+    /// A number as a polynomial: an exact one (or a float that is a short dyadic rational, `0.5`) as
+    /// the constant term; any other float as a constant atom of its magnitude, with the sign for
+    /// coefficient. A decimal such as `0.089159` is then to the pass what a parameter symbol is:
+    /// its products are monomials, not rationals whose digits grow with every expansion (the UR5's
+    /// 812 operations took 7-21 s to compile, 85 % in big-number arithmetic), and it reaches the tape
+    /// with the bits the user wrote (normalizing by an exact `4.9e-12` had put `1/4.9e-12` into the
+    /// code, to be multiplied back).
+    fn number(&mut self, n: &Number) -> Poly {
+        if n.is_zero() {
+            return Vec::new();
+        }
+        match n {
+            Number::Float(x) if !short_dyadic(*x) => {
+                let v = x.abs();
+                let a = self.atom(AtomKey::Const(v.to_bits()), || Atom::Const(v));
+                let m = self.mono(vec![(a, 1)]);
+                vec![(m, if *x < 0.0 { Number::MINUS_ONE } else { Number::ONE })]
+            }
+            _ => {
+                let m = self.mono(Vec::new());
+                vec![(m, exact(n))]
+            }
+        }
+    }
+
     fn expand(&mut self, e: &Expr, leaf: &dyn Fn(&Expr) -> Result<usize, Error>) -> Result<Poly, Error> {
         Ok(match e.node() {
-            Node::Num(n) => {
-                if n.is_zero() {
-                    Vec::new()
-                } else {
-                    let m = self.mono(Vec::new());
-                    vec![(m, exact(n))]
-                }
-            }
+            Node::Num(n) => self.number(n),
             Node::Sym(..) => {
                 let slot = leaf(e)?;
                 let a = self.atom(AtomKey::Node(e.id()), || Atom::Leaf(slot));
@@ -383,21 +405,32 @@ impl Lowerer {
             Node::Undefined(reason) => return Err(Error::Undefined { reason }),
             Node::Add(c, ts) => {
                 let mut acc: HashMap<u32, Number> = HashMap::default();
-                if !c.is_zero() {
-                    let m = self.mono(Vec::new());
-                    acc.insert(m, exact(c));
+                for (m, k) in self.number(c) {
+                    add_term(&mut acc, m, &k);
                 }
                 for (t, k) in ts.iter() {
-                    let k = exact(k);
-                    for (m, c) in &self.expansion[&t.id()] {
-                        add_term(&mut acc, *m, &k.mul(c));
+                    let kp = self.number(k);
+                    let [(km, k)] = kp.as_slice() else { continue };
+                    let t = &self.expansion[&t.id()];
+                    if self.monos[*km as usize].is_empty() {
+                        for (m, c) in t {
+                            add_term(&mut acc, *m, &k.mul(c));
+                        }
+                    } else {
+                        let scaled: Vec<(Vec<(u32, i64)>, Number)> = t
+                            .iter()
+                            .map(|(m, c)| (mono_mul(&self.monos[*m as usize], &self.monos[*km as usize]), k.mul(c)))
+                            .collect();
+                        for (m, c) in scaled {
+                            let m = self.mono(m);
+                            add_term(&mut acc, m, &c);
+                        }
                     }
                 }
                 finish(acc)
             }
             Node::Mul(c, fs) => {
-                let one = self.mono(Vec::new());
-                let mut acc: Poly = vec![(one, exact(c))];
+                let mut acc: Poly = self.number(c);
                 for (b, k) in fs.iter() {
                     let k = &exact(k);
                     let int = k.as_i64().filter(|i| i.unsigned_abs() <= i32::MAX as u64);
@@ -658,6 +691,7 @@ impl Lowerer {
                             }
                             Atom::Fun(_, args, _) => args.clone(),
                             Atom::Opaque(e) | Atom::RealPow(e, _) => vec![*e],
+                            Atom::Const(_) => Vec::new(),
                         };
                         for id in inner {
                             if let ExprVal::Scaled(_, p) = value_of(&self.values, id) {
@@ -680,6 +714,7 @@ impl Lowerer {
             let v = match t {
                 T::Atom(a) => match self.atoms[a as usize].clone() {
                     Atom::Leaf(i) => b.input(i),
+                    Atom::Const(v) => b.constant(v),
                     Atom::Fun(f, _, id) if self.trig.contains_key(&id) => {
                         let four: Vec<Val> =
                             self.trig[&id].iter().map(|e| expr_val(b, &done, value_of(&self.values, e.id()))).collect();
@@ -784,6 +819,16 @@ impl Lowerer {
 /// The exact value of a coefficient or exponent: a float constant becomes the dyadic rational it
 /// stands for, so that the pass's exact equalities (a normalized leading one, equal coefficients
 /// grouped) hold for models written with decimals as they do for rationals. NaN and infinities stay.
+fn short_dyadic(x: f64) -> bool {
+    // Integers below 2^53, and m / 2^k with |m| < 2^21 and k <= 10 (0.5, 0.25, 1.75): such numbers
+    // multiply into small rationals, and share as the rationals they are.
+    if !x.is_finite() {
+        return false;
+    }
+    let scaled = x * 1024.0;
+    (x == x.trunc() && x.abs() < 9.007_199_254_740_992e15) || (scaled == scaled.trunc() && scaled.abs() < 2_097_152.0)
+}
+
 fn exact(n: &Number) -> Number {
     n.to_exact().unwrap_or_else(|| n.clone())
 }
