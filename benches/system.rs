@@ -30,5 +30,25 @@ fn bench_spatial_arm(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_spatial_arm);
+/// `n` independent pendulums on the ground: `System::build` was cubic in the speeds (n = 2,000: 44 s).
+fn bench_independent_pendulums(c: &mut Criterion) {
+    use symdyn::symbolic::Symbol;
+    use symdyn::system::{Joint, System, xyz};
+    let mut g = c.benchmark_group("independent_pendulums_build");
+    g.sample_size(10);
+    for n in [250usize, 2000] {
+        let (m, l, gr) = (Symbol::constant("m"), Symbol::constant("l"), Symbol::constant("g"));
+        let mut sys = System::new();
+        for k in 0..n {
+            let b = sys.particle(&format!("b{k}"), &m).expect("a new name");
+            let pin = Joint::pin(format!("j{k}"), sys.ground(), b).axis(xyz(0, 0, 1)).child_point(xyz(0, &l, 0));
+            sys.join(pin).expect("joins");
+        }
+        sys.gravity(-(sys.newtonian().y() * &gr));
+        g.bench_function(format!("n={n}"), |b| b.iter(|| black_box(sys.build().expect("builds"))));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_spatial_arm, bench_independent_pendulums);
 criterion_main!(benches);

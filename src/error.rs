@@ -567,4 +567,51 @@ pub enum Error {
         /// The joint.
         joint: String,
     },
+    /// A bounded pass hit its limit while deriving a named quantity.
+    #[error("deriving {quantity}: {source}")]
+    Deriving {
+        /// The quantity (`the acceleration of point `P``).
+        quantity: String,
+        /// What stopped it.
+        source: Box<Error>,
+    },
+    /// A parameter given a value that is not finite.
+    #[error("parameter `{name}` must be finite, got {value}")]
+    NonFiniteParameter {
+        /// The parameter.
+        name: String,
+        /// The value given.
+        value: f64,
+    },
+    /// A long computation stopped by the caller (a signal: Ctrl-C in Python).
+    #[error("interrupted")]
+    Interrupted,
+}
+
+impl Error {
+    /// A limit error wrapped with the quantity being derived; any other error as it is (and a limit
+    /// error already wrapped keeps its innermost quantity).
+    pub(crate) fn deriving(self, quantity: impl FnOnce() -> String) -> Error {
+        match self {
+            e @ Error::LimitExceeded { .. } => Error::Deriving { quantity: quantity(), source: Box::new(e) },
+            other => other,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Error;
+
+    #[test]
+    fn a_limit_error_names_the_quantity_it_stopped_and_others_pass_through() {
+        let limit = Error::LimitExceeded { pass: "expand", limit: 10 };
+        let e = limit.clone().deriving(|| "the motion of body `b2`".into());
+        assert_eq!(e, Error::Deriving { quantity: "the motion of body `b2`".into(), source: Box::new(limit) });
+        assert_eq!(e.to_string(), "deriving the motion of body `b2`: expand stopped at its limit of 10 terms");
+        // Wrapped once: the innermost quantity stays.
+        assert_eq!(e.clone().deriving(|| "outer".into()), e);
+        let other = Error::NoOrigin;
+        assert_eq!(other.clone().deriving(|| "x".into()), other);
+    }
 }

@@ -187,3 +187,42 @@ fn two_symbols_that_print_alike_are_refused() {
         .build();
     assert_eq!(err.unwrap_err(), Error::AmbiguousName { name: "m".into() });
 }
+
+/// The speed definitions are solved block by block over the rates each holds (building n independent
+/// joints was cubic in n): coupled and uncoupled blocks side by side give q' = W^-1 (u - g).
+#[test]
+fn speed_definitions_in_independent_blocks_are_solved_each_on_its_own() {
+    let (n, _, x, _) = setup();
+    let [y, z, w] = ["y", "z", "w"].map(Symbol::coordinate);
+    let u = ["u1", "u2", "u3", "u4"].map(Symbol::speed);
+    let k = Symbol::constant("k");
+    let model = ModelBuilder::new(&n)
+        .coordinates(&[x.clone(), y.clone(), z.clone(), w.clone()])
+        .speeds(&[
+            (u[0].clone(), x.dt_n(1) + y.expr().cos() * y.dt_n(1)),
+            (u[1].clone(), y.dt_n(1)),
+            (u[2].clone(), 2 * z.dt_n(1) + k.expr()),
+            (u[3].clone(), z.dt_n(1) + w.dt_n(1)),
+        ])
+        .build()
+        .unwrap();
+    let kin = model.kinematic_equations();
+    let want = [
+        u[0].expr() - y.expr().cos() * u[1].expr(),
+        u[1].expr(),
+        (u[2].expr() - k.expr()) / 2,
+        u[3].expr() - (u[2].expr() - k.expr()) / 2,
+    ];
+    for (i, (got, want)) in kin.iter().zip(&want).enumerate() {
+        assert!(got.is_equivalent(want).unwrap(), "q'[{i}] = {got}, want {want}");
+    }
+    // A block with more rates than definitions (z' and w' in one, nothing else) is singular.
+    let singular = ModelBuilder::new(&n)
+        .coordinates(&[x.clone(), z.clone(), w.clone()])
+        .speeds(&[(u[0].clone(), x.dt_n(1)), (u[1].clone(), z.dt_n(1) + w.dt_n(1)), (u[2].clone(), x.expr())])
+        .build();
+    assert!(matches!(
+        singular.unwrap_err(),
+        Error::KinematicEquationsSingular { .. } | Error::InvalidSpeedDefinition { .. }
+    ));
+}

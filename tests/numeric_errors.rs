@@ -66,7 +66,9 @@ fn unknown_missing_and_ambiguous_parameters() {
         l.bind().set("m_A", 10.0).finish().unwrap_err(),
         Error::MissingParameter { names: ["m_B", "L", "I_zz", "g"].map(String::from).to_vec() }
     );
-    assert!(matches!(l.bind().set(&cp.g, f64::NAN).finish(), Err(Error::NonFiniteValue { what: "parameter", .. })));
+    assert!(
+        matches!(l.bind().set(&cp.g, f64::NAN).finish(), Err(Error::NonFiniteParameter { name, .. }) if name == "g")
+    );
     // Two different symbols that print alike are refused when the model is built
     // (tests/dynamics_errors.rs), so binding by name is never ambiguous.
 }

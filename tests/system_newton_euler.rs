@@ -114,3 +114,24 @@ fn loops_and_particles_on_turning_joints_are_refused_by_name() {
     let model = sys.build().unwrap();
     agree(&sys, &model, 10);
 }
+
+/// Three bodies, each on a free joint in the one before (issue 25: Kane's method stopped after 4-10 s
+/// at the expansion limit; two nested derived in 0.1 s): derived, and equal to Newton-Euler.
+#[test]
+fn three_bodies_each_on_a_free_joint_in_the_one_before() {
+    let c = Symbol::constant;
+    let (m, l, g) = (c("m"), c("l"), c("g"));
+    let mut sys = System::new();
+    let mut parent = sys.ground();
+    for k in 0..3 {
+        let i = [format!("A{k}"), format!("B{k}"), format!("C{k}")].map(Symbol::constant);
+        let b = sys.rigid_body(&format!("b{k}"), &m, Inertia::principal(&i[0], &i[1], &i[2])).unwrap();
+        let j = Joint::free(format!("f{k}"), parent, b);
+        let j = if k > 0 { j.parent_point(xyz(0, &l, 0)) } else { j };
+        sys.join(j).unwrap();
+        parent = b;
+    }
+    sys.gravity(-(sys.newtonian().y() * &g));
+    let model = sys.build().unwrap();
+    agree(&sys, &model, 20);
+}

@@ -5,46 +5,158 @@
 use crate::errors::{SimulationError, to_py};
 use crate::models::Model;
 use nalgebra::DMatrix;
+use std::sync::Mutex;
+use std::time::Instant;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use symdyn::dynamics::{Gravity, kane, kane_by_bodies, lagrange};
-use symdyn::integrate::{DormandPrince, ExplicitRk, FixedSteps, Output};
+use symdyn::integrate::{DormandPrince, ExplicitRk, FixedSteps, OdeSystem, Output};
 use symdyn::numeric::{BatchWorkspace, MechanicalSystem, Parameters, RhsWorkspace, StateDerivative};
 
-/// `obj` (a 1-d numpy array of floats, or any sequence of numbers) into `out`.
-fn read_vector(obj: &Bound<'_, PyAny>, out: &mut Vec<f64>) -> PyResult<()> {
-    out.clear();
-    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
-        match a.as_slice() {
-            Ok(s) => out.extend_from_slice(s),
-            Err(_) => out.extend(a.as_array().iter().copied()),
-        }
-        return Ok(());
-    }
-    let v: Vec<f64> = obj.extract()?;
-    out.extend(v);
-    Ok(())
+/// The shape of a numpy array (or anything with `ndim` and `shape`), `None` for other objects.
+fn array_shape(obj: &Bound<'_, PyAny>) -> Option<Vec<usize>> {
+    let ndim = obj.getattr("ndim").ok()?.extract::<usize>().ok()?;
+    let shape = obj.getattr("shape").ok()?.extract::<Vec<usize>>().ok()?;
+    (shape.len() == ndim).then_some(shape)
 }
 
-/// `obj` (a 2-d array, `m x n`, or a sequence of rows) row-major into `out`; its shape.
-fn read_matrix(obj: &Bound<'_, PyAny>, out: &mut Vec<f64>) -> PyResult<(usize, usize)> {
-    out.clear();
-    if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, f64>>() {
-        let v = a.as_array();
-        out.extend(v.iter().copied());
-        return Ok((v.nrows(), v.ncols()));
-    }
-    let rows: Vec<Vec<f64>> = obj.extract()?;
-    let n = rows.first().map_or(0, |r| r.len());
-    for r in &rows {
-        if r.len() != n {
-            return Err(to_py(symdyn::Error::LengthMismatch { what: "matrix row", expected: n, got: r.len() }));
+/// An array of any real dtype as float64 (numpy converts ints, bools, float32).
+fn as_f64<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    obj.call_method1("astype", ("float64",))
+}
+
+fn shape_error(what: &str, want: &str, got: &[usize]) -> PyErr {
+    crate::errors::LengthError::new_err(format!("{what}: expected {want}, got an array of shape {got:?}"))
+}
+
+/// `obj` (a 1-d numpy array of any real dtype, or a sequence of numbers) as a vector; `what` names
+/// it in errors, `n` is its length when known.
+fn read_vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
+    let v: Vec<f64> = match array_shape(obj) {
+        Some(shape) => {
+            if shape.len() != 1 {
+                let want = n.map_or("a 1-d array".to_string(), |n| format!("a 1-d array of {n}"));
+                return Err(shape_error(what, &want, &shape));
+            }
+            let a = as_f64(obj)?;
+            let a = a.extract::<PyReadonlyArray1<'_, f64>>()?;
+            a.as_array().iter().copied().collect()
         }
-        out.extend_from_slice(r);
+        None => obj.extract().map_err(|_| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "{what}: expected a 1-d array or a sequence of numbers, got {}",
+                obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
+        })?,
+    };
+    if let Some(n) = n
+        && v.len() != n
+    {
+        return Err(to_py(symdyn::Error::LengthMismatch { what: leak(what), expected: n, got: v.len() }));
     }
-    Ok((rows.len(), n))
+    Ok(v)
+}
+
+/// `what` as the `&'static str` the Rust error holds (a handful of fixed names).
+fn leak(what: &str) -> &'static str {
+    match what {
+        "x" => "x",
+        "r" => "r",
+        "x0" => "x0",
+        "parameters" => "parameters",
+        "batch times" => "batch times",
+        _ => "array",
+    }
+}
+
+/// `obj` (a 2-d array, or a sequence of rows) row-major; its shape. `cols` is the width required.
+fn read_matrix(obj: &Bound<'_, PyAny>, what: &str, cols: Option<usize>) -> PyResult<(Vec<f64>, usize, usize)> {
+    let (v, m, n) = match array_shape(obj) {
+        Some(shape) => {
+            if shape.len() != 2 {
+                let want = cols.map_or("a 2-d array".to_string(), |c| format!("a 2-d array of {c} columns"));
+                return Err(shape_error(what, &want, &shape));
+            }
+            let a = as_f64(obj)?;
+            let a = a.extract::<PyReadonlyArray2<'_, f64>>()?;
+            let a = a.as_array();
+            (a.iter().copied().collect(), shape[0], shape[1])
+        }
+        None => {
+            let rows: Vec<Vec<f64>> = obj.extract().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!("{what}: expected a 2-d array or a sequence of rows"))
+            })?;
+            let n = rows.first().map_or(cols.unwrap_or(0), |r| r.len());
+            let mut v = Vec::with_capacity(rows.len() * n);
+            for r in &rows {
+                if r.len() != n {
+                    return Err(to_py(symdyn::Error::LengthMismatch { what: "matrix row", expected: n, got: r.len() }));
+                }
+                v.extend_from_slice(r);
+            }
+            let m = rows.len();
+            (v, m, n)
+        }
+    };
+    if let Some(c) = cols
+        && n != c
+        && m > 0
+    {
+        return Err(shape_error(what, &format!("{c} columns"), &[m, n]));
+    }
+    Ok((v, m, n))
+}
+
+/// Workspaces taken for one call and given back: calls from several threads run at once, each on
+/// its own, and no lock is held while one evaluates.
+struct Pool<T>(Mutex<Vec<T>>);
+
+impl<T> Pool<T> {
+    fn new() -> Pool<T> {
+        Pool(Mutex::new(Vec::new()))
+    }
+    fn take(&self, make: impl FnOnce() -> T) -> T {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).pop().unwrap_or_else(make)
+    }
+    fn put(&self, t: T) {
+        let mut v = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        // A few per thread that used it at once; more would only hold memory.
+        if v.len() < 16 {
+            v.push(t);
+        }
+    }
+}
+
+/// A system that checks for Python signals (Ctrl-C) every 20 ms of a simulation, which runs with
+/// the GIL released: a signal stops it with [`symdyn::Error::Interrupted`] and its exception is kept.
+struct Interruptible<'a, S> {
+    inner: S,
+    last: Instant,
+    signal: &'a mut Option<PyErr>,
+}
+
+impl<S: OdeSystem> OdeSystem for Interruptible<'_, S> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), symdyn::Error> {
+        if self.last.elapsed().as_millis() >= 20 {
+            self.last = Instant::now();
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                *self.signal = Some(e);
+                return Err(symdyn::Error::Interrupted);
+            }
+        }
+        self.inner.rhs(t, x, dx)
+    }
+    fn state_names(&self) -> Vec<String> {
+        self.inner.state_names()
+    }
+    fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, symdyn::Error> {
+        self.inner.project(t, x)
+    }
 }
 
 /// `(M, f)`, `(A, B)`: two arrays.
@@ -60,81 +172,97 @@ fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
 
 /// A compiled state derivative `x' = f(t, x, r, p)` of a model: states, inputs and parameters in the
 /// orders `states`, `inputs`, `parameters` give; the parameters start at the model's defaults.
-#[pyclass(module = "symdyn._symdyn", name = "StateDerivative", unsendable)]
+///
+/// Usable from any thread, and from several at once: each call takes a workspace of its own from a
+/// pool and runs with the GIL released (long ones check for Ctrl-C).
+#[pyclass(module = "symdyn._symdyn", name = "StateDerivative", frozen)]
 pub struct PyStateDerivative {
     rhs: StateDerivative,
-    params: Parameters,
-    ws: RhsWorkspace,
-    batch: Option<BatchWorkspace>,
+    params: Mutex<Parameters>,
+    ws: Pool<RhsWorkspace>,
+    batch: Pool<BatchWorkspace>,
     bicycle: Option<symdyn::models::Bicycle>,
-    x: Vec<f64>,
-    r: Vec<f64>,
-    p: Vec<f64>,
-    dx: Vec<f64>,
 }
 
 /// Derives `model`'s equations of motion (`method`: `"kane"`, `"kane_by_bodies"` or `"lagrange"`) and
-/// compiles them.
+/// compiles them, with the GIL released.
 #[pyfunction]
 #[pyo3(signature = (model, method = "kane"))]
-pub fn compile(model: &Model, method: &str) -> PyResult<PyStateDerivative> {
-    let eom = match method {
-        "kane" => kane(&model.model),
-        "kane_by_bodies" => kane_by_bodies(&model.model),
-        "lagrange" => lagrange(&model.model, Gravity::Potential),
-        other => {
-            return Err(to_py(symdyn::Error::InvalidOption {
-                what: format!("method `{other}` (kane, kane_by_bodies or lagrange)"),
-            }));
-        }
-    }
-    .map_err(to_py)?;
-    let rhs = StateDerivative::new(&eom).map_err(to_py)?;
-    let params = rhs.layout().parameters_from(&model.defaults).map_err(to_py)?;
+pub fn compile(py: Python<'_>, model: &Model, method: &str) -> PyResult<PyStateDerivative> {
+    let (rhs, params) = py
+        .detach(|| {
+            let eom = match method {
+                "kane" => kane(&model.model),
+                "kane_by_bodies" => kane_by_bodies(&model.model),
+                "lagrange" => lagrange(&model.model, Gravity::Potential),
+                other => {
+                    return Err(symdyn::Error::InvalidOption {
+                        what: format!("method `{other}` (kane, kane_by_bodies or lagrange)"),
+                    });
+                }
+            }?;
+            let rhs = StateDerivative::new(&eom)?;
+            let params = rhs.layout().parameters_from(&model.defaults)?;
+            Ok((rhs, params))
+        })
+        .map_err(to_py)?;
     Ok(PyStateDerivative {
-        ws: rhs.workspace(),
-        params,
+        params: Mutex::new(params),
         rhs,
-        batch: None,
+        ws: Pool::new(),
+        batch: Pool::new(),
         bicycle: model.bicycle.clone(),
-        x: Vec::new(),
-        r: Vec::new(),
-        p: Vec::new(),
-        dx: Vec::new(),
     })
 }
 
 impl PyStateDerivative {
-    /// The inputs: `r` as given, zeros for `None`.
-    fn read_inputs(&mut self, r: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    /// The inputs: `r` as given (of the layout's length), zeros for `None`.
+    fn read_inputs(&self, r: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
+        let nr = self.rhs.layout().n_inputs();
         match r {
-            Some(r) => read_vector(r, &mut self.r),
-            None => {
-                self.r.clear();
-                self.r.resize(self.rhs.layout().n_inputs(), 0.0);
-                Ok(())
-            }
+            Some(r) => read_vector(r, "r", Some(nr)),
+            None => Ok(vec![0.0; nr]),
         }
     }
-    /// Parameters from a dict (by name) or an array (every value, in `parameters` order).
-    fn apply_parameters(&mut self, p: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn read_state(&self, x: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+        read_vector(x, what, Some(self.rhs.layout().n_states()))
+    }
+    /// The parameters in force.
+    fn current(&self) -> Parameters {
+        self.params.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+    /// The parameters in force with `p` applied (a dict by name, or an array of every value in order),
+    /// every value checked before any is kept: a bad one leaves them as they were.
+    fn with_parameters(&self, p: &Bound<'_, PyAny>) -> PyResult<Parameters> {
+        let mut params = self.current();
         if let Ok(d) = p.cast::<PyDict>() {
             for (k, v) in d.iter() {
-                let name: String = k.extract()?;
-                self.params.set(name.as_str(), v.extract::<f64>()?).map_err(to_py)?;
+                let name: String = k.str()?.extract()?;
+                let value: f64 = v.extract().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(format!("parameter `{name}`: expected a number"))
+                })?;
+                params.set(name.as_str(), value).map_err(to_py)?;
             }
-            return Ok(());
+            return Ok(params);
         }
-        let mut values = std::mem::take(&mut self.p);
-        read_vector(p, &mut values)?;
         let symbols = self.rhs.layout().parameter_symbols().to_vec();
-        let res = if values.len() != symbols.len() {
-            Err(symdyn::Error::LengthMismatch { what: "parameters", expected: symbols.len(), got: values.len() })
-        } else {
-            symbols.iter().zip(&values).try_for_each(|(s, v)| self.params.set(s, *v))
-        };
-        self.p = values;
-        res.map_err(to_py)
+        let values = read_vector(p, "parameters", Some(symbols.len()))?;
+        for (s, v) in symbols.iter().zip(&values) {
+            params.set(s, *v).map_err(to_py)?;
+        }
+        Ok(params)
+    }
+    /// Sets `p` in force (all or nothing) and returns it.
+    fn apply_parameters(&self, p: &Bound<'_, PyAny>) -> PyResult<Parameters> {
+        let params = self.with_parameters(p)?;
+        *self.params.lock().unwrap_or_else(|e| e.into_inner()) = params.clone();
+        Ok(params)
+    }
+    fn params_for(&self, p: Option<&Bound<'_, PyAny>>) -> PyResult<Parameters> {
+        match p {
+            Some(p) => self.apply_parameters(p),
+            None => Ok(self.current()),
+        }
     }
 }
 
@@ -158,7 +286,7 @@ impl PyStateDerivative {
     /// The parameter values in force.
     #[getter]
     fn parameter_values<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.params.values())
+        PyArray1::from_slice(py, self.current().values())
     }
     /// Whether the model has constraints (its `x'` is Kane's equations in the independent speeds).
     #[getter]
@@ -176,38 +304,40 @@ impl PyStateDerivative {
         self.rhs.tape().operation_count()
     }
 
-    /// Sets parameters: a dict by name (the others kept), or an array of every value in order.
-    fn set_parameters(&mut self, p: &Bound<'_, PyAny>) -> PyResult<()> {
-        self.apply_parameters(p)
+    /// Sets parameters: a dict by name (the others kept), or an array of every value in order. Every
+    /// value is checked first: on an error (an unknown name, a NaN) none is applied.
+    fn set_parameters(&self, p: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.apply_parameters(p).map(|_| ())
     }
 
     /// `x'` at time `t`, state `x`, inputs `r` (zeros when `None`) and parameters `p` (those in force
-    /// when `None`; a dict or an array sets them).
+    /// when `None`; a dict or an array sets them, all or nothing).
     #[pyo3(signature = (t, x, r = None, p = None))]
     fn rhs<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         t: f64,
         x: &Bound<'py, PyAny>,
         r: Option<&Bound<'py, PyAny>>,
         p: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        if let Some(p) = p {
-            self.apply_parameters(p)?;
-        }
-        read_vector(x, &mut self.x)?;
-        self.read_inputs(r)?;
-        self.dx.resize(self.rhs.layout().n_states(), 0.0);
-        self.rhs.eval(&mut self.ws, t, &self.x, &self.r, &self.params, &mut self.dx).map_err(to_py)?;
-        Ok(PyArray1::from_slice(py, &self.dx))
+        let x = self.read_state(x, "x")?;
+        let r = self.read_inputs(r)?;
+        let params = self.params_for(p)?;
+        let mut dx = vec![0.0; x.len()];
+        let mut ws = self.ws.take(|| self.rhs.workspace());
+        let res = py.detach(|| self.rhs.eval(&mut ws, t, &x, &r, &params, &mut dx));
+        self.ws.put(ws);
+        res.map_err(to_py)?;
+        Ok(PyArray1::from_vec(py, dx))
     }
 
     /// `x'` of `m` states at once: `x` an `m x n_states` array, `r` `m x n_inputs` (zeros when
     /// `None`), `t` one time for all or `m` times; returns `m x n_states`. One call into the batched
-    /// evaluator, no Python loop.
+    /// evaluator, no Python loop, the GIL released.
     #[pyo3(signature = (t, x, r = None))]
     fn rhs_batch<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         t: &Bound<'py, PyAny>,
         x: &Bound<'py, PyAny>,
@@ -215,45 +345,52 @@ impl PyStateDerivative {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let l = self.rhs.layout();
         let (nx, nr) = (l.n_states(), l.n_inputs());
-        let (m, cols) = read_matrix(x, &mut self.x)?;
-        if cols != nx && m > 0 {
-            return Err(to_py(symdyn::Error::LengthMismatch { what: "batch state columns", expected: nx, got: cols }));
-        }
-        let mut times = Vec::new();
-        match t.extract::<f64>() {
-            Ok(t) => times.resize(m, t),
-            Err(_) => read_vector(t, &mut times)?,
-        }
-        match r {
+        let (x, m, _) = read_matrix(x, "batch states x", Some(nx))?;
+        let times = match t.extract::<f64>() {
+            Ok(t) => vec![t; m],
+            Err(_) => {
+                let v = read_vector(t, "batch times", None)?;
+                if v.len() != m {
+                    return Err(crate::errors::LengthError::new_err(format!(
+                        "batch times: expected one time or one per state ({m}), got {}",
+                        v.len()
+                    )));
+                }
+                v
+            }
+        };
+        let r = match r {
             Some(r) => {
-                read_matrix(r, &mut self.r)?;
+                let (v, rm, _) = read_matrix(r, "batch inputs r", Some(nr))?;
+                if rm != m {
+                    return Err(shape_error("batch inputs r", &format!("shape ({m}, {nr})"), &[rm, nr]));
+                }
+                v
             }
-            None => {
-                self.r.clear();
-                self.r.resize(m * nr, 0.0);
-            }
-        }
-        if self.batch.is_none() {
-            self.batch = Some(self.rhs.batch_workspace());
-        }
-        let ws = self.batch.as_mut().expect("made above");
+            None => vec![0.0; m * nr],
+        };
+        let params = self.current();
+        let mut ws = self.batch.take(|| self.rhs.batch_workspace());
         let mut dx = vec![0.0; m * nx];
-        self.rhs.eval_batch(ws, &times, &self.x, &self.r, &self.params, &mut dx).map_err(to_py)?;
+        let res = py.detach(|| self.rhs.eval_batch(&mut ws, &times, &x, &r, &params, &mut dx));
+        self.batch.put(ws);
+        res.map_err(to_py)?;
         Ok(Array2::from_shape_vec((m, nx), dx).expect("m x n values").into_pyarray(py))
     }
 
     /// `M` and `f` of `M u' = f` at a state (`M` as a 2-d array).
     #[pyo3(signature = (x, r = None, t = 0.0))]
     fn mass_matrix_and_forcing<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         r: Option<&Bound<'py, PyAny>>,
         t: f64,
     ) -> PyResult<Pair<'py, PyArray2<f64>, PyArray1<f64>>> {
-        read_vector(x, &mut self.x)?;
-        self.read_inputs(r)?;
-        let (m, f, _) = self.rhs.mass_matrix_and_forcing(t, &self.x, &self.r, &self.params).map_err(to_py)?;
+        let x = self.read_state(x, "x")?;
+        let r = self.read_inputs(r)?;
+        let params = self.current();
+        let (m, f, _) = py.detach(|| self.rhs.mass_matrix_and_forcing(t, &x, &r, &params)).map_err(to_py)?;
         let n = f.len();
         let m = Array2::from_shape_vec((n, n), m).expect("n x n values").into_pyarray(py);
         Ok((m, PyArray1::from_vec(py, f)))
@@ -263,49 +400,52 @@ impl PyStateDerivative {
     /// constrained system, whose `x` is made consistent first.
     #[pyo3(signature = (x, r = None, t = 0.0))]
     fn linearize<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         r: Option<&Bound<'py, PyAny>>,
         t: f64,
     ) -> PyResult<Pair<'py, PyArray2<f64>, PyArray2<f64>>> {
-        read_vector(x, &mut self.x)?;
-        self.read_inputs(r)?;
-        let lin = self.rhs.linearize(t, &self.x, &self.r, &self.params).map_err(to_py)?;
+        let x = self.read_state(x, "x")?;
+        let r = self.read_inputs(r)?;
+        let params = self.current();
+        let lin = py.detach(|| self.rhs.linearize(t, &x, &r, &params)).map_err(to_py)?;
         Ok((matrix(py, &lin.a), matrix(py, &lin.b)))
     }
 
     /// A state on the constraints from a guess (its independent states kept).
     #[pyo3(signature = (x, t = 0.0))]
-    fn make_consistent<'py>(
-        &mut self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-        t: f64,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        read_vector(x, &mut self.x)?;
-        let y = self.rhs.make_consistent(t, &self.x, &self.params).map_err(to_py)?;
+    fn make_consistent<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, t: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = self.read_state(x, "x")?;
+        let params = self.current();
+        let y = py.detach(|| self.rhs.make_consistent(t, &x, &params)).map_err(to_py)?;
         Ok(PyArray1::from_vec(py, y))
     }
 
     /// The bicycle's upright straight run at speed `v` (a consistent state).
-    fn upright<'py>(&mut self, py: Python<'py>, v: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn upright<'py>(&self, py: Python<'py>, v: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let Some(b) = &self.bicycle else {
             return Err(to_py(symdyn::Error::InvalidOption { what: "upright: only the bicycle has it".into() }));
         };
-        let x = b.upright(v, &self.params).map_err(to_py)?;
-        let y = self.rhs.make_consistent(0.0, &x, &self.params).map_err(to_py)?;
+        let params = self.current();
+        let y = py
+            .detach(|| {
+                let x = b.upright(v, &params)?;
+                self.rhs.make_consistent(0.0, &x, &params)
+            })
+            .map_err(to_py)?;
         Ok(PyArray1::from_vec(py, y))
     }
 
     /// Simulates from `x0` to `t_end` with the inputs held at `r`: `method="rk4"` (fixed step `h`) or
     /// `"dopri"` (Dormand-Prince, tolerances `rtol`, `atol`), recording every `every`-th step. A
-    /// constrained state is projected back onto its constraints after each step. Returns `(t, x,
+    /// constrained state is projected back onto its constraints after each step. Runs with the GIL
+    /// released, and a signal (Ctrl-C) stops it within 20 ms with its exception. Returns `(t, x,
     /// names)`: the times, an array of states (one row per sample) and the states' names.
     #[pyo3(signature = (x0, t_end, h = 1e-3, method = "rk4", r = None, every = 1, rtol = 1e-9, atol = 1e-9))]
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         x0: &Bound<'py, PyAny>,
         t_end: f64,
@@ -316,34 +456,31 @@ impl PyStateDerivative {
         rtol: f64,
         atol: f64,
     ) -> PyResult<Run<'py>> {
-        read_vector(x0, &mut self.x)?;
-        self.read_inputs(r)?;
-        let inputs = self.r.clone();
-        if inputs.len() != self.rhs.layout().n_inputs() {
-            return Err(to_py(symdyn::Error::LengthMismatch {
-                what: "inputs",
-                expected: self.rhs.layout().n_inputs(),
-                got: inputs.len(),
-            }));
-        }
-        let mut sys =
-            MechanicalSystem::new(&self.rhs, &self.params).with_inputs(move |_t, _x, r| r.copy_from_slice(&inputs));
+        let x0 = self.read_state(x0, "x0")?;
+        let inputs = self.read_inputs(r)?;
+        let params = self.current();
         let output = Output::every(every.max(1));
-        let run = match method {
-            "rk4" => {
-                if !(h.is_finite() && h > 0.0 && t_end.is_finite() && t_end > 0.0) {
-                    return Err(to_py(symdyn::Error::InvalidOption {
-                        what: format!("rk4 with h = {h} to t_end = {t_end}"),
-                    }));
-                }
+        if !matches!(method, "rk4" | "dopri") {
+            return Err(to_py(symdyn::Error::InvalidOption { what: format!("method `{method}` (rk4 or dopri)") }));
+        }
+        if method == "rk4" && !(h.is_finite() && h > 0.0 && t_end.is_finite() && t_end > 0.0) {
+            return Err(to_py(symdyn::Error::InvalidOption { what: format!("rk4 with h = {h} to t_end = {t_end}") }));
+        }
+        let mut signal: Option<PyErr> = None;
+        let run = py.detach(|| {
+            let inner =
+                MechanicalSystem::new(&self.rhs, &params).with_inputs(move |_t, _x, r| r.copy_from_slice(&inputs));
+            let mut sys = Interruptible { inner, last: Instant::now(), signal: &mut signal };
+            if method == "rk4" {
                 let steps = (t_end / h).round() as usize;
-                ExplicitRk::rk4().integrate(&mut sys, 0.0, &self.x, FixedSteps::new(h, steps), &output, &mut [])
+                ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, FixedSteps::new(h, steps), &output, &mut [])
+            } else {
+                DormandPrince::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut [])
             }
-            "dopri" => DormandPrince::new(rtol, atol).integrate(&mut sys, 0.0, &self.x, t_end, &output, &mut []),
-            other => {
-                return Err(to_py(symdyn::Error::InvalidOption { what: format!("method `{other}` (rk4 or dopri)") }));
-            }
-        };
+        });
+        if let Some(e) = signal {
+            return Err(e);
+        }
         let traj = run.map_err(|f| SimulationError::new_err(f.to_string()))?;
         let n = self.rhs.layout().n_states();
         let k = traj.len();
@@ -389,8 +526,7 @@ pub fn lqr<'py>(
     r: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let m = |o: &Bound<'py, PyAny>| -> PyResult<DMatrix<f64>> {
-        let mut v = Vec::new();
-        let (rows, cols) = read_matrix(o, &mut v)?;
+        let (v, rows, cols) = read_matrix(o, "lqr matrix", None)?;
         Ok(DMatrix::from_row_slice(rows, cols, &v))
     };
     let l = symdyn::numeric::lqr(&m(a)?, &m(b)?, &m(q)?, &m(r)?).map_err(to_py)?;

@@ -42,7 +42,10 @@ pub fn to_py(e: Error) -> PyErr {
     let class = |e: &Error| -> fn(String) -> PyErr {
         match e {
             Error::LengthMismatch { .. } => LengthError::new_err,
-            Error::NonFinite { .. } | Error::NonFiniteState { .. } | Error::NonFiniteValue { .. } => {
+            Error::NonFinite { .. }
+            | Error::NonFiniteState { .. }
+            | Error::NonFiniteValue { .. }
+            | Error::NonFiniteParameter { .. } => {
                 NonFiniteError::new_err
             }
             Error::SingularMassMatrix { .. }

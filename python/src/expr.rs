@@ -185,32 +185,11 @@ impl SymbolTable {
     }
 }
 
-/// An integer from its decimal digits, exactly (chunks of nine digits, big integers as needed).
+/// An integer from its decimal digits, exactly, parsed once (any length).
 fn integer(digits: &str) -> PyResult<Expr> {
-    let (neg, body) = match digits.strip_prefix('-') {
-        Some(b) => (true, b),
-        None => (false, digits),
-    };
-    if body.is_empty() || !body.bytes().all(|b| b.is_ascii_digit()) {
-        return Err(PyValueError::new_err(format!("not an integer: `{digits}`")));
-    }
-    let mut v = Expr::zero();
-    let base = Expr::int(1_000_000_000);
-    let head = body.len() % 9;
-    let mut chunks: Vec<&str> = Vec::new();
-    if head > 0 {
-        chunks.push(&body[..head]);
-    }
-    let mut i = head;
-    while i < body.len() {
-        chunks.push(&body[i..i + 9]);
-        i += 9;
-    }
-    for c in chunks {
-        let n: i64 = c.parse().map_err(|_| PyValueError::new_err(format!("not an integer: `{digits}`")))?;
-        v = &v * &base + Expr::int(n);
-    }
-    Ok(if neg { -v } else { v })
+    symdyn::symbolic::Number::parse_integer(digits)
+        .map(Expr::number)
+        .ok_or_else(|| PyValueError::new_err(format!("not an integer: `{digits}`")))
 }
 
 fn func(name: &str) -> PyResult<Func> {
@@ -277,7 +256,17 @@ impl SymbolTable {
                 }
                 "der" => {
                     let s = self.symbol(&t.get_item(1)?.extract::<String>()?, &t.get_item(2)?.extract::<String>()?)?;
-                    let order: u32 = t.get_item(3)?.extract()?;
+                    let order: u64 = t.get_item(3)?.extract().unwrap_or(u64::MAX);
+                    if order > u64::from(symdyn::symbolic::MAX_DERIVATIVE_ORDER) {
+                        return Err(to_py(symdyn::Error::InvalidOption {
+                            what: format!(
+                                "a time derivative of `{}` of order {order} (symdyn takes orders up to {})",
+                                s.name(),
+                                symdyn::symbolic::MAX_DERIVATIVE_ORDER
+                            ),
+                        }));
+                    }
+                    let order = order as u32;
                     if !s.kind().is_function_of_time() {
                         return Err(to_py(symdyn::Error::InvalidOption {
                             what: format!("a time derivative of `{}`, which is not a function of time", s.name()),

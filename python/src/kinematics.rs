@@ -41,6 +41,13 @@ pub(crate) fn expr(obj: &Bound<'_, PyAny>) -> PyResult<Expr> {
     if let Ok(i) = obj.extract::<i64>() {
         return Ok(Expr::int(i));
     }
+    // A Python int beyond i64 is exact too (as a float, x*(2**63+1) - x*2**63 was 0).
+    if obj.is_instance_of::<pyo3::types::PyInt>() {
+        let digits = obj.str()?.to_string();
+        if let Some(n) = symdyn::symbolic::Number::parse_integer(&digits) {
+            return Ok(Expr::number(n));
+        }
+    }
     if let Ok(x) = obj.extract::<f64>() {
         return Ok(Expr::float(x));
     }

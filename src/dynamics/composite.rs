@@ -80,9 +80,22 @@ fn components(v: &Vector, frame: &Frame) -> Result<V3, Error> {
     }
     let mut out = zero3();
     for i in 0..3 {
-        out[i] = c[i].trig_reduce()?;
+        // Without a sine or cosine there is nothing for the normal form to cancel, only products to
+        // multiply out: a free joint's quaternion rotations, three deep, expanded past 200,000 terms.
+        out[i] = if has_trig(&c[i]) { c[i].trig_reduce()? } else { c[i].clone() };
     }
     Ok(out)
+}
+
+/// True when `e` holds a sine or a cosine.
+fn has_trig(e: &Expr) -> bool {
+    let mut found = false;
+    crate::symbolic::postorder(&[e], |x| {
+        found |=
+            matches!(x.node(), crate::symbolic::Node::Fun(crate::symbolic::Func::Sin | crate::symbolic::Func::Cos, _));
+        !found
+    });
+    found
 }
 
 /// Sums per component.
@@ -218,6 +231,10 @@ impl<'a> Tree<'a> {
         if let Some(&i) = self.point_index.get(&p.id()) {
             return Ok(Ok(i));
         }
+        self.place_point(p).map_err(|e| e.deriving(|| format!("the velocity and acceleration of point `{}`", p.name())))
+    }
+
+    fn place_point(&mut self, p: &Point) -> Result<Result<usize, NotATree>, Error> {
         let n = self.newtonian.clone();
         let node = if let Some(v) = p.explicit_vel(&n).cloned() {
             let v = self.in_u.apply(&v)?;

@@ -6,7 +6,7 @@ use super::constraints::{ConstraintSpec, Constraints, check_configuration_leaves
 use super::load::Load;
 use crate::Error;
 use crate::kinematics::{Frame, Point, Vector, partial_velocities};
-use crate::symbolic::{Expr, Symbol, SymbolKind, diff_many, solve_linear_detailed, subs_many};
+use crate::symbolic::{Expr, Limits, Symbol, SymbolKind, solve_linear_detailed, subs_many};
 use nalgebra::DMatrix;
 use std::collections::HashSet;
 use std::sync::{Arc, OnceLock};
@@ -822,31 +822,91 @@ pub(crate) fn solve_speed_definitions(
     }
     let n = coords.len();
     let exprs: Vec<Expr> = defs.iter().map(|(_, e)| e.clone()).collect();
-    let mut w = DMatrix::from_element(n, n, Expr::zero());
-    for (j, qd) in qdot.iter().enumerate() {
-        let (s, k) = qd.as_symbol().expect("coordinate rates are leaves");
-        let col = diff_many(&exprs, s, k);
-        if col.iter().all(Expr::is_zero) {
-            return Err(Error::MissingKinematicEquation { coordinate: coords[j].name().into() });
-        }
-        for (i, c) in col.into_iter().enumerate() {
-            if qdot.iter().any(|v| c.contains(v)) {
-                return Err(Error::NotLinear { var: qd.to_string() });
+    // W (u = W q' + g) is as sparse as the joints are independent: each definition is differentiated
+    // only by the rates it holds, checked for linearity against its own leaves, and the system solved
+    // block by block over W's connected rows and columns. Differentiating every definition by every
+    // rate, testing every entry against every rate and eliminating the dense n x n matrix made
+    // building n independent pendulums cubic (n = 2,000: 44 s).
+    let rate_of: std::collections::HashMap<u64, usize> = qdot.iter().enumerate().map(|(j, v)| (v.id(), j)).collect();
+    let mut entries: Vec<Vec<(usize, Expr)>> = vec![Vec::new(); n];
+    let mut in_column = vec![false; n];
+    for (i, def) in exprs.iter().enumerate() {
+        let mut held: Vec<usize> = def.free_symbols().iter().filter_map(|l| rate_of.get(&l.id()).copied()).collect();
+        held.sort_unstable();
+        for j in held {
+            let c = def.diff(&qdot[j])?;
+            if c.is_zero() {
+                continue;
             }
-            w[(i, j)] = c;
+            if c.free_symbols().iter().any(|l| rate_of.contains_key(&l.id())) {
+                return Err(Error::NotLinear { var: qdot[j].to_string() });
+            }
+            in_column[j] = true;
+            entries[i].push((j, c));
         }
+    }
+    if let Some(j) = in_column.iter().position(|&c| !c) {
+        return Err(Error::MissingKinematicEquation { coordinate: coords[j].name().into() });
     }
     let zero: Vec<(Expr, Expr)> = qdot.iter().map(|v| (v.clone(), Expr::zero())).collect();
     let g = subs_many(&exprs, &zero);
     let speeds: Vec<Expr> = defs.iter().map(|(u, _)| u.expr()).collect();
     let rhs: Vec<Expr> = speeds.iter().zip(&g).map(|(u, gi)| u - gi).collect();
-    let sol = solve_linear_detailed(&w, &rhs).map_err(|(e, col)| match e {
-        Error::Singular { .. } => {
-            Error::KinematicEquationsSingular { coordinate: coords[col.unwrap_or(0)].name().into() }
+    // Blocks: rows joined through the columns they share (union-find over rows; a column joins its rows).
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
         }
-        other => other,
-    })?;
-    let sol = sol.iter().map(Expr::simplify).collect::<Result<Vec<_>, _>>()?;
+        i
+    }
+    let mut first_row_of_col: Vec<Option<usize>> = vec![None; n];
+    for (i, row) in entries.iter().enumerate() {
+        for (j, _) in row {
+            match first_row_of_col[*j] {
+                None => first_row_of_col[*j] = Some(i),
+                Some(r) => {
+                    let (a, b) = (root(&mut parent, r), root(&mut parent, i));
+                    parent[a] = b;
+                }
+            }
+        }
+    }
+    let mut blocks: std::collections::BTreeMap<usize, (Vec<usize>, Vec<usize>)> = std::collections::BTreeMap::new();
+    for i in 0..n {
+        let r = root(&mut parent, i);
+        blocks.entry(r).or_default().0.push(i);
+    }
+    for j in 0..n {
+        let r = root(&mut parent, first_row_of_col[j].expect("every column holds an entry"));
+        blocks.entry(r).or_default().1.push(j);
+    }
+    // A block with more rates than definitions makes W singular (and then another has fewer).
+    if let Some((_, cols)) = blocks.values().find(|(rows, cols)| cols.len() > rows.len()) {
+        return Err(Error::KinematicEquationsSingular { coordinate: coords[cols[0]].name().into() });
+    }
+    let mut sol = vec![Expr::zero(); n];
+    for (rows, cols) in blocks.values() {
+        let m = rows.len();
+        let mut w = DMatrix::from_element(m, m, Expr::zero());
+        for (bi, &i) in rows.iter().enumerate() {
+            for (j, c) in &entries[i] {
+                let bj = cols.iter().position(|x| x == j).expect("the block holds its columns");
+                w[(bi, bj)] = c.clone();
+            }
+        }
+        let b: Vec<Expr> = rows.iter().map(|&i| rhs[i].clone()).collect();
+        let x = solve_linear_detailed(&w, &b).map_err(|(e, col)| match e {
+            Error::Singular { .. } => {
+                Error::KinematicEquationsSingular { coordinate: coords[cols[col.unwrap_or(0)]].name().into() }
+            }
+            other => other,
+        })?;
+        for (bj, &j) in cols.iter().enumerate() {
+            sol[j] = x[bj].simplify()?;
+        }
+    }
     Ok((speeds, sol))
 }
 
@@ -978,8 +1038,9 @@ impl Model {
         let in_u = |v: &Vector| rule.apply(v);
         let mut bodies = Vec::with_capacity(self.bodies.len());
         for b in &self.bodies {
-            let velocity = in_u(&b.mass_center().vel(n)?)?;
-            let acceleration = in_u(&velocity.dt(n)?)?;
+            let what = || format!("the motion of body `{}`", b.name());
+            let velocity = in_u(&b.mass_center().vel(n)?).map_err(|e| e.deriving(what))?;
+            let acceleration = in_u(&velocity.dt(n)?).map_err(|e| e.deriving(what))?;
             let pv = partial_velocities(&velocity, &all_speeds, n)?;
             let (ang_vel, ang_acc, partial_ang_vels) = match b {
                 Body::Rigid(r) => {
@@ -1200,6 +1261,10 @@ impl Model {
     }
 }
 
+/// The most terms a measure number's simplification into the speeds may build before it is kept as
+/// substituted ([`InSpeeds::apply`]).
+const IN_SPEEDS_TERMS: usize = 20_000;
+
 /// `q' -> N(q) u` for vectors: see [`Model::in_speeds`].
 pub(crate) struct InSpeeds {
     to_u: Vec<(Expr, Expr)>,
@@ -1208,16 +1273,22 @@ pub(crate) struct InSpeeds {
 
 impl InSpeeds {
     /// `v` with every `q'` written in the speeds, each measure number simplified: w = W(q) W(q)^-1 u must
-    /// come out as u. A simplification that hits its limit is reported, not swallowed: the unsimplified
-    /// form would still be right, but `w = u` would silently not come out and every later step would
-    /// pay for it.
+    /// come out as u. A measure number whose simplification would pass [`IN_SPEEDS_TERMS`] terms is
+    /// kept as substituted: it is right as it is, and such sizes come from products of rotations that
+    /// need no cancelling (three nested free joints, whose quaternion kinematics are rational in `e`:
+    /// expanding their accelerations passed 200,000 terms and the derivation failed).
     pub(crate) fn apply(&self, v: &Vector) -> Result<Vector, Error> {
+        let limits = Limits { max_terms: IN_SPEEDS_TERMS };
+        let or_kept = |e: &Expr, r: Result<Expr, Error>| match r {
+            Err(Error::LimitExceeded { .. }) => Ok(e.clone()),
+            other => other,
+        };
         if self.to_u.is_empty() {
             Ok(v.clone())
         } else if self.renames {
-            v.subs(&self.to_u).try_map(|e| e.trig_reduce())
+            v.subs(&self.to_u).try_map(|e| or_kept(e, e.trig_reduce_with(&limits)))
         } else {
-            v.subs(&self.to_u).try_map(|e| e.simplify())
+            v.subs(&self.to_u).try_map(|e| or_kept(e, e.simplify_with(&limits)))
         }
     }
 

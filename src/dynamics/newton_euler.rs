@@ -253,10 +253,23 @@ fn moment_arm(point: &Point, cm: &Point) -> Result<Vector, Error> {
 fn push_components(out: &mut Vec<FreeBodyEquation>, v: &Vector, frame: &Frame, label: &str) -> Result<(), Error> {
     let c = v.components_in(frame)?;
     for (i, e) in c.into_iter().enumerate() {
-        if e.is_zero() || e.is_equivalent(&Expr::zero())? {
+        // Nonzero at a generic point is nonzero: the symbolic test (an expansion) is left for the
+        // components that vanish there (planar motion's), where it is cheap; three nested free
+        // bodies' accelerations expanded past 200,000 terms only to be kept.
+        if e.is_zero() || (!nonzero_at_a_generic_point(&e) && e.is_equivalent(&Expr::zero())?) {
             continue;
         }
         out.push(FreeBodyEquation { label: format!("{label}, {}", frame.unit_name(i)), residual: e });
     }
     Ok(())
+}
+
+/// True when `e` evaluates to a finite nonzero number at a generic point of its leaves (false when it
+/// is zero there or cannot be evaluated).
+fn nonzero_at_a_generic_point(e: &Expr) -> bool {
+    let ev = Evaluator::new(std::slice::from_ref(e));
+    let values: Vec<f64> =
+        (0..ev.leaves().len()).map(|i| 0.31 + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+    let mut out = [0.0];
+    ev.eval_leaves(&values, &mut out).is_ok() && out[0].is_finite() && out[0].abs() > 1e-9
 }

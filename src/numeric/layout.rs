@@ -287,7 +287,10 @@ impl ParameterBinder<'_> {
         }
         match key.index_in(&self.layout.parameters) {
             Ok(i) if value.is_finite() => self.values[i] = Some(value),
-            Ok(i) => self.error = Some(Error::NonFiniteValue { what: "parameter", index: i, value }),
+            Ok(i) => {
+                self.error =
+                    Some(Error::NonFiniteParameter { name: self.layout.parameters[i].name().to_string(), value })
+            }
             Err(e) => self.error = Some(e),
         }
         self
@@ -297,7 +300,7 @@ impl ParameterBinder<'_> {
     ///
     /// # Errors
     /// The first bad `set` ([`Error::UnknownParameter`], [`Error::AmbiguousName`],
-    /// [`Error::NonFiniteValue`]), else [`Error::MissingParameter`] naming every parameter left
+    /// [`Error::NonFiniteParameter`]), else [`Error::MissingParameter`] naming every parameter left
     /// unbound that the equations use (one they never read, a declared constant that cancelled out,
     /// may be left: it is NaN in [`Parameters::values`]).
     pub fn finish(self) -> Result<Parameters, Error> {
@@ -341,11 +344,11 @@ impl Parameters {
     /// Changes one value (for sweeps).
     ///
     /// # Errors
-    /// [`Error::UnknownParameter`], [`Error::AmbiguousName`] or [`Error::NonFiniteValue`].
+    /// [`Error::UnknownParameter`], [`Error::AmbiguousName`] or [`Error::NonFiniteParameter`].
     pub fn set(&mut self, key: impl ParameterKey, value: f64) -> Result<(), Error> {
         let i = key.index_in(&self.symbols)?;
         if !value.is_finite() {
-            return Err(Error::NonFiniteValue { what: "parameter", index: i, value });
+            return Err(Error::NonFiniteParameter { name: self.symbols[i].name().to_string(), value });
         }
         self.values[i] = value;
         Ok(())

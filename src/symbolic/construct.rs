@@ -7,7 +7,7 @@
 use super::expr::{Expr, Func, Node, intern};
 use super::number::Number;
 use super::order::cmp_expr;
-use super::symbol::{Symbol, SymbolKind};
+use super::symbol::{MAX_DERIVATIVE_ORDER, Symbol, SymbolKind};
 
 const DIV_ZERO: &str = "division by an exact zero";
 
@@ -56,6 +56,9 @@ impl Expr {
             (SymbolKind::Constant, _) => Expr::zero(),
             (SymbolKind::Time, 1) => Expr::one(),
             (SymbolKind::Time, _) => Expr::zero(),
+            (_, k) if k > MAX_DERIVATIVE_ORDER => {
+                Expr::undefined("a time derivative of order beyond MAX_DERIVATIVE_ORDER (64)")
+            }
             _ => intern(Node::Sym(s.clone(), order)),
         }
     }

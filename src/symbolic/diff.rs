@@ -78,7 +78,7 @@ pub fn dt_many(exprs: &[Expr]) -> Vec<Expr> {
         |e| match e.node() {
             Node::Undefined(_) => Some(e.clone()),
             _ if !e.is_time_dependent() => Some(Expr::zero()),
-            Node::Sym(s, k) => Some(Expr::symbol_derivative(s, k + 1)),
+            Node::Sym(s, k) => Some(Expr::symbol_derivative(s, k.saturating_add(1))),
             Node::Num(_) => Some(Expr::zero()),
             _ => None,
         },

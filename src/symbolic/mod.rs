@@ -41,4 +41,4 @@ pub use number::Number;
 pub use order::cmp_expr;
 pub use simplify::Limits;
 pub use subs::{free_symbols_many, subs_many};
-pub use symbol::{Symbol, SymbolKind};
+pub use symbol::{MAX_DERIVATIVE_ORDER, Symbol, SymbolKind};

@@ -74,6 +74,26 @@ impl Number {
         }
     }
 
+    /// The exact integer written in decimal digits (an optional leading `-`), of any length, parsed
+    /// once (building it digit group by digit group through expressions was cubic in its length: a
+    /// 30,000-digit integer took 188 s).
+    ///
+    /// ```
+    /// use symdyn::symbolic::Number;
+    /// assert_eq!(Number::parse_integer("-42"), Some(Number::int(-42)));
+    /// let big = Number::parse_integer(&"9".repeat(40)).unwrap();
+    /// assert!(big.is_integer() && big.bit_size() > 128);
+    /// assert_eq!(Number::parse_integer("4.2"), None);
+    /// ```
+    pub fn parse_integer(digits: &str) -> Option<Number> {
+        let body = digits.strip_prefix('-').unwrap_or(digits);
+        if body.is_empty() || !body.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        let n: BigInt = digits.parse().ok()?;
+        Some(Number::from_big(BigRational::from_integer(n)))
+    }
+
     fn from_big(r: BigRational) -> Number {
         // BigRational::new reduces; demote when both parts fit.
         match (r.numer().to_i64(), r.denom().to_i64()) {

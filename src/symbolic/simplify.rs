@@ -308,7 +308,15 @@ impl Expr {
     /// # Errors
     /// [`Error::LimitExceeded`] when a pass would grow past the default limits.
     pub fn simplify(&self) -> Result<Expr, Error> {
-        let limits = Limits::default();
+        self.simplify_with(&Limits::default())
+    }
+
+    /// [`Expr::simplify`] with explicit limits.
+    ///
+    /// # Errors
+    /// [`Error::LimitExceeded`] when a pass would grow past the limits.
+    pub fn simplify_with(&self, limits: &Limits) -> Result<Expr, Error> {
+        let limits = *limits;
         let (n, d) = self.numer_denom();
         let n = trig_normal(&n, &limits)?;
         if n.is_zero() {

@@ -44,6 +44,9 @@ struct SymbolData {
     kind: SymbolKind,
 }
 
+/// The highest time derivative an expression may hold.
+pub const MAX_DERIVATIVE_ORDER: u32 = 64;
+
 /// A named scalar symbol of a given [`SymbolKind`].
 ///
 /// ```
@@ -141,6 +144,17 @@ impl Symbol {
     }
 
     /// The `order`-th time derivative as an expression (zero for constants; for time, one at order 1).
+    /// Orders beyond [`MAX_DERIVATIVE_ORDER`] give an undefined expression (an error wherever it is
+    /// evaluated or compiled): no mechanism needs them, and an order of `2^31` printed as as many
+    /// primes (a 2 GB string) or, at `u32::MAX`, wrapped to the coordinate itself.
+    ///
+    /// ```
+    /// use symdyn::symbolic::{MAX_DERIVATIVE_ORDER, Symbol};
+    /// let q = Symbol::coordinate("q");
+    /// assert_eq!(q.dt_n(2).to_string(), "q''");
+    /// assert!(q.dt_n(MAX_DERIVATIVE_ORDER).dt().is_undefined());
+    /// assert!(q.dt_n(u32::MAX).is_undefined());
+    /// ```
     pub fn dt_n(&self, order: u32) -> Expr {
         Expr::symbol_derivative(self, order)
     }
