@@ -225,10 +225,12 @@ pub enum Error {
     },
     /// A workspace made by another compiled function was passed: its slots hold the other function's
     /// constants, so the answer would be the other's.
-    #[error("this workspace was made by another {what}: make one with this {what}'s `workspace()`")]
+    #[error("this workspace was made by another {what}: make one with this {what}'s `{maker}()`")]
     ForeignWorkspace {
         /// The kind of compiled function.
         what: &'static str,
+        /// The method that makes its workspaces (`workspace`, `batch_workspace`).
+        maker: &'static str,
     },
     /// An error of one state of a batch ([`crate::numeric::StateDerivative::eval_batch`]).
     #[error("state {index} of the batch: {source}")]
@@ -586,6 +588,19 @@ pub enum Error {
     /// A long computation stopped by the caller (a signal: Ctrl-C in Python).
     #[error("interrupted")]
     Interrupted,
+    /// Constraints the user gave (with any loops') that cannot be solved for dependent coordinates or
+    /// speeds: named, with their count and generic rank.
+    #[error("{subject} cannot be solved: {count} constraints{} at a generic configuration; {why}", rank.map(|r| format!(" of rank {r}")).unwrap_or_default())]
+    ConstraintsUnsolvable {
+        /// Which constraints (the user's configuration or velocity constraints, loops' joints).
+        subject: String,
+        /// How many rows.
+        count: usize,
+        /// Their rank at a generic point, when it could be found.
+        rank: Option<usize>,
+        /// What to do.
+        why: String,
+    },
 }
 
 impl Error {

@@ -109,10 +109,10 @@ fn every_check_of_eval_holds_per_state() {
     // A workspace another state derivative made.
     let (other, _) = rhs_and_parameters(3);
     let mut foreign = other.batch_workspace();
-    assert!(matches!(
-        rhs.eval_batch(&mut foreign, &[0.0; 3], &x, &[0.0; 3], &p, &mut dx),
-        Err(Error::ForeignWorkspace { .. })
-    ));
+    let e = rhs.eval_batch(&mut foreign, &[0.0; 3], &x, &[0.0; 3], &p, &mut dx).unwrap_err();
+    assert_eq!(e, Error::ForeignWorkspace { what: "batch state derivative", maker: "batch_workspace" });
+    // It advises the batch workspace, not the scalar one.
+    assert!(e.to_string().contains("`batch_workspace()`"), "{e}");
     // An empty batch is nothing to do.
     rhs.eval_batch(&mut ws, &[], &[], &[], &p, &mut []).unwrap();
 }

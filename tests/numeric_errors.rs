@@ -218,7 +218,10 @@ fn compiling_with_a_leaf_outside_the_layout() {
         Error::LengthMismatch { what: "tape outputs", expected: 1, got: 2 }
     );
     let other = Tape::compile(&[x.expr().sin() + 1], &[x.expr()]).unwrap();
-    assert!(matches!(other.eval(&mut ws, &[1.0], &mut [0.0]), Err(Error::ForeignWorkspace { what: "tape" })));
+    assert!(matches!(
+        other.eval(&mut ws, &[1.0], &mut [0.0]),
+        Err(Error::ForeignWorkspace { what: "tape", maker: "workspace" })
+    ));
 }
 
 #[test]
@@ -264,7 +267,7 @@ fn a_workspace_of_another_function_is_refused() {
     let mut foreign = other.workspace();
     assert!(matches!(
         rhs.eval(&mut foreign, 0.0, &[0.0; 4], &[0.0], &p, &mut [0.0; 4]),
-        Err(Error::ForeignWorkspace { what: "state derivative" })
+        Err(Error::ForeignWorkspace { what: "state derivative", maker: "workspace" })
     ));
 }
 
@@ -279,7 +282,7 @@ fn a_workspace_of_the_same_size_from_another_function_is_refused() {
     );
     let mut wb = b.workspace::<f64>();
     let mut out = [0.0];
-    assert_eq!(a.eval(&mut wb, &[10.0], &mut out), Err(Error::ForeignWorkspace { what: "tape" }));
+    assert_eq!(a.eval(&mut wb, &[10.0], &mut out), Err(Error::ForeignWorkspace { what: "tape", maker: "workspace" }));
     // A clone is the same program with the same constants: its workspaces serve both.
     let mut wa = a.clone().workspace::<f64>();
     a.eval(&mut wa, &[10.0], &mut out).unwrap();

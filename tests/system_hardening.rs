@@ -281,3 +281,54 @@ fn missing_parameters_are_named_together_and_unused_ones_are_optional() {
     let want = -9.81 * 0.5 * 0.3f64.sin() / (0.1 + 0.25);
     assert!((dx[1] - want).abs() < 1e-14, "{dx:?}");
 }
+
+/// Redundant or impossible constraints of the user's are named as theirs, with their count and rank
+/// (they were reported as "the loop closed by joint (the velocity constraints) cannot be solved").
+#[test]
+fn redundant_user_constraints_are_named_with_their_rank() {
+    let m = c("m");
+    let mut sys = System::new();
+    let a = sys.particle("a", &m).unwrap();
+    let j = sys.join(Joint::planar("pl", sys.ground(), a)).unwrap();
+    let u: Vec<Expr> = sys.speeds(j).unwrap().iter().map(Symbol::expr).collect();
+    // u1 = 0 and 2 u1 = 0: one constraint said twice.
+    sys.velocity_constraints(&[u[1].clone(), Expr::int(2) * &u[1]]);
+    let e = sys.build().unwrap_err();
+    assert!(
+        matches!(&e, Error::ConstraintsUnsolvable { subject, count: 2, rank: Some(1), .. }
+            if subject.contains("2 velocity constraints")),
+        "{e}"
+    );
+    assert!(e.to_string().contains("of rank 1"), "{e}");
+    let mut sys2 = System::new();
+    let b = sys2.particle("a", &m).unwrap();
+    let j2 = sys2.join(Joint::planar("pl", sys2.ground(), b)).unwrap();
+    let q2: Vec<Expr> = sys2.coordinates(j2).unwrap().iter().map(Symbol::expr).collect();
+    sys2.configuration_constraints(&[q2[1].clone() - 1, q2[1].clone() - 2]);
+    let e = sys2.build().unwrap_err();
+    assert!(
+        matches!(&e, Error::ConstraintsUnsolvable { subject, .. } if subject.contains("2 configuration constraints")),
+        "{e}"
+    );
+}
+
+/// A force element on a loop-closing joint (which made no coordinates) names the joint.
+#[test]
+fn a_spring_on_a_loop_closing_joint_names_the_joint() {
+    use symdyn::system::LinearSpring;
+    let [m, l, k] = ["m", "l", "k"].map(c);
+    let mut sys = System::new();
+    let a = sys.rigid_body("a", &m, Inertia::principal(0, 0, &m)).unwrap();
+    let b = sys.rigid_body("b", &m, Inertia::principal(0, 0, &m)).unwrap();
+    let z = xyz(0, 0, 1);
+    sys.join(Joint::pin("j1", sys.ground(), a).axis(z.clone()).child_point(xyz(-&l, 0, 0))).unwrap();
+    sys.join(Joint::pin("j2", a, b).axis(z.clone()).parent_point(xyz(&l, 0, 0)).child_point(xyz(-&l, 0, 0))).unwrap();
+    let far = sys.origin().locate("D", sys.newtonian().x() * Expr::from(&l));
+    let close =
+        sys.join(Joint::spherical("close", sys.ground(), b).parent_at(&far).child_point(xyz(&l, 0, 0))).unwrap();
+    let e = sys.add(&LinearSpring::new(&k, 0, (close, 0))).unwrap_err();
+    assert!(
+        matches!(&e, Error::NotAttached { needed_by, .. } if needed_by.contains("loop-closing joint `close`")),
+        "{e}"
+    );
+}

@@ -5,12 +5,12 @@
 use crate::errors::{SimulationError, to_py};
 use crate::models::Model;
 use nalgebra::DMatrix;
-use std::sync::Mutex;
-use std::time::Instant;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Mutex;
+use std::time::Instant;
 use symdyn::dynamics::{Gravity, kane, kane_by_bodies, lagrange};
 use symdyn::integrate::{DormandPrince, ExplicitRk, FixedSteps, OdeSystem, Output};
 use symdyn::numeric::{BatchWorkspace, MechanicalSystem, Parameters, RhsWorkspace, StateDerivative};
@@ -415,7 +415,12 @@ impl PyStateDerivative {
 
     /// A state on the constraints from a guess (its independent states kept).
     #[pyo3(signature = (x, t = 0.0))]
-    fn make_consistent<'py>(&self, py: Python<'py>, x: &Bound<'py, PyAny>, t: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn make_consistent<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        t: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let x = self.read_state(x, "x")?;
         let params = self.current();
         let y = py.detach(|| self.rhs.make_consistent(t, &x, &params)).map_err(to_py)?;

@@ -45,9 +45,7 @@ pub fn to_py(e: Error) -> PyErr {
             Error::NonFinite { .. }
             | Error::NonFiniteState { .. }
             | Error::NonFiniteValue { .. }
-            | Error::NonFiniteParameter { .. } => {
-                NonFiniteError::new_err
-            }
+            | Error::NonFiniteParameter { .. } => NonFiniteError::new_err,
             Error::SingularMassMatrix { .. }
             | Error::IllConditioned { .. }
             | Error::ConstraintSingular { .. }

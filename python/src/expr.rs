@@ -311,11 +311,15 @@ fn number_node<'py>(py: Python<'py>, n: &Number) -> PyResult<Bound<'py, PyTuple>
         Number::Float(x) => {
             PyTuple::new(py, [("float").into_pyobject(py)?.into_any(), x.into_pyobject(py)?.into_any()])
         }
+        Number::Small(p, 1) => PyTuple::new(py, ["int".to_string(), p.to_string()]),
+        Number::Small(p, q) => PyTuple::new(py, ["rat".to_string(), p.to_string(), q.to_string()]),
+        // Big ones in hexadecimal: Python's int() of a decimal string stops at 4,300 digits.
         _ => {
-            let s = n.to_string();
-            match s.split_once('/') {
-                Some((p, q)) => PyTuple::new(py, ["rat", p, q]),
-                None => PyTuple::new(py, ["int", s.as_str()]),
+            let (p, q) = n.hex_parts().expect("an exact number");
+            if q == "0x1" {
+                PyTuple::new(py, ["int".to_string(), p])
+            } else {
+                PyTuple::new(py, ["rat".to_string(), p, q])
             }
         }
     }

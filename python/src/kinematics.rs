@@ -43,7 +43,8 @@ pub(crate) fn expr(obj: &Bound<'_, PyAny>) -> PyResult<Expr> {
     }
     // A Python int beyond i64 is exact too (as a float, x*(2**63+1) - x*2**63 was 0).
     if obj.is_instance_of::<pyo3::types::PyInt>() {
-        let digits = obj.str()?.to_string();
+        // Hexadecimal: Python's str() of an int stops at 4,300 decimal digits.
+        let digits: String = obj.py().import("builtins")?.getattr("hex")?.call1((obj,))?.extract()?;
         if let Some(n) = symdyn::symbolic::Number::parse_integer(&digits) {
             return Ok(Expr::number(n));
         }

@@ -167,6 +167,26 @@ pub fn build_model(
     Ok(Model { name: "user model".into(), model, defaults, bicycle: None })
 }
 
+/// `model` with its parameter values set to `values` (replacing any), each a constant of the model:
+/// a name the equations do not hold (`"lenght"`) is refused, not ignored. `π` may always be given.
+#[pyfunction]
+pub fn with_values(model: &Model, values: Vec<(PyRef<'_, PyExpr>, f64)>) -> PyResult<Model> {
+    let constants = model.model.constants();
+    let mut defaults = Bindings::new();
+    for (s, v) in &values {
+        let sym = symbol_of(s, "parameter values")?;
+        if sym.name() != "π" && !constants.contains(&sym) {
+            let known: Vec<String> = constants.iter().map(|c| c.name().to_string()).filter(|n| n != "π").collect();
+            return Err(to_py(symdyn::Error::UnknownParameter {
+                name: sym.name().to_string(),
+                known: known.join(", "),
+            }));
+        }
+        defaults.set(&sym, *v);
+    }
+    Ok(Model { name: model.name.clone(), model: model.model.clone(), defaults, bicycle: None })
+}
+
 type Rows = Vec<Vec<PyExpr>>;
 type Derived = (Rows, Vec<PyExpr>, Vec<PyExpr>, Option<(Rows, Vec<PyExpr>, Vec<PyExpr>, Vec<usize>)>);
 
@@ -209,6 +229,7 @@ pub fn generalized_forces(model: &Model) -> PyResult<(Vec<PyExpr>, Vec<PyExpr>)>
 /// Registers the functions on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(build_model, m)?)?;
+    m.add_function(wrap_pyfunction!(with_values, m)?)?;
     m.add_function(wrap_pyfunction!(derive, m)?)?;
     m.add_function(wrap_pyfunction!(generalized_forces, m)?)?;
     Ok(())

@@ -153,26 +153,24 @@ impl Trajectory {
         })
     }
 
-    /// Writes CSV: a header row naming every column, then one row per sample. Numbers are written in the
-    /// shortest form that reads back to the same `f64`; names with commas or quotes are quoted.
+    /// Writes CSV (the `csv` crate's RFC 4180 quoting: a name with commas, quotes or line breaks
+    /// round-trips): a header row naming every column, then one row per sample. Numbers are written
+    /// in the shortest form that reads back to the same `f64`.
     ///
     /// # Errors
     /// [`Error::Io`] when writing fails.
     pub fn write_csv(&self, w: &mut impl Write) -> Result<(), Error> {
-        let io = |e: std::io::Error| Error::Io { reason: e.to_string() };
-        let header: Vec<String> = self.column_names().iter().map(|n| quote(n)).collect();
-        writeln!(w, "{}", header.join(",")).map_err(io)?;
-        let mut line = String::new();
+        let io = |e: csv::Error| Error::Io { reason: e.to_string() };
+        let mut out = csv::Writer::from_writer(w);
+        out.write_record(self.column_names()).map_err(io)?;
+        let mut record: Vec<String> = Vec::with_capacity(1 + self.names.len() + self.extra.len());
         for i in 0..self.len() {
-            line.clear();
-            line.push_str(&self.t[i].to_string());
-            for v in self.row(i).iter().chain(self.extra.iter().map(|(_, c)| &c[i])) {
-                line.push(',');
-                line.push_str(&v.to_string());
-            }
-            writeln!(w, "{line}").map_err(io)?;
+            record.clear();
+            record.push(self.t[i].to_string());
+            record.extend(self.row(i).iter().chain(self.extra.iter().map(|(_, c)| &c[i])).map(f64::to_string));
+            out.write_record(&record).map_err(io)?;
         }
-        Ok(())
+        out.flush().map_err(|e| Error::Io { reason: e.to_string() })
     }
 
     /// Reads CSV written by [`Trajectory::write_csv`]: the first column is `t`, the next `n_states` are the
@@ -181,29 +179,17 @@ impl Trajectory {
     /// # Errors
     /// [`Error::Io`]; [`Error::Parse`] naming the line of a malformed row or number.
     pub fn read_csv(r: impl BufRead, n_states: usize) -> Result<Trajectory, Error> {
-        let mut lines = r.lines().enumerate();
-        // One record: a line, joined with the next ones while a quoted field is open (a name holding
-        // a newline is written quoted, across lines); with the number of its first line.
-        let mut next_record = || -> Option<Result<(usize, String), Error>> {
-            let (k, first) = lines.next()?;
-            let mut rec = match first {
-                Ok(l) => l,
-                Err(e) => return Some(Err(Error::Io { reason: e.to_string() })),
-            };
-            while rec.matches('"').count() % 2 == 1 {
-                match lines.next() {
-                    Some((_, Ok(l))) => {
-                        rec.push('\n');
-                        rec.push_str(&l);
-                    }
-                    Some((_, Err(e))) => return Some(Err(Error::Io { reason: e.to_string() })),
-                    None => break,
-                }
-            }
-            Some(Ok((k + 1, rec)))
+        let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(r);
+        let parse = |e: csv::Error| match e.position() {
+            Some(p) => Error::Parse { line: p.line() as usize, reason: e.to_string() },
+            None => match e.into_kind() {
+                csv::ErrorKind::Io(e) => Error::Io { reason: e.to_string() },
+                other => Error::Parse { line: 0, reason: format!("{other:?}") },
+            },
         };
-        let header = match next_record() {
-            Some(rec) => split(&rec?.1, 1)?,
+        let mut records = reader.records();
+        let header: Vec<String> = match records.next() {
+            Some(rec) => rec.map_err(parse)?.iter().map(str::to_string).collect(),
             None => return Err(Error::Parse { line: 1, reason: "no header row".into() }),
         };
         if header.first().map(String::as_str) != Some("t") || n_states >= header.len() {
@@ -212,26 +198,25 @@ impl Trajectory {
         let mut tr = Trajectory::new(header[1..1 + n_states].to_vec());
         let mut extra: Vec<(String, Vec<f64>)> =
             header[1 + n_states..].iter().map(|n| (n.clone(), Vec::new())).collect();
-        while let Some(rec) = next_record() {
-            let (lineno, line) = rec?;
-            if line.is_empty() {
+        let mut nums: Vec<f64> = Vec::with_capacity(header.len());
+        for rec in records {
+            let rec = rec.map_err(parse)?;
+            let line = rec.position().map_or(0, |p| p.line() as usize);
+            if rec.len() == 1 && rec[0].is_empty() {
                 continue;
             }
-            let fields = split(&line, lineno)?;
-            if fields.len() != header.len() {
+            if rec.len() != header.len() {
                 return Err(Error::Parse {
-                    line: lineno,
-                    reason: format!("{} fields for {} columns", fields.len(), header.len()),
+                    line,
+                    reason: format!("{} fields for {} columns", rec.len(), header.len()),
                 });
             }
-            let nums: Result<Vec<f64>, Error> = fields
-                .iter()
-                .map(|f| {
-                    f.parse::<f64>()
-                        .map_err(|_| Error::Parse { line: lineno, reason: format!("`{f}` is not a number") })
-                })
-                .collect();
-            let nums = nums?;
+            nums.clear();
+            for f in rec.iter() {
+                nums.push(
+                    f.parse::<f64>().map_err(|_| Error::Parse { line, reason: format!("`{f}` is not a number") })?,
+                );
+            }
             tr.record(nums[0], &nums[1..1 + n_states]);
             for (c, v) in extra.iter_mut().zip(&nums[1 + n_states..]) {
                 c.1.push(*v);
@@ -242,49 +227,31 @@ impl Trajectory {
     }
 }
 
-fn quote(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
-}
-
-fn split(line: &str, lineno: usize) -> Result<Vec<String>, Error> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut chars = line.chars().peekable();
-    let mut quoted = false;
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', false) if cur.is_empty() => quoted = true,
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', true) => quoted = false,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            (c, _) => cur.push(c),
-        }
-    }
-    if quoted {
-        return Err(Error::Parse { line: lineno, reason: "unterminated quote".into() });
-    }
-    out.push(cur);
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn csv_round_trips_exactly_with_awkward_names() {
-        let mut tr = Trajectory::new(vec!["x".into(), "theta'".into(), "a,b".into(), "say \"hi\"".into()]);
-        tr.push(0.0, &[1.0, -2.5e-300, std::f64::consts::PI, 1.0 / 3.0]).unwrap();
-        tr.push(1e-3, &[f64::MAX, f64::MIN_POSITIVE, -0.0, 123456789.12345679]).unwrap();
+        let mut tr = Trajectory::new(vec![
+            "x".into(),
+            "theta'".into(),
+            "a,b".into(),
+            "say \"hi\"".into(),
+            "two\nlines".into(),
+            "cr\r\nlf".into(),
+        ]);
+        tr.push(0.0, &[1.0, -2.5e-300, std::f64::consts::PI, 1.0 / 3.0, 5.0, 6.0]).unwrap();
+        tr.push(1e-3, &[f64::MAX, f64::MIN_POSITIVE, -0.0, 123456789.12345679, 7.0, 8.0]).unwrap();
         tr.add_column("energy", vec![0.1, 0.2]).unwrap();
         let mut buf = Vec::new();
         tr.write_csv(&mut buf).unwrap();
         let text = String::from_utf8(buf.clone()).unwrap();
-        assert!(text.starts_with("t,x,theta',\"a,b\",\"say \"\"hi\"\"\",energy\n"), "{text}");
-        let back = Trajectory::read_csv(&buf[..], 4).unwrap();
+        assert!(
+            text.starts_with("t,x,theta',\"a,b\",\"say \"\"hi\"\"\",\"two\nlines\",\"cr\r\nlf\",energy\n"),
+            "{text}"
+        );
+        let back = Trajectory::read_csv(&buf[..], 6).unwrap();
         assert_eq!(back, tr);
     }
 

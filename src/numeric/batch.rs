@@ -183,7 +183,7 @@ impl StateDerivative {
         let m = t.len();
         self.check_batch_lengths(m, x, r, dx)?;
         if ws.owner != self.tape().id || !ws.slots.belongs_to(&ws.fused) {
-            return Err(Error::ForeignWorkspace { what: "batch state derivative" });
+            return Err(Error::ForeignWorkspace { what: "batch state derivative", maker: "batch_workspace" });
         }
         let at = |k: usize, e: Error| Error::InBatch { index: k, source: Box::new(e) };
         let pv = p.check(l)?;

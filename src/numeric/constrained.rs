@@ -201,7 +201,8 @@ impl Constraints {
         condition_limit: f64,
         dx: &mut [S],
     ) -> Result<(), Error> {
-        let w = ws.constrained.as_mut().ok_or(Error::ForeignWorkspace { what: "state derivative" })?;
+        let w =
+            ws.constrained.as_mut().ok_or(Error::ForeignWorkspace { what: "state derivative", maker: "workspace" })?;
         for k in 0..w.out.len() {
             w.out[k] = tape.output(&ws.tape, k);
         }

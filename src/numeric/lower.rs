@@ -21,36 +21,10 @@
 use super::tape::{Builder, Tape, Val};
 use crate::Error;
 use crate::symbolic::{Expr, Func, Node, Number};
-use std::hash::{BuildHasherDefault, Hasher};
 
-/// A fast hasher for the pass's integer and small-vector keys (SipHash's resistance to chosen keys buys
-/// nothing here, and hashing was a fifth of the time of large compilations).
-#[derive(Default, Clone, Copy)]
-struct FxHasher(u64);
-
-impl Hasher for FxHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut v = [0u8; 8];
-            v[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(v));
-        }
-    }
-    fn write_u64(&mut self, x: u64) {
-        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-    fn write_u32(&mut self, x: u32) {
-        self.write_u64(u64::from(x));
-    }
-    fn write_usize(&mut self, x: usize) {
-        self.write_u64(x as u64);
-    }
-}
-
-type HashMap<K, V> = std::collections::HashMap<K, V, BuildHasherDefault<FxHasher>>;
+/// A fast hasher for the pass's integer and small-vector keys (`rustc-hash`'s: SipHash's resistance
+/// to chosen keys buys nothing here, and hashing was a fifth of the time of large compilations).
+type HashMap<K, V> = rustc_hash::FxHashMap<K, V>;
 
 /// Terms beyond which a product of sums is not expanded (its sums stay atoms).
 const EXPAND_LIMIT: usize = 4096;

@@ -350,7 +350,7 @@ impl StateDerivative {
             _ => false,
         };
         if !ws.tape.belongs_to(&self.interpreted) || !constraints_match {
-            return Err(Error::ForeignWorkspace { what: "state derivative" });
+            return Err(Error::ForeignWorkspace { what: "state derivative", maker: "workspace" });
         }
         if ws.tape.len() != want || ws.a.len() != n * n || ws.b.len() != n || ws.w.len() != n * n || ws.d.len() != n {
             return Err(Error::LengthMismatch {

@@ -203,7 +203,7 @@ impl Tape {
             return Err(Error::LengthMismatch { what: "tape outputs", expected: self.outputs.len(), got: out.len() });
         }
         if !ws.belongs_to(self) {
-            return Err(Error::ForeignWorkspace { what: "tape" });
+            return Err(Error::ForeignWorkspace { what: "tape", maker: "workspace" });
         }
         self.run(ws, inputs);
         for (o, &s) in out.iter_mut().zip(&self.outputs) {

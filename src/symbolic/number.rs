@@ -74,24 +74,44 @@ impl Number {
         }
     }
 
-    /// The exact integer written in decimal digits (an optional leading `-`), of any length, parsed
-    /// once (building it digit group by digit group through expressions was cubic in its length: a
-    /// 30,000-digit integer took 188 s).
+    /// The exact integer written in decimal digits, or in hexadecimal after `0x` (an optional leading
+    /// `-` either way), of any length, parsed once (building it digit group by digit group through
+    /// expressions was cubic in its length: a 30,000-digit integer took 188 s).
     ///
     /// ```
     /// use symdyn::symbolic::Number;
     /// assert_eq!(Number::parse_integer("-42"), Some(Number::int(-42)));
+    /// assert_eq!(Number::parse_integer("-0x2a"), Some(Number::int(-42)));
     /// let big = Number::parse_integer(&"9".repeat(40)).unwrap();
     /// assert!(big.is_integer() && big.bit_size() > 128);
     /// assert_eq!(Number::parse_integer("4.2"), None);
     /// ```
     pub fn parse_integer(digits: &str) -> Option<Number> {
-        let body = digits.strip_prefix('-').unwrap_or(digits);
-        if body.is_empty() || !body.bytes().all(|b| b.is_ascii_digit()) {
+        let (neg, body) = match digits.strip_prefix('-') {
+            Some(b) => (true, b),
+            None => (false, digits),
+        };
+        let (radix, body) = match body.strip_prefix("0x") {
+            Some(h) => (16, h),
+            None => (10, body),
+        };
+        if body.is_empty() || !body.bytes().all(|b| (b as char).is_digit(radix)) {
             return None;
         }
-        let n: BigInt = digits.parse().ok()?;
-        Some(Number::from_big(BigRational::from_integer(n)))
+        let n = BigInt::parse_bytes(body.as_bytes(), radix)?;
+        Some(Number::from_big(BigRational::from_integer(if neg { -n } else { n })))
+    }
+
+    /// An exact number's numerator and denominator in hexadecimal (`"-0x2a"`, `"0x1"`): what crosses
+    /// to Python, whose `int` takes hexadecimal of any length (decimal beyond 4,300 digits it refuses).
+    /// `None` for a float.
+    pub fn hex_parts(&self) -> Option<(String, String)> {
+        let r = self.to_big()?;
+        let hex = |n: &BigInt| {
+            let s = n.magnitude().to_str_radix(16);
+            if n.is_negative() { format!("-0x{s}") } else { format!("0x{s}") }
+        };
+        Some((hex(r.numer()), hex(r.denom())))
     }
 
     fn from_big(r: BigRational) -> Number {

@@ -50,6 +50,8 @@ pub struct System {
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
     configuration: Vec<Expr>,
+    /// How many of `configuration` the user gave (the rest are loop-closing joints').
+    user_configuration: usize,
     velocity: Vec<Expr>,
     dependent_coordinates: Vec<Symbol>,
     dependent_speeds: Vec<Symbol>,
@@ -91,6 +93,7 @@ impl System {
             constants: Vec::new(),
             inputs: Vec::new(),
             configuration: Vec::new(),
+            user_configuration: 0,
             velocity: Vec::new(),
             dependent_coordinates: Vec::new(),
             dependent_speeds: Vec::new(),
@@ -252,6 +255,10 @@ impl System {
         let m = self.motion(j, "points")?;
         Ok((m.parent_point.clone(), m.child_joint_point.clone()))
     }
+    /// Fails with [`Error::NotAttached`] naming the joint when `j` closes a loop (it made no `what`).
+    pub(crate) fn joint_motion_of(&self, j: JointId, what: &str) -> Result<(), Error> {
+        self.motion(j, what).map(|_| ())
+    }
     /// What joint `j` made when it attached its child; a loop-closing joint made none of its `what`.
     fn motion(&self, j: JointId, what: &str) -> Result<&Motion, Error> {
         let r = self.record(j)?;
@@ -310,6 +317,7 @@ impl System {
     /// Configuration constraints of the user's own, beside the loops'.
     pub fn configuration_constraints(&mut self, h: &[Expr]) -> &mut System {
         self.configuration.extend_from_slice(h);
+        self.user_configuration += h.len();
         self
     }
     /// Velocity (nonholonomic) constraints, linear in the speeds (or the coordinates' rates).
@@ -452,9 +460,31 @@ impl System {
             (0..ev.leaves().len()).map(|i| 0.31 + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
         let mut jac = vec![0.0; entries.len()];
         let loops = self.joints.iter().filter(|r| r.motion.is_none()).map(|r| r.joint.name.clone()).collect::<Vec<_>>();
-        let joint = if loops.is_empty() { "(the velocity constraints)".to_string() } else { loops.join("`, `") };
-        ev.eval_leaves(&values, &mut jac)
-            .map_err(|e| Error::LoopUnsolvable { joint: joint.clone(), why: e.to_string() })?;
+        let joint = loops.join("`, `");
+        // The user's own constraints, when any are among the rows, are named as theirs: they were
+        // reported as a loop closed by "(the velocity constraints)".
+        let user_rows =
+            self.user_configuration + if rows.len() > self.configuration.len() { self.velocity.len() } else { 0 };
+        let subject = || {
+            let mut parts = Vec::new();
+            if !loops.is_empty() {
+                parts.push(format!("the loops closed by joint `{joint}`"));
+            }
+            if self.user_configuration > 0 {
+                parts.push(format!("the {} configuration constraints given", self.user_configuration));
+            }
+            if rows.len() > self.configuration.len() && !self.velocity.is_empty() {
+                parts.push(format!("the {} velocity constraints given", self.velocity.len()));
+            }
+            parts.join(" and ")
+        };
+        ev.eval_leaves(&values, &mut jac).map_err(|e| {
+            if user_rows > 0 {
+                Error::ConstraintsUnsolvable { subject: subject(), count: p, rank: None, why: e.to_string() }
+            } else {
+                Error::LoopUnsolvable { joint: joint.clone(), why: e.to_string() }
+            }
+        })?;
         let n = vars.len();
         let column = |j: usize| -> Vec<f64> { (0..p).map(|i| jac[i * n + j]).collect() };
         let mut order: Vec<usize> = preferred.to_vec();
@@ -478,6 +508,14 @@ impl System {
                 basis.push(c);
                 chosen.push(j);
             }
+        }
+        if chosen.len() < p && user_rows > 0 {
+            return Err(Error::ConstraintsUnsolvable {
+                subject: subject(),
+                count: p,
+                rank: Some(chosen.len()),
+                why: "some are redundant (implied by the others, or by the joints) or contradict them: remove the dependent ones".into(),
+            });
         }
         if chosen.len() < p {
             return Err(Error::LoopUnsolvable {

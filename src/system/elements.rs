@@ -70,6 +70,8 @@ impl Site {
                 Ok((length, rate))
             }
             Site::Joint(j, i) => {
+                // A loop-closing joint made no coordinates: say so, not "no joint coordinate 0 (it holds 0)".
+                sys.joint_motion_of(*j, "coordinates a force element acts on")?;
                 let q = sys.coordinates(*j)?.get(*i).cloned().ok_or(Error::UnknownIndex {
                     what: "joint coordinate",
                     index: *i,

@@ -31,6 +31,12 @@ _FROM_NAME = {v: k for k, v in _FUNCTIONS.items()}
 PI = "π"
 
 
+def _digits(n):
+    """An integer's digits for a node: decimal while short, hexadecimal beyond (Python's ``str`` of an
+    int stops at 4,300 decimal digits; ``hex`` has no limit, and symdyn reads either)."""
+    return str(n) if abs(n) < 10**18 else hex(n)
+
+
 def _function(name, args, evaluate):
     """sympy's function ``name`` of ``args``; ``atan2(y, 1)`` is ``atan(y)``."""
     if name == "atan2" and args[1] == 1:
@@ -80,17 +86,37 @@ class Bridge:
             name = f if isinstance(f, str) else f.func.__name__
             self.kinds[name] = kind
 
+    @staticmethod
+    def _claim(table, name, obj, what):
+        """Keeps ``obj`` as the one sympy object of its name: symdyn names each symbol once, so two
+        different sympy objects of one name (``Symbol('x')`` and ``Symbol('x', positive=True)``, a
+        ``Dummy('x')``, ``Function('q', real=True)``) are refused rather than made one (which made
+        ``x - Symbol('x', positive=True)`` zero and lost the assumptions)."""
+        known = table.get(name)
+        if known is None:
+            table[name] = obj
+        elif known != obj:
+            raise ValueError(
+                f"two different sympy {what} named {name!r}: {sp.srepr(known)} and {sp.srepr(obj)}"
+                " (symdyn names each once: rename one, or use one object)")
+
     def _leaf(self, e):
         if e == self.time:
             return ("sym", str(e), "time")
         if isinstance(e, sp.Symbol):
-            self._symbols.setdefault(e.name, e)
+            if not e.is_commutative:
+                raise NotImplementedError(f"the noncommutative symbol {e} (symdyn's scalars commute)")
+            if e.name in (self.time.name, PI):
+                raise ValueError(
+                    f"the symbol {sp.srepr(e)} is named as symdyn's {'time' if e.name == self.time.name else 'pi'}"
+                    " but is not it: rename it")
+            self._claim(self._symbols, e.name, e, "symbols")
             return ("sym", e.name, "constant")
         if isinstance(e, AppliedUndef):
             if e.args != (self.time,):
                 raise NotImplementedError(f"the function {e} (symdyn's functions are of time {self.time} alone)")
             name = e.func.__name__
-            self._functions[name] = e.func
+            self._claim(self._functions, name, e.func, "functions")
             return ("sym", name, self.kinds.get(name, "dynamic"))
         if isinstance(e, sp.Derivative):
             f = e.expr
@@ -98,12 +124,12 @@ class Bridge:
             if not isinstance(f, AppliedUndef) or len(variables) != 1 or variables[0][0] != self.time:
                 raise NotImplementedError(f"the derivative {e} (only time derivatives of functions of time)")
             name = f.func.__name__
-            self._functions[name] = f.func
+            self._claim(self._functions, name, f.func, "functions")
             return ("der", name, self.kinds.get(name, "dynamic"), int(variables[0][1]))
         if isinstance(e, sp.Integer):
-            return ("int", str(int(e)))
+            return ("int", _digits(int(e)))
         if isinstance(e, sp.Rational):
-            return ("rat", str(int(e.p)), str(int(e.q)))
+            return ("rat", _digits(int(e.p)), _digits(int(e.q)))
         if isinstance(e, sp.Float):
             return ("float", float(e))
         if e is sp.pi:
@@ -112,9 +138,19 @@ class Bridge:
             return ("sym", PI, "constant")
         return None
 
+    @staticmethod
+    def _supported(e):
+        return isinstance(e, (sp.Add, sp.Mul, sp.Pow)) or e.func in _FUNCTIONS or e.func in (sp.atan, sp.asin, sp.acos)
+
     def to_symdyn(self, expr):
         """A symdyn ``Expression`` from a sympy expression (or number)."""
+        if expr is None or isinstance(expr, (str, bytes)):
+            raise TypeError(f"expected a sympy expression or a number, got {type(expr).__name__}")
         expr = sp.sympify(expr)
+        if not isinstance(expr, sp.Expr):
+            raise NotImplementedError(
+                f"{type(expr).__name__} ({expr}) has no symdyn counterpart (symdyn takes scalar expressions:"
+                " convert a matrix entry by entry)")
         nodes, index = [], {}
         # Iterative post-order over distinct subexpressions (sympy objects are hashable and equal
         # when equal in structure: a repeated subexpression is visited once).
@@ -129,6 +165,10 @@ class Bridge:
                 nodes.append(leaf)
                 continue
             if not ready:
+                # The unsupported object itself is named, not the first argument that fails below it
+                # (a Piecewise was reported as "BooleanTrue", an Integral as "Tuple").
+                if not self._supported(e):
+                    raise NotImplementedError(f"{type(e).__name__} ({e}) has no symdyn counterpart")
                 stack.append((e, True))
                 stack.extend((a, False) for a in e.args if a not in index)
                 continue
@@ -202,9 +242,9 @@ class Bridge:
     def _make_leaf(self, node):
         tag = node[0]
         if tag == "int":
-            return sp.Integer(int(node[1]))
+            return sp.Integer(int(node[1], 0))
         if tag == "rat":
-            return sp.Rational(int(node[1]), int(node[2]))
+            return sp.Rational(int(node[1], 0), int(node[2], 0))
         if tag == "float":
             return sp.Float(node[1])
         if tag in ("sym", "der"):

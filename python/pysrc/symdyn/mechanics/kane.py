@@ -585,10 +585,16 @@ class KanesMethod:
         raise NotImplementedError("KanesMethod.to_linearizer (use linearize(A_and_B=True) or symdyn.compile)")
 
     def _compile_model(self, values):
+        """The model ``kanes_equations`` formed, with ``values`` for its constants: as sympy keeps what
+        was formed, a body or point changed afterwards does not change what is compiled (it was
+        rebuilt from the objects as they were then). A value for a symbol the equations do not hold
+        is refused (``ParameterError``)."""
         self._need()
-        loads = _loads(self._forcelist)
-        _, model = self._realm_and_model(self._bodies, loads, values)
-        return model
+        realm = self._realm
+        vals = [(realm.ex(_core.BRIDGE.table.build([("sym", PI, "constant")])), math.pi)]
+        for s, v in values.items():
+            vals.append((realm.ex(sd(s)), float(v)))
+        return _symdyn.with_values(self._model, vals)
 
 
 class _Equations:
