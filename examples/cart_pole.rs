@@ -9,6 +9,7 @@ use symdyn::dynamics::{Gravity, generalized_active_forces, generalized_effective
 use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::models::cart_pole;
 use symdyn::numeric::{Energy, MechanicalSystem, StateDerivative};
+use symdyn::symbolic::format_matrix;
 
 fn main() -> Result<(), symdyn::Error> {
     let t0 = std::time::Instant::now();
@@ -41,8 +42,8 @@ fn main() -> Result<(), symdyn::Error> {
     let derive = t0.elapsed();
     println!("\n== Kane's equations, M u' = f (30.10, 30.11)\n{k}");
     println!("== Lagrange's equations (30.9)\n{l}");
-    println!("M = {}", k.mass_matrix().map(|e| e.to_string()));
-    println!("f = {}", k.forcing().map(|e| e.to_string()));
+    println!("M =\n{}", format_matrix(k.mass_matrix(), 100));
+    println!("f =\n{}", format_matrix(k.forcing(), 100));
     println!("LaTeX:\n{}", k.latex());
 
     println!("== The three methods at the chapter's values (m_A = 10, m_B = 1, L = 0.5, I_zz = 0.08333, g = 9.8)");

@@ -286,3 +286,20 @@ fn lqr_of_60_states_solves_its_lyapunov_steps_in_cubic_time() {
     let d = lqr(&a, &b, &DMatrix::identity(n, n), &DMatrix::identity(3, 3)).unwrap();
     assert!(d.relative_residual < 1e-10 && d.closed_loop.iter().all(|z| z.re < 0.0));
 }
+
+/// A linearization prints for a terminal: states named, no `-0` (structurally zero entries come out
+/// as negative zero), entry by entry when wide.
+#[test]
+fn a_linearization_prints_without_negative_zeros() {
+    let cp = symdyn::models::cart_pole();
+    let rhs = symdyn::numeric::StateDerivative::new(&symdyn::dynamics::kane(&cp.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
+    let mut lin = rhs.linearize(0.0, &[0.0; 4], &[0.0], &p).unwrap();
+    lin.a[(0, 1)] = -0.0;
+    let s = lin.to_string();
+    assert!(s.starts_with("states: x, theta, x', theta'\nA =\n"), "{s}");
+    for bad in ["-0,", "-0]", "-0 "] {
+        assert!(!s.contains(bad), "{s}");
+    }
+    assert_eq!(s.lines().count(), 2 + 4 + 1 + 4, "{s}");
+}

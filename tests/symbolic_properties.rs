@@ -196,6 +196,22 @@ proptest! {
     }
 
     #[test]
+    fn trigsimp_preserves_value(r in raw(), x in point()) {
+        let nv = naive(&r, &x);
+        prop_assume!(usable(&nv));
+        let v = vars();
+        let Ok(e) = build(&r, &v.exprs).trigsimp() else {
+            prop_assume!(false);
+            unreachable!()
+        };
+        let got = e.eval(&bind(&v, &x));
+        prop_assume!(got.is_ok());
+        let got = got.unwrap();
+        let tol = Naive { err: nv.err * 1e3 + 1e-9 * (1.0 + nv.v.abs()), ..nv };
+        prop_assert!(close(got, &tol), "{e}: got {got}, want {nv:?}");
+    }
+
+    #[test]
     fn derivative_matches_finite_difference(r in raw(), x in point(), i in 0..NVARS) {
         let v = vars();
         let at = |d: f64| {
@@ -255,4 +271,18 @@ proptest! {
         let s = e.sin().powi(2) + e.cos().powi(2);
         prop_assert_eq!(s.trig_reduce().unwrap(), Expr::one());
     }
+}
+
+/// A chain's coupling entries come back as sympy's trigsimp gives them: the cart and link 2 of a
+/// two-link chain on a cart couple through `m_2 (l_2 / 2) cos(q_1 + q_2)` (link 2's absolute angle is
+/// `q_1 + q_2`), which simplification expands into `cos q_1 cos q_2 - sin q_1 sin q_2` products.
+#[test]
+fn trigsimp_recombines_a_chains_coupling_term() {
+    let chain = symdyn::models::n_pendulum_cart(2);
+    let eom = symdyn::dynamics::kane(&chain.model).unwrap();
+    let e = &eom.mass_matrix()[(0, 2)];
+    assert!(e.simplify().unwrap().to_string().contains("sin(q_1)*sin(q_2)"));
+    assert_eq!(e.trigsimp().unwrap().to_string(), "l_2*m_2*cos(q_1 + q_2)/2");
+    let e = &eom.mass_matrix()[(0, 1)];
+    assert_eq!(e.trigsimp().unwrap().to_string(), "l_2*m_2*cos(q_1 + q_2)/2 + l_1*m_1*cos(q_1)/2 + l_1*m_2*cos(q_1)");
 }

@@ -22,8 +22,15 @@ fn array_shape(obj: &Bound<'_, PyAny>) -> Option<Vec<usize>> {
     (shape.len() == ndim).then_some(shape)
 }
 
-/// An array of any real dtype as float64 (numpy converts ints, bools, float32).
-fn as_f64<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+/// An array of any real dtype as float64 (numpy converts ints, bools, float32, objects holding
+/// numbers); a complex one is refused, not cast (numpy's cast drops the imaginary part quietly).
+fn as_f64<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyAny>> {
+    let kind: String = obj.getattr("dtype")?.getattr("kind")?.extract()?;
+    if kind == "c" {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{what}: complex values (symdyn takes real arrays; pass .real if that is what is meant)"
+        )));
+    }
     obj.call_method1("astype", ("float64",))
 }
 
@@ -40,7 +47,7 @@ fn read_vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult
                 let want = n.map_or("a 1-d array".to_string(), |n| format!("a 1-d array of {n}"));
                 return Err(shape_error(what, &want, &shape));
             }
-            let a = as_f64(obj)?;
+            let a = as_f64(obj, what)?;
             let a = a.extract::<PyReadonlyArray1<'_, f64>>()?;
             a.as_array().iter().copied().collect()
         }
@@ -79,7 +86,7 @@ fn read_matrix(obj: &Bound<'_, PyAny>, what: &str, cols: Option<usize>) -> PyRes
                 let want = cols.map_or("a 2-d array".to_string(), |c| format!("a 2-d array of {c} columns"));
                 return Err(shape_error(what, &want, &shape));
             }
-            let a = as_f64(obj)?;
+            let a = as_f64(obj, what)?;
             let a = a.extract::<PyReadonlyArray2<'_, f64>>()?;
             let a = a.as_array();
             (a.iter().copied().collect(), shape[0], shape[1])

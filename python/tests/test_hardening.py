@@ -219,3 +219,11 @@ def test_compile_compiles_what_kanes_equations_formed():
     with pytest.raises(symdyn.ParameterError, match="lenght"):
         symdyn.compile(km, parameters={m: 2.0, k: 3.0, "lenght": 1.0})
     assert math.isfinite(got[1])
+
+
+def test_complex_arrays_are_refused_not_cast(cart_pole):
+    # numpy's cast to float drops the imaginary part with only a warning: a quiet wrong number.
+    with pytest.raises(TypeError, match="complex"):
+        cart_pole.rhs(0.0, np.array([0, 0.1 + 1j, 0, 0]), [0.0])
+    with pytest.raises(TypeError, match="complex"):
+        cart_pole.rhs_batch(0.0, np.zeros((2, 4), dtype=complex))

@@ -35,6 +35,23 @@ pub struct Linearization {
     pub xdot0: Vec<f64>,
 }
 
+/// `A` and `B` as a terminal shows them: each row named by its state, no `-0`, entry by entry when
+/// wider than 100 characters.
+impl std::fmt::Display for Linearization {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let cells = |m: &DMatrix<f64>| -> Vec<Vec<String>> {
+            (0..m.nrows())
+                .map(|i| (0..m.ncols()).map(|j| crate::symbolic::format_number(m[(i, j)])).collect())
+                .collect()
+        };
+        writeln!(f, "states: {}", self.names.join(", "))?;
+        writeln!(f, "A =")?;
+        f.write_str(&crate::symbolic::print::format_cells(&cells(&self.a), 100))?;
+        writeln!(f, "B =")?;
+        f.write_str(&crate::symbolic::print::format_cells(&cells(&self.b), 100))
+    }
+}
+
 /// Linearizes a compiled state derivative by forward-mode dual numbers: one pass per state and input,
 /// each exact to rounding. Holds its workspace, so repeated linearizations allocate nothing but the
 /// result.

@@ -365,3 +365,88 @@ mod tests {
         assert_eq!((izz.expr() / m_a.expr()).latex(), "\\frac{I_{zz}}{m^A}");
     }
 }
+
+/// A matrix for a terminal `width` characters wide: rows of aligned columns when every row fits,
+/// else one entry a line (`[i, j] = ...`, zeros left out and counted), so that a cart with a double
+/// pendulum's mass matrix is not lines of 350 characters padded to its widest entry.
+///
+/// ```
+/// use nalgebra::DMatrix;
+/// use symdyn::symbolic::{Expr, Symbol, format_matrix};
+/// let (m, l) = (Symbol::constant("m").expr(), Symbol::constant("l").expr());
+/// let small = DMatrix::from_row_slice(2, 2, &[m.clone(), Expr::zero(), Expr::zero(), &m * &l]);
+/// assert_eq!(format_matrix(&small, 80), "[m,   0]\n[0, l*m]\n");
+/// let wide = DMatrix::from_row_slice(1, 2, &[(&m + &l).powi(9).expand()?, Expr::zero()]);
+/// assert!(format_matrix(&wide, 20).starts_with("[0, 0] = "));
+/// # Ok::<(), symdyn::Error>(())
+/// ```
+pub fn format_matrix<T, R, C, S>(m: &nalgebra::Matrix<T, R, C, S>, width: usize) -> String
+where
+    T: fmt::Display,
+    R: nalgebra::Dim,
+    C: nalgebra::Dim,
+    S: nalgebra::RawStorage<T, R, C>,
+{
+    let cells: Vec<Vec<String>> =
+        (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)].to_string()).collect()).collect();
+    format_cells(&cells, width)
+}
+
+/// [`format_matrix`] of strings already made (a numeric matrix's, say).
+pub(crate) fn format_cells(cells: &[Vec<String>], width: usize) -> String {
+    let ncols = cells.first().map_or(0, Vec::len);
+    let widths: Vec<usize> =
+        (0..ncols).map(|j| cells.iter().map(|r| r[j].chars().count()).max().unwrap_or(0)).collect();
+    let line_len = 2 + widths.iter().sum::<usize>() + 2 * ncols.saturating_sub(1);
+    let mut out = String::new();
+    if line_len <= width {
+        for r in cells {
+            out.push('[');
+            for (j, c) in r.iter().enumerate() {
+                if j > 0 {
+                    out.push_str(", ");
+                }
+                let pad = widths[j] - c.chars().count();
+                // Numbers and expressions alike align on the right.
+                out.extend(std::iter::repeat_n(' ', pad));
+                out.push_str(c);
+            }
+            out.push_str("]\n");
+        }
+        return out;
+    }
+    let mut zeros = 0;
+    for (i, r) in cells.iter().enumerate() {
+        for (j, c) in r.iter().enumerate() {
+            if c == "0" {
+                zeros += 1;
+            } else {
+                let _ = writeln!(out, "[{i}, {j}] = {c}");
+            }
+        }
+    }
+    if zeros > 0 {
+        let _ = writeln!(out, "({zeros} other entries are 0)");
+    }
+    out
+}
+
+/// A number for a table: the shortest form that reads back (`0.25`, `-3`, `1e-12`, `2.5e20`), and
+/// `0` for negative zero, which a linearization's structurally zero entries often are.
+///
+/// ```
+/// use symdyn::symbolic::format_number;
+/// assert_eq!(format_number(-0.0), "0");
+/// assert_eq!(format_number(-2.5), "-2.5");
+/// assert_eq!(format_number(1e-12), "1e-12");
+/// assert_eq!(format_number(f64::NAN), "NaN");
+/// ```
+pub fn format_number(v: f64) -> String {
+    if v == 0.0 {
+        "0".into()
+    } else if v.is_finite() && (v.abs() < 1e-4 || v.abs() >= 1e15) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}

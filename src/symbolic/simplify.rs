@@ -452,3 +452,118 @@ fn memo_number(c: &Number) -> (Expr, Expr) {
         None => (Expr::number(c.clone()), Expr::one()),
     }
 }
+
+impl Expr {
+    /// [`Expr::simplify`], then the trigonometric recombination sympy's `trigsimp` does: in every sum,
+    /// `k cos a cos b R ∓ k sin a sin b R` becomes `k cos(a ± b) R` and `k sin a cos b R ± k cos a sin b R`
+    /// becomes `k sin(a ± b) R`, repeatedly, so that a chain's entries come back as `cos(q1 + q2)`
+    /// rather than as the products simplification expanded them into.
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let (a, b) = (Symbol::coordinate("a").expr(), Symbol::coordinate("b").expr());
+    /// let l = Symbol::constant("l").expr();
+    /// let e = &l * (a.cos() * b.cos() - a.sin() * b.sin()) + 2 * (a.sin() * b.cos() - a.cos() * b.sin());
+    /// assert_eq!(e.trigsimp().unwrap().to_string(), "2*sin(a - b) + l*cos(a + b)");
+    /// ```
+    ///
+    /// # Errors
+    /// As for [`Expr::simplify`].
+    pub fn trigsimp(&self) -> Result<Expr, Error> {
+        let s = self.simplify()?;
+        fallible_pass(&s, |x, memo| {
+            let x = x.rebuild(|ch| memo[&ch.id()].clone());
+            Ok(match x.node() {
+                Node::Add(..) => recombine_sum(&x),
+                _ => x,
+            })
+        })
+    }
+}
+
+/// The terms of a sum: each as `(expression without its coefficient, coefficient)`, the constant apart.
+fn sum_terms(e: &Expr) -> (Number, Vec<(Expr, Number)>) {
+    match e.node() {
+        Node::Add(c, ts) => (c.clone(), ts.to_vec()),
+        _ => (Number::ZERO, vec![(e.clone(), Number::ONE)]),
+    }
+}
+
+/// The sine and cosine factors of a term (to the first power), by position in its product.
+fn trig_factors(t: &Expr) -> Vec<(Func, Expr, Expr)> {
+    let one = |f: &Expr| match f.node() {
+        Node::Fun(g @ (Func::Sin | Func::Cos), args) => Some((*g, args[0].clone(), f.clone())),
+        _ => None,
+    };
+    match t.node() {
+        Node::Mul(_, fs) => fs.iter().filter(|(_, k)| k.is_one()).filter_map(|(b, _)| one(b)).collect(),
+        _ => one(t).into_iter().collect(),
+    }
+}
+
+/// One sum with its pairs of terms recombined by the angle-sum formulas, until none is left.
+fn recombine_sum(e: &Expr) -> Expr {
+    // Sums beyond this many terms are left: the pairing is quadratic in the trigonometric factors.
+    const MAX_TERMS: usize = 512;
+    let (c, mut terms) = sum_terms(e);
+    if terms.len() < 2 || terms.len() > MAX_TERMS {
+        return e.clone();
+    }
+    let mut changed = false;
+    'again: loop {
+        let index: std::collections::HashMap<u64, usize> =
+            terms.iter().enumerate().map(|(i, (t, _))| (t.id(), i)).collect();
+        for i in 0..terms.len() {
+            let (ti, ki) = terms[i].clone();
+            let trig = trig_factors(&ti);
+            for x in 0..trig.len() {
+                for y in 0..trig.len() {
+                    if x == y {
+                        continue;
+                    }
+                    let ((f1, a, fa), (f2, b, fb)) = (&trig[x], &trig[y]);
+                    if a == b {
+                        continue;
+                    }
+                    // cos a cos b (visited once: x before y) and sin a cos b.
+                    let partner_factors = match (f1, f2) {
+                        (Func::Cos, Func::Cos) if x < y => (a.sin(), b.sin()),
+                        (Func::Sin, Func::Cos) => (a.cos(), b.sin()),
+                        _ => continue,
+                    };
+                    let rest = ti.div_expr(&fa.mul_expr(fb));
+                    let partner = rest.mul_expr(&partner_factors.0).mul_expr(&partner_factors.1);
+                    let Some(&j) = index.get(&partner.id()) else { continue };
+                    if j == i {
+                        continue;
+                    }
+                    let kj = &terms[j].1;
+                    let plus = *kj == ki;
+                    if !plus && *kj != ki.neg() {
+                        continue;
+                    }
+                    let combined = match (f1, plus) {
+                        (Func::Cos, false) => a.add_expr(b).cos(),
+                        (Func::Cos, true) => a.sub_expr(b).cos(),
+                        (_, true) => a.add_expr(b).sin(),
+                        (_, false) => a.sub_expr(b).sin(),
+                    };
+                    let new = (rest.mul_expr(&combined), ki.clone());
+                    let (lo, hi) = (i.min(j), i.max(j));
+                    terms.remove(hi);
+                    terms.remove(lo);
+                    terms.push(new);
+                    changed = true;
+                    continue 'again;
+                }
+            }
+        }
+        break;
+    }
+    if !changed {
+        return e.clone();
+    }
+    let mut parts: Vec<Expr> = terms.iter().map(|(t, k)| t.scale(k)).collect();
+    parts.push(Expr::number(c));
+    Expr::sum(&parts)
+}
