@@ -72,11 +72,11 @@ fn joint(l: &Link, k: usize, parent: BodyId, body: BodyId) -> Joint {
         7 => Joint::weld(name, parent, body),
         _ => Joint::pin(name, parent, body).parent_point([num(l.offset), num(l.offset / 4), Expr::zero()]),
     };
-    let j = if l.offset % 3 == 0 { j.child_point([Expr::zero(), num(l.offset), Expr::zero()]) } else { j };
+    let j = if l.offset.is_multiple_of(3) { j.child_point([Expr::zero(), num(l.offset), Expr::zero()]) } else { j };
     if l.named_speeds && l.kind % 9 == 4 {
         let u: Vec<Symbol> = (0..3).map(|i| Symbol::speed(format!("w{i}_{k}"))).collect();
         let j = j.speeds(&u);
-        if l.mass % 2 == 0 { j.speeds_as(JointSpeeds::Rates) } else { j }
+        if l.mass.is_multiple_of(2) { j.speeds_as(JointSpeeds::Rates) } else { j }
     } else {
         j
     }
@@ -177,16 +177,16 @@ fn run(links: &[Link], elements: &[Element], extra: u8) -> Result<(), TestCaseEr
     }
     let Ok(model) = sys.build() else { return Ok(()) };
     // Small trees derive and compile; the derivation may refuse (a singular split), never panic.
-    if model.speeds().len() <= 8 {
-        if let Ok(eom) = kane(&model) {
-            let _ = StateDerivative::new(&eom);
-        }
+    if model.speeds().len() <= 8
+        && let Ok(eom) = kane(&model)
+    {
+        let _ = StateDerivative::new(&eom);
     }
     Ok(())
 }
 
 proptest! {
-    #![proptest_config(Config { cases: 10_000, rng_seed: RngSeed::Fixed(0x5157_e11), failure_persistence: None, ..Config::default() })]
+    #![proptest_config(Config { cases: 10_000, rng_seed: RngSeed::Fixed(0x0515_7e11), failure_persistence: None, ..Config::default() })]
 
     #[test]
     fn the_builder_takes_any_input_without_a_panic(

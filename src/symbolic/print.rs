@@ -321,51 +321,6 @@ fn write_fun(out: &mut String, f: Func, args: &[Expr], st: Style) -> fmt::Result
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use crate::symbolic::{Expr, Symbol, SymbolKind};
-
-    #[test]
-    fn chapter_style_plain_text() {
-        let x = Symbol::coordinate("x");
-        let theta = Symbol::coordinate("theta");
-        let m_a = Symbol::constant("m_A").expr();
-        let m_b = Symbol::constant("m_B").expr();
-        let l = Symbol::constant("L").expr();
-        assert_eq!(x.dt_n(1).to_string(), "x'");
-        assert_eq!(theta.dt_n(2).to_string(), "theta''");
-        assert_eq!((&m_a + &m_b).to_string(), "m_A + m_B");
-        assert_eq!((&l * &m_b * theta.expr().cos()).to_string(), "L*m_B*cos(theta)");
-        let f = (&m_a + &m_b) * x.dt_n(2);
-        assert_eq!(f.to_string(), "(m_A + m_B)*x''");
-        assert_eq!((-&l * theta.dt_n(1).powi(2)).to_string(), "-L*theta'^2");
-        assert_eq!((&l - &m_a).to_string(), "L - m_A");
-        assert_eq!((&l / (&m_a * &m_b)).to_string(), "L/(m_A*m_B)");
-        assert_eq!((&l * Expr::rational(1, 2)).to_string(), "L/2");
-        assert_eq!(l.sqrt().to_string(), "sqrt(L)");
-        assert_eq!(l.powr(3, 2).to_string(), "L^(3/2)");
-        assert_eq!((&l + &m_a).powi(-1).to_string(), "1/(L + m_A)");
-        assert_eq!((-(&l + &m_a).sin()).to_string(), "-sin(L + m_A)");
-        assert_eq!(Expr::float(9.8).to_string(), "9.8");
-        assert_eq!(Expr::float(2.0).to_string(), "2.0");
-        assert_eq!(l.atan2(&m_a).to_string(), "atan2(L, m_A)");
-    }
-
-    #[test]
-    fn chapter_style_latex() {
-        let theta = Symbol::coordinate("theta");
-        let x = Symbol::coordinate("x");
-        let m_a = Symbol::with_latex("m_A", "m^A", SymbolKind::Constant);
-        let izz = Symbol::constant("I_zz");
-        assert_eq!(x.dt_n(1).latex(), "\\dot{x}");
-        assert_eq!(theta.dt_n(2).latex(), "\\ddot{\\theta}");
-        assert_eq!(m_a.expr().latex(), "m^A");
-        assert_eq!(izz.expr().latex(), "I_{zz}");
-        assert_eq!(theta.expr().sin().latex(), "\\sin\\left(\\theta\\right)");
-        assert_eq!((izz.expr() / m_a.expr()).latex(), "\\frac{I_{zz}}{m^A}");
-    }
-}
-
 /// A matrix for a terminal `width` characters wide: rows of aligned columns when every row fits,
 /// else one entry a line (`[i, j] = ...`, zeros left out and counted), so that a cart with a double
 /// pendulum's mass matrix is not lines of 350 characters padded to its widest entry.
@@ -448,5 +403,50 @@ pub fn format_number(v: f64) -> String {
         format!("{v:e}")
     } else {
         v.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::symbolic::{Expr, Symbol, SymbolKind};
+
+    #[test]
+    fn chapter_style_plain_text() {
+        let x = Symbol::coordinate("x");
+        let theta = Symbol::coordinate("theta");
+        let m_a = Symbol::constant("m_A").expr();
+        let m_b = Symbol::constant("m_B").expr();
+        let l = Symbol::constant("L").expr();
+        assert_eq!(x.dt_n(1).to_string(), "x'");
+        assert_eq!(theta.dt_n(2).to_string(), "theta''");
+        assert_eq!((&m_a + &m_b).to_string(), "m_A + m_B");
+        assert_eq!((&l * &m_b * theta.expr().cos()).to_string(), "L*m_B*cos(theta)");
+        let f = (&m_a + &m_b) * x.dt_n(2);
+        assert_eq!(f.to_string(), "(m_A + m_B)*x''");
+        assert_eq!((-&l * theta.dt_n(1).powi(2)).to_string(), "-L*theta'^2");
+        assert_eq!((&l - &m_a).to_string(), "L - m_A");
+        assert_eq!((&l / (&m_a * &m_b)).to_string(), "L/(m_A*m_B)");
+        assert_eq!((&l * Expr::rational(1, 2)).to_string(), "L/2");
+        assert_eq!(l.sqrt().to_string(), "sqrt(L)");
+        assert_eq!(l.powr(3, 2).to_string(), "L^(3/2)");
+        assert_eq!((&l + &m_a).powi(-1).to_string(), "1/(L + m_A)");
+        assert_eq!((-(&l + &m_a).sin()).to_string(), "-sin(L + m_A)");
+        assert_eq!(Expr::float(9.8).to_string(), "9.8");
+        assert_eq!(Expr::float(2.0).to_string(), "2.0");
+        assert_eq!(l.atan2(&m_a).to_string(), "atan2(L, m_A)");
+    }
+
+    #[test]
+    fn chapter_style_latex() {
+        let theta = Symbol::coordinate("theta");
+        let x = Symbol::coordinate("x");
+        let m_a = Symbol::with_latex("m_A", "m^A", SymbolKind::Constant);
+        let izz = Symbol::constant("I_zz");
+        assert_eq!(x.dt_n(1).latex(), "\\dot{x}");
+        assert_eq!(theta.dt_n(2).latex(), "\\ddot{\\theta}");
+        assert_eq!(m_a.expr().latex(), "m^A");
+        assert_eq!(izz.expr().latex(), "I_{zz}");
+        assert_eq!(theta.expr().sin().latex(), "\\sin\\left(\\theta\\right)");
+        assert_eq!((izz.expr() / m_a.expr()).latex(), "\\frac{I_{zz}}{m^A}");
     }
 }
