@@ -50,5 +50,29 @@ fn bench_independent_pendulums(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_spatial_arm, bench_independent_pendulums);
+/// Kane's method on `n` bodies, each on a free joint in the one before (three failed at the expansion
+/// limit after 4-10 s).
+fn bench_nested_free_joints(c: &mut Criterion) {
+    use symdyn::symbolic::Symbol;
+    use symdyn::system::{Inertia, Joint, System, xyz};
+    let mut g = c.benchmark_group("nested_free_joints_kane");
+    g.sample_size(10);
+    for n in [2usize, 3] {
+        let (m, a, l, gr) = ["m", "A", "l", "g"].map(Symbol::constant).into();
+        let mut sys = System::new();
+        let mut parent = sys.ground();
+        for k in 0..n {
+            let b = sys.rigid_body(&format!("b{k}"), &m, Inertia::principal(&a, &a, &a)).expect("a new name");
+            let j = Joint::free(format!("f{k}"), parent, b);
+            sys.join(if k > 0 { j.parent_point(xyz(0, &l, 0)) } else { j }).expect("joins");
+            parent = b;
+        }
+        sys.gravity(-(sys.newtonian().y() * &gr));
+        let model = sys.build().expect("builds");
+        g.bench_function(format!("n={n}"), |b| b.iter(|| black_box(kane(&model).expect("derives"))));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_spatial_arm, bench_independent_pendulums, bench_nested_free_joints);
 criterion_main!(benches);

@@ -196,13 +196,14 @@ type Derived = (Rows, Vec<PyExpr>, Vec<PyExpr>, Option<(Rows, Vec<PyExpr>, Vec<P
 /// `A u + b = 0`, their derivatives `A u' + a = 0`, and the indices of the dependent speeds.
 #[pyfunction]
 #[pyo3(signature = (model, method = "kane"))]
-pub fn derive(model: &Model, method: &str) -> PyResult<Derived> {
-    let eom = match method {
-        "kane" => kane(&model.model),
-        "lagrange" => lagrange(&model.model, Gravity::Potential),
-        other => return Err(PyValueError::new_err(format!("method `{other}` (kane or lagrange)"))),
+pub fn derive(py: Python<'_>, model: &Model, method: &str) -> PyResult<Derived> {
+    if !matches!(method, "kane" | "lagrange") {
+        return Err(PyValueError::new_err(format!("method `{method}` (kane or lagrange)")));
     }
-    .map_err(to_py)?;
+    // The derivation runs with the GIL released, as every long call does.
+    let eom = py
+        .detach(|| if method == "kane" { kane(&model.model) } else { lagrange(&model.model, Gravity::Potential) })
+        .map_err(to_py)?;
     let rows = |m: &nalgebra::DMatrix<Expr>| -> Vec<Vec<PyExpr>> {
         (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| PyExpr { e: m[(i, j)].clone() }).collect()).collect()
     };
