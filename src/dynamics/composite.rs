@@ -116,13 +116,22 @@ impl Parts3 {
 }
 
 /// The partial derivatives of `v` (linear in the speeds) with respect to each speed: `(r, dv/du_r)`.
-fn partials3(v: &V3, speeds: &[Expr]) -> Result<Vec<(usize, V3)>, Error> {
+fn partials3(v: &V3, speeds: &[Expr], speed_index: &HashMap<u64, usize>) -> Result<Vec<(usize, V3)>, Error> {
     if v.iter().all(Expr::is_zero) {
         return Ok(Vec::new());
     }
-    let (_, coeffs) = linear_decompose(v, speeds)?;
-    Ok((0..speeds.len())
-        .map(|r| (r, [coeffs[0][r].clone(), coeffs[1][r].clone(), coeffs[2][r].clone()]))
+    // Only the speeds `v` holds: decomposing a link's few terms against every speed of the model made
+    // n independent joints quadratic.
+    let mut held: Vec<usize> =
+        crate::symbolic::free_symbols_many(v).iter().filter_map(|l| speed_index.get(&l.id()).copied()).collect();
+    held.sort_unstable();
+    held.dedup();
+    let vars: Vec<Expr> = held.iter().map(|&r| speeds[r].clone()).collect();
+    let (_, coeffs) = linear_decompose(v, &vars)?;
+    Ok(held
+        .iter()
+        .enumerate()
+        .map(|(k, &r)| (r, [coeffs[0][k].clone(), coeffs[1][k].clone(), coeffs[2][k].clone()]))
         .filter(|(_, c)| !c.iter().all(Expr::is_zero))
         .collect())
 }
@@ -163,6 +172,8 @@ struct PointNode {
 struct Tree<'a> {
     newtonian: Frame,
     speeds: &'a [Expr],
+    /// Each speed's index by its expression's id.
+    speed_index: HashMap<u64, usize>,
     in_u: InSpeeds,
     gravity: V3,
     frames: Vec<FrameNode>,
@@ -203,7 +214,7 @@ impl<'a> Tree<'a> {
             let w = add3(&turn(g, &p.frame, &p.w)?, &w_rel);
             let w_rel_dot = self.in_u3(g, &dt_many(&w_rel).try_into().expect("three"))?;
             let alpha = add3(&add3(&turn(g, &p.frame, &p.alpha)?, &w_rel_dot), &cross3(&w, &w_rel));
-            let partials = partials3(&w_rel, self.speeds)?;
+            let partials = partials3(&w_rel, self.speeds, &self.speed_index)?;
             self.frames.push(FrameNode {
                 frame: g.clone(),
                 parent: Some(parent),
@@ -274,7 +285,7 @@ impl<'a> Tree<'a> {
             let delta = add3(&add3(&cddot, &coriolis), &add3(&cross3(alpha, &c), &cross3(w, &cross3(w, &c))));
             let pf = self.frames[self.points[pi].frame].frame.clone();
             let accel = add3(&turn(&ef, &pf, &self.points[pi].accel)?, &delta);
-            let partials = partials3(&cdot, self.speeds)?;
+            let partials = partials3(&cdot, self.speeds, &self.speed_index)?;
             PointNode::new(Origin::Offset { parent: pi, c, partials }, e, delta, accel)
         } else {
             return Err(Error::VelocityUnknown { point: p.name().into(), frame: n.name().into() });
@@ -317,6 +328,7 @@ pub(crate) fn inertia_minus_gravity(model: &Model) -> Result<Option<Vec<Expr>>, 
     let mut t = Tree {
         newtonian: n.clone(),
         speeds: model.speeds(),
+        speed_index: model.speeds().iter().enumerate().map(|(i, u)| (u.id(), i)).collect(),
         in_u: model.in_speeds(),
         gravity,
         frames: vec![root],

@@ -158,8 +158,7 @@ fn choose_columns(a: &DMatrix<Expr>, preference: &[usize], names: &[String]) -> 
     let (m, n) = (a.nrows(), a.ncols());
     let entries: Vec<Expr> = a.iter().cloned().collect(); // column-major
     let ev = Evaluator::new(&entries);
-    let values: Vec<f64> =
-        (0..ev.leaves().len()).map(|i| 0.31 + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+    let values = ev.generic_point(0.0);
     let mut out = vec![0.0; entries.len()];
     let generic = ev.eval_leaves(&values, &mut out).is_ok() && out.iter().all(|v| v.is_finite());
     let mut order: Vec<usize> = preference.to_vec();
@@ -200,8 +199,7 @@ fn choose_columns(a: &DMatrix<Expr>, preference: &[usize], names: &[String]) -> 
 /// domain) is taken as full rank, leaving the check to evaluation time.
 pub(crate) fn generic_rank_full(block: &[Expr], m: usize) -> bool {
     let ev = Evaluator::new(block);
-    let values: Vec<f64> =
-        (0..ev.leaves().len()).map(|i| 0.31 + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+    let values = ev.generic_point(0.0);
     let mut out = vec![0.0; block.len()];
     if ev.eval_leaves(&values, &mut out).is_err() || out.iter().any(|v| !v.is_finite()) {
         return true;

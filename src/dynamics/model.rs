@@ -1027,7 +1027,8 @@ impl Model {
         // Where every q' is one speed (joints' `u = q'`), the substitution renames leaves and brings in
         // no quotient to cancel: the trigonometric normal form is all that simplification would do.
         let renames = to_u.iter().all(|(_, k)| k.as_symbol().is_some_and(|(_, order)| order == 0));
-        InSpeeds { to_u, renames }
+        let by_rate = to_u.iter().enumerate().map(|(i, (q, _))| (q.id(), i)).collect();
+        InSpeeds { to_u, by_rate, renames }
     }
 
     fn derive_in_speeds(&self) -> Result<SpeedKinematics, Error> {
@@ -1268,6 +1269,9 @@ const IN_SPEEDS_TERMS: usize = 20_000;
 /// `q' -> N(q) u` for vectors: see [`Model::in_speeds`].
 pub(crate) struct InSpeeds {
     to_u: Vec<(Expr, Expr)>,
+    /// Each rate's place in `to_u` by its expression's id: a vector is rewritten with the pairs of the
+    /// rates it holds only (all of them, for each of n joints' links, was quadratic in n).
+    by_rate: std::collections::HashMap<u64, usize>,
     renames: bool,
 }
 
@@ -1284,11 +1288,20 @@ impl InSpeeds {
             other => other,
         };
         if self.to_u.is_empty() {
-            Ok(v.clone())
-        } else if self.renames {
-            v.subs(&self.to_u).try_map(|e| or_kept(e, e.trig_reduce_with(&limits)))
+            return Ok(v.clone());
+        }
+        let leaves = crate::symbolic::free_symbols_many(
+            &v.terms().iter().flat_map(|(_, c)| c.iter().cloned()).collect::<Vec<_>>(),
+        );
+        let pairs: Vec<(Expr, Expr)> =
+            leaves.iter().filter_map(|l| self.by_rate.get(&l.id())).map(|&i| self.to_u[i].clone()).collect();
+        if pairs.is_empty() {
+            return Ok(v.clone());
+        }
+        if self.renames {
+            v.subs(&pairs).try_map(|e| or_kept(e, e.trig_reduce_with(&limits)))
         } else {
-            v.subs(&self.to_u).try_map(|e| or_kept(e, e.simplify_with(&limits)))
+            v.subs(&pairs).try_map(|e| or_kept(e, e.simplify_with(&limits)))
         }
     }
 

@@ -268,8 +268,7 @@ fn push_components(out: &mut Vec<FreeBodyEquation>, v: &Vector, frame: &Frame, l
 /// is zero there or cannot be evaluated).
 fn nonzero_at_a_generic_point(e: &Expr) -> bool {
     let ev = Evaluator::new(std::slice::from_ref(e));
-    let values: Vec<f64> =
-        (0..ev.leaves().len()).map(|i| 0.31 + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+    let values = ev.generic_point(0.0);
     let mut out = [0.0];
     ev.eval_leaves(&values, &mut out).is_ok() && out[0].is_finite() && out[0].abs() > 1e-9
 }

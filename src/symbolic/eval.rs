@@ -91,6 +91,12 @@ pub struct Evaluator {
 }
 
 impl Evaluator {
+    /// Values for its leaves at a generic point (spread over `[0.31, 0.84)` by the golden ratio,
+    /// moved by `shift`): where an identity that holds only by accident is unlikely to hold.
+    pub(crate) fn generic_point(&self, shift: f64) -> Vec<f64> {
+        (0..self.leaves().len()).map(|i| 0.31 + shift + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect()
+    }
+
     /// Prepares `roots` for evaluation.
     pub fn new(roots: &[Expr]) -> Evaluator {
         let refs: Vec<&Expr> = roots.iter().collect();

@@ -456,8 +456,7 @@ impl System {
             }
         }
         let ev = Evaluator::new(&entries);
-        let values: Vec<f64> =
-            (0..ev.leaves().len()).map(|i| 0.31 + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract()).collect();
+        let values = ev.generic_point(0.0);
         let mut jac = vec![0.0; entries.len()];
         let loops = self.joints.iter().filter(|r| r.motion.is_none()).map(|r| r.joint.name.clone()).collect::<Vec<_>>();
         let joint = loops.join("`, `");

@@ -80,9 +80,7 @@ fn on_surface(element: &'static str, end: &Point, residual: &Expr, radius: &Expr
     let ev = Evaluator::new(&[residual.clone(), r2]);
     let mut out = [0.0; 2];
     for shift in [0.0, 0.29] {
-        let values: Vec<f64> = (0..ev.leaves().len())
-            .map(|i| 0.31 + shift + 0.53 * ((i as f64 + 1.0) * 0.618_033_988_75).fract())
-            .collect();
+        let values = ev.generic_point(shift);
         ev.eval_leaves(&values, &mut out)?;
         if out[0].is_nan() || out[0].abs() > 1e-9 * out[1].abs().max(f64::MIN_POSITIVE) {
             return Err(Error::InvalidElement {
