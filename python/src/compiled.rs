@@ -35,7 +35,7 @@ fn as_f64<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyAny
 }
 
 fn shape_error(what: &str, want: &str, got: &[usize]) -> PyErr {
-    crate::errors::LengthError::new_err(format!("{what}: expected {want}, got an array of shape {got:?}"))
+    crate::errors::length_error(format!("{what}: expected {want}, got an array of shape {got:?}"))
 }
 
 /// `obj` (a 1-d numpy array of any real dtype, or a sequence of numbers) as a vector; `what` names
@@ -61,21 +61,9 @@ fn read_vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult
     if let Some(n) = n
         && v.len() != n
     {
-        return Err(to_py(symdyn::Error::LengthMismatch { what: leak(what), expected: n, got: v.len() }));
+        return Err(crate::errors::length_error(format!("{what}: expected length {n}, got {}", v.len())));
     }
     Ok(v)
-}
-
-/// `what` as the `&'static str` the Rust error holds (a handful of fixed names).
-fn leak(what: &str) -> &'static str {
-    match what {
-        "x" => "x",
-        "r" => "r",
-        "x0" => "x0",
-        "parameters" => "parameters",
-        "batch times" => "batch times",
-        _ => "array",
-    }
 }
 
 /// `obj` (a 2-d array, or a sequence of rows) row-major; its shape. `cols` is the width required.
@@ -358,7 +346,7 @@ impl PyStateDerivative {
             Err(_) => {
                 let v = read_vector(t, "batch times", None)?;
                 if v.len() != m {
-                    return Err(crate::errors::LengthError::new_err(format!(
+                    return Err(crate::errors::length_error(format!(
                         "batch times: expected one time or one per state ({m}), got {}",
                         v.len()
                     )));

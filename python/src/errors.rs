@@ -69,6 +69,16 @@ pub fn to_py(e: Error) -> PyErr {
     err
 }
 
+/// A `LengthError` for an array of the Python layer's own checks (a shape, a count of times), its
+/// `kind` that of the Rust error it stands for.
+pub fn length_error(message: String) -> PyErr {
+    let err = LengthError::new_err(message);
+    Python::attach(|py| {
+        let _ = err.value(py).setattr("kind", "LengthMismatch");
+    });
+    err
+}
+
 /// Registers the exception classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
