@@ -367,7 +367,38 @@ impl PyStateDerivative {
         let params = self.current();
         let mut ws = self.batch.take(|| self.rhs.batch_workspace());
         let mut dx = vec![0.0; m * nx];
-        let res = py.detach(|| self.rhs.eval_batch(&mut ws, &times, &x, &r, &params, &mut dx));
+        // In chunks, with the GIL released for each and signals checked between: a batch of millions
+        // of states stops on Ctrl-C.
+        const CHUNK: usize = 16_384;
+        let mut res = Ok(());
+        for start in (0..m).step_by(CHUNK) {
+            let end = (start + CHUNK).min(m);
+            let d = &mut dx[start * nx..end * nx];
+            res = py
+                .detach(|| {
+                    self.rhs.eval_batch(
+                        &mut ws,
+                        &times[start..end],
+                        &x[start * nx..end * nx],
+                        &r[start * nr..end * nr],
+                        &params,
+                        d,
+                    )
+                })
+                .map_err(|e| match e {
+                    symdyn::Error::InBatch { index, source } => symdyn::Error::InBatch { index: start + index, source },
+                    other => other,
+                });
+            if res.is_err() {
+                break;
+            }
+            if end < m
+                && let Err(e) = py.check_signals()
+            {
+                self.batch.put(ws);
+                return Err(e);
+            }
+        }
         self.batch.put(ws);
         res.map_err(to_py)?;
         Ok(Array2::from_shape_vec((m, nx), dx).expect("m x n values").into_pyarray(py))

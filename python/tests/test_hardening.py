@@ -227,3 +227,14 @@ def test_complex_arrays_are_refused_not_cast(cart_pole):
         cart_pole.rhs(0.0, np.array([0, 0.1 + 1j, 0, 0]), [0.0])
     with pytest.raises(TypeError, match="complex"):
         cart_pole.rhs_batch(0.0, np.zeros((2, 4), dtype=complex))
+
+
+def test_a_large_batch_runs_in_chunks_and_names_the_right_state(cart_pole):
+    # Past the 16,384 states of one chunk (signals are checked between chunks).
+    rng = np.random.default_rng(5)
+    x = rng.uniform(-1, 1, (40_000, 4))
+    whole = cart_pole.rhs_batch(0.0, x)
+    np.testing.assert_array_equal(whole[35_000], cart_pole.rhs_batch(0.0, x[35_000:35_001])[0])
+    x[35_000, 1] = np.nan
+    with pytest.raises(symdyn.NonFiniteError, match="state 35000 of the batch"):
+        cart_pole.rhs_batch(0.0, x)
