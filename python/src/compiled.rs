@@ -9,7 +9,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use symdyn::dynamics::{Gravity, kane, kane_by_bodies, lagrange};
 use symdyn::integrate::{DormandPrince, ExplicitRk, FixedSteps, OdeSystem, Output};
@@ -41,7 +41,22 @@ fn shape_error(what: &str, want: &str, got: &[usize]) -> PyErr {
 /// `obj` (a 1-d numpy array of any real dtype, or a sequence of numbers) as a vector; `what` names
 /// it in errors, `n` is its length when known.
 fn read_vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
-    let v: Vec<f64> = match array_shape(obj) {
+    // The common case first, without a copy or an attribute lookup: a 1-d float64 array.
+    let fast = obj.extract::<PyReadonlyArray1<'_, f64>>().ok().map(|a| a.as_array().iter().copied().collect());
+    let v: Vec<f64> = match fast {
+        Some(v) => v,
+        None => read_vector_slow(obj, what, n)?,
+    };
+    if let Some(n) = n
+        && v.len() != n
+    {
+        return Err(crate::errors::length_error(format!("{what}: expected length {n}, got {}", v.len())));
+    }
+    Ok(v)
+}
+
+fn read_vector_slow(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
+    Ok(match array_shape(obj) {
         Some(shape) => {
             if shape.len() != 1 {
                 let want = n.map_or("a 1-d array".to_string(), |n| format!("a 1-d array of {n}"));
@@ -57,18 +72,30 @@ fn read_vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult
                 obj.get_type().name().map(|n| n.to_string()).unwrap_or_default()
             ))
         })?,
-    };
-    if let Some(n) = n
-        && v.len() != n
-    {
-        return Err(crate::errors::length_error(format!("{what}: expected length {n}, got {}", v.len())));
-    }
-    Ok(v)
+    })
 }
 
 /// `obj` (a 2-d array, or a sequence of rows) row-major; its shape. `cols` is the width required.
 fn read_matrix(obj: &Bound<'_, PyAny>, what: &str, cols: Option<usize>) -> PyResult<(Vec<f64>, usize, usize)> {
-    let (v, m, n) = match array_shape(obj) {
+    let fast = obj.extract::<PyReadonlyArray2<'_, f64>>().ok().map(|a| {
+        let a = a.as_array();
+        (a.iter().copied().collect::<Vec<f64>>(), a.nrows(), a.ncols())
+    });
+    let (v, m, n) = match fast {
+        Some(t) => t,
+        None => read_matrix_slow(obj, what, cols)?,
+    };
+    if let Some(c) = cols
+        && n != c
+        && m > 0
+    {
+        return Err(shape_error(what, &format!("{c} columns"), &[m, n]));
+    }
+    Ok((v, m, n))
+}
+
+fn read_matrix_slow(obj: &Bound<'_, PyAny>, what: &str, cols: Option<usize>) -> PyResult<(Vec<f64>, usize, usize)> {
+    Ok(match array_shape(obj) {
         Some(shape) => {
             if shape.len() != 2 {
                 let want = cols.map_or("a 2-d array".to_string(), |c| format!("a 2-d array of {c} columns"));
@@ -94,15 +121,11 @@ fn read_matrix(obj: &Bound<'_, PyAny>, what: &str, cols: Option<usize>) -> PyRes
             let m = rows.len();
             (v, m, n)
         }
-    };
-    if let Some(c) = cols
-        && n != c
-        && m > 0
-    {
-        return Err(shape_error(what, &format!("{c} columns"), &[m, n]));
-    }
-    Ok((v, m, n))
+    })
 }
+
+/// Operations beyond which one evaluation releases the GIL.
+const LONG_PROGRAM: usize = 20_000;
 
 /// Workspaces taken for one call and given back: calls from several threads run at once, each on
 /// its own, and no lock is held while one evaluates.
@@ -173,7 +196,7 @@ fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
 #[pyclass(module = "symdyn._symdyn", name = "StateDerivative", frozen)]
 pub struct PyStateDerivative {
     rhs: StateDerivative,
-    params: Mutex<Parameters>,
+    params: Mutex<Arc<Parameters>>,
     ws: Pool<RhsWorkspace>,
     batch: Pool<BatchWorkspace>,
     bicycle: Option<symdyn::models::Bicycle>,
@@ -202,7 +225,7 @@ pub fn compile(py: Python<'_>, model: &Model, method: &str) -> PyResult<PyStateD
         })
         .map_err(to_py)?;
     Ok(PyStateDerivative {
-        params: Mutex::new(params),
+        params: Mutex::new(Arc::new(params)),
         rhs,
         ws: Pool::new(),
         batch: Pool::new(),
@@ -223,13 +246,13 @@ impl PyStateDerivative {
         read_vector(x, what, Some(self.rhs.layout().n_states()))
     }
     /// The parameters in force.
-    fn current(&self) -> Parameters {
+    fn current(&self) -> Arc<Parameters> {
         self.params.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
     /// The parameters in force with `p` applied (a dict by name, or an array of every value in order),
     /// every value checked before any is kept: a bad one leaves them as they were.
     fn with_parameters(&self, p: &Bound<'_, PyAny>) -> PyResult<Parameters> {
-        let mut params = self.current();
+        let mut params = (*self.current()).clone();
         if let Ok(d) = p.cast::<PyDict>() {
             for (k, v) in d.iter() {
                 let name: String = k.str()?.extract()?;
@@ -248,12 +271,12 @@ impl PyStateDerivative {
         Ok(params)
     }
     /// Sets `p` in force (all or nothing) and returns it.
-    fn apply_parameters(&self, p: &Bound<'_, PyAny>) -> PyResult<Parameters> {
-        let params = self.with_parameters(p)?;
+    fn apply_parameters(&self, p: &Bound<'_, PyAny>) -> PyResult<Arc<Parameters>> {
+        let params = Arc::new(self.with_parameters(p)?);
         *self.params.lock().unwrap_or_else(|e| e.into_inner()) = params.clone();
         Ok(params)
     }
-    fn params_for(&self, p: Option<&Bound<'_, PyAny>>) -> PyResult<Parameters> {
+    fn params_for(&self, p: Option<&Bound<'_, PyAny>>) -> PyResult<Arc<Parameters>> {
         match p {
             Some(p) => self.apply_parameters(p),
             None => Ok(self.current()),
@@ -321,7 +344,13 @@ impl PyStateDerivative {
         let params = self.params_for(p)?;
         let mut dx = vec![0.0; x.len()];
         let mut ws = self.ws.take(|| self.rhs.workspace());
-        let res = py.detach(|| self.rhs.eval(&mut ws, t, &x, &r, &params, &mut dx));
+        // Releasing the GIL costs about as much as a small model's whole evaluation: only a long
+        // program (some tens of microseconds) is worth it.
+        let res = if self.rhs.tape().operation_count() > LONG_PROGRAM {
+            py.detach(|| self.rhs.eval(&mut ws, t, &x, &r, &params, &mut dx))
+        } else {
+            self.rhs.eval(&mut ws, t, &x, &r, &params, &mut dx)
+        };
         self.ws.put(ws);
         res.map_err(to_py)?;
         Ok(PyArray1::from_vec(py, dx))
