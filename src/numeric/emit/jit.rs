@@ -8,9 +8,9 @@
 
 #![allow(unsafe_code)]
 
-use super::rhs::{RhsWorkspace, StateDerivative};
-use super::tape::{Instr, Tape};
 use crate::Error;
+use crate::numeric::compile::tape::{Instr, Tape};
+use crate::numeric::eval::rhs::{RhsWorkspace, StateDerivative};
 use crate::symbolic::Func;
 use cranelift_codegen::ir::{AbiParam, InstBuilder, MemFlags, UserFuncName, types};
 use cranelift_codegen::settings::{self, Configurable};
@@ -350,7 +350,10 @@ impl StateDerivative {
         match self.check_pivots(&ws.jit_out[ns..ns + nm + na], x) {
             Ok(c) => {
                 dx.copy_from_slice(&ws.jit_out[..ns]);
-                ws.set_last(super::solve::SolveInfo { factorization: super::solve::Factorization::Ldlt, condition: c });
+                ws.set_last(crate::numeric::eval::solve::SolveInfo {
+                    factorization: crate::numeric::eval::solve::Factorization::Ldlt,
+                    condition: c,
+                });
                 Ok(())
             }
             Err(Error::SingularMassMatrix { .. } | Error::ConstraintSingular { .. }) => {

@@ -2,10 +2,10 @@
 //! every value an `[f64; L]` whose element-wise loops the compiler turns into vector instructions, and
 //! a wrapper taking any number of states one after the other.
 
-use super::emit::{Syntax, body, check_identifier};
-use super::rhs::StateDerivative;
-use super::tape::Instr;
+use super::rust::{Syntax, body, check_identifier};
 use crate::Error;
+use crate::numeric::compile::tape::Instr;
+use crate::numeric::eval::rhs::StateDerivative;
 use crate::symbolic::Func;
 use std::fmt::Write;
 

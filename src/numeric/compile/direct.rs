@@ -1,5 +1,5 @@
 //! Direct lowering: each node of the expression DAG becomes the few instructions its structure names,
-//! every shared node once. Linear in the DAG's size, where [`super::lower`]'s polynomial sharing pass
+//! every shared node once. Linear in the DAG's size, where [`crate::numeric::lower`]'s polynomial sharing pass
 //! expands products of sums first: that finds more sharing in the small, flattened equations of chains,
 //! but on large nested ones (a bicycle's rolling constraints) the expansion is what costs, in time and in
 //! instructions.

@@ -3,7 +3,7 @@
 //! gives, LU with partial pivoting as the fallback. Both report a cheap condition estimate from their
 //! pivots.
 
-use super::scalar::Scalar;
+use crate::numeric::compile::scalar::Scalar;
 
 /// How a solve went.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -9,13 +9,13 @@
 //! inverse), then `Nᵀ M N u_i' = Nᵀ (f - M u0')` and `u_d' = C u_i' + u0'_d`.
 
 use super::layout::{Layout, Parameters};
-use super::lower::TapeOptions;
 use super::rhs::{RhsWorkspace, StateDerivative, ldlt_unrolled};
-use super::scalar::Scalar;
 use super::solve::{ldlt_in_place, lu_factor, lu_solve};
-use super::tape::{Builder, Tape, Val, Workspace};
 use crate::Error;
 use crate::dynamics::Eom;
+use crate::numeric::compile::lower::TapeOptions;
+use crate::numeric::compile::scalar::Scalar;
+use crate::numeric::compile::tape::{Builder, Tape, Val, Workspace};
 use crate::symbolic::{Expr, Func};
 use nalgebra::{DMatrix, DVector};
 
@@ -102,11 +102,11 @@ fn compile(
     slot: &dyn Fn(&Expr) -> Result<usize, Error>,
     opts: &TapeOptions,
 ) -> Result<Tape, Error> {
-    let direct = super::direct::lower_direct(roots, n_inputs, slot)?;
+    let direct = crate::numeric::compile::direct::lower_direct(roots, n_inputs, slot)?;
     let refs: Vec<&Expr> = roots.iter().collect();
     let size = crate::symbolic::postorder(&refs, |_| true).len();
     if size <= SHARING_PASS_LIMIT {
-        let shared = super::lower::lower(roots, n_inputs, slot, opts)?;
+        let shared = crate::numeric::compile::lower::lower(roots, n_inputs, slot, opts)?;
         if shared.operation_count() < direct.operation_count() {
             return Ok(shared);
         }
@@ -749,7 +749,7 @@ impl StateDerivative {
     /// quaternion back to unit norm, Newton's method on the dependent coordinates until `max |h| <=
     /// tol` (at most 50 iterations), then the dependent speeds from `A_d u_d = -(A_i u_i + b)`.
     /// Returns the Newton iterations taken (0 without constraints: then only the quaternions move).
-    /// Integrators call this after each step through [`super::MechanicalSystem`].
+    /// Integrators call this after each step through [`crate::numeric::MechanicalSystem`].
     ///
     /// # Errors
     /// [`Error::InconsistentConstraints`] when Newton's method does not converge;

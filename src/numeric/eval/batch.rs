@@ -5,9 +5,9 @@
 
 use super::layout::Parameters;
 use super::rhs::StateDerivative;
-use super::scalar::Scalar;
-use super::tape::{Tape, Workspace};
 use crate::Error;
+use crate::numeric::compile::scalar::Scalar;
+use crate::numeric::compile::tape::{Tape, Workspace};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// States evaluated side by side in one run of the tape.

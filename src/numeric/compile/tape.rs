@@ -667,35 +667,6 @@ impl Tape {
     }
 }
 
-impl Tape {
-    /// Compiles `roots` to a tape whose inputs are the symbol leaves `leaves`, in that order.
-    ///
-    /// # Errors
-    /// [`Error::UnboundSymbol`] for a leaf of `roots` that is not in `leaves`; [`Error::NotASymbol`] when
-    /// an entry of `leaves` is not a symbol leaf; [`Error::Undefined`] for an undefined expression.
-    pub fn compile(roots: &[crate::symbolic::Expr], leaves: &[crate::symbolic::Expr]) -> Result<Tape, Error> {
-        Tape::compile_with(roots, leaves, &super::lower::TapeOptions::default())
-    }
-
-    /// [`Tape::compile`] with explicit [`super::TapeOptions`].
-    ///
-    /// # Errors
-    /// As for [`Tape::compile`].
-    pub fn compile_with(
-        roots: &[crate::symbolic::Expr],
-        leaves: &[crate::symbolic::Expr],
-        options: &super::lower::TapeOptions,
-    ) -> Result<Tape, Error> {
-        if let Some(bad) = leaves.iter().find(|l| l.as_symbol().is_none()) {
-            return Err(Error::NotASymbol { expr: bad.to_string() });
-        }
-        let resolve = |e: &crate::symbolic::Expr| {
-            leaves.iter().position(|l| l == e).ok_or_else(|| Error::UnboundSymbol { name: e.to_string() })
-        };
-        super::lower::lower(roots, leaves.len(), &resolve, options)
-    }
-}
-
 impl Instr {
     /// A small number per kind of instruction (the interpreter's dispatch key).
     fn kind(&self) -> u8 {

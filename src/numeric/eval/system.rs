@@ -4,10 +4,10 @@
 use super::constrained::Residuals;
 use super::layout::{Layout, Parameters};
 use super::rhs::{RhsWorkspace, StateDerivative};
-use super::tape::{Tape, Workspace};
 use crate::Error;
 use crate::dynamics::Model;
 use crate::integrate::{OdeSystem, Trajectory};
+use crate::numeric::compile::tape::{Tape, Workspace};
 
 /// Inputs as a function of time and state: `r = inputs(t, x)`, written into `r`.
 pub type InputFn<'a> = Box<dyn FnMut(f64, &[f64], &mut [f64]) + 'a>;
@@ -155,10 +155,11 @@ impl Energy {
     /// energy needs a symbol outside the layout.
     pub fn new(model: &Model, layout: &Layout) -> Result<Energy, Error> {
         let leaf = |e: &crate::symbolic::Expr| layout.leaf_slot(e);
-        let opts = super::lower::TapeOptions::default();
+        let opts = crate::numeric::compile::lower::TapeOptions::default();
         let v = model.potential_energy()?;
-        let try_with =
-            |k: crate::symbolic::Expr| super::lower::lower(&[k + &v], layout.n_compiled_inputs(), &leaf, &opts);
+        let try_with = |k: crate::symbolic::Expr| {
+            crate::numeric::compile::lower::lower(&[k + &v], layout.n_compiled_inputs(), &leaf, &opts)
+        };
         let tape = match try_with(model.kinetic_energy()?) {
             Ok(t) => t,
             Err(Error::UnboundSymbol { .. }) => try_with(model.kinetic_energy_in_rates()?)?,

@@ -3,12 +3,12 @@
 
 use super::constrained::{ConstrainedScratch, Constraints};
 use super::layout::{Layout, Parameters};
-use super::lower::TapeOptions;
-use super::scalar::Scalar;
 use super::solve::{Factorization, SolveInfo, ldlt_in_place, lu_in_place};
-use super::tape::{Builder, Tape, Val, Workspace};
 use crate::Error;
 use crate::dynamics::Eom;
+use crate::numeric::compile::lower::TapeOptions;
+use crate::numeric::compile::scalar::Scalar;
+use crate::numeric::compile::tape::{Builder, Tape, Val, Workspace};
 use crate::symbolic::Expr;
 
 /// Condition estimates above this are [`Error::IllConditioned`] unless the limit is changed with
@@ -55,7 +55,7 @@ pub struct StateDerivative {
     constraints: Option<Box<Constraints>>,
     /// The fused tape as machine code ([`StateDerivative::with_jit`]).
     #[cfg(feature = "jit")]
-    jit: Option<std::sync::Arc<super::jit::JitFunction>>,
+    jit: Option<std::sync::Arc<crate::numeric::emit::jit::JitFunction>>,
 }
 
 /// `M` (row-major), `f` and `q'` as numbers.
@@ -129,7 +129,15 @@ impl StateDerivative {
         roots.extend(forcing.iter().cloned());
         roots.extend(kinematic.iter().cloned());
         let (tape, constraints) = match eom.constraints() {
-            None => (super::lower::lower(&roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e), options)?, None),
+            None => (
+                crate::numeric::compile::lower::lower(
+                    &roots,
+                    layout.n_compiled_inputs(),
+                    &|e| layout.leaf_slot(e),
+                    options,
+                )?,
+                None,
+            ),
             Some(_) => {
                 let (tape, c) = Constraints::compile(eom, &layout, roots, options)?;
                 (tape, Some(Box::new(c)))
@@ -186,7 +194,7 @@ impl StateDerivative {
         self.condition_limit
     }
 
-    /// Fresh storage for evaluation on the scalar `S` (`f64`, or [`super::Dual`] for derivatives).
+    /// Fresh storage for evaluation on the scalar `S` (`f64`, or [`crate::numeric::Dual`] for derivatives).
     pub fn workspace_for<S: Scalar>(&self) -> RhsWorkspace<S> {
         let n = self.n;
         RhsWorkspace {
@@ -299,11 +307,11 @@ impl StateDerivative {
     }
 
     #[cfg(feature = "jit")]
-    pub(crate) fn set_jit(&mut self, f: Option<std::sync::Arc<super::jit::JitFunction>>) {
+    pub(crate) fn set_jit(&mut self, f: Option<std::sync::Arc<crate::numeric::emit::jit::JitFunction>>) {
         self.jit = f;
     }
     #[cfg(feature = "jit")]
-    pub(crate) fn jit(&self) -> Option<&super::jit::JitFunction> {
+    pub(crate) fn jit(&self) -> Option<&crate::numeric::emit::jit::JitFunction> {
         self.jit.as_deref()
     }
 

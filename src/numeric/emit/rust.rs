@@ -2,9 +2,9 @@
 //! for a user to write from `build.rs` into `OUT_DIR` and `include!`, or to paste into another crate.
 //! The emitted code depends on no crate (the elementary functions are `f64` methods of `std`).
 
-use super::rhs::StateDerivative;
-use super::tape::{Instr, Tape};
 use crate::Error;
+use crate::numeric::compile::tape::{Instr, Tape};
+use crate::numeric::eval::rhs::StateDerivative;
 use crate::symbolic::Func;
 use std::fmt::Write;
 
@@ -163,7 +163,7 @@ pub(crate) fn body(tape: &Tape, out: &mut String, input_name: &dyn Fn(usize) -> 
                 continue;
             }
             if let Syntax::RustLanes(l) = syntax {
-                let _ = writeln!(out, "        let v{k}: [f64; {l}] = {};", super::emit_batch::lanes_rhs(ins, &n));
+                let _ = writeln!(out, "        let v{k}: [f64; {l}] = {};", super::rust_batch::lanes_rhs(ins, &n));
                 if stored[k] != usize::MAX {
                     let _ = writeln!(out, "        s[{}] = v{k};", stored[k]);
                 }

@@ -3,12 +3,12 @@
 //! finite differences; eigenvalues and a stable / unstable split of the modes.
 
 use super::eigen::eigenvalues;
-use super::hyperdual::HyperDual;
-use super::layout::Parameters;
-use super::rhs::{RhsWorkspace, StateDerivative};
-use super::scalar::Dual;
 use crate::Error;
 use crate::dynamics::Eom;
+use crate::numeric::compile::hyperdual::HyperDual;
+use crate::numeric::compile::scalar::Dual;
+use crate::numeric::eval::layout::Parameters;
+use crate::numeric::eval::rhs::{RhsWorkspace, StateDerivative};
 use crate::symbolic::{Expr, solve_linear};
 use nalgebra::{Complex, DMatrix};
 
@@ -173,7 +173,7 @@ impl<'a> Linearizer<'a> {
 impl Linearizer<'_> {
     /// The parameter sensitivities `dx'/dp` at time `t`, state `x`, inputs `r` and parameters `p`:
     /// `n_states x n_parameters`, column `j` the derivative along parameter `j` of the layout (in the
-    /// order of [`super::Layout::parameter_names`]), exact to rounding (one dual-number pass per
+    /// order of [`crate::numeric::Layout::parameter_names`]), exact to rounding (one dual-number pass per
     /// parameter through the same tape).
     ///
     /// ```
@@ -245,7 +245,7 @@ impl Linearizer<'_> {
     /// parameters `p`: one `(dA/dp_k, dB/dp_k)` per parameter of the layout, in its order, each the
     /// shape of [`Linearization::a`] and [`Linearization::b`] (in the independent states of a
     /// constrained system, whose state is made consistent first). Exact to rounding: one hyper-dual
-    /// pass ([`super::HyperDual`]) per state or input column and parameter through the same tape, the
+    /// pass ([`crate::numeric::HyperDual`]) per state or input column and parameter through the same tape, the
     /// projection onto the constraints included (two Newton steps carry the mixed derivative exactly).
     ///
     /// ```
