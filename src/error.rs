@@ -552,6 +552,17 @@ pub enum Error {
         /// Its index in the system that made it.
         index: usize,
     },
+    /// A URDF document that cannot be read as a robot: the element, its line (0 when the problem is
+    /// not at one place) and what is wrong.
+    #[error("URDF: {element} {problem} (line {line})")]
+    Urdf {
+        /// The element, as `joint \`elbow\`` or `link \`base\``.
+        element: String,
+        /// Its line in the file, from 1; 0 when the problem is not at one place.
+        line: u32,
+        /// What is wrong.
+        problem: String,
+    },
     /// A name owned by the system itself (the ground's frame).
     #[error("the name `{name}` is taken by {owner}: choose another")]
     ReservedName {

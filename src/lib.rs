@@ -105,6 +105,7 @@ pub mod numeric;
 pub mod plot;
 pub mod symbolic;
 pub mod system;
+pub mod urdf;
 
 /// The README's code, run as doctests so that what a newcomer reads first stays true.
 #[cfg(doctest)]

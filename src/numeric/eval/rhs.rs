@@ -503,10 +503,48 @@ impl StateDerivative {
     }
 }
 
+/// The order in which to eliminate the unknowns of `M x = f` (`m` row-major, lower triangle read):
+/// the given one, or the reverse where that fills fewer entries of `L`. For a tree whose speeds come
+/// parents first (as a system's joints do) `M_ij` vanishes unless one speed's body is an ancestor of
+/// the other's, and eliminating from the leaves up fills nothing (Featherstone's `Lᵀ D L`): the cost
+/// goes by depth instead of `n³`. Structural zeros are the builder's constant zeros.
+fn elimination_order(b: &Builder, n: usize, m: &[Val]) -> Vec<usize> {
+    let zero = |i: usize, j: usize| {
+        let (a, c) = if i >= j { (i, j) } else { (j, i) };
+        b.const_value(m[a * n + c]) == Some(0.0)
+    };
+    let fill = |order: &[usize]| -> usize {
+        // The pattern of L for this order by symbolic elimination.
+        let mut nz: Vec<Vec<bool>> =
+            (0..n).map(|i| (0..n).map(|j| j < i && !zero(order[i], order[j])).collect()).collect();
+        let mut count = 0;
+        for j in 0..n {
+            let col: Vec<usize> = (j + 1..n).filter(|&i| nz[i][j]).collect();
+            count += col.len();
+            for (a, &i) in col.iter().enumerate() {
+                for &k in &col[..a] {
+                    nz[i][k] = true;
+                }
+            }
+        }
+        count
+    };
+    let forward: Vec<usize> = (0..n).collect();
+    let reverse: Vec<usize> = (0..n).rev().collect();
+    if n > 2 && fill(&reverse) < fill(&forward) { reverse } else { forward }
+}
+
 /// `M x = f` solved by an unrolled `L D Lᵀ` on a tape builder (`m` row-major `n x n`, only its lower
-/// triangle read): the solution and the pivots `d`.
+/// triangle read): the solution and the pivots `d` (in elimination order, see `elimination_order`).
+/// Products with a structural zero fold away on the builder, so a sparse `M` costs what its factor's
+/// entries cost.
 pub(crate) fn ldlt_unrolled(b: &mut Builder, n: usize, m: &[Val], f: Vec<Val>) -> (Vec<Val>, Vec<Val>) {
-    let m = |i: usize, j: usize| m[i * n + j];
+    let order = elimination_order(b, n, m);
+    let m = |i: usize, j: usize| {
+        let (a, c) = (order[i], order[j]);
+        if a >= c { m[a * n + c] } else { m[c * n + a] }
+    };
+    let f: Vec<Val> = order.iter().map(|&k| f[k]).collect();
     // W[i][j] = L[i][j] d[j], kept unscaled so that no product L d is formed twice.
     let mut w = vec![vec![None::<Val>; n]; n];
     let mut l = vec![vec![None::<Val>; n]; n];
@@ -549,5 +587,9 @@ pub(crate) fn ldlt_unrolled(b: &mut Builder, n: usize, m: &[Val], f: Vec<Val>) -
         }
         xs[i] = s;
     }
-    (xs, d)
+    let mut x = xs.clone();
+    for (k, v) in order.iter().zip(&xs) {
+        x[*k] = *v;
+    }
+    (x, d)
 }

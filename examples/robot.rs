@@ -1,0 +1,188 @@
+//! A URDF file to equations of motion and compiled code, timed: what a robotics user measures first.
+//!
+//! `cargo run --release --example robot -- <file.urdf> [--floating] [--emit-rust <dir>]` (add
+//! `--features jit` for the machine-code back-end) prints one line:
+//!
+//! `robot name=<> dof=<> derive_ms=<> compile_ms=<> ops=<> ns_per_call=<backend:ns,...>`
+//!
+//! - `derive_ms`: reading the file, building the system and Kane's method (best of 3);
+//! - `compile_ms`: `StateDerivative::new` (best of 3);
+//! - `ops`: the operations of the fused program `[x; r] -> x'` that the JIT and the emitted code run
+//!   (the mass matrix, forcing and kinematic equations with the solve of `M u' = f`);
+//! - `ns_per_call`: the median over 9 batches of 20,000 calls cycling over 64 random states (joint
+//!   coordinates in [-1, 1], speeds and torques in [-1, 1], a random unit quaternion for a floating
+//!   base): `tape` is `StateDerivative::eval` interpreted (dense solve with pivoting), `fused` the
+//!   fused program interpreted, `jit` the same program as machine code (feature `jit`), `rust` the
+//!   emitted Rust built by cargo in `<dir>` (with `--emit-rust`; its build time is printed as a
+//!   comment line first).
+
+use std::hint::black_box;
+use std::time::Instant;
+use symdyn::dynamics::kane;
+use symdyn::numeric::StateDerivative;
+use symdyn::urdf::{self, Base, Options};
+
+fn best_of<T>(n: usize, mut f: impl FnMut() -> Result<T, symdyn::Error>) -> Result<(f64, T), symdyn::Error> {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..n {
+        let t0 = Instant::now();
+        let v = f()?;
+        best = best.min(t0.elapsed().as_secs_f64());
+        out = Some(v);
+    }
+    Ok((best * 1e3, out.expect("n > 0")))
+}
+
+/// A small deterministic generator (xorshift), so every run times the same states.
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
+fn median_ns(mut f: impl FnMut(usize)) -> f64 {
+    let iters = 20_000;
+    let mut times: Vec<f64> = (0..9)
+        .map(|_| {
+            let t0 = Instant::now();
+            for i in 0..iters {
+                f(i & 63);
+            }
+            t0.elapsed().as_secs_f64() * 1e9 / iters as f64
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[4]
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let Some(path) =
+        args.iter().find(|a| !a.starts_with("--") && !args.windows(2).any(|w| w[0] == "--emit-rust" && &w[1] == *a))
+    else {
+        eprintln!("usage: robot <file.urdf> [--floating] [--emit-rust <dir>]");
+        std::process::exit(2);
+    };
+    let floating = args.iter().any(|a| a == "--floating");
+    let emit_dir = args.windows(2).find(|w| w[0] == "--emit-rust").map(|w| w[1].clone());
+    let options = Options::default().base(if floating { Base::Floating } else { Base::Fixed });
+    let (derive_ms, (robot, eom)) = best_of(3, || {
+        let robot = urdf::read(path)?.robot(&options)?;
+        let eom = kane(&robot.model()?)?;
+        Ok((robot, eom))
+    })?;
+    let (compile_ms, rhs) = best_of(3, || StateDerivative::new(&eom))?;
+    let fused = rhs.fused_tape();
+    let layout = rhs.layout();
+    let (nx, nr) = (layout.n_states(), layout.n_inputs());
+    let nq = eom.coordinates().len();
+    let p = layout.bind().finish()?;
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let states: Vec<(Vec<f64>, Vec<f64>)> = (0..64)
+        .map(|_| {
+            let mut x: Vec<f64> = (0..nx).map(|_| rng.uniform()).collect();
+            if floating {
+                let n = x[3..7].iter().map(|v| v * v).sum::<f64>().sqrt();
+                x[3..7].iter_mut().for_each(|v| *v /= n);
+            }
+            (x, (0..nr).map(|_| rng.uniform()).collect())
+        })
+        .collect();
+    let mut dx = vec![0.0; nx];
+    let mut ws = rhs.workspace();
+    let mut backends = Vec::new();
+    let tape_ns = median_ns(|k| {
+        let (x, r) = &states[k];
+        rhs.eval(&mut ws, 0.0, black_box(x), r, &p, &mut dx).expect("a random state evaluates");
+        black_box(&dx);
+    });
+    backends.push(format!("tape:{tape_ns:.0}"));
+    let mut fws = fused.workspace::<f64>();
+    let mut input = vec![0.0; fused.n_inputs()];
+    let mut out = vec![0.0; fused.n_outputs()];
+    let fused_ns = median_ns(|k| {
+        let (x, r) = &states[k];
+        input[..nx].copy_from_slice(x);
+        input[nx..nx + nr].copy_from_slice(r);
+        fused.eval(&mut fws, black_box(&input), &mut out).expect("sizes fit");
+        black_box(&out);
+    });
+    backends.push(format!("fused:{fused_ns:.0}"));
+    #[cfg(feature = "jit")]
+    {
+        let t0 = Instant::now();
+        let jit = rhs.clone().with_jit()?;
+        eprintln!("# jit compile_ms={:.1}", t0.elapsed().as_secs_f64() * 1e3);
+        let f = jit.jit_function().expect("compiled");
+        let mut input = vec![0.0; f.n_inputs()];
+        let mut out = vec![0.0; f.n_outputs()];
+        let jit_ns = median_ns(|k| {
+            let (x, r) = &states[k];
+            input[..nx].copy_from_slice(x);
+            input[nx..nx + nr].copy_from_slice(r);
+            f.call(black_box(&input), &mut out).expect("sizes fit");
+            black_box(&out);
+        });
+        backends.push(format!("jit:{jit_ns:.0}"));
+    }
+    if let Some(dir) = emit_dir {
+        backends.push(format!("rust:{:.0}", emitted_rust_ns(&rhs, &dir, &states)?));
+    }
+    let _ = nq;
+    println!(
+        "robot name={} dof={} derive_ms={derive_ms:.1} compile_ms={compile_ms:.1} ops={} ns_per_call={}",
+        robot.name,
+        eom.speeds().len(),
+        fused.operation_count(),
+        backends.join(",")
+    );
+    Ok(())
+}
+
+/// Writes the emitted Rust into a cargo project in `dir` with a timing loop over `states`, builds it
+/// (release, native CPU) and returns the median ns per call it prints.
+fn emitted_rust_ns(
+    rhs: &StateDerivative,
+    dir: &str,
+    states: &[(Vec<f64>, Vec<f64>)],
+) -> Result<f64, Box<dyn std::error::Error>> {
+    let l = rhs.layout();
+    let (nx, nr, np) = (l.n_states(), l.n_inputs(), l.n_parameters());
+    let code = rhs.emit_rust("rhs")?;
+    std::fs::create_dir_all(format!("{dir}/src"))?;
+    std::fs::write(
+        format!("{dir}/Cargo.toml"),
+        "[package]\nname = \"robot_rhs\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[workspace]\n\n[profile.release]\ncodegen-units = 1\n",
+    )?;
+    std::fs::write(format!("{dir}/src/rhs.rs"), code)?;
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(", ");
+    let xs: Vec<String> = states.iter().map(|(x, _)| format!("[{}]", list(x))).collect();
+    let rs: Vec<String> = states.iter().map(|(_, r)| format!("[{}]", list(r))).collect();
+    let main = format!(
+        "mod rhs;\nuse std::hint::black_box;\nconst XS: [[f64; {nx}]; {n}] = [{xs}];\nconst RS: [[f64; {nr}]; {n}] = [{rs}];\n\
+         fn main() {{\n    let p = [0.0f64; {np}];\n    let mut dx = [0.0f64; {nx}];\n    let mut t = Vec::new();\n\
+         for _ in 0..9 {{\n        let t0 = std::time::Instant::now();\n        for i in 0..20000usize {{\n\
+         let k = i & 63;\n            black_box(rhs::rhs(0.0, black_box(&XS[k]), &RS[k], &p, &mut dx));\n            black_box(&dx);\n        }}\n\
+         t.push(t0.elapsed().as_secs_f64() * 1e9 / 20000.0);\n    }}\n    t.sort_by(f64::total_cmp);\n    println!(\"{{}}\", t[4]);\n}}\n",
+        n = states.len(),
+        xs = xs.join(", "),
+        rs = rs.join(", "),
+    );
+    std::fs::write(format!("{dir}/src/main.rs"), main)?;
+    let t0 = Instant::now();
+    let status = std::process::Command::new("cargo")
+        .args(["build", "--release", "--quiet", "--manifest-path", &format!("{dir}/Cargo.toml")])
+        .env("RUSTFLAGS", "-C target-cpu=native")
+        .status()?;
+    if !status.success() {
+        return Err("the emitted Rust did not build".into());
+    }
+    eprintln!("# emitted rust build_s={:.1}", t0.elapsed().as_secs_f64());
+    let out = std::process::Command::new(format!("{dir}/target/release/robot_rhs")).output()?;
+    Ok(String::from_utf8(out.stdout)?.trim().parse()?)
+}
