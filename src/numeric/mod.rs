@@ -31,12 +31,13 @@ pub use compile::scalar::{Dual, Scalar};
 pub use compile::tape::{Instr, Tape, Workspace};
 pub use emit::c::EmittedC;
 #[cfg(feature = "jit")]
-pub use emit::jit::JitFunction;
+pub use emit::jit::{JitFunction, JitOutputs};
 pub use emit::rust::{EmitOptions, emit_rust};
 pub use emit::rust_batch::BATCH_LANES;
 pub use eval::batch::{BatchWorkspace, LANES, Lanes};
 pub use eval::constrained::Residuals;
 pub use eval::layout::{Layout, ParameterBinder, ParameterKey, Parameters};
+pub use eval::outputs::{Outputs, OutputsWorkspace};
 pub use eval::rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
 pub use eval::solve::{Factorization, SolveInfo};
 pub use eval::system::{DriftControl, Energy, InputFn, MechanicalSystem};

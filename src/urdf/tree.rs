@@ -163,21 +163,16 @@ pub(crate) fn reduce(urdf: &Urdf, floating: bool) -> Result<Tree, Error> {
     };
     let mut place: Vec<Option<LinkPlace>> = vec![None; urdf.links.len()];
     place[root] = Some(LinkPlace { body: root_body, placement: Placement::IDENTITY });
-    let mut order = vec![root];
-    let mut next = 0;
-    while next < order.len() {
-        let l = order[next];
-        next += 1;
-        let here = place[l].expect("placed before its children");
-        if let (Some(b), Some(inertial)) = (here.body, &urdf.links[l].inertial) {
-            gather(&mut gathered[b], &here.placement.then(&Placement::from(inertial.origin)), inertial);
-        }
-        for &k in &child_joints[l] {
+    // Depth first, children in the file's order (Pinocchio's order too): each branch's speeds are
+    // contiguous, parents before children.
+    let mut stack: Vec<(usize, Option<usize>)> = vec![(root, None)];
+    while let Some((l, via)) = stack.pop() {
+        if let Some(k) = via {
             let j = &urdf.joints[k];
-            let c = index[j.child.as_str()];
-            let placement = here.placement.then(&Placement::from(j.origin));
-            if j.kind == JointType::Fixed {
-                place[c] = Some(LinkPlace { body: here.body, placement });
+            let parent = place[index[j.parent.as_str()]].expect("a parent is placed before its children");
+            let placement = parent.placement.then(&Placement::from(j.origin));
+            place[l] = Some(if j.kind == JointType::Fixed {
+                LinkPlace { body: parent.body, placement }
             } else {
                 let b = tree.bodies.len();
                 tree.bodies.push(BodyPlan {
@@ -187,11 +182,15 @@ pub(crate) fn reduce(urdf: &Urdf, floating: bool) -> Result<Tree, Error> {
                     inertia: [0.0; 6],
                 });
                 gathered.push(Gathered::default());
-                tree.joints.push(JointPlan { joint: k, parent: here.body, child: b, placement });
-                place[c] = Some(LinkPlace { body: Some(b), placement: Placement::IDENTITY });
-            }
-            order.push(c);
+                tree.joints.push(JointPlan { joint: k, parent: parent.body, child: b, placement });
+                LinkPlace { body: Some(b), placement: Placement::IDENTITY }
+            });
         }
+        let here = place[l].expect("placed");
+        if let (Some(b), Some(inertial)) = (here.body, &urdf.links[l].inertial) {
+            gather(&mut gathered[b], &here.placement.then(&Placement::from(inertial.origin)), inertial);
+        }
+        stack.extend(child_joints[l].iter().rev().map(|&k| (index[urdf.joints[k].child.as_str()], Some(k))));
     }
     if let Some(l) = (0..urdf.links.len()).find(|&l| place[l].is_none()) {
         let j = &urdf.joints[parent_joint[l].expect("an unreached link has a parent")];

@@ -59,7 +59,7 @@ fn macro_parts(names: &[String]) -> Vec<String> {
 /// A C comment's text, in printable ASCII: no `*/` can close it early and no `/*` open a nested one
 /// (`-Wcomment`), no line break can end it, and every other character (a bidirectional control such
 /// as U+202E, which `-Wbidi-chars` refuses) is written as its `\u{..}` escape.
-fn comment(text: &str) -> String {
+pub(crate) fn comment(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         if c == ' ' || c.is_ascii_graphic() {
@@ -232,7 +232,7 @@ const C_MATH: &[&str] = &[
 /// `name` as the C functions' name: an identifier (as for Rust) that is none of C's reserved names
 /// and does not start with `_` (reserved to the implementation: `_math`'s include guard `_MATH_H`
 /// is glibc's own).
-fn check_c_name(name: &str) -> Result<(), Error> {
+pub(crate) fn check_c_name(name: &str) -> Result<(), Error> {
     check_identifier(name)?;
     let why = if name.starts_with('_') {
         "C reserves names that start with `_` (its include guard would be the C library's)"
@@ -246,7 +246,7 @@ fn check_c_name(name: &str) -> Result<(), Error> {
     Err(Error::InvalidName { name: name.escape_debug().to_string(), why })
 }
 
-const HELPERS: &str = "\
+pub(crate) const HELPERS: &str = "\
 static inline double sd_powi(double x, int n) {
     double r = 1.0, b = x;
     unsigned int k = n < 0 ? 0u - (unsigned int)n : (unsigned int)n;

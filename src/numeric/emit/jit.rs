@@ -10,6 +10,8 @@
 
 use crate::Error;
 use crate::numeric::compile::tape::{Instr, Tape};
+use crate::numeric::eval::layout::Parameters;
+use crate::numeric::eval::outputs::{Outputs, OutputsWorkspace};
 use crate::numeric::eval::rhs::{RhsWorkspace, StateDerivative};
 use crate::symbolic::Func;
 use cranelift_codegen::ir::{AbiParam, InstBuilder, MemFlags, UserFuncName, types};
@@ -361,5 +363,72 @@ impl StateDerivative {
             }
             Err(e) => Err(e),
         }
+    }
+}
+
+/// [`Outputs`] compiled to machine code ([`Outputs::with_jit`]); evaluated with the same arguments
+/// and checks.
+#[derive(Debug)]
+pub struct JitOutputs {
+    outputs: Outputs,
+    function: JitFunction,
+}
+
+impl Outputs {
+    /// The same outputs as machine code (feature `jit`).
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::numeric::Outputs;
+    /// let cp = symdyn::models::cart_pole();
+    /// let eom = kane(&cp.model)?;
+    /// let m = Outputs::mass_matrix(&eom)?;
+    /// let jit = m.clone().with_jit()?;
+    /// let p = m.layout().parameters_from(&cp.parameters())?;
+    /// let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+    /// let x = [0.0, 0.3, 0.0, 0.0];
+    /// m.eval(&mut m.workspace(), 0.0, &x, &[0.0], &p, &[], &mut a)?;
+    /// jit.eval(&mut m.workspace(), 0.0, &x, &[0.0], &p, &[], &mut b)?;
+    /// assert_eq!(a, b);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Jit`] when code generation fails.
+    pub fn with_jit(self) -> Result<JitOutputs, Error> {
+        let function = JitFunction::compile(self.tape())?;
+        Ok(JitOutputs { outputs: self, function })
+    }
+}
+
+impl JitOutputs {
+    /// The outputs compiled.
+    pub fn outputs(&self) -> &Outputs {
+        &self.outputs
+    }
+    /// The machine code: `[x; r; p; t; a] -> outputs`.
+    pub fn function(&self) -> &JitFunction {
+        &self.function
+    }
+    /// As [`Outputs::eval`], by the machine code (a workspace from [`Outputs::workspace`]).
+    ///
+    /// # Errors
+    /// As for [`Outputs::eval`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn eval(
+        &self,
+        ws: &mut OutputsWorkspace,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+        a: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), Error> {
+        if ws.input.len() != self.function.n_inputs() {
+            return Err(Error::ForeignWorkspace { what: "outputs workspace", maker: "Outputs::workspace" });
+        }
+        self.outputs.fill_input(&mut ws.input, t, x, r, p, a, out.len())?;
+        self.function.call(&ws.input, out)
     }
 }

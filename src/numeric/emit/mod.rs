@@ -4,5 +4,6 @@
 pub(crate) mod c;
 #[cfg(feature = "jit")]
 pub(crate) mod jit;
+pub(crate) mod outputs;
 pub(crate) mod rust;
 pub(crate) mod rust_batch;

@@ -35,7 +35,7 @@ pub(crate) fn check_identifier(name: &str) -> Result<(), Error> {
 
 /// A name for a `///` comment: on one line whatever it holds (a newline would end the comment and
 /// let the rest of the name be compiled as code).
-fn comment_text(name: &str) -> String {
+pub(crate) fn comment_text(name: &str) -> String {
     name.escape_debug().to_string()
 }
 
