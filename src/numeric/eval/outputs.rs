@@ -113,12 +113,13 @@ impl Outputs {
         let n = eom.speeds().len();
         let outputs: Vec<(String, Expr)> = (0..n)
             .map(|i| {
-                let mut s = -f[i].clone();
+                let mut terms = vec![-f[i].clone()];
                 for (j, u) in eom.speeds().iter().enumerate() {
                     if !m[(i, j)].is_zero() {
-                        s = s + &m[(i, j)] * &u.dt();
+                        terms.push(&m[(i, j)] * &u.dt());
                     }
                 }
+                let s = Expr::sum(&terms);
                 (format!("tau_{}", eom.speeds()[i]), s)
             })
             .collect();
