@@ -73,7 +73,7 @@ fn deepest_frame(v: &Vector) -> Option<&Frame> {
 /// Components of `v` in `frame`, in trigonometric normal form where a term had to be turned: a link's
 /// angular velocity given in its parent (`q' a` about a skew axis `a`) comes out as `q' a` again, not as
 /// `q' R(q) a` whose `q` cancels only with `sin^2 + cos^2 = 1`.
-fn components(v: &Vector, frame: &Frame) -> Result<V3, Error> {
+pub(crate) fn components(v: &Vector, frame: &Frame) -> Result<V3, Error> {
     let c = v.components_in(frame)?;
     if v.terms().iter().all(|(f, _)| f == frame) {
         return Ok(c);

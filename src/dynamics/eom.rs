@@ -32,6 +32,8 @@ pub struct Eom {
     constraints: Option<Constraints>,
     auxiliary: Vec<Expr>,
     unit_quaternions: Vec<[usize; 4]>,
+    /// The model as a tree for a recursive program, where it is one (Kane's method sets it).
+    tree: Option<std::sync::Arc<super::tree_form::TreeForm>>,
 }
 
 /// Orders `found` symbols of a kind: declared ones first, in their order, then the rest canonically.
@@ -78,6 +80,7 @@ impl Eom {
             constraints: None,
             auxiliary: Vec::new(),
             unit_quaternions: Vec::new(),
+            tree: None,
         }
     }
 
@@ -164,7 +167,22 @@ impl Eom {
         );
         out.set_constraints(constraints, auxiliary);
         out.unit_quaternions = self.unit_quaternions.clone();
+        // The tree form follows a substitution of constants; one of the state leaves it behind.
+        let of_constants =
+            pairs.iter().all(|(k, _)| k.as_symbol().is_some_and(|(s, _)| s.kind() == SymbolKind::Constant));
+        if of_constants {
+            out.tree = self.tree.as_ref().map(|t| std::sync::Arc::new(t.subs(pairs)));
+        }
         out
+    }
+
+    /// The model as a tree, for a recursive program (see `tree_form`).
+    pub(crate) fn tree_form(&self) -> Option<&super::tree_form::TreeForm> {
+        self.tree.as_deref()
+    }
+
+    pub(crate) fn set_tree_form(&mut self, tree: Option<super::tree_form::TreeForm>) {
+        self.tree = tree.map(std::sync::Arc::new);
     }
 
     /// The constraints, in this formulation's speeds (`None` for an unconstrained model). With them,

@@ -37,6 +37,7 @@ pub fn kane(model: &Model) -> Result<Eom, Error> {
         let mut eom =
             assemble(Method::Kane, model, model.speeds().to_vec(), model.kinematic_equations().to_vec(), &fr, &lhs)?;
         eom.set_constraints(model.constraints_in_speeds()?, Vec::new());
+        eom.set_tree_form(super::tree_form::tree_form(model)?);
         return Ok(eom);
     }
     kane_by_bodies(model)

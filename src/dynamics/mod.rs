@@ -12,6 +12,7 @@ mod load;
 mod model;
 mod newton_euler;
 mod reduced;
+pub(crate) mod tree_form;
 
 pub use body::{Body, Particle, RigidBody};
 pub use constraints::Constraints;

@@ -7,6 +7,7 @@ pub(crate) mod batch;
 pub(crate) mod constrained;
 pub(crate) mod layout;
 pub(crate) mod outputs;
+pub(crate) mod recursive;
 pub(crate) mod rhs;
 pub(crate) mod solve;
 pub(crate) mod system;

@@ -129,15 +129,15 @@ impl StateDerivative {
         roots.extend(forcing.iter().cloned());
         roots.extend(kinematic.iter().cloned());
         let (tape, constraints) = match eom.constraints() {
-            None => (
-                crate::numeric::compile::lower::lower(
+            None => {
+                let expanded = crate::numeric::compile::lower::lower(
                     &roots,
                     layout.n_compiled_inputs(),
                     &|e| layout.leaf_slot(e),
                     options,
-                )?,
-                None,
-            ),
+                )?;
+                (prefer_recursion(eom, &layout, options, expanded)?, None)
+            }
             Some(_) => {
                 let (tape, c) = Constraints::compile(eom, &layout, roots, options)?;
                 (tape, Some(Box::new(c)))
@@ -501,6 +501,20 @@ impl StateDerivative {
         }
         Ok(c)
     }
+}
+
+/// The tape of `[M; f; q']` to run: the expanded one, or where the model is a tree
+/// ([`Eom`]'s tree form) the recursive one when it is the same function and its fused program is
+/// shorter (a branched robot's is; a planar chain's expanded `M` and `f` are often shorter still).
+fn prefer_recursion(eom: &Eom, layout: &Layout, options: &TapeOptions, expanded: Tape) -> Result<Tape, Error> {
+    let Some(tree) = eom.tree_form() else { return Ok(expanded) };
+    let n = eom.speeds().len();
+    let recursive = super::recursive::recursive_tape(eom, tree, layout, options)?;
+    if !super::recursive::agree(&expanded, &recursive, eom, layout) {
+        return Ok(expanded);
+    }
+    let (e, r) = (super::recursive::fused_operations(&expanded, n), super::recursive::fused_operations(&recursive, n));
+    Ok(if r < e { recursive } else { expanded })
 }
 
 /// The order in which to eliminate the unknowns of `M x = f` (`m` row-major, lower triangle read):
