@@ -5,6 +5,10 @@
 //!
 //! `robot name=<> dof=<> derive_ms=<> compile_ms=<> ops=<> ns_per_call=<backend:ns,...>`
 //!
+//! then a comment line with the robotics set timed the same way (`# robotics name=<> form=<expanded|
+//! recursive> id_ops=<> id_ns=<> mass_matrix_ops=<> mass_matrix_ns=<>`, by the JIT with `--features
+//! jit`, by the interpreter otherwise).
+//!
 //! - `derive_ms`: reading the file, building the system and Kane's method (best of 3);
 //! - `compile_ms`: `StateDerivative::new` (best of 3);
 //! - `ops`: the operations of the fused program `[x; r] -> x'` that the JIT and the emitted code run
@@ -134,6 +138,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         backends.push(format!("rust:{:.0}", emitted_rust_ns(&rhs, &dir, &states)?));
     }
     let _ = nq;
+    let robotics = robotics_line(&robot.name, &eom, &states, &p)?;
     println!(
         "robot name={} dof={} derive_ms={derive_ms:.1} compile_ms={compile_ms:.1} ops={} ns_per_call={}",
         robot.name,
@@ -141,7 +146,51 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fused.operation_count(),
         backends.join(",")
     );
+    println!("{robotics}");
     Ok(())
+}
+
+/// Inverse dynamics and the mass matrix compiled as outputs and timed like x'.
+fn robotics_line(
+    name: &str,
+    eom: &symdyn::dynamics::Eom,
+    states: &[(Vec<f64>, Vec<f64>)],
+    p: &symdyn::numeric::Parameters,
+) -> Result<String, Box<dyn std::error::Error>> {
+    use symdyn::numeric::Outputs;
+    let n = eom.speeds().len();
+    let id = Outputs::inverse_dynamics(eom)?;
+    let mm = Outputs::mass_matrix(eom)?;
+    let form = format!("{:?}", id.form()).to_lowercase();
+    let mut times = Vec::new();
+    for out in [&id, &mm] {
+        let mut ws = out.workspace();
+        let mut y = vec![0.0; out.len()];
+        let na = out.n_accelerations();
+        let accel: Vec<f64> = (0..na).map(|k| ((k as f64) * 0.37).sin()).collect();
+        let zeros = vec![0.0; out.layout().n_inputs()];
+        #[cfg(feature = "jit")]
+        let ns = {
+            let jit = out.clone().with_jit()?;
+            median_ns(|k| {
+                let (x, _) = &states[k];
+                jit.eval(&mut ws, 0.0, black_box(x), &zeros, p, &accel, &mut y).expect("evaluates");
+                black_box(&y);
+            })
+        };
+        #[cfg(not(feature = "jit"))]
+        let ns = median_ns(|k| {
+            let (x, _) = &states[k];
+            out.eval(&mut ws, 0.0, black_box(x), &zeros, p, &accel, &mut y).expect("evaluates");
+            black_box(&y);
+        });
+        times.push((out.tape().operation_count(), ns));
+    }
+    let _ = n;
+    Ok(format!(
+        "# robotics name={name} form={form} id_ops={} id_ns={:.0} mass_matrix_ops={} mass_matrix_ns={:.0}",
+        times[0].0, times[0].1, times[1].0, times[1].1
+    ))
 }
 
 /// Writes the emitted Rust into a cargo project in `dir` with a timing loop over `states`, builds it

@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use symdyn::dynamics::kane;
-use symdyn::numeric::{Outputs, StateDerivative};
+use symdyn::numeric::{Form, Outputs, StateDerivative};
 use symdyn::urdf::{self, Base, JointType, Options, Urdf};
 
 type V3 = [f64; 3];
@@ -207,7 +207,7 @@ fn close(a: &[f64], b: &[f64], tol: f64) -> Result<(), String> {
 /// Inverse dynamics, the mass matrix and the bias forces compiled from the URDF equal the test's
 /// recursion; and `x'` by the compiled state derivative reproduces the accelerations the recursion's
 /// torques were computed for.
-fn check_robot(file: &str, floating: bool, v: &[f64]) -> Result<(), String> {
+fn check_robot(file: &str, floating: bool, v: &[f64]) -> Result<(Form, Form), String> {
     let u = read(file);
     let base = if floating { Base::Floating } else { Base::Fixed };
     let robot = u.robot(&Options::default().base(base).damping(false)).map_err(|e| e.to_string())?;
@@ -252,28 +252,30 @@ fn check_robot(file: &str, floating: bool, v: &[f64]) -> Result<(), String> {
     tape.eval(&mut tape.workspace(), &input, &mut out).map_err(|e| e.to_string())?;
     close(&out[..nq + nu], &dx, 1e-9).map_err(|e| format!("fused x': {e}"))?;
     match want {
-        Some(w) => close(&dx[nq..], &w, 1e-8).map_err(|e| format!("x': {e}")),
+        Some(w) => close(&dx[nq..], &w, 1e-8).map_err(|e| format!("x': {e}"))?,
         None => {
             // M u' + b = 0 with the test's M and b.
             let ud = &dx[nq..];
             let lhs: Vec<f64> = (0..nu).map(|i| (0..nu).map(|j| m[i * nu + j] * ud[j]).sum::<f64>() + b[i]).collect();
-            close(&lhs, &vec![0.0; nu], 1e-8).map_err(|e| format!("M u' + b: {e}"))
+            close(&lhs, &vec![0.0; nu], 1e-8).map_err(|e| format!("M u' + b: {e}"))?
         }
     }
+    Ok((rhs.form(), id.form()))
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(24))]
     #[test]
     fn the_arm_matches_the_recursion(v in prop::collection::vec(-1.0f64..1.0, 15)) {
-        prop_assert_eq!(check_robot("arm.urdf", false, &v), Ok(()));
+        prop_assert!(check_robot("arm.urdf", false, &v).is_ok(), "{:?}", check_robot("arm.urdf", false, &v));
     }
     #[test]
     fn the_floating_quadruped_matches_the_recursion(v in prop::collection::vec(-1.0f64..1.0, 19 + 18 + 18)) {
-        prop_assert_eq!(check_robot("quadruped.urdf", true, &v), Ok(()));
+        // A branched floating tree: x' and inverse dynamics by recursion.
+        prop_assert_eq!(check_robot("quadruped.urdf", true, &v), Ok((Form::Recursive, Form::Recursive)));
     }
     #[test]
     fn the_fixed_quadruped_matches_the_recursion(v in prop::collection::vec(-1.0f64..1.0, 36)) {
-        prop_assert_eq!(check_robot("quadruped.urdf", false, &v), Ok(()));
+        prop_assert!(check_robot("quadruped.urdf", false, &v).is_ok(), "{:?}", check_robot("quadruped.urdf", false, &v));
     }
 }

@@ -98,6 +98,36 @@ fn reads_speed_or_time(e: &Expr, speeds: &[Expr]) -> bool {
     })
 }
 
+/// Columns that read the coordinates only through rounding: a pin about an axis written in decimals
+/// has `R(q) a = a` up to `(1 - cos q)(|a|^2 - 1)`, which no identity cancels exactly. Where the
+/// columns at a generic configuration equal those at the reference one (every coordinate zero, each
+/// unit quaternion's scalar one) to 1e-12, the reference ones are the columns; otherwise there are
+/// none.
+fn constant_columns(cols: &[[Expr; 3]], reference: &[(Expr, Expr)]) -> Option<Vec<[Expr; 3]>> {
+    if !cols.iter().flatten().any(reads_state) {
+        return Some(cols.to_vec());
+    }
+    let fixed: Vec<[Expr; 3]> = cols.iter().map(|c| c.clone().map(|e| e.subs(reference))).collect();
+    if fixed.iter().flatten().any(reads_state) {
+        return None;
+    }
+    let roots: Vec<Expr> = cols.iter().flatten().chain(fixed.iter().flatten()).cloned().collect();
+    let ev = crate::symbolic::Evaluator::new(&roots);
+    let half = roots.len() / 2;
+    let mut out = vec![0.0; roots.len()];
+    for shift in [0.0, 0.23] {
+        let values = ev.generic_point(shift);
+        ev.eval_leaves(&values, &mut out).ok()?;
+        for k in 0..half {
+            let (a, b) = (out[k], out[half + k]);
+            if !a.is_finite() || (a - b).abs() > 1e-12 * (1.0 + b.abs()) {
+                return None;
+            }
+        }
+    }
+    Some(fixed)
+}
+
 /// The model's tree form, or `None` where it has none (see the module's conditions).
 ///
 /// # Errors
@@ -120,6 +150,13 @@ pub(crate) fn tree_form(model: &Model) -> Result<Option<TreeForm>, Error> {
     let to_speeds: Vec<(Expr, Expr)> =
         model.coordinate_rates().iter().cloned().zip(model.kinematic_equations().iter().cloned()).collect();
     let n_frame = model.newtonian().clone();
+    let quaternion_scalars: Vec<usize> = model.unit_quaternions().iter().map(|g| g[0]).collect();
+    let reference: Vec<(Expr, Expr)> = model
+        .coordinates()
+        .iter()
+        .enumerate()
+        .map(|(i, q)| (q.clone(), if quaternion_scalars.contains(&i) { Expr::one() } else { Expr::zero() }))
+        .collect();
     let Some(origin) = model.origin().cloned() else { return Ok(None) };
     let mut rigid = Vec::with_capacity(model.bodies().len());
     for body in model.bodies() {
@@ -197,9 +234,9 @@ pub(crate) fn tree_form(model: &Model) -> Result<Option<TreeForm>, Error> {
             // joint defines it, in the root's own frame.
             v_rel = rb.mass_center.vel(&n_frame)?.subs(&to_speeds);
         }
-        if s_w.iter().chain(&s_v).flatten().any(reads_state) {
+        let (Some(s_w), Some(s_v)) = (constant_columns(&s_w, &reference), constant_columns(&s_v, &reference)) else {
             return Ok(None);
-        }
+        };
         let im = rb.inertia.to_matrix(&rb.frame)?;
         let inertia = [
             im[(0, 0)].clone(),

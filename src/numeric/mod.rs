@@ -38,6 +38,7 @@ pub use eval::batch::{BatchWorkspace, LANES, Lanes};
 pub use eval::constrained::Residuals;
 pub use eval::layout::{Layout, ParameterBinder, ParameterKey, Parameters};
 pub use eval::outputs::{Outputs, OutputsWorkspace};
+pub use eval::recursive::Form;
 pub use eval::rhs::{DEFAULT_CONDITION_LIMIT, Evaluated, RhsWorkspace, StateDerivative};
 pub use eval::solve::{Factorization, SolveInfo};
 pub use eval::system::{DriftControl, Energy, InputFn, MechanicalSystem};

@@ -5,6 +5,7 @@
 //! derivatives `u'`.
 
 use super::layout::{Layout, Parameters};
+use super::recursive::{Form, Program, agree, recursive_tape};
 use crate::Error;
 use crate::dynamics::Eom;
 use crate::kinematics::{Frame, Point, Vector};
@@ -38,6 +39,7 @@ pub struct Outputs {
     names: Vec<String>,
     /// The speeds' derivatives when they are inputs (inverse dynamics), after `[x; r; p; t]`.
     accelerations: usize,
+    form: Form,
 }
 
 /// Scratch for [`Outputs::eval`]: the tape's slots and its input vector.
@@ -98,6 +100,7 @@ impl Outputs {
             tape,
             names: outputs.iter().map(|(n, _)| n.as_ref().to_string()).collect(),
             accelerations,
+            form: Form::Expanded,
         })
     }
 
@@ -123,7 +126,21 @@ impl Outputs {
                 (format!("tau_{}", eom.speeds()[i]), s)
             })
             .collect();
-        Outputs::compile(eom, Layout::of(eom), &outputs, true)
+        Outputs::compile(eom, Layout::of(eom), &outputs, true)?.by_recursion(eom, Program::InverseDynamics)
+    }
+
+    /// The same outputs computed by recursion over the model's tree form (recursive Newton-Euler, the
+    /// composite-rigid-body algorithm) where it has one, the two agree at three points, and the
+    /// recursion is shorter.
+    fn by_recursion(mut self, eom: &Eom, program: Program) -> Result<Outputs, Error> {
+        let Some(tree) = eom.tree_form() else { return Ok(self) };
+        let recursive = recursive_tape(eom, tree, &self.layout, &TapeOptions::default(), program)?;
+        if recursive.operation_count() < self.tape.operation_count() && agree(&self.tape, &recursive, eom, &self.layout)
+        {
+            self.tape = recursive;
+            self.form = Form::Recursive;
+        }
+        Ok(self)
     }
 
     /// The mass matrix `M(q)`, row by row (`M_<i>_<j>`).
@@ -137,7 +154,7 @@ impl Outputs {
             .flat_map(|i| (0..n).map(move |j| (i, j)))
             .map(|(i, j)| (format!("M_{i}_{j}"), m[(i, j)].clone()))
             .collect();
-        Outputs::new(eom, &outputs)
+        Outputs::new(eom, &outputs)?.by_recursion(eom, Program::MassMatrix)
     }
 
     /// The bias forces `b(q, u) = -f(q, u, 0)`: what inverse dynamics gives at `u' = 0` (Coriolis,
@@ -148,7 +165,7 @@ impl Outputs {
     pub fn bias_forces(eom: &Eom) -> Result<Outputs, Error> {
         let f = unforced(eom);
         let outputs: Vec<(String, Expr)> = eom.speeds().iter().zip(f).map(|(u, fi)| (format!("b_{u}"), -fi)).collect();
-        Outputs::new(eom, &outputs)
+        Outputs::new(eom, &outputs)?.by_recursion(eom, Program::Bias)
     }
 
     /// Forward kinematics of `frame` with origin `point`, in the ground frame `ground` from its origin
@@ -196,6 +213,11 @@ impl Outputs {
         Outputs::new(eom, &outputs)
     }
 
+    /// How the outputs are computed (inverse dynamics, the mass matrix and the bias forces by
+    /// recursion where the model is a tree and that is shorter).
+    pub fn form(&self) -> Form {
+        self.form
+    }
     /// The outputs' names.
     pub fn names(&self) -> &[String] {
         &self.names

@@ -96,7 +96,30 @@ struct Body {
     inertia: [Val; 6],
 }
 
-/// The tape of `[M (row-major); f; q']` for `eom` by recursion over `tree`, over `layout`.
+/// How a compiled program computes `M` and `f` (or inverse dynamics, the mass matrix, the bias).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Form {
+    /// From the expressions as derived (every entry of `M` and `f`, shared subexpressions once).
+    Expanded,
+    /// By recursion over the model's tree (recursive Newton-Euler, composite rigid bodies): taken
+    /// where the model is a tree of rigid bodies, the two agree, and the recursion is shorter.
+    Recursive,
+}
+
+/// What a recursive program computes.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Program {
+    /// `[M (row-major); f; q']`, the state derivative's tape.
+    StateDerivative,
+    /// `tau = M u' - f(q, u, 0)`, with `u'` inputs after `[x; r; p; t]`.
+    InverseDynamics,
+    /// `M`, row-major.
+    MassMatrix,
+    /// `-f(q, u, 0)`.
+    Bias,
+}
+
+/// The tape of `program` for `eom` by recursion over `tree`, over `layout`.
 ///
 /// # Errors
 /// As for lowering the tree's expressions ([`Error::UnboundSymbol`] for a leaf outside the layout).
@@ -105,13 +128,25 @@ pub(crate) fn recursive_tape(
     tree: &TreeForm,
     layout: &Layout,
     options: &TapeOptions,
+    program: Program,
 ) -> Result<Tape, Error> {
+    let (nq, n) = (eom.coordinates().len(), eom.speeds().len());
+    let base = layout.n_compiled_inputs();
     let mut roots = tree.expressions();
+    if program != Program::StateDerivative {
+        // The loads with every input zero.
+        let zero: Vec<(crate::symbolic::Expr, crate::symbolic::Expr)> =
+            eom.inputs().iter().map(|r| (r.expr(), crate::symbolic::Expr::zero())).collect();
+        let k = roots.len() - n;
+        for e in &mut roots[k..] {
+            *e = e.subs(&zero);
+        }
+    }
     let n_tree = roots.len();
     roots.extend(eom.kinematic_equations().iter().cloned());
-    let tape = lower(&roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e), options)?;
+    let extra = if program == Program::InverseDynamics { n } else { 0 };
+    let tape = lower(&roots, base + extra, &|e| layout.leaf_slot(e), options)?;
     let (mut b, vals) = tape.to_builder();
-    let (nq, n) = (eom.coordinates().len(), eom.speeds().len());
     let mut it = vals[..n_tree].iter().copied();
     let take3 = |it: &mut dyn Iterator<Item = Val>| -> V { [0, 1, 2].map(|_| it.next().expect("laid out")) };
     let mut bodies = Vec::with_capacity(tree.bodies.len());
@@ -133,8 +168,37 @@ pub(crate) fn recursive_tape(
     let zero = b.constant(0.0);
     let mut o = Ops { b: &mut b, zero };
     let u: Vec<Val> = (0..n).map(|k| o.b.input(nq + k)).collect();
+    let outs = match program {
+        Program::StateDerivative => {
+            let mut outs = crba(&mut o, &bodies, n);
+            let bias = rnea(&mut o, &bodies, gravity, &u, None);
+            for k in 0..n {
+                let v = o.b.sub(loads[k], bias[k]);
+                outs.push(v);
+            }
+            outs.extend_from_slice(kinematic);
+            outs
+        }
+        Program::InverseDynamics => {
+            let ud: Vec<Val> = (0..n).map(|k| o.b.input(base + k)).collect();
+            let tau = rnea(&mut o, &bodies, gravity, &u, Some(&ud));
+            (0..n).map(|k| o.b.sub(tau[k], loads[k])).collect()
+        }
+        Program::MassMatrix => crba(&mut o, &bodies, n),
+        Program::Bias => {
+            let tau = rnea(&mut o, &bodies, gravity, &u, None);
+            (0..n).map(|k| o.b.sub(tau[k], loads[k])).collect()
+        }
+    };
+    Ok(b.finish(&outs))
+}
 
-    // Outward: angular velocity, angular acceleration and the mass centre's acceleration at u' = 0.
+/// Recursive Newton-Euler: the generalized inertia forces (gravity included, as the base's
+/// acceleration `-g`) at speeds `u` and speed derivatives `ud` (zero when `None`).
+fn rnea(o: &mut Ops, bodies: &[Body], gravity: V, u: &[Val], ud: Option<&[Val]>) -> Vec<Val> {
+    let n = u.len();
+    // Outward: angular velocity, angular acceleration and the mass centre's acceleration.
+    let zero = o.zero;
     let nb = bodies.len();
     let mut w = vec![[zero; 3]; nb];
     let mut al = vec![[zero; 3]; nb];
@@ -147,6 +211,13 @@ pub(crate) fn recursive_tape(
         let us: Vec<Val> = bd.own.iter().map(|&k| u[k]).collect();
         let sw_u = o.combine(&bd.s_w, &us);
         let sv_u = o.combine(&bd.s_v, &us);
+        let (sw_ud, sv_ud) = match ud {
+            Some(ud) => {
+                let uds: Vec<Val> = bd.own.iter().map(|&k| ud[k]).collect();
+                (o.combine(&bd.s_w, &uds), o.combine(&bd.s_v, &uds))
+            }
+            None => ([zero; 3], [zero; 3]),
+        };
         let (wp, alp, ap) = match bd.parent {
             Some(p) => (w[p], al[p], a[p]),
             None => ([zero; 3], [zero; 3], minus_g),
@@ -155,7 +226,8 @@ pub(crate) fn recursive_tape(
         w[i] = o.add(wp_here, sw_u);
         let t1 = o.turn(&bd.e, alp);
         let t2 = o.cross(wp_here, sw_u);
-        al[i] = o.add(t1, t2);
+        let t = o.add(t1, t2);
+        al[i] = o.add(t, sw_ud);
         let c1 = o.cross(alp, bd.r);
         let wr = o.cross(wp, bd.r);
         let c2 = o.cross(wp, wr);
@@ -167,7 +239,8 @@ pub(crate) fn recursive_tape(
         let cor = o.scale(cor, two);
         let rel = o.cross(sw_u, sv_u);
         let t = o.add(t, cor);
-        a[i] = o.add(t, rel);
+        let t = o.add(t, rel);
+        a[i] = o.add(t, sv_ud);
     }
     // Inward: each subtree's force and moment about its mass centre, and the bias of each own speed.
     let mut f = vec![[zero; 3]; nb];
@@ -196,6 +269,13 @@ pub(crate) fn recursive_tape(
             m[p] = o.add(s, rf);
         }
     }
+    bias
+}
+
+/// The composite-rigid-body algorithm: `M`, row-major.
+fn crba(o: &mut Ops, bodies: &[Body], n: usize) -> Vec<Val> {
+    let zero = o.zero;
+    let nb = bodies.len();
     // Composite inertias about each mass centre, in its frame: mass, first moment, inertia.
     let mut cm: Vec<Val> = bodies.iter().map(|bd| bd.mass).collect();
     let mut ch = vec![[zero; 3]; nb];
@@ -278,13 +358,7 @@ pub(crate) fn recursive_tape(
             }
         }
     }
-    let mut outs = mm;
-    for k in 0..n {
-        let v = o.b.sub(loads[k], bias[k]);
-        outs.push(v);
-    }
-    outs.extend_from_slice(kinematic);
-    Ok(b.finish(&outs))
+    mm
 }
 
 /// The operations of the fused program (`M u' = f` solved by the unrolled `L D Lᵀ`) that `tape` gives.
@@ -297,7 +371,7 @@ pub(crate) fn fused_operations(tape: &Tape, n: usize) -> usize {
     b.finish(&all).operation_count()
 }
 
-/// Whether two tapes of `[M; f; q']` agree at three pseudo-random points (unit quaternions kept
+/// Whether two tapes over `layout` (and as many further inputs) agree at three pseudo-random points (unit quaternions kept
 /// unit, parameters in [0.5, 1.5]): the recursion is taken only where it is the same function.
 pub(crate) fn agree(a: &Tape, b: &Tape, eom: &Eom, layout: &Layout) -> bool {
     let mut seed = 0x2545_f491_4f6c_dd1du64;
@@ -318,6 +392,11 @@ pub(crate) fn agree(a: &Tape, b: &Tape, eom: &Eom, layout: &Layout) -> bool {
         }
         input.extend((0..np).map(|_| 0.5 + next()));
         input.push(0.3);
+        let extra = a.n_inputs().saturating_sub(input.len());
+        input.extend((0..extra).map(|_| 2.0 * next() - 1.0));
+        if a.n_inputs() != b.n_inputs() || a.n_outputs() != b.n_outputs() {
+            return false;
+        }
         if a.eval(&mut wa, &input, &mut oa).is_err() || b.eval(&mut wb, &input, &mut ob).is_err() {
             return false;
         }

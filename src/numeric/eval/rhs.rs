@@ -3,6 +3,7 @@
 
 use super::constrained::{ConstrainedScratch, Constraints};
 use super::layout::{Layout, Parameters};
+use super::recursive::Form;
 use super::solve::{Factorization, SolveInfo, ldlt_in_place, lu_in_place};
 use crate::Error;
 use crate::dynamics::Eom;
@@ -42,6 +43,8 @@ pub struct StateDerivative {
     nq: usize,
     /// Outputs: `M` row-major (n*n), `f` (n), `q'` (nq).
     tape: Tape,
+    /// How the tape computes `M` and `f`.
+    form: Form,
     /// The same, scheduled for the interpreter.
     interpreted: Tape,
     condition_limit: f64,
@@ -128,7 +131,7 @@ impl StateDerivative {
         let mut roots = mass_matrix.clone();
         roots.extend(forcing.iter().cloned());
         roots.extend(kinematic.iter().cloned());
-        let (tape, constraints) = match eom.constraints() {
+        let (tape, form, constraints) = match eom.constraints() {
             None => {
                 let expanded = crate::numeric::compile::lower::lower(
                     &roots,
@@ -136,11 +139,12 @@ impl StateDerivative {
                     &|e| layout.leaf_slot(e),
                     options,
                 )?;
-                (prefer_recursion(eom, &layout, options, expanded)?, None)
+                let (tape, form) = prefer_recursion(eom, &layout, options, expanded)?;
+                (tape, form, None)
             }
             Some(_) => {
                 let (tape, c) = Constraints::compile(eom, &layout, roots, options)?;
-                (tape, Some(Box::new(c)))
+                (tape, Form::Expanded, Some(Box::new(c)))
             }
         };
         let interpreted = tape.for_interpreter();
@@ -149,6 +153,7 @@ impl StateDerivative {
             n,
             nq,
             tape,
+            form,
             interpreted,
             condition_limit: DEFAULT_CONDITION_LIMIT,
             mass_matrix,
@@ -166,6 +171,12 @@ impl StateDerivative {
     pub fn with_condition_limit(mut self, limit: f64) -> StateDerivative {
         self.condition_limit = limit;
         self
+    }
+
+    /// How `M` and `f` are computed: from the expanded expressions, or by recursion over the
+    /// model's tree (a branched robot's is shorter; see [`Form`]).
+    pub fn form(&self) -> Form {
+        self.form
     }
 
     /// The layout.
@@ -506,15 +517,16 @@ impl StateDerivative {
 /// The tape of `[M; f; q']` to run: the expanded one, or where the model is a tree
 /// ([`Eom`]'s tree form) the recursive one when it is the same function and its fused program is
 /// shorter (a branched robot's is; a planar chain's expanded `M` and `f` are often shorter still).
-fn prefer_recursion(eom: &Eom, layout: &Layout, options: &TapeOptions, expanded: Tape) -> Result<Tape, Error> {
-    let Some(tree) = eom.tree_form() else { return Ok(expanded) };
+fn prefer_recursion(eom: &Eom, layout: &Layout, options: &TapeOptions, expanded: Tape) -> Result<(Tape, Form), Error> {
+    let Some(tree) = eom.tree_form() else { return Ok((expanded, Form::Expanded)) };
     let n = eom.speeds().len();
-    let recursive = super::recursive::recursive_tape(eom, tree, layout, options)?;
+    let recursive =
+        super::recursive::recursive_tape(eom, tree, layout, options, super::recursive::Program::StateDerivative)?;
     if !super::recursive::agree(&expanded, &recursive, eom, layout) {
-        return Ok(expanded);
+        return Ok((expanded, Form::Expanded));
     }
     let (e, r) = (super::recursive::fused_operations(&expanded, n), super::recursive::fused_operations(&recursive, n));
-    Ok(if r < e { recursive } else { expanded })
+    Ok(if r < e { (recursive, Form::Recursive) } else { (expanded, Form::Expanded) })
 }
 
 /// The order in which to eliminate the unknowns of `M x = f` (`m` row-major, lower triangle read):
