@@ -1,6 +1,6 @@
 #!/bin/bash
 # Builds compare/pin_robot.cpp header-only with -march=native against the pin wheel's headers, dumps each
-# URDF given with ../shared/anchors/native/dump_model.py and times Pinocchio's ABA, RNEA and CRBA on it.
+# URDF given with compare/pin_dump.py and times Pinocchio's ABA, RNEA and CRBA on it.
 # Usage: VENV=<venv with pin> compare/pin_robot.sh <file.urdf> [free]   (Eigen: apt-get install libeigen3-dev)
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -14,6 +14,6 @@ if [ ! -x "$BIN" ] || [ "$HERE/pin_robot.cpp" -nt "$BIN" ]; then
     -isystem /usr/include/eigen3 -isystem "$PREFIX/include" -o "$BIN" "$HERE/pin_robot.cpp"
 fi
 MODEL="$(mktemp)"
-"$VENV/bin/python" "$HERE/../../shared/anchors/native/dump_model.py" "$1" ${2:-} > "$MODEL"
+"$VENV/bin/python" "$HERE/pin_dump.py" "$1" ${2:-} > "$MODEL"
 "$BIN" "$MODEL" "$(basename "$1" .urdf)${2:+_$2}"
 rm -f "$MODEL"

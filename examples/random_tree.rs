@@ -29,12 +29,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed = args.get(2).and_then(|s| s.parse::<u64>().ok()).unwrap_or(0x5eed_1234_abcd_0001);
     let mut rng = Rng(seed | 1);
     let mut s = String::new();
-    writeln!(s, "<?xml version=\"1.0\"?>\n<!-- A random spatial tree of {n} revolute joints (symdyn examples/random_tree.rs, seed {seed}). -->")?;
+    writeln!(
+        s,
+        "<?xml version=\"1.0\"?>\n<!-- A random spatial tree of {n} revolute joints (symdyn examples/random_tree.rs, seed {seed}). -->"
+    )?;
     writeln!(s, "<robot name=\"tree{n}\">")?;
     let inertial = |rng: &mut Rng, s: &mut String| -> std::fmt::Result {
         // A = random 3x3; I = A Aᵀ + 0.01 (positive definite, full).
         let a: Vec<f64> = (0..9).map(|_| rng.range(-0.2, 0.2)).collect();
-        let m = |i: usize, j: usize| (0..3).map(|k| a[3 * i + k] * a[3 * j + k]).sum::<f64>() + if i == j { 0.01 } else { 0.0 };
+        let m = |i: usize, j: usize| {
+            (0..3).map(|k| a[3 * i + k] * a[3 * j + k]).sum::<f64>() + if i == j { 0.01 } else { 0.0 }
+        };
         writeln!(
             s,
             "    <inertial><origin xyz=\"{:.4} {:.4} {:.4}\" rpy=\"{:.4} {:.4} {:.4}\"/><mass value=\"{:.4}\"/>\n      <inertia ixx=\"{:.6}\" iyy=\"{:.6}\" izz=\"{:.6}\" ixy=\"{:.6}\" ixz=\"{:.6}\" iyz=\"{:.6}\"/></inertial>",

@@ -123,3 +123,8 @@ pub use error::Error;
 /// assert_eq!(q.nrows(), 4);
 /// ```
 pub use nalgebra;
+
+/// The examples of `docs/robots.md`, compiled as doctests so that the guide stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/robots.md")]
+struct RobotsGuide;

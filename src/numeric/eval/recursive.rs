@@ -130,6 +130,23 @@ pub(crate) fn recursive_tape(
     options: &TapeOptions,
     program: Program,
 ) -> Result<Tape, Error> {
+    let local = one_tape(eom, tree, layout, options, program, false)?;
+    if program == Program::InverseDynamics || program == Program::Bias {
+        return Ok(local);
+    }
+    let world = one_tape(eom, tree, layout, options, program, true)?;
+    Ok(if world.operation_count() < local.operation_count() { world } else { local })
+}
+
+/// [`recursive_tape`] with the mass matrix in the bodies' frames or in the ground's.
+fn one_tape(
+    eom: &Eom,
+    tree: &TreeForm,
+    layout: &Layout,
+    options: &TapeOptions,
+    program: Program,
+    world: bool,
+) -> Result<Tape, Error> {
     let (nq, n) = (eom.coordinates().len(), eom.speeds().len());
     let base = layout.n_compiled_inputs();
     let mut roots = tree.expressions();
@@ -170,7 +187,7 @@ pub(crate) fn recursive_tape(
     let u: Vec<Val> = (0..n).map(|k| o.b.input(nq + k)).collect();
     let outs = match program {
         Program::StateDerivative => {
-            let mut outs = crba(&mut o, &bodies, n);
+            let mut outs = if world { crba_world(&mut o, &bodies, n) } else { crba(&mut o, &bodies, n) };
             let bias = rnea(&mut o, &bodies, gravity, &u, None);
             for k in 0..n {
                 let v = o.b.sub(loads[k], bias[k]);
@@ -184,6 +201,7 @@ pub(crate) fn recursive_tape(
             let tau = rnea(&mut o, &bodies, gravity, &u, Some(&ud));
             (0..n).map(|k| o.b.sub(tau[k], loads[k])).collect()
         }
+        Program::MassMatrix if world => crba_world(&mut o, &bodies, n),
         Program::MassMatrix => crba(&mut o, &bodies, n),
         Program::Bias => {
             let tau = rnea(&mut o, &bodies, gravity, &u, None);
@@ -272,7 +290,111 @@ fn rnea(o: &mut Ops, bodies: &[Body], gravity: V, u: &[Val], ud: Option<&[Val]>)
     bias
 }
 
-/// The composite-rigid-body algorithm: `M`, row-major.
+/// The composite-rigid-body algorithm in the ground frame, about the ground's origin: every body's
+/// inertia and every joint column turned there once, the composite inertias then plain sums, and each
+/// entry of `M` one dot product of a column with a composite's momentum (cost by the number of entries,
+/// not by the transforms up each branch). Dense rotations lose the zeros of aligned axes, so for small
+/// arms the body-frame form is shorter; [`recursive_tape`]'s caller keeps the shorter.
+fn crba_world(o: &mut Ops, bodies: &[Body], n: usize) -> Vec<Val> {
+    let zero = o.zero;
+    let one = o.b.constant(1.0);
+    let nb = bodies.len();
+    // World rotations (columns: the body's unit vectors in the ground) and mass-centre positions.
+    let mut rot: Vec<[Val; 9]> = Vec::with_capacity(nb);
+    let mut pos: Vec<V> = Vec::with_capacity(nb);
+    for bd in bodies {
+        let (rp, pp) = match bd.parent {
+            Some(p) => (rot[p], pos[p]),
+            None => ([one, zero, zero, zero, one, zero, zero, zero, one], [zero; 3]),
+        };
+        // R_b = R_p Eᵀ: entry (i, j) = row i of R_p . row j of E.
+        let r: [Val; 9] = std::array::from_fn(|k| {
+            let (i, j) = (k / 3, k % 3);
+            o.dot([rp[3 * i], rp[3 * i + 1], rp[3 * i + 2]], [bd.e[3 * j], bd.e[3 * j + 1], bd.e[3 * j + 2]])
+        });
+        let off = o.turn(&rp, bd.r);
+        pos.push(o.add(pp, off));
+        rot.push(r);
+    }
+    // Each body's inertia about the origin, in the ground frame; then the composites, by sums.
+    let mut cm: Vec<Val> = bodies.iter().map(|bd| bd.mass).collect();
+    let mut ch: Vec<V> = Vec::with_capacity(nb);
+    let mut cj: Vec<[Val; 6]> = Vec::with_capacity(nb);
+    for (i, bd) in bodies.iter().enumerate() {
+        let (r, p, m) = (rot[i], pos[i], bd.mass);
+        let jrows = sym_rows(&bd.inertia);
+        // R J Rᵀ: (R J) then times Rᵀ.
+        let rj: [V; 3] = std::array::from_fn(|a| {
+            std::array::from_fn(|c| {
+                o.dot([r[3 * a], r[3 * a + 1], r[3 * a + 2]], [jrows[0][c], jrows[1][c], jrows[2][c]])
+            })
+        });
+        let pp = o.dot(p, p);
+        let mpp = o.b.mul(m, pp);
+        let idx = [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0)];
+        let j: [Val; 6] = std::array::from_fn(|slot| {
+            let (a, c) = idx[slot];
+            let mut v = o.dot(rj[a], [r[3 * c], r[3 * c + 1], r[3 * c + 2]]);
+            if a == c {
+                v = o.b.add(v, mpp);
+            }
+            let pa_pc = o.b.mul(p[a], p[c]);
+            let t = o.b.mul(m, pa_pc);
+            o.b.sub(v, t)
+        });
+        ch.push(o.scale(p, m));
+        cj.push(j);
+    }
+    for i in (0..nb).rev() {
+        if let Some(p) = bodies[i].parent {
+            cm[p] = o.b.add(cm[p], cm[i]);
+            ch[p] = o.add(ch[p], ch[i]);
+            cj[p] = std::array::from_fn(|k| o.b.add(cj[p][k], cj[i][k]));
+        }
+    }
+    // The columns in the ground frame, at the origin: w = R S_w, v_O = R S_v - w x p.
+    let mut cols: Vec<Vec<(usize, V, V)>> = Vec::with_capacity(nb);
+    for (i, bd) in bodies.iter().enumerate() {
+        let mut c = Vec::with_capacity(bd.own.len());
+        for (k, &speed) in bd.own.iter().enumerate() {
+            let w = o.turn(&rot[i], bd.s_w[k]);
+            let v = o.turn(&rot[i], bd.s_v[k]);
+            let wp = o.cross(w, pos[i]);
+            let vo = std::array::from_fn(|a| o.b.sub(v[a], wp[a]));
+            c.push((speed, w, vo));
+        }
+        cols.push(c);
+    }
+    let mut mm = vec![zero; n * n];
+    for i in 0..nb {
+        for &(k, w, vo) in &cols[i] {
+            // The momentum of the subtree of i moving with speed k alone, about the origin.
+            let mv = o.scale(vo, cm[i]);
+            let wh = o.cross(w, ch[i]);
+            let lin = o.add(mv, wh);
+            let jw = o.sym(&cj[i], w);
+            let hv = o.cross(ch[i], vo);
+            let ang = o.add(jw, hv);
+            let mut j = Some(i);
+            while let Some(a) = j {
+                for &(k2, w2, v2) in &cols[a] {
+                    if a == i && k2 > k {
+                        continue;
+                    }
+                    let x = o.dot(w2, ang);
+                    let y = o.dot(v2, lin);
+                    let v = o.b.add(x, y);
+                    mm[k * n + k2] = v;
+                    mm[k2 * n + k] = v;
+                }
+                j = bodies[a].parent;
+            }
+        }
+    }
+    mm
+}
+
+/// The composite-rigid-body algorithm in the bodies' frames: `M`, row-major.
 fn crba(o: &mut Ops, bodies: &[Body], n: usize) -> Vec<Val> {
     let zero = o.zero;
     let nb = bodies.len();
