@@ -1,6 +1,6 @@
 //! A URDF file to equations of motion and compiled code, timed: what a robotics user measures first.
 //!
-//! `cargo run --release --example robot -- <file.urdf> [--floating] [--emit-rust <dir>]` (add
+//! `cargo run --release --example robot -- <file.urdf> [--floating] [--emit-rust <dir>] [--emit-c <dir>]` (add
 //! `--features jit` for the machine-code back-end) prints one line:
 //!
 //! `robot name=<> dof=<> derive_ms=<> compile_ms=<> ops=<> ns_per_call=<backend:ns,...>`
@@ -18,7 +18,8 @@
 //!   base): `tape` is `StateDerivative::eval` interpreted (dense solve with pivoting), `fused` the
 //!   fused program interpreted, `jit` the same program as machine code (feature `jit`), `rust` the
 //!   emitted Rust built by cargo in `<dir>` (with `--emit-rust`; its build time is printed as a
-//!   comment line first).
+//!   comment line first). `--emit-c <dir>` writes `<dir>/robot.{h,c}` (x', M and f, A and B) and
+//!   `<dir>/robot_id.{h,c}` (inverse dynamics) for a C toolchain.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -74,6 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let floating = args.iter().any(|a| a == "--floating");
     let emit_dir = args.windows(2).find(|w| w[0] == "--emit-rust").map(|w| w[1].clone());
+    let emit_c = args.windows(2).find(|w| w[0] == "--emit-c").map(|w| w[1].clone());
     let options = Options::default().base(if floating { Base::Floating } else { Base::Fixed });
     let (derive_ms, (robot, eom)) = best_of(3, || {
         let robot = urdf::read(path)?.robot(&options)?;
@@ -138,6 +140,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         backends.push(format!("rust:{:.0}", emitted_rust_ns(&rhs, &dir, &states)?));
     }
     let _ = nq;
+    if let Some(dir) = emit_c {
+        std::fs::create_dir_all(&dir)?;
+        let c = rhs.emit_c("robot")?;
+        std::fs::write(format!("{dir}/robot.h"), &c.header)?;
+        std::fs::write(format!("{dir}/robot.c"), &c.source)?;
+        let id = symdyn::numeric::Outputs::inverse_dynamics(&eom)?.emit_c("robot_id")?;
+        std::fs::write(format!("{dir}/robot_id.h"), &id.header)?;
+        std::fs::write(format!("{dir}/robot_id.c"), &id.source)?;
+    }
     let robotics = robotics_line(&robot.name, &eom, &states, &p)?;
     println!(
         "robot name={} dof={} derive_ms={derive_ms:.1} compile_ms={compile_ms:.1} ops={} ns_per_call={}",

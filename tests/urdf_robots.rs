@@ -279,3 +279,36 @@ proptest! {
         prop_assert!(check_robot("quadruped.urdf", false, &v).is_ok(), "{:?}", check_robot("quadruped.urdf", false, &v));
     }
 }
+
+/// The JIT of a floating tree (its program runs over several blocks of the generated function) gives
+/// the interpreter's x', inverse dynamics and mass matrix.
+#[cfg(feature = "jit")]
+#[test]
+fn the_jit_of_a_floating_tree_is_the_interpreters() {
+    let u = read("quadruped.urdf");
+    let robot = u.robot(&Options::default().base(Base::Floating)).unwrap();
+    let eom = kane(&robot.model().unwrap()).unwrap();
+    let rhs = StateDerivative::new(&eom).unwrap();
+    assert!(rhs.fused_tape().operation_count() > 2 * 2048, "several blocks");
+    let jit = rhs.clone().with_jit().unwrap();
+    let p = rhs.layout().bind().finish().unwrap();
+    let (nq, nu, nr) = (eom.coordinates().len(), eom.speeds().len(), rhs.layout().n_inputs());
+    for k in 0..20 {
+        let v: Vec<f64> = (0..nq + 2 * nu).map(|i| ((i * 7 + k * 13) as f64 * 0.37).sin()).collect();
+        let (q, s) = state(true, nq, nu, &v);
+        let x: Vec<f64> = q.iter().chain(&s).copied().collect();
+        let r: Vec<f64> = (0..nr).map(|i| (i as f64 + k as f64).cos()).collect();
+        let (mut a, mut b) = (vec![0.0; nq + nu], vec![0.0; nq + nu]);
+        rhs.eval(&mut rhs.workspace(), 0.0, &x, &r, &p, &mut a).unwrap();
+        jit.eval(&mut jit.workspace(), 0.0, &x, &r, &p, &mut b).unwrap();
+        close(&b, &a, 1e-10).unwrap();
+        for out in [Outputs::inverse_dynamics(&eom).unwrap(), Outputs::mass_matrix(&eom).unwrap()] {
+            let acc = &v[nq + nu..nq + nu + out.n_accelerations()];
+            let (mut ya, mut yb) = (vec![0.0; out.len()], vec![0.0; out.len()]);
+            out.eval(&mut out.workspace(), 0.0, &x, &r, &p, acc, &mut ya).unwrap();
+            let compiled = out.clone().with_jit().unwrap();
+            compiled.eval(&mut out.workspace(), 0.0, &x, &r, &p, acc, &mut yb).unwrap();
+            close(&yb, &ya, 1e-12).unwrap();
+        }
+    }
+}

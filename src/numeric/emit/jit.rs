@@ -20,6 +20,9 @@ use cranelift_frontend::{FunctionBuilder, FunctionBuilderContext};
 use cranelift_jit::{JITBuilder, JITModule};
 use cranelift_module::{Linkage, Module, default_libcall_names};
 
+/// Instructions per block of the generated function (see `JitFunction::compile`).
+const JIT_BLOCK: usize = 2048;
+
 extern "C" fn jit_sin(x: f64) -> f64 {
     x.sin()
 }
@@ -168,7 +171,6 @@ impl JitFunction {
                 .map(|f| module.declare_func_in_func(*f, b.func))
                 .collect();
             let flags = MemFlags::trusted();
-            let mut vals = Vec::with_capacity(tape.first_result_slot() + tape.instructions().len());
             // Each output is stored as soon as its value exists: stored at the end, every output was
             // live across the whole function (40,000 outputs: 56 s in the register allocator).
             let mut outputs_of: Vec<Vec<usize>> =
@@ -181,31 +183,85 @@ impl JitFunction {
                     b.ins().store(flags, v, pout, (8 * k) as i32);
                 }
             };
-            for i in 0..tape.n_inputs() {
-                let v = b.ins().load(types::F64, flags, pin, (8 * i) as i32);
-                store_outputs(&mut b, vals.len(), v);
-                vals.push(v);
+            // The program in blocks of JIT_BLOCK instructions: a value used in a later block than its
+            // own is stored to a stack slot once and loaded again where a later block first needs it
+            // (inputs are read again from the input, constants made again), so that no value lives
+            // across the whole function. One live range per value over 70,000 instructions kept
+            // Cranelift's register allocator busy for 53 s; by blocks it is linear.
+            let first = tape.first_result_slot();
+            let code = tape.instructions();
+            let n_inputs = tape.n_inputs();
+            let mut last_block = vec![0usize; first + code.len()];
+            for (k, ins) in code.iter().enumerate() {
+                for op in ins.operands().into_iter().flatten() {
+                    let l = &mut last_block[op as usize];
+                    *l = (*l).max(k / JIT_BLOCK);
+                }
             }
-            for c in tape.constants() {
-                let v = b.ins().f64const(*c);
-                store_outputs(&mut b, vals.len(), v);
-                vals.push(v);
+            let mut spill = vec![u32::MAX; first + code.len()];
+            let mut n_spilled = 0u32;
+            for k in 0..code.len() {
+                if last_block[first + k] > k / JIT_BLOCK {
+                    spill[first + k] = n_spilled;
+                    n_spilled += 1;
+                }
             }
-            for ins in tape.instructions() {
-                let v = |s: u32| vals[s as usize];
+            let slot = (n_spilled > 0).then(|| {
+                b.create_sized_stack_slot(cranelift_codegen::ir::StackSlotData::new(
+                    cranelift_codegen::ir::StackSlotKind::ExplicitSlot,
+                    8 * n_spilled,
+                    3,
+                ))
+            });
+            let mut vals: Vec<Option<cranelift_codegen::ir::Value>> = vec![None; first + code.len()];
+            let constants = tape.constants();
+            let get = |b: &mut FunctionBuilder, vals: &mut Vec<Option<cranelift_codegen::ir::Value>>, s: u32| {
+                let s = s as usize;
+                if let Some(v) = vals[s] {
+                    return v;
+                }
+                let v = if s < n_inputs {
+                    b.ins().load(types::F64, flags, pin, (8 * s) as i32)
+                } else if s < first {
+                    b.ins().f64const(constants[s - n_inputs])
+                } else {
+                    let ss = slot.expect("a spilled value has a slot");
+                    b.ins().stack_load(types::F64, ss, (8 * spill[s]) as i32)
+                };
+                vals[s] = Some(v);
+                v
+            };
+            // Outputs that are inputs or constants.
+            for s in 0..first {
+                if !outputs_of[s].is_empty() {
+                    let v = get(&mut b, &mut vals, s as u32);
+                    store_outputs(&mut b, s, v);
+                }
+            }
+            for (k, ins) in code.iter().enumerate() {
+                if k > 0 && k % JIT_BLOCK == 0 {
+                    vals.iter_mut().for_each(|v| *v = None);
+                }
+                let mut operand = [None; 3];
+                for (i, op) in ins.operands().into_iter().enumerate() {
+                    if let Some(op) = op {
+                        operand[i] = Some(get(&mut b, &mut vals, op));
+                    }
+                }
+                let v = |i: usize| operand[i].expect("an operand");
                 let call = |f: usize, args: &[cranelift_codegen::ir::Value], b: &mut FunctionBuilder| {
                     let c = b.ins().call(refs[f], args);
                     b.inst_results(c)[0]
                 };
                 let r = match *ins {
-                    Instr::Add(a, c) => b.ins().fadd(v(a), v(c)),
-                    Instr::Sub(a, c) => b.ins().fsub(v(a), v(c)),
-                    Instr::Mul(a, c) => b.ins().fmul(v(a), v(c)),
-                    Instr::Div(a, c) => b.ins().fdiv(v(a), v(c)),
-                    Instr::Neg(a) => b.ins().fneg(v(a)),
-                    Instr::Sqrt(a) => b.ins().sqrt(v(a)),
-                    Instr::Call(Func::Abs, a) => b.ins().fabs(v(a)),
-                    Instr::Call(f, a) => {
+                    Instr::Add(..) => b.ins().fadd(v(0), v(1)),
+                    Instr::Sub(..) => b.ins().fsub(v(0), v(1)),
+                    Instr::Mul(..) => b.ins().fmul(v(0), v(1)),
+                    Instr::Div(..) => b.ins().fdiv(v(0), v(1)),
+                    Instr::Neg(..) => b.ins().fneg(v(0)),
+                    Instr::Sqrt(..) => b.ins().sqrt(v(0)),
+                    Instr::Call(Func::Abs, _) => b.ins().fabs(v(0)),
+                    Instr::Call(f, _) => {
                         let k = match f {
                             Func::Sin => 0,
                             Func::Cos => 1,
@@ -214,37 +270,40 @@ impl JitFunction {
                             Func::Ln => 4,
                             Func::Sign => 5,
                             Func::Abs => unreachable!("handled above"),
-                            Func::Atan2 => {
-                                let one = b.ins().f64const(1.0);
-                                let r = call(8, &[v(a), one], &mut b);
-                                store_outputs(&mut b, vals.len(), r);
-                                vals.push(r);
-                                continue;
-                            }
+                            Func::Atan2 => 8,
                         };
-                        call(k, &[v(a)], &mut b)
+                        if k == 8 {
+                            let one = b.ins().f64const(1.0);
+                            call(8, &[v(0), one], &mut b)
+                        } else {
+                            call(k, &[v(0)], &mut b)
+                        }
                     }
-                    Instr::Powi(a, n) => {
+                    Instr::Powi(_, n) => {
                         let n = b.ins().iconst(types::I32, i64::from(n));
-                        call(6, &[v(a), n], &mut b)
+                        call(6, &[v(0), n], &mut b)
                     }
-                    Instr::Powf(a, c) => call(7, &[v(a), v(c)], &mut b),
-                    Instr::Atan2(a, c) => call(8, &[v(a), v(c)], &mut b),
-                    Instr::MulAdd(a, c, d) => {
-                        let p = b.ins().fmul(v(a), v(c));
-                        b.ins().fadd(p, v(d))
+                    Instr::Powf(..) => call(7, &[v(0), v(1)], &mut b),
+                    Instr::Atan2(..) => call(8, &[v(0), v(1)], &mut b),
+                    Instr::MulAdd(..) => {
+                        let p = b.ins().fmul(v(0), v(1));
+                        b.ins().fadd(p, v(2))
                     }
-                    Instr::SubMul(a, c, d) => {
-                        let p = b.ins().fmul(v(a), v(c));
-                        b.ins().fsub(v(d), p)
+                    Instr::SubMul(..) => {
+                        let p = b.ins().fmul(v(0), v(1));
+                        b.ins().fsub(v(2), p)
                     }
-                    Instr::MulSub(a, c, d) => {
-                        let p = b.ins().fmul(v(a), v(c));
-                        b.ins().fsub(p, v(d))
+                    Instr::MulSub(..) => {
+                        let p = b.ins().fmul(v(0), v(1));
+                        b.ins().fsub(p, v(2))
                     }
                 };
-                store_outputs(&mut b, vals.len(), r);
-                vals.push(r);
+                let s = first + k;
+                store_outputs(&mut b, s, r);
+                if spill[s] != u32::MAX {
+                    b.ins().stack_store(r, slot.expect("a slot"), (8 * spill[s]) as i32);
+                }
+                vals[s] = Some(r);
             }
             b.ins().return_(&[]);
             b.seal_all_blocks();
