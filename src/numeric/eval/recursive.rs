@@ -530,3 +530,44 @@ pub(crate) fn agree(a: &Tape, b: &Tape, eom: &Eom, layout: &Layout) -> bool {
     }
     true
 }
+
+/// Whether `tape` (over `layout`) gives the values of the expressions `roots` at three pseudo-random
+/// points (as [`agree`], with the expressions evaluated directly rather than compiled).
+pub(crate) fn agrees_with(roots: &[crate::symbolic::Expr], tape: &Tape, eom: &Eom, layout: &Layout) -> bool {
+    let ev = crate::symbolic::Evaluator::new(roots);
+    let Ok(slots) = ev.leaves().iter().map(|l| layout.leaf_slot(l)).collect::<Result<Vec<usize>, Error>>() else {
+        return false;
+    };
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (nx, nr, np) = (layout.n_states(), layout.n_inputs(), layout.n_parameters());
+    let mut ws = tape.workspace::<f64>();
+    let (mut a, mut b) = (vec![0.0; roots.len()], vec![0.0; tape.n_outputs()]);
+    if a.len() != b.len() {
+        return false;
+    }
+    for _ in 0..3 {
+        let mut input: Vec<f64> = (0..nx + nr).map(|_| 2.0 * next() - 1.0).collect();
+        for g in eom.unit_quaternions() {
+            let norm = g.iter().map(|&k| input[k] * input[k]).sum::<f64>().sqrt().max(1e-3);
+            g.iter().for_each(|&k| input[k] /= norm);
+        }
+        input.extend((0..np).map(|_| 0.5 + next()));
+        input.push(0.3);
+        let leaf_values: Vec<f64> = slots.iter().map(|&s| input[s]).collect();
+        if ev.eval_leaves(&leaf_values, &mut a).is_err() || tape.eval(&mut ws, &input, &mut b).is_err() {
+            return false;
+        }
+        let scale = a.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+        let close = |x: &f64, y: &f64| (x - y).abs() <= 1e-9 * scale;
+        if !a.iter().zip(&b).all(|(x, y)| close(x, y)) {
+            return false;
+        }
+    }
+    true
+}

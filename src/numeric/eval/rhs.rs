@@ -133,13 +133,18 @@ impl StateDerivative {
         roots.extend(kinematic.iter().cloned());
         let (tape, form, constraints) = match eom.constraints() {
             None => {
-                let expanded = crate::numeric::compile::lower::lower(
-                    &roots,
-                    layout.n_compiled_inputs(),
-                    &|e| layout.leaf_slot(e),
-                    options,
-                )?;
-                let (tape, form) = prefer_recursion(eom, &layout, options, expanded)?;
+                let (tape, form) = match recursion_first(eom, &layout, options, &roots)? {
+                    Some(tape) => (tape, Form::Recursive),
+                    None => {
+                        let expanded = crate::numeric::compile::lower::lower(
+                            &roots,
+                            layout.n_compiled_inputs(),
+                            &|e| layout.leaf_slot(e),
+                            options,
+                        )?;
+                        prefer_recursion(eom, &layout, options, expanded)?
+                    }
+                };
                 (tape, form, None)
             }
             Some(_) => {
@@ -512,6 +517,25 @@ impl StateDerivative {
         }
         Ok(c)
     }
+}
+
+/// The recursive tape without lowering the expanded `M` and `f` at all, where the recursion is
+/// plainly the shorter (the expressions lowered directly more than twice its fused operations: lowering
+/// a URDF arm's decimals took 120 ms where the recursion takes 2) and gives the same values as the
+/// expressions at three points.
+fn recursion_first(eom: &Eom, layout: &Layout, options: &TapeOptions, roots: &[Expr]) -> Result<Option<Tape>, Error> {
+    let Some(tree) = eom.tree_form() else { return Ok(None) };
+    let n = eom.speeds().len();
+    let recursive =
+        super::recursive::recursive_tape(eom, tree, layout, options, super::recursive::Program::StateDerivative)?;
+    // The expressions lowered directly (linear in their size, no sharing pass) bound what the sharing
+    // pass would give from above; where even that bound is far beyond the recursion, skip the pass.
+    let direct =
+        crate::numeric::compile::direct::lower_direct(roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e))?;
+    if super::recursive::fused_operations(&direct, n) <= 2 * super::recursive::fused_operations(&recursive, n) {
+        return Ok(None);
+    }
+    Ok(super::recursive::agrees_with(roots, &recursive, eom, layout).then_some(recursive))
 }
 
 /// The tape of `[M; f; q']` to run: the expanded one, or where the model is a tree
