@@ -224,7 +224,7 @@ fn emitted_rust_ns(
     let xs: Vec<String> = states.iter().map(|(x, _)| format!("[{}]", list(x))).collect();
     let rs: Vec<String> = states.iter().map(|(_, r)| format!("[{}]", list(r))).collect();
     let main = format!(
-        "mod rhs;\nuse std::hint::black_box;\nconst XS: [[f64; {nx}]; {n}] = [{xs}];\nconst RS: [[f64; {nr}]; {n}] = [{rs}];\n\
+        "#[allow(dead_code)]\nmod rhs;\nuse std::hint::black_box;\nconst XS: [[f64; {nx}]; {n}] = [{xs}];\nconst RS: [[f64; {nr}]; {n}] = [{rs}];\n\
          fn main() {{\n    let p = [0.0f64; {np}];\n    let mut dx = [0.0f64; {nx}];\n    let mut t = Vec::new();\n\
          for _ in 0..9 {{\n        let t0 = std::time::Instant::now();\n        for i in 0..20000usize {{\n\
          let k = i & 63;\n            black_box(rhs::rhs(0.0, black_box(&XS[k]), &RS[k], &p, &mut dx));\n            black_box(&dx);\n        }}\n\
