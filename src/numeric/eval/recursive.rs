@@ -493,9 +493,10 @@ pub(crate) fn fused_operations(tape: &Tape, n: usize) -> usize {
     b.finish(&all).operation_count()
 }
 
-/// Whether two tapes over `layout` (and as many further inputs) agree at three pseudo-random points (unit quaternions kept
-/// unit, parameters in [0.5, 1.5]): the recursion is taken only where it is the same function.
-pub(crate) fn agree(a: &Tape, b: &Tape, eom: &Eom, layout: &Layout) -> bool {
+/// Three pseudo-random input vectors `[x; r; p; t; extra]` for `layout` (unit quaternions kept unit,
+/// parameters in [0.5, 1.5], `extra` further inputs in [-1, 1]): where two forms of one function are
+/// compared.
+fn sample_points(eom: &Eom, layout: &Layout, extra: usize) -> Vec<Vec<f64>> {
     let mut seed = 0x2545_f491_4f6c_dd1du64;
     let mut next = || {
         seed ^= seed << 13;
@@ -504,70 +505,52 @@ pub(crate) fn agree(a: &Tape, b: &Tape, eom: &Eom, layout: &Layout) -> bool {
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     let (nx, nr, np) = (layout.n_states(), layout.n_inputs(), layout.n_parameters());
-    let (mut wa, mut wb) = (a.workspace::<f64>(), b.workspace::<f64>());
-    let (mut oa, mut ob) = (vec![0.0; a.n_outputs()], vec![0.0; b.n_outputs()]);
-    for _ in 0..3 {
-        let mut input: Vec<f64> = (0..nx + nr).map(|_| 2.0 * next() - 1.0).collect();
-        for g in eom.unit_quaternions() {
-            let norm = g.iter().map(|&k| input[k] * input[k]).sum::<f64>().sqrt().max(1e-3);
-            g.iter().for_each(|&k| input[k] /= norm);
-        }
-        input.extend((0..np).map(|_| 0.5 + next()));
-        input.push(0.3);
-        let extra = a.n_inputs().saturating_sub(input.len());
-        input.extend((0..extra).map(|_| 2.0 * next() - 1.0));
-        if a.n_inputs() != b.n_inputs() || a.n_outputs() != b.n_outputs() {
-            return false;
-        }
-        if a.eval(&mut wa, &input, &mut oa).is_err() || b.eval(&mut wb, &input, &mut ob).is_err() {
-            return false;
-        }
-        let scale = oa.iter().fold(1.0f64, |s, v| s.max(v.abs()));
-        let close = |x: &f64, y: &f64| (x - y).abs() <= 1e-9 * scale;
-        if !oa.iter().zip(&ob).all(|(x, y)| close(x, y)) {
-            return false;
-        }
-    }
-    true
+    (0..3)
+        .map(|_| {
+            let mut input: Vec<f64> = (0..nx + nr).map(|_| 2.0 * next() - 1.0).collect();
+            for g in eom.unit_quaternions() {
+                let norm = g.iter().map(|&k| input[k] * input[k]).sum::<f64>().sqrt().max(1e-3);
+                g.iter().for_each(|&k| input[k] /= norm);
+            }
+            input.extend((0..np).map(|_| 0.5 + next()));
+            input.push(0.3);
+            input.extend((0..extra).map(|_| 2.0 * next() - 1.0));
+            input
+        })
+        .collect()
 }
 
-/// Whether `tape` (over `layout`) gives the values of the expressions `roots` at three pseudo-random
-/// points (as [`agree`], with the expressions evaluated directly rather than compiled).
+/// Whether `a` and `b` agree to 1e-9 of the largest of `a`.
+fn close_to(a: &[f64], b: &[f64]) -> bool {
+    let scale = a.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * scale)
+}
+
+/// Whether two tapes over `layout` (and as many further inputs) agree at three pseudo-random points:
+/// the recursion is taken only where it is the same function.
+pub(crate) fn agree(a: &Tape, b: &Tape, eom: &Eom, layout: &Layout) -> bool {
+    if a.n_inputs() != b.n_inputs() || a.n_outputs() != b.n_outputs() {
+        return false;
+    }
+    let extra = a.n_inputs().saturating_sub(layout.n_compiled_inputs());
+    let (mut wa, mut wb) = (a.workspace::<f64>(), b.workspace::<f64>());
+    let (mut oa, mut ob) = (vec![0.0; a.n_outputs()], vec![0.0; b.n_outputs()]);
+    sample_points(eom, layout, extra).iter().all(|input| {
+        a.eval(&mut wa, input, &mut oa).is_ok() && b.eval(&mut wb, input, &mut ob).is_ok() && close_to(&oa, &ob)
+    })
+}
+
+/// Whether `tape` (over `layout`) gives the values of the expressions `roots` at the same three points
+/// as [`agree`], the expressions evaluated directly rather than compiled.
 pub(crate) fn agrees_with(roots: &[crate::symbolic::Expr], tape: &Tape, eom: &Eom, layout: &Layout) -> bool {
     let ev = crate::symbolic::Evaluator::new(roots);
     let Ok(slots) = ev.leaves().iter().map(|l| layout.leaf_slot(l)).collect::<Result<Vec<usize>, Error>>() else {
         return false;
     };
-    let mut seed = 0x2545_f491_4f6c_dd1du64;
-    let mut next = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let (nx, nr, np) = (layout.n_states(), layout.n_inputs(), layout.n_parameters());
     let mut ws = tape.workspace::<f64>();
     let (mut a, mut b) = (vec![0.0; roots.len()], vec![0.0; tape.n_outputs()]);
-    if a.len() != b.len() {
-        return false;
-    }
-    for _ in 0..3 {
-        let mut input: Vec<f64> = (0..nx + nr).map(|_| 2.0 * next() - 1.0).collect();
-        for g in eom.unit_quaternions() {
-            let norm = g.iter().map(|&k| input[k] * input[k]).sum::<f64>().sqrt().max(1e-3);
-            g.iter().for_each(|&k| input[k] /= norm);
-        }
-        input.extend((0..np).map(|_| 0.5 + next()));
-        input.push(0.3);
+    sample_points(eom, layout, 0).iter().all(|input| {
         let leaf_values: Vec<f64> = slots.iter().map(|&s| input[s]).collect();
-        if ev.eval_leaves(&leaf_values, &mut a).is_err() || tape.eval(&mut ws, &input, &mut b).is_err() {
-            return false;
-        }
-        let scale = a.iter().fold(1.0f64, |s, v| s.max(v.abs()));
-        let close = |x: &f64, y: &f64| (x - y).abs() <= 1e-9 * scale;
-        if !a.iter().zip(&b).all(|(x, y)| close(x, y)) {
-            return false;
-        }
-    }
-    true
+        ev.eval_leaves(&leaf_values, &mut a).is_ok() && tape.eval(&mut ws, input, &mut b).is_ok() && close_to(&a, &b)
+    })
 }

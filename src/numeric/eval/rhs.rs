@@ -520,7 +520,7 @@ impl StateDerivative {
 }
 
 /// The recursive tape without lowering the expanded `M` and `f` at all, where the recursion is
-/// plainly the shorter (the expressions lowered directly more than twice its fused operations: lowering
+/// plainly the shorter (the expressions lowered directly more than 1.2 times its fused operations: lowering
 /// a URDF arm's decimals took 120 ms where the recursion takes 2) and gives the same values as the
 /// expressions at three points.
 fn recursion_first(eom: &Eom, layout: &Layout, options: &TapeOptions, roots: &[Expr]) -> Result<Option<Tape>, Error> {
@@ -529,10 +529,14 @@ fn recursion_first(eom: &Eom, layout: &Layout, options: &TapeOptions, roots: &[E
     let recursive =
         super::recursive::recursive_tape(eom, tree, layout, options, super::recursive::Program::StateDerivative)?;
     // The expressions lowered directly (linear in their size, no sharing pass) bound what the sharing
-    // pass would give from above; where even that bound is far beyond the recursion, skip the pass.
+    // pass would give from above; where that bound is well beyond the recursion, skip the pass (on the
+    // published robots the pass then always chose the recursion anyway: UR5 1.24, ANYmal 1.31, Z1 1.61,
+    // a floating quadruped 1.39 times; its cost was 40-560 ms).
     let direct =
         crate::numeric::compile::direct::lower_direct(roots, layout.n_compiled_inputs(), &|e| layout.leaf_slot(e))?;
-    if super::recursive::fused_operations(&direct, n) <= 2 * super::recursive::fused_operations(&recursive, n) {
+    let (direct_ops, recursive_ops) =
+        (super::recursive::fused_operations(&direct, n), super::recursive::fused_operations(&recursive, n));
+    if 5 * direct_ops <= 6 * recursive_ops {
         return Ok(None);
     }
     Ok(super::recursive::agrees_with(roots, &recursive, eom, layout).then_some(recursive))
