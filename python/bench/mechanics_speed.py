@@ -29,7 +29,7 @@ def clear_caches():
 
     clear_cache()
     try:
-        from symdyn.mechanics import _core
+        from symdyn import _core
 
         _core._TO_SP.clear()
         _core._TO_SD.clear()

@@ -1,147 +1,148 @@
-"""sympy's own mechanics tests, run against ``symdyn.mechanics``.
+"""sympy's own tests of ``sympy.physics.mechanics``, ``sympy.physics.vector`` and
+``sympy.physics.biomechanics``, run against symdyn with the imports rewritten, as a user's script would be.
 
-sympy installs its test modules with the package; this loads each one from the installed sympy (nothing
-of sympy's is copied into this repository), with ``sympy.physics.mechanics`` and
-``sympy.physics.vector`` pointed at ``symdyn.mechanics`` while the module is imported and while its
-tests run, and runs its ``test_*`` functions.
+Each test module is read from the installed sympy (nothing of sympy's is copied into this repository)
+and written twice into a scratch directory: once as it is, once with ``sympy.physics.mechanics``,
+``sympy.physics.vector`` and ``sympy.physics.biomechanics`` rewritten literally to ``symdyn.mechanics``,
+``symdyn.vector`` and ``symdyn.biomechanics``. Nothing else is changed and no submodule is shimmed:
+what a rewritten test imports must exist in symdyn. Both copies run under the same pytest, so the
+measure is what symdyn passes of what sympy itself passes there.
 
-    python python/tests/sympy_suite.py          # a line per test, then the totals
-    python python/tests/sympy_suite.py --more   # and sympy's kinematics, joint and System tests
+    python python/tests/sympy_suite.py                # a table per module, then the totals
+    python python/tests/sympy_suite.py -k joint       # only modules whose path contains "joint"
+    python python/tests/sympy_suite.py --failures     # and each test that sympy passes and symdyn fails
+    python python/tests/sympy_suite.py --json out.json
 """
 
-import contextlib
-import importlib.util
+import argparse
+import json
 import os
+import re
+import subprocess
 import sys
-import time
-import traceback
-import types
-import warnings
+import tempfile
+import xml.etree.ElementTree as ET
 
-import sympy
-
-import symdyn.mechanics as layer
-
-FILES = [
-    "physics/mechanics/tests/test_kane.py",
-    "physics/mechanics/tests/test_kane2.py",
-    "physics/mechanics/tests/test_lagrange.py",
-    "physics/mechanics/tests/test_lagrange2.py",
-    "physics/mechanics/tests/test_particle.py",
-    "physics/mechanics/tests/test_rigidbody.py",
-    "physics/vector/tests/test_point.py",
-]
-
-# Beyond the derivation tests: the kinematics, joints, System, actuators and pathways (``--more``).
-MORE = [
-    "physics/vector/tests/test_frame.py",
-    "physics/vector/tests/test_vector.py",
-    "physics/vector/tests/test_dyadic.py",
-    "physics/mechanics/tests/test_joint.py",
-    "physics/mechanics/tests/test_system_class.py",
-    "physics/mechanics/tests/test_actuator.py",
-    "physics/mechanics/tests/test_pathway.py",
-]
-
-POINTED = ("sympy.physics.mechanics", "sympy.physics.vector")
+PACKAGES = ("mechanics", "vector", "biomechanics")
+REWRITE = re.compile(r"\bsympy\.physics\.(mechanics|vector|biomechanics)\b")
 
 
-# Submodules the tests import names from directly, pointed at the layer's names.
-SUBMODULES = {"sympy.physics.mechanics.body_base": ["BodyBase"]}
+def sympy_root():
+    """The installed sympy's directory (found without importing symdyn)."""
+    import sympy
+
+    return os.path.dirname(sympy.__file__)
 
 
-def _shims():
-    out = {}
-    for name, names in SUBMODULES.items():
-        m = types.ModuleType(name)
-        for n in names:
-            setattr(m, n, getattr(layer, n))
-        out[name] = m
+def modules(pattern=None):
+    """``[(package, file name)]`` of every installed test module of the three packages."""
+    root = sympy_root()
+    out = []
+    for pkg in PACKAGES:
+        d = os.path.join(root, "physics", pkg, "tests")
+        for name in sorted(os.listdir(d)):
+            if name.startswith("test_") and name.endswith(".py"):
+                if pattern is None or pattern in f"{pkg}/{name}":
+                    out.append((pkg, name))
     return out
 
 
-@contextlib.contextmanager
-def pointed_at_layer():
-    """``sympy.physics.mechanics`` and ``sympy.physics.vector`` are ``symdyn.mechanics`` inside."""
-    shims = _shims()
-    saved_sub = {name: sys.modules.get(name) for name in shims}
-    saved = {name: sys.modules.get(name) for name in POINTED}
-    parents = {name: getattr(sys.modules[name.rsplit(".", 1)[0]], name.rsplit(".", 1)[1], None) for name in POINTED}
-    try:
-        sys.modules.update(shims)
-        for name in POINTED:
-            sys.modules[name] = layer
-            setattr(sys.modules[name.rsplit(".", 1)[0]], name.rsplit(".", 1)[1], layer)
-        yield
-    finally:
-        for name, m in saved_sub.items():
-            if m is not None:
-                sys.modules[name] = m
-        for name in POINTED:
-            if saved[name] is not None:
-                sys.modules[name] = saved[name]
-            setattr(sys.modules[name.rsplit(".", 1)[0]], name.rsplit(".", 1)[1], parents[name])
+def rewrite(text):
+    """A test module's text with its sympy.physics imports pointed at symdyn."""
+    return REWRITE.sub(lambda m: f"symdyn.{m.group(1)}", text)
 
 
-def installed(path):
-    """The installed copy of one of sympy's test files."""
-    return os.path.join(os.path.dirname(sympy.__file__), path)
+def write_side(base, side, mods):
+    """The test modules of one side (``sympy`` as installed, ``symdyn`` rewritten) under ``base``."""
+    root = sympy_root()
+    for pkg, name in mods:
+        d = os.path.join(base, f"side_{side}", pkg)
+        os.makedirs(d, exist_ok=True)
+        with open(os.path.join(root, "physics", pkg, "tests", name), encoding="utf-8") as f:
+            text = f.read()
+        with open(os.path.join(d, name), "w", encoding="utf-8") as f:
+            f.write(rewrite(text) if side == "symdyn" else text)
 
 
-def load(path):
-    """One installed test module, imported with its mechanics imports pointed at the layer."""
-    name = "symdyn_sympy_suite_" + os.path.basename(path)[:-3]
-    spec = importlib.util.spec_from_file_location(name, installed(path))
-    module = importlib.util.module_from_spec(spec)
-    with pointed_at_layer():
-        spec.loader.exec_module(module)
-    return module
+def run_side(base, side):
+    """``{test id: outcome}`` for one side, outcome one of passed, failed, skipped; and failures' texts."""
+    xml = os.path.join(base, f"{side}.xml")
+    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--import-mode=importlib",
+           "--continue-on-collection-errors",
+           "--rootdir", os.path.join(base, f"side_{side}"), f"--junitxml={xml}", "-o", "junit_family=xunit1",
+           os.path.join(base, f"side_{side}")]
+    subprocess.run(cmd, cwd=base, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+    outcomes, texts = {}, {}
+    if not os.path.exists(xml):
+        return outcomes, texts
+    for case in ET.parse(xml).getroot().iter("testcase"):
+        file = case.get("file") or case.get("classname", "").replace(".", "/") + ".py"
+        pkg_file = "/".join(file.replace("\\", "/").split("/")[-2:])
+        cls = case.get("classname", "").rsplit(".", 1)[-1]
+        name = case.get("name")
+        tid = f"{pkg_file}::{cls + '::' if cls.startswith('Test') else ''}{name}"
+        kind = "passed"
+        for child in case:
+            if child.tag in ("failure", "error"):
+                kind = "failed"
+                texts[tid] = (child.get("message") or "").splitlines()[0][:240] if child.get("message") else ""
+            elif child.tag == "skipped":
+                kind = "skipped"
+        if kind == "failed" or tid not in outcomes:
+            outcomes[tid] = kind
+    return outcomes, texts
 
 
-def collect_tests(path):
-    """``[(name, function)]`` of a test file, or ``[(None, error)]`` if it does not import."""
-    try:
-        module = load(path)
-    except Exception as e:  # an import the layer lacks: reported, not hidden
-        return [(None, e)]
-    return [(n, getattr(module, n)) for n in sorted(dir(module)) if n.startswith("test_")
-            and callable(getattr(module, n))]
+def module_of(tid):
+    return tid.split("::", 1)[0]
 
 
-def run_one(fn):
-    """``None`` when ``fn`` passes, else its error as one line."""
-    with pointed_at_layer(), warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        try:
-            fn()
-        except Exception as e:
-            tb = traceback.extract_tb(e.__traceback__)
-            where = tb[-1] if tb else None
-            at = f" (at {os.path.basename(where.filename)}:{where.lineno})" if where else ""
-            return f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}{at}"[:300]
-    return None
+def measure(mods):
+    """Runs both sides; ``{module: (sympy passed, symdyn passed of those, symdyn failures)}`` and the
+    failure texts."""
+    with tempfile.TemporaryDirectory(prefix="symdyn-sympy-suite-") as base:
+        for side in ("sympy", "symdyn"):
+            write_side(base, side, mods)
+        ref, _ = run_side(base, "sympy")
+        got, texts = run_side(base, "symdyn")
+    table = {}
+    for pkg, name in mods:
+        table[f"{pkg}/{name}"] = [0, 0, []]
+    for tid, kind in ref.items():
+        if kind != "passed":
+            continue
+        row = table.setdefault(module_of(tid), [0, 0, []])
+        row[0] += 1
+        if got.get(tid) == "passed":
+            row[1] += 1
+        else:
+            row[2].append((tid, texts.get(tid, "not collected (the module does not import)")))
+    return table
 
 
 def main():
-    passed = failed = 0
-    files = FILES + (MORE if "--more" in sys.argv else [])
-    for path in files:
-        for name, fn in collect_tests(path):
-            short = os.path.basename(path)
-            if name is None:
-                print(f"IMPORT {short}: {type(fn).__name__}: {fn}")
-                failed += 1
-                continue
-            t0 = time.perf_counter()
-            err = run_one(fn)
-            dt = time.perf_counter() - t0
-            if err is None:
-                passed += 1
-                print(f"PASS {short}::{name} ({dt:.2f} s)")
-            else:
-                failed += 1
-                print(f"FAIL {short}::{name}: {err}")
-    print(f"sympy {sympy.__version__}: {passed} passed, {failed} failed")
+    ap = argparse.ArgumentParser()
+    ap.add_argument("-k", dest="pattern")
+    ap.add_argument("--failures", action="store_true")
+    ap.add_argument("--json")
+    args = ap.parse_args()
+    table = measure(modules(args.pattern))
+    total_ref = total_got = 0
+    print(f"{'module':48} {'sympy':>6} {'symdyn':>6} {'share':>6}")
+    for mod, (ref, got, fails) in sorted(table.items()):
+        total_ref += ref
+        total_got += got
+        share = f"{100 * got / ref:5.1f}%" if ref else "    -"
+        print(f"{mod:48} {ref:6d} {got:6d} {share:>6}")
+        if args.failures:
+            for tid, text in fails:
+                print(f"    FAIL {tid}: {text}")
+    share = 100 * total_got / total_ref if total_ref else 0.0
+    print(f"sympy_suite modules={len(table)} sympy_passed={total_ref} symdyn_passed={total_got} share={share:.1f}%")
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as f:
+            json.dump({m: {"sympy": r, "symdyn": g, "failures": [t for t, _ in fl]}
+                       for m, (r, g, fl) in table.items()}, f, indent=1, sort_keys=True)
 
 
 if __name__ == "__main__":

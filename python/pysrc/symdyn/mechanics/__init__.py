@@ -1,11 +1,15 @@
 """sympy.physics.mechanics's API on symdyn: ``import symdyn.mechanics as me`` in place of
-``import sympy.physics.mechanics as me``.
+``import sympy.physics.mechanics as me``, module for module (``kane``, ``lagrange``, ``system``,
+``joint``, ``actuator``, ``pathway``, ``loads``, ``particle``, ``rigidbody``, ``body_base``, ``inertia``,
+``functions``, ``linearize``, ``wrapping_geometry``, ``models``, ...), with sympy.physics.vector's names
+from ``symdyn.vector``.
 
 Scalars in and out are sympy expressions; frames, vectors, dyadics and points keep their measure
 numbers as symdyn expressions (DAGs in Rust) and do every product, change of frame and derivative in
 Rust; ``KanesMethod`` and ``LagrangesMethod`` derive the equations of motion with symdyn and return
 sympy matrices. ``symdyn.compile(kane_method, parameters)`` turns a ``KanesMethod`` into a compiled
-state derivative. What the layer does not support raises ``NotImplementedError`` naming it.
+state derivative. What the layer has not built yet is importable and raises ``NotImplementedError``
+naming it when used.
 
     import sympy as sm
     import symdyn.mechanics as me
@@ -19,89 +23,87 @@ state derivative. What the layer does not support raises ``NotImplementedError``
     km.mass_matrix, km.forcing          # Matrix([[m]]), Matrix([[-c*u(t) - k*q(t)]])
 """
 
-from sympy.physics.vector import dynamicsymbols, init_vprinting, vlatex, vpprint, vprint
-from sympy.physics.mechanics import find_dynamicsymbols as _sympy_find_dynamicsymbols
-from sympy.physics.mechanics import mechanics_printing, msubs
-
-from .bodies import (
-    BodyBase,
-    Force,
-    Inertia,
-    Lagrangian,
-    Particle,
-    RigidBody,
-    Torque,
-    angular_momentum,
-    gravity,
-    kinetic_energy,
-    linear_momentum,
-    potential_energy,
-)
-from .actuators import ForceActuator, LinearDamper, LinearPathway, LinearSpring, TorqueActuator
-from .frame import ReferenceFrame
-from .joints import Joint, PinJoint, PrismaticJoint, WeldJoint
-from .kane import KanesMethod
-from .lagrange import LagrangesMethod
-from .point import Point
-from .system import System
-from .vector import (
+from .. import vector
+from ..vector import (
+    CoordinateSym,
     Dyadic,
+    Point,
+    ReferenceFrame,
     Vector,
     cross,
+    curl,
+    divergence,
     dot,
+    dynamicsymbols,
     express,
-    inertia,
-    inertia_of_point_mass,
+    get_motion_params,
+    gradient,
+    init_vprinting,
+    is_conservative,
+    is_solenoidal,
+    kinematic_equations,
     outer,
+    partial_velocity,
+    scalar_potential,
+    scalar_potential_difference,
     time_derivative,
+    vlatex,
+    vpprint,
+    vprint,
+    vsprint,
+    vsstrrepr,
 )
-
-
-def _unsupported(name, base=object):
-    """A name of sympy's that the layer has not built: importable, and ``NotImplementedError`` naming
-    it when used."""
-
-    def __init__(self, *args, **kwargs):
-        raise NotImplementedError(f"{name} is not supported by symdyn.mechanics")
-
-    return type(name, (base,), {"__init__": __init__, "__doc__": f"sympy's {name}: not supported here."})
-
-
-# sympy names the layer has not built (each raises NotImplementedError naming itself when made).
-ActuatorBase = _unsupported("ActuatorBase")
-Body = _unsupported("Body")
-CoulombKineticFriction = _unsupported("CoulombKineticFriction")
-CoordinateSym = _unsupported("CoordinateSym")
-CylindricalJoint = _unsupported("CylindricalJoint")
-DuffingSpring = _unsupported("DuffingSpring")
-JointsMethod = _unsupported("JointsMethod")
-Linearizer = _unsupported("Linearizer")
-ObstacleSetPathway = _unsupported("ObstacleSetPathway")
-PathwayBase = _unsupported("PathwayBase")
-PlanarJoint = _unsupported("PlanarJoint")
-SphericalJoint = _unsupported("SphericalJoint")
-SymbolicSystem = _unsupported("SymbolicSystem")
-WrappingPathway = _unsupported("WrappingPathway")
-WrappingCylinder = _unsupported("WrappingCylinder")
-WrappingSphere = _unsupported("WrappingSphere")
-WrappingGeometryBase = _unsupported("WrappingGeometryBase")
-
-
-def find_dynamicsymbols(expression, exclude=None, reference_frame=None):
-    """The functions of time in a sympy expression, or in a vector's measure numbers in
-    ``reference_frame``."""
-    if isinstance(expression, Vector):
-        if reference_frame is None:
-            raise ValueError("You must provide reference_frame when passing a vector expression, got None.")
-        expression = expression.to_matrix(reference_frame)
-    return _sympy_find_dynamicsymbols(expression, exclude=exclude)
-
+from .actuator import (
+    ActuatorBase,
+    CoulombKineticFriction,
+    DuffingSpring,
+    ForceActuator,
+    LinearDamper,
+    LinearSpring,
+    TorqueActuator,
+)
+from .body import Body
+from .body_base import BodyBase
+from .functions import (
+    Lagrangian,
+    angular_momentum,
+    find_dynamicsymbols,
+    kinetic_energy,
+    linear_momentum,
+    mechanics_printing,
+    mlatex,
+    mpprint,
+    mprint,
+    msprint,
+    msubs,
+    potential_energy,
+)
+from .inertia import Inertia, inertia, inertia_of_point_mass
+from .joint import CylindricalJoint, Joint, PinJoint, PlanarJoint, PrismaticJoint, SphericalJoint, WeldJoint
+from .jointsmethod import JointsMethod
+from .kane import KanesMethod
+from .lagrange import LagrangesMethod
+from .linearize import Linearizer
+from .loads import Force, Torque, gravity
+from .particle import Particle
+from .pathway import LinearPathway, ObstacleSetPathway, PathwayBase, WrappingPathway
+from .rigidbody import RigidBody
+from .system import SymbolicSystem, System
+from .wrapping_geometry import WrappingCylinder, WrappingGeometryBase, WrappingSphere
 
 __all__ = [
-    "BodyBase", "Dyadic", "Force", "ForceActuator", "Joint", "LinearDamper", "LinearPathway", "LinearSpring",
-    "PinJoint", "PrismaticJoint", "System", "TorqueActuator", "WeldJoint", "Inertia", "KanesMethod", "LagrangesMethod", "Lagrangian", "Particle", "Point",
-    "ReferenceFrame", "RigidBody", "Torque", "Vector", "angular_momentum", "cross", "dot",
-    "dynamicsymbols", "express", "find_dynamicsymbols", "gravity", "inertia", "inertia_of_point_mass",
-    "init_vprinting", "kinetic_energy", "linear_momentum", "mechanics_printing", "msubs", "outer",
-    "potential_energy", "time_derivative", "vlatex", "vpprint", "vprint",
+    "vector",
+    "CoordinateSym", "ReferenceFrame", "Dyadic", "Vector", "Point", "cross", "dot", "express",
+    "time_derivative", "outer", "kinematic_equations", "get_motion_params", "partial_velocity",
+    "dynamicsymbols", "vprint", "vsstrrepr", "vsprint", "vpprint", "vlatex", "init_vprinting", "curl",
+    "divergence", "gradient", "is_conservative", "is_solenoidal", "scalar_potential",
+    "scalar_potential_difference",
+    "KanesMethod", "RigidBody", "linear_momentum", "angular_momentum", "kinetic_energy",
+    "potential_energy", "Lagrangian", "mechanics_printing", "mprint", "msprint", "mpprint", "mlatex",
+    "msubs", "find_dynamicsymbols", "inertia", "inertia_of_point_mass", "Inertia", "Force", "Torque",
+    "Particle", "LagrangesMethod", "Linearizer", "Body", "SymbolicSystem", "System", "PinJoint",
+    "PrismaticJoint", "CylindricalJoint", "PlanarJoint", "SphericalJoint", "WeldJoint", "JointsMethod",
+    "WrappingCylinder", "WrappingGeometryBase", "WrappingSphere", "PathwayBase", "LinearPathway",
+    "ObstacleSetPathway", "WrappingPathway", "ActuatorBase", "ForceActuator", "LinearDamper",
+    "LinearSpring", "TorqueActuator", "DuffingSpring", "CoulombKineticFriction",
 ]

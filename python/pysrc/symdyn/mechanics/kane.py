@@ -6,16 +6,19 @@ back as sympy matrices with their sharing kept."""
 import math
 
 import sympy as sp
-from sympy.physics.mechanics import find_dynamicsymbols
+from sympy.core.sorting import default_sort_key
 
 from .. import _symdyn
 from ..bridge import PI
-from . import _core
-from ._core import Realm, is_dynamicsymbol, sd
-from .bodies import Particle, RigidBody
-from .frame import ReferenceFrame
-from .point import Point
-from .vector import Vector, _vec, _zero_by_symdyn
+from .. import _core
+from .linearize import Linearizer
+from .method import _Methods
+from .._core import Realm, is_dynamicsymbol, sd
+from .particle import Particle
+from .rigidbody import RigidBody
+from ..vector.frame import ReferenceFrame
+from ..vector.point import Point
+from ..vector.vector import Vector, _vec, _zero_by_symdyn
 
 
 def _symbols_list(xs, what):
@@ -134,7 +137,7 @@ class _PointChains:
         return True
 
 
-class KanesMethod:
+class KanesMethod(_Methods):
     """Kane's method (sympy's ``KanesMethod``), on symdyn.
 
     ``KanesMethod(N, q_ind, u_ind, kd_eqs, q_dependent, configuration_constraints, u_dependent,
@@ -393,6 +396,10 @@ class KanesMethod:
         )
         return realm, model
 
+    def _form_eoms(self):
+        fr, frstar = self.kanes_equations()
+        return fr + frstar
+
     def kanes_equations(self, bodies=None, loads=None):
         """Derives Kane's equations; returns ``(fr, frstar)`` with ``fr + frstar = 0``."""
         if bodies is None:
@@ -556,33 +563,41 @@ class KanesMethod:
             udot = self.mass_matrix.inv(method=inv_method) * self.forcing
         return self._qdot_sol.col_join(udot)
 
-    def linearize(self, *, A_and_B=False, op_point=None, simplify=False, linear_solver="LU", **kwargs):
-        """``(A, B, r)`` of ``x' = A x + B r`` about ``op_point`` for an unconstrained system
-        (``A_and_B=True``); the other forms and constrained systems raise ``NotImplementedError``."""
+    def to_linearizer(self, linear_solver="LU"):
+        """A ``Linearizer`` over these equations (held as symdyn expressions: nothing is converted to
+        sympy until a result is). Constrained systems and auxiliary speeds are not supported yet."""
         self._need()
-        if not A_and_B:
-            raise NotImplementedError("KanesMethod.linearize(A_and_B=False) (the implicit M, A, B form)")
         if self._raw[3] is not None or self._u_aux:
-            raise NotImplementedError("KanesMethod.linearize of a constrained system or one with auxiliary speeds")
-        x = sp.Matrix(self._q + self._u)
-        rhs = self.rhs()
-        known = set(self._q) | set(self._u)
-        r = sorted((s for s in find_dynamicsymbols(rhs) if s not in known and not isinstance(s, sp.Derivative)),
-                   key=str)
-        A = rhs.jacobian(x)
-        B = rhs.jacobian(r) if r else sp.zeros(len(x), 0)
-        if op_point is not None:
-            ops = {}
-            for d in op_point if isinstance(op_point, (list, tuple)) else [op_point]:
-                ops.update(d)
-            A, B = A.subs(ops), B.subs(ops)
-        if simplify:
-            A, B = A.applyfunc(sp.simplify), B.applyfunc(sp.simplify)
-        return A, B, sp.Matrix(r)
+            raise NotImplementedError("linearizing a constrained system or one with auxiliary speeds")
+        realm = self._realm
+        t = _core.BRIDGE.time
+        to_sd = lambda x: realm.ex(sd(x))  # noqa: E731
+        m_rows, f = self._raw[0], self._raw[1]
+        q = [to_sd(x) for x in self._q]
+        u = [to_sd(x) for x in self._u]
+        qd = [to_sd(x.diff(t)) for x in self._q]
+        ud = [to_sd(x.diff(t)) for x in self._u]
+        if self.explicit_kinematics:
+            kin = [a - realm.ex(e) for a, e in zip(qd, self._qdot_sd)]
+        else:
+            kin = [to_sd(e) for e in self._kd_given]
+        dyn = []
+        for i, row in enumerate(m_rows):
+            acc = f[i]
+            for j, m in enumerate(row):
+                if not m.is_zero:
+                    acc = acc - m * ud[j]
+            dyn.append(acc)
+        names = sorted({name for e in f for name, kind, _ in e.leaves() if kind == "input"})
+        r = sorted((sp.Function(name)(t) for name in names), key=default_sort_key)
+        return Linearizer._from_symdyn(kin, dyn, q, u, qd, ud, [to_sd(x) for x in r], self._q, self._u, r, to_sd)
 
-    def to_linearizer(self, *args, **kwargs):
-        """Not supported (sympy's ``Linearizer`` object)."""
-        raise NotImplementedError("KanesMethod.to_linearizer (use linearize(A_and_B=True) or symdyn.compile)")
+    def linearize(self, *, new_method=None, linear_solver="LU", **kwargs):
+        """The equations linearized about ``op_point``: ``(M, A, B, r)`` of ``M dx' = A dx + B dr``,
+        or with ``A_and_B=True`` ``(A, B, r)`` of ``dx' = A dx + B dr`` (``x = [q; u]``, ``r`` the
+        inputs in sympy's order). Done on symdyn's expressions; see ``Linearizer``."""
+        lin = self.to_linearizer(linear_solver=linear_solver)
+        return lin.linearize(**kwargs) + (lin.r,)
 
     def _compile_model(self, values):
         """The model ``kanes_equations`` formed, with ``values`` for its constants: as sympy keeps what

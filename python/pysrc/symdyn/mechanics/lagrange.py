@@ -4,16 +4,17 @@ Lagrangian's DAG."""
 
 import sympy as sp
 
-from . import _core
-from ._core import Realm, is_dynamicsymbol, sd
-from .frame import ReferenceFrame
-from .point import Point
+from .. import _core
+from .method import _Methods
+from .._core import Realm, is_dynamicsymbol, sd
+from ..vector.frame import ReferenceFrame
+from ..vector.point import Point
 from .kane import _loads
 from sympy.physics.mechanics import msubs
 from sympy.physics.vector import dynamicsymbols as _core_dynamicsymbols
 
 
-class LagrangesMethod:
+class LagrangesMethod(_Methods):
     """Lagrange's method (sympy's ``LagrangesMethod``), on symdyn.
 
     ``LagrangesMethod(Lagrangian, qs, forcelist=None, bodies=None, frame=None)``;
@@ -71,6 +72,9 @@ class LagrangesMethod:
                 partial = v.diff(qd[i], self.inertial, var_in_dcm=False)
                 out[i] = out[i] + partial._dot_sd(vec)
         return [realm.ex(e) for e in out]
+
+    def _form_eoms(self):
+        return self.form_lagranges_equations()
 
     def form_lagranges_equations(self):
         """Lagrange's equations ``d/dt(dL/dq') - dL/dq - Q = 0`` as a sympy column."""

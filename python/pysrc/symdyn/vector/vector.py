@@ -1,19 +1,17 @@
-"""Vectors and dyadics as sympy.physics.vector has them (``+ - * / & ^ |``, ``dot``, ``cross``,
-``outer``, ``express``, ``dt``, ``diff``, ``to_matrix``, ``magnitude``, ``normalize``), with their measure
-numbers held as symdyn expressions and every operation that needs orientations done in Rust.
+"""``Vector``: sympy.physics.vector's vector (``+ - * / & ^ |``, ``dot``, ``cross``, ``outer``,
+``express``, ``dt``, ``diff``, ``to_matrix``, ``magnitude``, ``normalize``), with its measure numbers held
+as symdyn expressions and every operation that needs orientations done in Rust.
 
-A vector is a dict from the layer's frames to three measure numbers; a dyadic from pairs of frames to
-nine (row by row). Results that are scalars or matrices come back as sympy objects.
+A vector is a dict from the layer's frames to three measure numbers. Results that are scalars or
+matrices come back as sympy objects.
 """
 
 import sympy as sp
 from sympy.physics.mechanics import find_dynamicsymbols
-from sympy.physics.vector import Dyadic as SpDyadic
 from sympy.physics.vector import Vector as SpVector
 
-from .. import _symdyn
-from . import _core
-from ._core import ZERO, frame_of, sd, sym
+from .. import _core, _symdyn
+from .._core import ZERO, frame_of, sd, sym
 
 
 def _rs(fn, *args):
@@ -43,6 +41,7 @@ class Vector:
     """A vector: ``sum over frames F of (x F.x + y F.y + z F.z)``."""
 
     __slots__ = ("_t", "__weakref__")
+    _symdyn_tensor = True
     simp = False
 
     def __init__(self, inlist=0):
@@ -348,233 +347,6 @@ def _basis(frame, i):
     return v
 
 
-class Dyadic:
-    """A dyadic: ``sum over pairs (A, B) of sum_ij m_ij (a_i | b_j)``."""
-
-    __slots__ = ("_t",)
-
-    def __init__(self, inlist=0):
-        self._t = {}
-        if inlist != 0 and not isinstance(inlist, dict):
-            if isinstance(inlist, list):
-                for m, v1, v2 in inlist:
-                    d = Dyadic._outer(_vec(v1) * m, _vec(v2))
-                    for k, e in d._t.items():
-                        self._add_term(k, e)
-                return
-            raise TypeError("a Dyadic is made from 0 or a list of (scalar, Vector, Vector)")
-        if isinstance(inlist, dict):
-            for k, m in inlist.items():
-                self._add_term(k, tuple(sd(x) for x in m))
-
-    def _add_term(self, key, m):
-        old = self._t.get(key)
-        if old is not None:
-            m = tuple(a + b for a, b in zip(old, m))
-        if all(x.is_zero for x in m):
-            self._t.pop(key, None)
-        else:
-            self._t[key] = m
-
-    @staticmethod
-    def _outer(a, b):
-        out = Dyadic(0)
-        for fa, ca in a._t.items():
-            for fb, cb in b._t.items():
-                out._add_term((fa, fb), tuple(ca[i] * cb[j] for i in range(3) for j in range(3)))
-        return out
-
-    def _terms(self):
-        return [(fa._rust(), fb._rust(), list(m)) for (fa, fb), m in self._t.items()]
-
-    def __add__(self, other):
-        if other == 0 if not isinstance(other, (Vector, Dyadic)) else False:
-            return self
-        if not isinstance(other, Dyadic):
-            raise TypeError(f"a Dyadic plus a {type(other).__name__}")
-        out = Dyadic(0)
-        out._t = dict(self._t)
-        for k, m in other._t.items():
-            out._add_term(k, m)
-        return out
-
-    __radd__ = __add__
-
-    def __neg__(self):
-        out = Dyadic(0)
-        out._t = {k: tuple(-x for x in m) for k, m in self._t.items()}
-        return out
-
-    def __sub__(self, other):
-        return self + (-other)
-
-    def __rsub__(self, other):
-        return (-self) + other
-
-    def __mul__(self, other):
-        if isinstance(other, (Vector, Dyadic)):
-            raise TypeError("a Dyadic times a Vector or Dyadic: use & or ^")
-        s = sd(other)
-        out = Dyadic(0)
-        for k, m in self._t.items():
-            out._add_term(k, tuple(x * s for x in m))
-        return out
-
-    __rmul__ = __mul__
-
-    def __truediv__(self, other):
-        return self * (sp.S.One / sp.sympify(other))
-
-    def dot(self, other):
-        """``D . v`` (a vector) or ``D . E`` (a dyadic)."""
-        if isinstance(other, Dyadic):
-            out = Dyadic(0)
-            for (fa, fb), m in self._t.items():
-                for i in range(3):
-                    row = Vector(0)
-                    for j in range(3):
-                        row = row + _basis(fb, j) * m[3 * i + j]
-                    out = out + Dyadic._outer(_basis(fa, i), row._left_dot_dyadic(other))
-            return out
-        v = _vec(other, "a Vector or Dyadic")
-        out = Vector(0)
-        for (fa, fb), m in self._t.items():
-            w = v._components_sd(fb)
-            out._add_term(fa, tuple(m[3 * i] * w[0] + m[3 * i + 1] * w[1] + m[3 * i + 2] * w[2] for i in range(3)))
-        return out
-
-    __and__ = dot
-
-    def _left_dot(self, v):
-        out = Vector(0)
-        for (fa, fb), m in self._t.items():
-            w = v._components_sd(fa)
-            out._add_term(fb, tuple(w[0] * m[j] + w[1] * m[3 + j] + w[2] * m[6 + j] for j in range(3)))
-        return out
-
-    def __rand__(self, other):
-        return self._left_dot(_vec(other))
-
-    def cross(self, other):
-        """``D x v``: each right-hand unit vector crossed with ``v``."""
-        v = _vec(other, "a Vector")
-        out = Dyadic(0)
-        for (fa, fb), m in self._t.items():
-            for j in range(3):
-                right = _basis(fb, j).cross(v)
-                for i in range(3):
-                    if not m[3 * i + j].is_zero:
-                        out = out + Dyadic._outer(_basis(fa, i) * m[3 * i + j], right)
-        return out
-
-    __xor__ = cross
-
-    def __rxor__(self, other):
-        return _vec(other).cross(self)
-
-    def to_matrix(self, reference_frame, second_reference_frame=None):
-        """The 3x3 sympy Matrix of ``n_i . D . m_j`` (``m`` the second frame, else the first)."""
-        f2 = second_reference_frame or reference_frame
-        rows = []
-        for i in range(3):
-            left = _basis(reference_frame, i)
-            v = left._left_dot_dyadic(self)
-            rows.append([sym(c) for c in v._components_sd(f2)])
-        return sp.Matrix(rows)
-
-    def express(self, frame1, frame2=None):
-        """The same dyadic with its entries in ``frame1`` (left) and ``frame2`` (right)."""
-        f2 = frame2 or frame1
-        out = Dyadic(0)
-        m = []
-        for i in range(3):
-            v = _basis(frame1, i)._left_dot_dyadic(self)
-            m.extend(v._components_sd(f2))
-        out._add_term((frame1, f2), tuple(m))
-        return out
-
-    def dt(self, frame):
-        """The time derivative in ``frame``."""
-        out = Dyadic(0)
-        for (fa, fb), m in self._t.items():
-            for i in range(3):
-                for j in range(3):
-                    e = m[3 * i + j]
-                    if e.is_zero:
-                        continue
-                    a, b = _basis(fa, i), _basis(fb, j)
-                    out = out + Dyadic._outer(a, b) * sym(e.dt())
-                    out = out + Dyadic._outer(a.dt(frame) * e, b) + Dyadic._outer(a * e, b.dt(frame))
-        return out
-
-    def applyfunc(self, f):
-        """``f`` applied to every entry."""
-        out = Dyadic(0)
-        for k, m in self._t.items():
-            out._add_term(k, tuple(sd(f(sym(x))) for x in m))
-        return out
-
-    def subs(self, *args, **kwargs):
-        """sympy's ``subs`` on every entry."""
-        return self.applyfunc(lambda x: x.subs(*args, **kwargs))
-
-    def simplify(self):
-        """sympy's ``simplify`` on every entry."""
-        return self.applyfunc(sp.simplify)
-
-    def xreplace(self, rule):
-        """sympy's ``xreplace`` on every entry."""
-        return self.applyfunc(lambda x: x.xreplace(rule))
-
-    def evalf(self, n=15, subs=None, **kwargs):
-        """sympy's ``evalf`` on every entry."""
-        return self.applyfunc(lambda x: x.evalf(n, subs=subs, **kwargs))
-
-    @property
-    def args(self):
-        """``[(scalar, a_i, b_j), ...]`` as sympy keeps them."""
-        out = []
-        for (fa, fb), m in self._t.items():
-            for i in range(3):
-                for j in range(3):
-                    if not m[3 * i + j].is_zero:
-                        out.append((sym(m[3 * i + j]), _basis(fa, i), _basis(fb, j)))
-        return out
-
-    def __eq__(self, other):
-        if other == 0 if not isinstance(other, (Vector, Dyadic)) else False:
-            other = Dyadic(0)
-        if not isinstance(other, Dyadic):
-            return False
-        d = self - other
-        if not d._t:
-            return True
-        frame = next(iter(d._t))[0]
-        return all(_is_zero(x) for x in d.to_matrix(frame))
-
-    def __ne__(self, other):
-        return not self.__eq__(other)
-
-    def __hash__(self):
-        return hash(tuple((id(a), id(b), m) for (a, b), m in self._t.items()))
-
-    def to_sympy(self):
-        """The same dyadic as a sympy.physics.vector ``Dyadic`` on shadow frames (for printing)."""
-        out = SpDyadic(0)
-        for (fa, fb), m in self._t.items():
-            a, b = fa._shadow(), fb._shadow()
-            for i in range(3):
-                for j in range(3):
-                    if not m[3 * i + j].is_zero:
-                        out = out + sym(m[3 * i + j]) * (a.x, a.y, a.z)[i].outer((b.x, b.y, b.z)[j])
-        return out
-
-    def __str__(self):
-        return str(self.to_sympy())
-
-    __repr__ = __str__
-
-
 def _left_dot_dyadic(self, d):
     return d._left_dot(self)
 
@@ -582,58 +354,14 @@ def _left_dot_dyadic(self, d):
 Vector._left_dot_dyadic = _left_dot_dyadic
 
 
-# --- functions ------------------------------------------------------------------------------------
-def dot(vec1, vec2):
-    """``vec1 & vec2``."""
-    return vec1 & vec2
+class VectorTypeError(TypeError):
+    """An operand that is not a vector where one was needed (sympy's name)."""
+
+    def __init__(self, other, want):
+        super().__init__(f"Expected an instance of {type(want)}, but received object '{other}' of {type(other)}.")
 
 
-def cross(vec1, vec2):
-    """``vec1 ^ vec2``."""
-    return vec1 ^ vec2
-
-
-def outer(vec1, vec2):
-    """``vec1 | vec2``."""
-    return vec1 | vec2
-
-
-def express(expr, frame, frame2=None, variables=False):
-    """A vector or dyadic expressed in ``frame`` (a dyadic's right side in ``frame2``); a scalar is
-    returned as it is (coordinate variables of frames are not supported)."""
-    if variables:
-        raise NotImplementedError("express(..., variables=True) (coordinate variables of frames)")
-    if isinstance(expr, Vector):
-        return expr.express(frame)
-    if isinstance(expr, Dyadic):
-        return expr.express(frame, frame2)
-    if expr == 0:
-        return expr
-    return sp.sympify(expr)
-
-
-def time_derivative(expr, frame, order=1):
-    """The ``order``-th time derivative of a vector, dyadic or scalar in ``frame``."""
-    for _ in range(order):
-        if isinstance(expr, (Vector, Dyadic)):
-            expr = expr.dt(frame)
-        else:
-            expr = sp.diff(expr, _core.BRIDGE.time)
-    return expr
-
-
-def inertia(frame, ixx, iyy, izz, ixy=0, iyz=0, izx=0):
-    """The inertia dyadic with these measure numbers in ``frame``."""
-    from .frame import ReferenceFrame
-
-    if not isinstance(frame, ReferenceFrame):
-        raise TypeError("need a ReferenceFrame to define inertia")
-    m = (ixx, ixy, izx, ixy, iyy, iyz, izx, iyz, izz)
-    return Dyadic({(frame, frame): m})
-
-
-def inertia_of_point_mass(mass, pos_vec, frame):
-    """The inertia dyadic of a point mass at ``pos_vec``: ``m ((r . r) U - r | r)``."""
-    r2 = pos_vec.dot(pos_vec)
-    unit = inertia(frame, 1, 1, 1)
-    return (unit * r2 - pos_vec.outer(pos_vec)) * mass
+# Dyadic and Vector need each other, as in sympy: ``Dyadic`` is set here by the dyadic module, which is
+# loaded once Vector exists (whichever of the two is imported first).
+Dyadic = None
+from . import dyadic as _dyadic  # noqa: E402,F401

@@ -1,4 +1,4 @@
-"""What every part of ``symdyn.mechanics`` shares: one bridge between sympy and symdyn (so that a name
+"""What every part of ``symdyn.vector`` and ``symdyn.mechanics`` shares: one bridge between sympy and symdyn (so that a name
 means one symbol everywhere), the conversions with their caches, and the registry that maps symdyn's
 frames back to the layer's.
 
@@ -13,8 +13,8 @@ import weakref
 import sympy as sp
 from sympy.core.function import AppliedUndef
 
-from .. import _symdyn
-from ..bridge import Bridge
+from . import _symdyn
+from .bridge import Bridge
 
 BRIDGE = Bridge(time=sp.Symbol("t"))
 _TO_SD = {}
@@ -36,9 +36,7 @@ def sd(x):
         pass
     except TypeError:  # unhashable
         raise TypeError(f"{x!r} is not a scalar") from None
-    from .vector import Dyadic, Vector
-
-    if isinstance(x, (Vector, Dyadic)):
+    if getattr(x, "_symdyn_tensor", False):
         raise TypeError(f"a {type(x).__name__} where a scalar was expected")
     s = sp.sympify(x)
     if not isinstance(s, sp.Expr):

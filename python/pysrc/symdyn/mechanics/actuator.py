@@ -1,51 +1,24 @@
-"""Pathways and actuators as sympy.physics.mechanics has them: ``LinearPathway`` (a straight line
-between two points), ``ForceActuator``, ``LinearSpring``, ``LinearDamper`` along a pathway and
-``TorqueActuator`` between two frames; ``to_loads()`` gives the ``Force`` and ``Torque`` loads."""
+"""Actuators as sympy.physics.mechanics has them: ``ForceActuator``, ``LinearSpring`` and
+``LinearDamper`` along a pathway and ``TorqueActuator`` between two frames; ``to_loads()`` gives the
+``Force`` and ``Torque`` loads."""
 
 import sympy as sp
-from sympy.physics.vector import dynamicsymbols
 
-from .bodies import Force, Torque
-from .frame import ReferenceFrame
-from .point import Point
-from .vector import Vector
-
-
-class LinearPathway:
-    """A straight line between two points; a positive force along it pushes them apart (sympy's
-    expansile convention)."""
-
-    def __init__(self, *attachments):
-        if len(attachments) != 2:
-            raise ValueError("A LinearPathway has exactly two attachments")
-        for p in attachments:
-            if not isinstance(p, Point):
-                raise TypeError(f"a pathway's attachment is a Point, not {p!r}")
-        self.attachments = tuple(attachments)
-
-    @property
-    def length(self):
-        """The distance between the two points."""
-        a, b = self.attachments
-        return b.pos_from(a).magnitude()
-
-    @property
-    def extension_velocity(self):
-        """The rate of change of ``length``."""
-        return sp.diff(self.length, dynamicsymbols._t)
-
-    def to_loads(self, force):
-        """The loads of an expansile ``force`` along the pathway."""
-        a, b = self.attachments
-        r = b.pos_from(a)
-        direction = r / r.magnitude()
-        return [Force(a, -direction * force), Force(b, direction * force)]
-
-    def __repr__(self):
-        return f"LinearPathway({', '.join(str(p) for p in self.attachments)})"
+from .._unbuilt import unbuilt_class
+from ..vector.frame import ReferenceFrame
+from ..vector.vector import Vector
+from .loads import Torque
 
 
-class ForceActuator:
+class ActuatorBase:
+    """What an actuator is: something whose ``to_loads()`` gives the loads it applies."""
+
+    def to_loads(self):
+        """The loads the actuator applies."""
+        raise NotImplementedError(f"{type(self).__name__}.to_loads")
+
+
+class ForceActuator(ActuatorBase):
     """A force along a pathway (positive: expansile)."""
 
     def __init__(self, force, pathway):
@@ -92,7 +65,7 @@ class LinearDamper(ForceActuator):
         raise AttributeError("a LinearDamper's force follows from its damping")
 
 
-class TorqueActuator:
+class TorqueActuator(ActuatorBase):
     """A torque ``torque axis`` on ``target_frame`` and its reaction on ``reaction_frame``."""
 
     def __init__(self, torque, axis, target_frame, reaction_frame=None):
@@ -118,3 +91,8 @@ def _frame_of(x):
     if isinstance(f, ReferenceFrame):
         return f
     raise TypeError(f"{x!r} is not a ReferenceFrame or a RigidBody")
+
+
+_M = "symdyn.mechanics.actuator"
+DuffingSpring = unbuilt_class("DuffingSpring", _M, ForceActuator)
+CoulombKineticFriction = unbuilt_class("CoulombKineticFriction", _M, ForceActuator)

@@ -6,10 +6,12 @@ They are written on the layer's frames and points, so everything they imply runs
 import sympy as sp
 from sympy.physics.vector import dynamicsymbols
 
-from .bodies import Particle, RigidBody
-from .frame import ReferenceFrame
-from .point import Point
-from .vector import Vector
+from .particle import Particle
+from .rigidbody import RigidBody
+from .._unbuilt import unbuilt_class
+from ..vector.frame import ReferenceFrame
+from ..vector.point import Point
+from ..vector.vector import Vector
 
 
 class Joint:
@@ -209,3 +211,9 @@ class WeldJoint(Joint):
         self._parent_point.set_vel(pf, 0)
         self._child_point.set_vel(cf, 0)
         self._child.masscenter.v2pt_theory(self._parent_point, pf, cf)
+
+
+_M = "symdyn.mechanics.joint"
+CylindricalJoint = unbuilt_class("CylindricalJoint", _M, Joint)
+PlanarJoint = unbuilt_class("PlanarJoint", _M, Joint)
+SphericalJoint = unbuilt_class("SphericalJoint", _M, Joint)

@@ -6,9 +6,9 @@ question needs them, and rebuilt when the record changes.
 import sympy as sp
 from sympy.physics.vector import ReferenceFrame as SpFrame
 
-from .. import _symdyn
-from . import _core
-from ._core import sd, sym
+from .. import _core, _symdyn
+from .._core import sd, sym
+from .._unbuilt import unbuilt_class
 from .vector import Vector, _from_terms, _unit, _vec
 
 
@@ -274,4 +274,6 @@ def _sequence(order):
     return s
 
 
-__all__ = ["ReferenceFrame"]
+
+
+CoordinateSym = unbuilt_class("CoordinateSym", "symdyn.vector.frame")

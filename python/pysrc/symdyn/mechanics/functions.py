@@ -1,0 +1,86 @@
+"""The functions sympy.physics.mechanics names beside its classes: momenta and energies of bodies,
+``Lagrangian``, sympy's own printing (``mprint``, ``mlatex``, ...), ``msubs`` and
+``find_dynamicsymbols``."""
+
+import sympy as sp
+from sympy.physics.mechanics import find_dynamicsymbols as _sympy_find_dynamicsymbols
+from sympy.physics.mechanics import (  # noqa: F401  (scalar printing and substitution: sympy's own)
+    mechanics_printing,
+    mlatex,
+    mpprint,
+    mprint,
+    msprint,
+    msubs,
+)
+
+from .._core import sd, sym
+from ..vector.frame import ReferenceFrame
+from ..vector.point import Point
+from ..vector.vector import Vector
+from .particle import Particle
+from .rigidbody import RigidBody
+
+
+def _bodies(body):
+    for b in body:
+        if not isinstance(b, (Particle, RigidBody)):
+            raise TypeError("*body must have only Particle or RigidBody")
+    return body
+
+
+def linear_momentum(frame, *body):
+    """The total linear momentum of the bodies in ``frame``."""
+    if not isinstance(frame, ReferenceFrame):
+        raise TypeError("Please specify a valid ReferenceFrame")
+    out = Vector(0)
+    for b in _bodies(body):
+        out = out + b.linear_momentum(frame)
+    return out
+
+
+def angular_momentum(point, frame, *body):
+    """The total angular momentum of the bodies about ``point`` in ``frame``."""
+    if not isinstance(frame, ReferenceFrame):
+        raise TypeError("Please enter a valid ReferenceFrame")
+    if not isinstance(point, Point):
+        raise TypeError("Please specify a valid Point")
+    out = Vector(0)
+    for b in _bodies(body):
+        out = out + b.angular_momentum(point, frame)
+    return out
+
+
+def _kinetic_sd(frame, body):
+    total = sd(0)
+    for b in _bodies(body):
+        total = total + b._kinetic_sd(frame)
+    return total
+
+
+def kinetic_energy(frame, *body):
+    """The total kinetic energy of the bodies in ``frame`` (a sympy scalar)."""
+    if not isinstance(frame, ReferenceFrame):
+        raise TypeError("Please enter a valid ReferenceFrame")
+    return sym(_kinetic_sd(frame, body))
+
+
+def potential_energy(*body):
+    """The total of the potential energies set on the bodies."""
+    return sp.Add(*[b.potential_energy for b in _bodies(body)])
+
+
+def Lagrangian(frame, *body):
+    """``T - V`` of the bodies in ``frame``."""
+    if not isinstance(frame, ReferenceFrame):
+        raise TypeError("Please supply a valid ReferenceFrame")
+    return sym(_kinetic_sd(frame, body) - sd(potential_energy(*body)))
+
+
+def find_dynamicsymbols(expression, exclude=None, reference_frame=None):
+    """The functions of time in a sympy expression, or in a vector's measure numbers in
+    ``reference_frame``."""
+    if isinstance(expression, Vector):
+        if reference_frame is None:
+            raise ValueError("You must provide reference_frame when passing a vector expression, got None.")
+        expression = expression.to_matrix(reference_frame)
+    return _sympy_find_dynamicsymbols(expression, exclude=exclude)
