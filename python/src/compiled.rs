@@ -4,15 +4,16 @@
 
 use crate::errors::{SimulationError, to_py};
 use crate::models::Model;
+use crate::simulate::{Inputs, PyEvent, Simulation};
 use nalgebra::DMatrix;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
-use symdyn::dynamics::{Gravity, kane, kane_by_bodies, lagrange};
-use symdyn::integrate::{DormandPrince, ExplicitRk, FixedSteps, OdeSystem, Output};
+use symdyn::dynamics::{Eom, Gravity, kane, kane_by_bodies, lagrange};
+use symdyn::integrate::{Direction, DormandPrince, Event, ExplicitRk, FixedSteps, OdeSystem, Output, Stop};
 use symdyn::numeric::{BatchWorkspace, MechanicalSystem, Parameters, RhsWorkspace, StateDerivative};
 
 /// The shape of a numpy array (or anything with `ndim` and `shape`), `None` for other objects.
@@ -40,7 +41,7 @@ fn shape_error(what: &str, want: &str, got: &[usize]) -> PyErr {
 
 /// `obj` (a 1-d numpy array of any real dtype, or a sequence of numbers) as a vector; `what` names
 /// it in errors, `n` is its length when known.
-fn read_vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
+pub(crate) fn read_vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
     // The common case first, without a copy or an attribute lookup: a 1-d float64 array.
     let fast = obj.extract::<PyReadonlyArray1<'_, f64>>().ok().map(|a| a.as_array().iter().copied().collect());
     let v: Vec<f64> = match fast {
@@ -76,7 +77,11 @@ fn read_vector_slow(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyR
 }
 
 /// `obj` (a 2-d array, or a sequence of rows) row-major; its shape. `cols` is the width required.
-fn read_matrix(obj: &Bound<'_, PyAny>, what: &str, cols: Option<usize>) -> PyResult<(Vec<f64>, usize, usize)> {
+pub(crate) fn read_matrix(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    cols: Option<usize>,
+) -> PyResult<(Vec<f64>, usize, usize)> {
     let fast = obj.extract::<PyReadonlyArray2<'_, f64>>().ok().map(|a| {
         let a = a.as_array();
         (a.iter().copied().collect::<Vec<f64>>(), a.nrows(), a.ncols())
@@ -179,8 +184,6 @@ impl<S: OdeSystem> OdeSystem for Interruptible<'_, S> {
 
 /// `(M, f)`, `(A, B)`: two arrays.
 type Pair<'py, A, B> = (Bound<'py, A>, Bound<'py, B>);
-/// `(t, x, names)` of a simulation.
-type Run<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Vec<String>);
 
 /// A numpy array from a matrix.
 fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
@@ -200,6 +203,9 @@ pub struct PyStateDerivative {
     ws: Pool<RhsWorkspace>,
     batch: Pool<BatchWorkspace>,
     bicycle: Option<symdyn::models::Bicycle>,
+    /// The equations compiled, kept so that the object pickles (as their text) and rebuilds in
+    /// another process.
+    eom: Arc<Eom>,
 }
 
 /// Derives `model`'s equations of motion (`method`: `"kane"`, `"kane_by_bodies"` or `"lagrange"`) and
@@ -207,7 +213,7 @@ pub struct PyStateDerivative {
 #[pyfunction]
 #[pyo3(signature = (model, method = "kane"))]
 pub fn compile(py: Python<'_>, model: &Model, method: &str) -> PyResult<PyStateDerivative> {
-    let (rhs, params) = py
+    let (params, rhs, eom) = py
         .detach(|| {
             let eom = match method {
                 "kane" => kane(&model.model),
@@ -221,7 +227,7 @@ pub fn compile(py: Python<'_>, model: &Model, method: &str) -> PyResult<PyStateD
             }?;
             let rhs = StateDerivative::new(&eom)?;
             let params = rhs.layout().parameters_from(&model.defaults)?;
-            Ok((rhs, params))
+            Ok((params, rhs, eom))
         })
         .map_err(to_py)?;
     Ok(PyStateDerivative {
@@ -230,6 +236,54 @@ pub fn compile(py: Python<'_>, model: &Model, method: &str) -> PyResult<PyStateD
         ws: Pool::new(),
         batch: Pool::new(),
         bicycle: model.bicycle.clone(),
+        eom: Arc::new(eom),
+    })
+}
+
+/// A state derivative rebuilt from its pickled state: the equations' text, the parameters' values by
+/// name, and whether it is the bicycle (whose `upright` needs the model; it is recompiled from it).
+#[pyfunction]
+pub fn _rebuild_state_derivative(
+    py: Python<'_>,
+    text: &str,
+    names: Vec<String>,
+    values: Vec<f64>,
+    bicycle: bool,
+) -> PyResult<PyStateDerivative> {
+    if names.len() != values.len() {
+        return Err(crate::errors::length_error(format!("{} parameter names, {} values", names.len(), values.len())));
+    }
+    if bicycle {
+        let out = compile(py, &crate::models::bicycle(), "kane")?;
+        let mut params = (*out.current()).clone();
+        for (n, v) in names.iter().zip(&values) {
+            params.set(n.as_str(), *v).map_err(to_py)?;
+        }
+        *out.params.lock().unwrap_or_else(|e| e.into_inner()) = Arc::new(params);
+        return Ok(out);
+    }
+    let (rhs, params, eom) = py
+        .detach(|| {
+            let eom = Eom::from_text(text)?;
+            let rhs = StateDerivative::new(&eom)?;
+            let layout = rhs.layout();
+            let mut bindings = symdyn::symbolic::Bindings::new();
+            for (n, v) in names.iter().zip(&values) {
+                if let Some(s) = layout.parameter_symbols().iter().find(|s| s.name() == n) {
+                    bindings.set(s, *v);
+                }
+            }
+            let params = layout.parameters_from(&bindings)?;
+            Ok((rhs, params, eom))
+        })
+        .map_err(to_py)?;
+    Ok(PyStateDerivative {
+        params: Mutex::new(Arc::new(params)),
+        rhs,
+        ws: Pool::new(),
+        batch: Pool::new(),
+        bicycle: None,
+        eom: Arc::new(eom),
     })
 }
 
@@ -275,6 +329,59 @@ impl PyStateDerivative {
         let params = Arc::new(self.with_parameters(p)?);
         *self.params.lock().unwrap_or_else(|e| e.into_inner()) = params.clone();
         Ok(params)
+    }
+    /// Where a simulation's inputs come from (see `simulate`).
+    #[allow(clippy::too_many_arguments)]
+    fn read_input_source(
+        &self,
+        r: Option<&Bound<'_, PyAny>>,
+        gain: Option<&Bound<'_, PyAny>>,
+        x_op: Option<&Bound<'_, PyAny>>,
+        r_op: Option<&Bound<'_, PyAny>>,
+        r_times: Option<&Bound<'_, PyAny>>,
+        nx: usize,
+        nr: usize,
+    ) -> PyResult<Inputs> {
+        if let Some(k) = gain {
+            let (gain, rows, _) = read_matrix(k, "gain K", Some(nx))?;
+            if rows != nr {
+                return Err(shape_error("gain K", &format!("shape ({nr}, {nx})"), &[rows, nx]));
+            }
+            let x_op = match x_op {
+                Some(v) => read_vector(v, "x_op", Some(nx))?,
+                None => vec![0.0; nx],
+            };
+            let r_op = match (r_op, r) {
+                (Some(v), _) => read_vector(v, "r_op", Some(nr))?,
+                (None, Some(v)) if !v.is_callable() => read_vector(v, "r", Some(nr))?,
+                _ => vec![0.0; nr],
+            };
+            return Ok(Inputs::Feedback { gain, x_op, r_op });
+        }
+        if x_op.is_some() || r_op.is_some() {
+            return Err(to_py(symdyn::Error::InvalidOption { what: "x_op or r_op without a gain K".into() }));
+        }
+        match (r, r_times) {
+            (None, None) => Ok(Inputs::Constant(vec![0.0; nr])),
+            (Some(f), None) if f.is_callable() => Ok(Inputs::Callable(f.clone().unbind())),
+            (Some(v), None) => Ok(Inputs::Constant(read_vector(v, "r", Some(nr))?)),
+            (Some(v), Some(ts)) => {
+                let times = read_vector(ts, "r_times", None)?;
+                let (values, rows, _) = read_matrix(v, "r on the grid r_times", Some(nr))?;
+                if rows != times.len() || times.is_empty() {
+                    return Err(shape_error(
+                        "r on the grid r_times",
+                        &format!("shape ({}, {nr})", times.len()),
+                        &[rows, nr],
+                    ));
+                }
+                if times.iter().any(|t| !t.is_finite()) || times.windows(2).any(|w| w[1] < w[0]) {
+                    return Err(to_py(symdyn::Error::InvalidOption { what: "r_times: finite and increasing".into() }));
+                }
+                Ok(Inputs::Grid { times, values })
+            }
+            (None, Some(_)) => Err(to_py(symdyn::Error::InvalidOption { what: "r_times without r".into() })),
+        }
     }
     fn params_for(&self, p: Option<&Bound<'_, PyAny>>) -> PyResult<Arc<Parameters>> {
         match p {
@@ -497,59 +604,134 @@ impl PyStateDerivative {
         Ok(PyArray1::from_vec(py, y))
     }
 
-    /// Simulates from `x0` to `t_end` with the inputs held at `r`: `method="rk4"` (fixed step `h`) or
-    /// `"dopri"` (Dormand-Prince, tolerances `rtol`, `atol`), recording every `every`-th step. A
-    /// constrained state is projected back onto its constraints after each step. Runs with the GIL
-    /// released, and a signal (Ctrl-C) stops it within 20 ms with its exception. Returns `(t, x,
-    /// names)`: the times, an array of states (one row per sample) and the states' names.
-    #[pyo3(signature = (x0, t_end, h = 1e-3, method = "rk4", r = None, every = 1, rtol = 1e-9, atol = 1e-9))]
+    /// Simulates from `x0` to `t_end`: `method="rk4"` (fixed step `h`) or `"dopri"` (Dormand-Prince,
+    /// tolerances `rtol`, `atol`), recording every `every`-th step, or exactly at the times `t_eval`
+    /// (dense output).
+    ///
+    /// The inputs `r` are constants (an array), a callable `r(t, x)` returning them, or samples on a
+    /// time grid (`r` an array of rows, one per time in `r_times`, interpolated linearly and held at
+    /// the ends). With `gain`, the inputs are linear feedback `r = r_op - K (x - x_op)` about an
+    /// operating point, evaluated in Rust (`r_op` defaults to `r` or zeros, `x_op` to zeros).
+    /// `events` are callables `g(t, x)` whose zero crossings are located and recorded, with scipy's
+    /// attributes: `terminal` (stop there) and `direction` (positive: rising only, negative: falling
+    /// only). A constrained state is projected back onto its constraints after each step.
+    ///
+    /// Runs with the GIL released (a Python callable takes it for each call), and a signal (Ctrl-C)
+    /// stops it within 20 ms with its exception. Returns a `Simulation`: `t`, `x`, `names`, the
+    /// inputs `r` at the samples, `t_events`, `status`; it unpacks as `t, x, names`.
+    #[pyo3(signature = (x0, t_end, h = 1e-3, method = "rk4", r = None, every = 1, rtol = 1e-9, atol = 1e-9,
+        t_eval = None, events = None, gain = None, x_op = None, r_op = None, r_times = None))]
     #[allow(clippy::too_many_arguments)]
-    fn simulate<'py>(
+    fn simulate(
         &self,
-        py: Python<'py>,
-        x0: &Bound<'py, PyAny>,
+        py: Python<'_>,
+        x0: &Bound<'_, PyAny>,
         t_end: f64,
         h: f64,
         method: &str,
-        r: Option<&Bound<'py, PyAny>>,
+        r: Option<&Bound<'_, PyAny>>,
         every: usize,
         rtol: f64,
         atol: f64,
-    ) -> PyResult<Run<'py>> {
+        t_eval: Option<&Bound<'_, PyAny>>,
+        events: Option<&Bound<'_, PyAny>>,
+        gain: Option<&Bound<'_, PyAny>>,
+        x_op: Option<&Bound<'_, PyAny>>,
+        r_op: Option<&Bound<'_, PyAny>>,
+        r_times: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Simulation> {
+        let layout = self.rhs.layout();
+        let (nx, nr) = (layout.n_states(), layout.n_inputs());
         let x0 = self.read_state(x0, "x0")?;
-        let inputs = self.read_inputs(r)?;
+        let inputs = self.read_input_source(r, gain, x_op, r_op, r_times, nx, nr)?;
         let params = self.current();
-        let output = Output::every(every.max(1));
         if !matches!(method, "rk4" | "dopri") {
             return Err(to_py(symdyn::Error::InvalidOption { what: format!("method `{method}` (rk4 or dopri)") }));
         }
         if method == "rk4" && !(h.is_finite() && h > 0.0 && t_end.is_finite() && t_end > 0.0) {
             return Err(to_py(symdyn::Error::InvalidOption { what: format!("rk4 with h = {h} to t_end = {t_end}") }));
         }
+        let output = match t_eval {
+            Some(ts) => Output::at(&read_vector(ts, "t_eval", None)?),
+            None => Output::every(every.max(1)),
+        };
+        let py_events = match events {
+            Some(list) => list.try_iter()?.map(|e| PyEvent::read(&e?)).collect::<PyResult<Vec<_>>>()?,
+            None => Vec::new(),
+        };
+        let py_error: Mutex<Option<PyErr>> = Mutex::new(None);
         let mut signal: Option<PyErr> = None;
         let run = py.detach(|| {
-            let inner =
-                MechanicalSystem::new(&self.rhs, &params).with_inputs(move |_t, _x, r| r.copy_from_slice(&inputs));
+            let mut evs: Vec<Event<'_>> = py_events
+                .iter()
+                .map(|e| {
+                    let err = &py_error;
+                    let mut ev = if e.terminal {
+                        Event::stop_when(move |t, x| e.eval(t, x, err))
+                    } else {
+                        Event::record_when(move |t, x| e.eval(t, x, err))
+                    };
+                    ev = ev.direction(if e.direction > 0.0 {
+                        Direction::Rising
+                    } else if e.direction < 0.0 {
+                        Direction::Falling
+                    } else {
+                        Direction::Both
+                    });
+                    ev
+                })
+                .collect();
+            let source = &inputs;
+            let err = &py_error;
+            let inner = MechanicalSystem::new(&self.rhs, &params).with_inputs(move |t, x, r| source.fill(t, x, r, err));
             let mut sys = Interruptible { inner, last: Instant::now(), signal: &mut signal };
             if method == "rk4" {
                 let steps = (t_end / h).round() as usize;
-                ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, FixedSteps::new(h, steps), &output, &mut [])
+                ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, FixedSteps::new(h, steps), &output, &mut evs)
             } else {
-                DormandPrince::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut [])
+                DormandPrince::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut evs)
             }
         });
         if let Some(e) = signal {
             return Err(e);
         }
-        let traj = run.map_err(|f| SimulationError::new_err(f.to_string()))?;
-        let n = self.rhs.layout().n_states();
-        let k = traj.len();
-        let mut values = Vec::with_capacity(k * n);
-        for (_, x) in traj.samples() {
-            values.extend_from_slice(x);
+        if let Some(e) = py_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            return Err(e);
         }
-        let xs = Array2::from_shape_vec((k, n), values).expect("k x n values").into_pyarray(py);
-        Ok((PyArray1::from_slice(py, traj.times()), xs, traj.state_names().to_vec()))
+        let traj = run.map_err(|f| SimulationError::new_err(f.to_string()))?;
+        let k = traj.len();
+        let mut xs = Vec::with_capacity(k * nx);
+        let mut rs = Vec::with_capacity(k * nr);
+        let no_error = Mutex::new(None);
+        let mut rbuf = vec![0.0; nr];
+        for (t, x) in traj.samples() {
+            xs.extend_from_slice(x);
+            inputs.fill(t, x, &mut rbuf, &no_error);
+            rs.extend_from_slice(&rbuf);
+        }
+        if let Some(e) = no_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            return Err(e);
+        }
+        let mut t_events = vec![Vec::new(); py_events.len()];
+        for &(i, te) in traj.events() {
+            if let Some(v) = t_events.get_mut(i) {
+                v.push(te);
+            }
+        }
+        let status = match traj.stop() {
+            Some(Stop::Event { .. }) => "event",
+            _ => "finished",
+        };
+        Ok(Simulation {
+            t: traj.times().to_vec(),
+            x: xs,
+            names: traj.state_names().to_vec(),
+            r: rs,
+            input_names: layout.input_names(),
+            t_events,
+            status: status.to_string(),
+            stats: traj.step_stats(),
+        })
     }
 
     /// C99 source of the state derivative, `M` and `f`, and the linearization: `(header, source)`
@@ -562,6 +744,25 @@ impl PyStateDerivative {
     /// Rust source of the state derivative (a function `name` and the layout as constants).
     fn emit_rust(&self, name: &str) -> PyResult<String> {
         self.rhs.emit_rust(name).map_err(to_py)
+    }
+
+    /// Pickling: the equations as text, the parameters in force, rebuilt (compiled again) on loading.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let rebuild = py.import("symdyn._symdyn")?.getattr("_rebuild_state_derivative")?;
+        let text = self.eom.to_text();
+        let names = self.rhs.layout().parameter_names();
+        let params = self.current();
+        let values: Vec<f64> = params.values().to_vec();
+        let args = PyTuple::new(
+            py,
+            [
+                text.into_pyobject(py)?.into_any(),
+                names.into_pyobject(py)?.into_any(),
+                values.into_pyobject(py)?.into_any(),
+                self.bicycle.is_some().into_pyobject(py)?.to_owned().into_any(),
+            ],
+        )?;
+        Ok((rebuild, args))
     }
 
     fn __repr__(&self) -> String {
@@ -596,7 +797,9 @@ pub fn lqr<'py>(
 /// Registers the class and functions on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyStateDerivative>()?;
+    m.add_class::<Simulation>()?;
     m.add_function(wrap_pyfunction!(compile, m)?)?;
+    m.add_function(wrap_pyfunction!(_rebuild_state_derivative, m)?)?;
     m.add_function(wrap_pyfunction!(lqr, m)?)?;
     Ok(())
 }

@@ -8,6 +8,7 @@ mod expr;
 mod kinematics;
 mod mechanics;
 mod models;
+mod simulate;
 
 use pyo3::prelude::*;
 

@@ -28,6 +28,19 @@ pub struct Constraints {
 }
 
 impl Constraints {
+    /// Constraints from their parts as [`Eom::to_text`](super::Eom::to_text) writes them (read back by
+    /// `Eom::from_text`, which checks their sizes).
+    pub(crate) fn from_parts(
+        configuration: Vec<Expr>,
+        dependent_coordinates: Vec<usize>,
+        matrix: DMatrix<Expr>,
+        bias: Vec<Expr>,
+        acceleration_bias: Vec<Expr>,
+        dependent_speeds: Vec<usize>,
+    ) -> Constraints {
+        Constraints { configuration, dependent_coordinates, matrix, bias, acceleration_bias, dependent_speeds }
+    }
+
     /// The same constraints with `pairs` substituted in every expression (the dependent choices kept).
     pub(crate) fn subs(&self, pairs: &[(Expr, Expr)]) -> Constraints {
         let all = |v: &[Expr]| crate::symbolic::subs_many(v, pairs);

@@ -5,6 +5,7 @@ mod body;
 mod composite;
 mod constraints;
 mod eom;
+mod eom_text;
 mod generalized;
 mod kane;
 mod lagrange;

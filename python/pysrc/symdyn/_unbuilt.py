@@ -5,10 +5,10 @@ imports succeed, and raising ``NotImplementedError`` naming themselves when used
 def unbuilt_class(name, module, base=object):
     """A class ``name`` of ``module`` that raises ``NotImplementedError`` when made."""
 
-    def __init__(self, *args, **kwargs):
+    def __new__(cls, *args, **kwargs):
         raise NotImplementedError(f"{module}.{name} is not supported by symdyn yet")
 
-    return type(name, (base,), {"__init__": __init__, "__module__": module,
+    return type(name, (base,), {"__new__": __new__, "__module__": module,
                                 "__doc__": f"sympy's {name}: not supported by symdyn yet."})
 
 

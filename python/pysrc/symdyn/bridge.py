@@ -143,7 +143,32 @@ class Bridge:
         return isinstance(e, (sp.Add, sp.Mul, sp.Pow)) or e.func in _FUNCTIONS or e.func in (sp.atan, sp.asin, sp.acos)
 
     def to_symdyn(self, expr):
-        """A symdyn ``Expression`` from a sympy expression (or number)."""
+        """A symdyn ``Expression`` from a sympy expression (or number). A function symdyn does not have
+        but sympy can write out (``doit``: sympy's musculotendon curves, for one) is taken as written
+        out."""
+        for _ in range(8):  # each pass writes out one layer of such functions
+            try:
+                return self._to_symdyn(expr)
+            except NotImplementedError:
+                written = self._written_out(expr)
+                if written is None:
+                    raise
+                expr = written
+        return self._to_symdyn(expr)
+
+    def _written_out(self, expr):
+        """``expr`` with each function symdyn lacks replaced by what its ``doit`` gives, or ``None`` if
+        that changes nothing."""
+        if not isinstance(expr, sp.Basic):
+            return None
+        lacking = [f for f in expr.atoms(sp.Function)
+                   if not isinstance(f, AppliedUndef) and not self._supported(f)]
+        if not lacking:
+            return None
+        out = expr.xreplace({f: f.doit(deep=False) for f in lacking})
+        return None if out == expr else out
+
+    def _to_symdyn(self, expr):
         if expr is None or isinstance(expr, (str, bytes)):
             raise TypeError(f"expected a sympy expression or a number, got {type(expr).__name__}")
         expr = sp.sympify(expr)

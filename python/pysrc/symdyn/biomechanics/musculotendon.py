@@ -1,21 +1,12 @@
-"""Musculotendon actuators along symdyn pathways: not built yet."""
+"""Musculotendon actuators: sympy's own models (their state, inputs, constants and the scalar equations
+of their fibres and tendons), acting through symdyn pathways. sympy's ``ForceActuator`` is a force
+actuator to ``symdyn.mechanics`` (a virtual subclass of its own), and a symdyn pathway is one of
+sympy's pathways, so their loads are symdyn's loads."""
 
-from enum import IntEnum
+from sympy.physics.biomechanics.musculotendon import (  # noqa: F401
+    MusculotendonBase,
+    MusculotendonDeGroote2016,
+    MusculotendonFormulation,
+)
 
-from .._unbuilt import unbuilt_class
-from ..mechanics.actuator import ForceActuator
-
-
-class MusculotendonFormulation(IntEnum):
-    """How a musculotendon's state is chosen (sympy's numbering)."""
-
-    RIGID_TENDON = 0
-    FIBER_LENGTH_EXPLICIT = 1
-    TENDON_FORCE_EXPLICIT = 2
-    FIBER_LENGTH_IMPLICIT = 3
-    TENDON_FORCE_IMPLICIT = 4
-
-
-_M = "symdyn.biomechanics.musculotendon"
-MusculotendonBase = unbuilt_class("MusculotendonBase", _M, ForceActuator)
-MusculotendonDeGroote2016 = unbuilt_class("MusculotendonDeGroote2016", _M, MusculotendonBase)
+__all__ = ["MusculotendonBase", "MusculotendonDeGroote2016", "MusculotendonFormulation"]

@@ -1,7 +1,15 @@
-"""Pathways as sympy.physics.mechanics has them: ``LinearPathway``, a straight line between two points
-whose ``to_loads(force)`` gives the equal and opposite forces a tension or compression along it applies."""
+"""Pathways as sympy.physics.mechanics has them: the line along which a force actuator acts.
+``LinearPathway`` is a straight line between two points, ``ObstacleSetPathway`` a chain of straight
+segments through fixed or moving via-points. ``to_loads(force)`` gives the forces at the attachments
+of a force along the pathway (positive: expansile, pushing the ends apart).
+
+The base class is also one of sympy's pathways, so that sympy's own actuators built on a pathway (its
+musculotendon models) take symdyn's."""
+
+from abc import abstractmethod
 
 import sympy as sp
+from sympy.physics.mechanics.pathway import PathwayBase as _SympyPathwayBase
 from sympy.physics.vector import dynamicsymbols
 
 from .._unbuilt import unbuilt_class
@@ -9,44 +17,61 @@ from ..vector.point import Point
 from .loads import Force
 
 
-class PathwayBase:
-    """What a pathway is: attachment points, a length, an extension velocity and the loads a force along
-    it applies (``to_loads``)."""
+class PathwayBase(_SympyPathwayBase):
+    """What a pathway is: its attachment points, a length, an extension velocity, and the loads of a
+    force along it (``to_loads``)."""
 
     def __init__(self, *attachments):
-        if len(attachments) < 2:
-            raise ValueError(f"A pathway needs at least two attachments, not {len(attachments)}")
+        self._attachments = self._checked(attachments)
+
+    @staticmethod
+    def _checked(attachments):
         for p in attachments:
             if not isinstance(p, Point):
-                raise TypeError(f"a pathway's attachment is a Point, not {p!r}")
-        self.attachments = tuple(attachments)
+                raise TypeError(f"a pathway's attachment is a Point, not {type(p).__name__}")
+        return tuple(attachments)
 
     @property
+    def attachments(self):
+        """The attachment points, in order (a tuple)."""
+        return self._attachments
+
+    @attachments.setter
+    def attachments(self, _):
+        raise AttributeError(f"the attachments of a {type(self).__name__} are fixed when it is made")
+
+    @property
+    @abstractmethod
     def length(self):
         """The pathway's length."""
-        raise NotImplementedError(f"{type(self).__name__}.length")
 
     @property
+    @abstractmethod
     def extension_velocity(self):
         """The rate of change of the length."""
-        raise NotImplementedError(f"{type(self).__name__}.extension_velocity")
 
+    @abstractmethod
     def to_loads(self, force):
         """The loads of ``force`` along the pathway (positive: expansile)."""
-        raise NotImplementedError(f"{type(self).__name__}.to_loads")
+
+    def __repr__(self):
+        return f"{type(self).__name__}({', '.join(str(p) for p in self.attachments)})"
+
+
+def _segment_loads(a, b, force):
+    """The forces at ``a`` and ``b`` of an expansile ``force`` along the segment from ``a`` to ``b``."""
+    r = b.pos_from(a)
+    direction = r / r.magnitude()
+    return [Force(a, -force * direction), Force(b, force * direction)]
 
 
 class LinearPathway(PathwayBase):
-    """A straight line between two points; a positive force along it pushes them apart (sympy's
-    expansile convention)."""
+    """A straight line between two points."""
 
     def __init__(self, *attachments):
         if len(attachments) != 2:
-            raise ValueError("A LinearPathway has exactly two attachments")
-        for p in attachments:
-            if not isinstance(p, Point):
-                raise TypeError(f"a pathway's attachment is a Point, not {p!r}")
-        self.attachments = tuple(attachments)
+            raise ValueError(f"a LinearPathway has two attachments, not {len(attachments)}")
+        super().__init__(*attachments)
 
     @property
     def length(self):
@@ -60,16 +85,37 @@ class LinearPathway(PathwayBase):
         return sp.diff(self.length, dynamicsymbols._t)
 
     def to_loads(self, force):
-        """The loads of an expansile ``force`` along the pathway."""
-        a, b = self.attachments
-        r = b.pos_from(a)
-        direction = r / r.magnitude()
-        return [Force(a, -direction * force), Force(b, direction * force)]
-
-    def __repr__(self):
-        return f"LinearPathway({', '.join(str(p) for p in self.attachments)})"
+        """The equal and opposite forces at the two ends."""
+        return _segment_loads(*self.attachments, force)
 
 
-_M = "symdyn.mechanics.pathway"
-ObstacleSetPathway = unbuilt_class("ObstacleSetPathway", _M, PathwayBase)
-WrappingPathway = unbuilt_class("WrappingPathway", _M, PathwayBase)
+class ObstacleSetPathway(PathwayBase):
+    """Straight segments through two or more points (the ends and via-points between them)."""
+
+    def __init__(self, *attachments):
+        if len(attachments) < 2:
+            raise ValueError(f"an ObstacleSetPathway has at least two attachments, not {len(attachments)}")
+        super().__init__(*attachments)
+
+    def _segments(self):
+        return zip(self.attachments[:-1], self.attachments[1:])
+
+    @property
+    def length(self):
+        """The sum of the segments' lengths."""
+        return sp.Add(*[b.pos_from(a).magnitude() for a, b in self._segments()])
+
+    @property
+    def extension_velocity(self):
+        """The rate of change of ``length``."""
+        return sp.diff(self.length, dynamicsymbols._t)
+
+    def to_loads(self, force):
+        """The forces at the ends of each segment, segment by segment."""
+        out = []
+        for a, b in self._segments():
+            out.extend(_segment_loads(a, b, force))
+        return out
+
+
+WrappingPathway = unbuilt_class("WrappingPathway", "symdyn.mechanics.pathway", PathwayBase)

@@ -238,3 +238,10 @@ class Dyadic:
 
 
 _vector_module.Dyadic = Dyadic
+
+
+def _check_dyadic(other):
+    """``other`` if it is a Dyadic, else ``TypeError``."""
+    if not isinstance(other, Dyadic):
+        raise TypeError(f"a Dyadic was needed, not {type(other).__name__}")
+    return other

@@ -277,3 +277,11 @@ def _sequence(order):
 
 
 CoordinateSym = unbuilt_class("CoordinateSym", "symdyn.vector.frame")
+
+
+def _check_frame(other):
+    """Raises ``VectorTypeError`` if ``other`` is not a ReferenceFrame."""
+    from .vector import VectorTypeError
+
+    if not isinstance(other, ReferenceFrame):
+        raise VectorTypeError(other, ReferenceFrame("A"))

@@ -358,7 +358,14 @@ class VectorTypeError(TypeError):
     """An operand that is not a vector where one was needed (sympy's name)."""
 
     def __init__(self, other, want):
-        super().__init__(f"Expected an instance of {type(want)}, but received object '{other}' of {type(other)}.")
+        super().__init__(f"{other!r} (a {type(other).__name__}) where a {type(want).__name__} was needed")
+
+
+def _check_vector(other):
+    """``other`` if it is a Vector, else ``TypeError``."""
+    if not isinstance(other, Vector):
+        raise TypeError(f"a Vector was needed, not {type(other).__name__}")
+    return other
 
 
 # Dyadic and Vector need each other, as in sympy: ``Dyadic`` is set here by the dyadic module, which is
