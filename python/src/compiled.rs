@@ -616,11 +616,14 @@ impl PyStateDerivative {
     /// attributes: `terminal` (stop there) and `direction` (positive: rising only, negative: falling
     /// only). A constrained state is projected back onto its constraints after each step.
     ///
+    /// `p` gives parameter values for this run only (a dict by name or an array of all of them in
+    /// order); the object's own stay as they are.
+    ///
     /// Runs with the GIL released (a Python callable takes it for each call), and a signal (Ctrl-C)
     /// stops it within 20 ms with its exception. Returns a `Simulation`: `t`, `x`, `names`, the
     /// inputs `r` at the samples, `t_events`, `status`; it unpacks as `t, x, names`.
     #[pyo3(signature = (x0, t_end, h = 1e-3, method = "rk4", r = None, every = 1, rtol = 1e-9, atol = 1e-9,
-        t_eval = None, events = None, gain = None, x_op = None, r_op = None, r_times = None))]
+        t_eval = None, events = None, gain = None, x_op = None, r_op = None, r_times = None, p = None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
@@ -639,12 +642,18 @@ impl PyStateDerivative {
         x_op: Option<&Bound<'_, PyAny>>,
         r_op: Option<&Bound<'_, PyAny>>,
         r_times: Option<&Bound<'_, PyAny>>,
+        p: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Simulation> {
         let layout = self.rhs.layout();
         let (nx, nr) = (layout.n_states(), layout.n_inputs());
         let x0 = self.read_state(x0, "x0")?;
         let inputs = self.read_input_source(r, gain, x_op, r_op, r_times, nx, nr)?;
-        let params = self.current();
+        // Parameters for this run only (the object's own are left as they are, so that threads
+        // sweeping parameters over one object do not see each other's).
+        let params = match p {
+            Some(p) => Arc::new(self.with_parameters(p)?),
+            None => self.current(),
+        };
         if !matches!(method, "rk4" | "dopri") {
             return Err(to_py(symdyn::Error::InvalidOption { what: format!("method `{method}` (rk4 or dopri)") }));
         }

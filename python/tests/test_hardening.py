@@ -138,15 +138,20 @@ def test_arrays_of_the_wrong_shape_are_refused_by_name(cart_pole):
 # The bridge ---------------------------------------------------------------------------------------
 
 
-def test_distinct_sympy_symbols_stay_distinct_or_are_refused():
+def test_distinct_sympy_symbols_of_one_name_stay_distinct():
     x = sp.Symbol("x")
     for other in (sp.Symbol("x", positive=True), sp.Dummy("x")):
-        with pytest.raises(ValueError, match="two different sympy symbols named 'x'"):
-            Bridge().to_symdyn(x - other)
+        br = Bridge()
+        e = br.to_symdyn(x - other)
+        assert not e.is_zero
+        back = br.to_sympy(e)
+        assert back == x - other and other in back.free_symbols and x in back.free_symbols
     t = sp.Symbol("t")
-    q = sp.Function("q")(t)
-    with pytest.raises(ValueError, match="two different sympy functions named 'q'"):
-        Bridge().to_symdyn(q - sp.Function("q", real=True)(t))
+    q, qr = sp.Function("q")(t), sp.Function("q", real=True)(t)
+    br = Bridge()
+    e = br.to_symdyn(q - qr)
+    assert not e.is_zero and br.to_sympy(e) == q - qr
+    assert br.name_of(q) != br.name_of(qr)
     a, b = sp.symbols("A B", commutative=False)
     with pytest.raises(NotImplementedError, match="noncommutative"):
         Bridge().to_symdyn(a * b - b * a)

@@ -75,6 +75,7 @@ class Bridge:
         self.kinds = {}
         self._functions = {}
         self._symbols = {}
+        self._aliases = {}  # (what, sympy object) -> its symdyn name, where another object has its own
         self._leaves = {}  # node tuple -> sympy leaf, built once
 
     def declare(self, functions, kind):
@@ -83,22 +84,44 @@ class Bridge:
         if kind not in ("coordinate", "speed", "input", "dynamic"):
             raise ValueError(f"unknown kind {kind!r}")
         for f in functions:
-            name = f if isinstance(f, str) else f.func.__name__
+            name = f if isinstance(f, str) else self.name_of(f)
             self.kinds[name] = kind
 
-    @staticmethod
-    def _claim(table, name, obj, what):
-        """Keeps ``obj`` as the one sympy object of its name: symdyn names each symbol once, so two
-        different sympy objects of one name (``Symbol('x')`` and ``Symbol('x', positive=True)``, a
-        ``Dummy('x')``, ``Function('q', real=True)``) are refused rather than made one (which made
-        ``x - Symbol('x', positive=True)`` zero and lost the assumptions)."""
+    def _claim(self, table, name, obj, what):
+        """The symdyn name of ``obj``: its own name, unless a different sympy object of that name
+        (``Symbol('x')`` and ``Symbol('x', positive=True)``, a ``Dummy('x')``, ``Function('q',
+        real=True)``) already has it; then a name of its own, ``x#2``, so that the two stay two
+        symbols (made one, ``x - Symbol('x', positive=True)`` was zero and the assumptions were lost).
+        Converted back, each is the object it was."""
         known = table.get(name)
         if known is None:
             table[name] = obj
-        elif known != obj:
-            raise ValueError(
-                f"two different sympy {what} named {name!r}: {sp.srepr(known)} and {sp.srepr(obj)}"
-                " (symdyn names each once: rename one, or use one object)")
+            return name
+        if known == obj:
+            return name
+        alias = self._aliases.get((what, obj))
+        if alias is None:
+            k = 2
+            while f"{name}#{k}" in table:
+                k += 1
+            alias = f"{name}#{k}"
+            table[alias] = obj
+            self._aliases[(what, obj)] = alias
+            if what == "functions" and name in self.kinds:
+                self.kinds.setdefault(alias, self.kinds[name])
+        return alias
+
+    def function_named(self, name):
+        """The sympy function of time ``q(t)`` whose symdyn name is ``name``."""
+        f = self._functions.get(name) or sp.Function(name)
+        return f(self.time)
+
+    def name_of(self, x):
+        """The symdyn name of a sympy symbol, function of time ``q(t)`` or function ``q``."""
+        if isinstance(x, sp.Symbol):
+            return self._claim(self._symbols, x.name, x, "symbols")
+        f = x.func if isinstance(x, AppliedUndef) else x
+        return self._claim(self._functions, f.__name__, f, "functions")
 
     def _leaf(self, e):
         if e == self.time:
@@ -110,21 +133,18 @@ class Bridge:
                 raise ValueError(
                     f"the symbol {sp.srepr(e)} is named as symdyn's {'time' if e.name == self.time.name else 'pi'}"
                     " but is not it: rename it")
-            self._claim(self._symbols, e.name, e, "symbols")
-            return ("sym", e.name, "constant")
+            return ("sym", self._claim(self._symbols, e.name, e, "symbols"), "constant")
         if isinstance(e, AppliedUndef):
             if e.args != (self.time,):
                 raise NotImplementedError(f"the function {e} (symdyn's functions are of time {self.time} alone)")
-            name = e.func.__name__
-            self._claim(self._functions, name, e.func, "functions")
+            name = self._claim(self._functions, e.func.__name__, e.func, "functions")
             return ("sym", name, self.kinds.get(name, "dynamic"))
         if isinstance(e, sp.Derivative):
             f = e.expr
             variables = e.variable_count
             if not isinstance(f, AppliedUndef) or len(variables) != 1 or variables[0][0] != self.time:
                 raise NotImplementedError(f"the derivative {e} (only time derivatives of functions of time)")
-            name = f.func.__name__
-            self._claim(self._functions, name, f.func, "functions")
+            name = self._claim(self._functions, f.func.__name__, f.func, "functions")
             return ("der", name, self.kinds.get(name, "dynamic"), int(variables[0][1]))
         if isinstance(e, sp.Integer):
             return ("int", _digits(int(e)))

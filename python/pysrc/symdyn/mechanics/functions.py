@@ -84,3 +84,48 @@ def find_dynamicsymbols(expression, exclude=None, reference_frame=None):
             raise ValueError("You must provide reference_frame when passing a vector expression, got None.")
         expression = expression.to_matrix(reference_frame)
     return _sympy_find_dynamicsymbols(expression, exclude=exclude)
+
+
+def center_of_mass(point, *bodies):
+    """The position of the bodies' mass centre from ``point``."""
+    total = sp.S.Zero
+    moment = Vector(0)
+    for b in bodies:
+        total = total + b.mass
+        moment = moment + b.mass * b.masscenter.pos_from(point)
+    return moment / total
+
+
+def _validate_coordinates(coordinates=None, speeds=None, check_duplicates=True, is_dynamicsymbols=True,
+                          u_auxiliary=None):
+    """Checks coordinates, speeds and auxiliary speeds: each a function of time alone (with
+    ``is_dynamicsymbols``; a speed may be 0), and, with ``check_duplicates``, none given twice among
+    them. Raises ``ValueError`` naming what is wrong."""
+    from sympy.core.function import AppliedUndef
+    from sympy.physics.vector import dynamicsymbols as _ds
+
+    groups = [("coordinates", list(coordinates or [])), ("speeds", list(speeds or [])),
+              ("auxiliary speeds", list(u_auxiliary or []))]
+    if check_duplicates:
+        seen = set()
+        for what, items in groups:
+            for x in items:
+                if x in seen:
+                    raise ValueError(f"{what}: {x} is given more than once among the coordinates and speeds")
+                seen.add(x)
+    if is_dynamicsymbols:
+        t = _ds._t
+        for what, items in groups:
+            for x in items:
+                if what == "speeds" and x == 0:
+                    continue
+                if not (isinstance(x, AppliedUndef) and x.args == (t,)):
+                    raise ValueError(f"{what}: {x} is not a function of time {t} alone (a dynamicsymbol)")
+
+
+def _parse_linear_solver(linear_solver):
+    """A linear solver ``(A, b) -> x``: a callable as it is, or the name of a sympy matrix method
+    (``"LU"`` for ``Matrix.LUsolve``, ...)."""
+    if callable(linear_solver):
+        return linear_solver
+    return lambda A, b: sp.Matrix(A).solve(b, method=linear_solver)

@@ -192,7 +192,7 @@ class KanesMethod(_Methods):
         self._qdot = [q.diff(t) for q in self._q]
         n, nu = len(self._q), len(self._u)
         kd = [sd(e) for e in kd]
-        aux_names = {u.func.__name__ for u in self._u_aux}
+        aux_names = {_core.BRIDGE.name_of(u) for u in self._u_aux}
         if any(name in aux_names for e in kd for name, _, _ in e.leaves()):
             # Their partial velocities would then reach through q' into every body: symdyn's model
             # takes auxiliary speeds in velocities only, and zeroing them here would change the
@@ -200,8 +200,8 @@ class KanesMethod(_Methods):
             raise NotImplementedError("auxiliary speeds in the kinematic differential equations")
         qd = [sd(x) for x in self._qdot]
         us = [sd(x) for x in self._u]
-        qd_names = {x.func.__name__ for x in self._q}
-        u_names = {x.func.__name__ for x in self._u}
+        qd_names = {_core.BRIDGE.name_of(x) for x in self._q}
+        u_names = {_core.BRIDGE.name_of(x) for x in self._u}
 
         def has(e, names, order):
             return any(name in names and k == order for name, _, k in e.leaves())
@@ -331,7 +331,7 @@ class KanesMethod(_Methods):
         for f in frames:
             _frame_exprs(f, seen, exprs)
         cons = [sd(c) for c in self._f_nh]
-        aux_names = {u.func.__name__ for u in self._u_aux}
+        aux_names = {_core.BRIDGE.name_of(u) for u in self._u_aux}
         if any(name in aux_names for e in cons for name, _, _ in e.leaves()):
             # The dependent speeds would depend on them, and with them every partial velocity: not
             # modelled by symdyn (zeroing them would change the auxiliary equations quietly).
@@ -341,9 +341,9 @@ class KanesMethod(_Methods):
         for name in _function_names(exprs):
             kinds[name] = "input"
         for x in self._q:
-            kinds[x.func.__name__] = "coordinate"
+            kinds[_core.BRIDGE.name_of(x)] = "coordinate"
         for x in self._u + self._u_aux:
-            kinds[x.func.__name__] = "speed"
+            kinds[_core.BRIDGE.name_of(x)] = "speed"
         inputs = sorted(name for name, k in kinds.items() if k == "input")
         realm = Realm(kinds)
         rpoints = []
@@ -589,7 +589,7 @@ class KanesMethod(_Methods):
                     acc = acc - m * ud[j]
             dyn.append(acc)
         names = sorted({name for e in f for name, kind, _ in e.leaves() if kind == "input"})
-        r = sorted((sp.Function(name)(t) for name in names), key=default_sort_key)
+        r = sorted((_core.BRIDGE.function_named(name) for name in names), key=default_sort_key)
         return Linearizer._from_symdyn(kin, dyn, q, u, qd, ud, [to_sd(x) for x in r], self._q, self._u, r, to_sd)
 
     def linearize(self, *, new_method=None, linear_solver="LU", **kwargs):

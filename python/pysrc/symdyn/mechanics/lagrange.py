@@ -78,7 +78,7 @@ class LagrangesMethod(_Methods):
 
     def form_lagranges_equations(self):
         """Lagrange's equations ``d/dt(dL/dq') - dL/dq - Q = 0`` as a sympy column."""
-        kinds = {q.func.__name__: "coordinate" for q in self._q}
+        kinds = {_core.BRIDGE.name_of(q): "coordinate" for q in self._q}
         L = sd(self._L[0])
         t = _core.BRIDGE.time
         cons = [sd(sp.sympify(h).diff(t)) for h in self._hol] + [sd(c) for c in self._nonhol]

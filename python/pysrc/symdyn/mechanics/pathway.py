@@ -12,7 +12,6 @@ import sympy as sp
 from sympy.physics.mechanics.pathway import PathwayBase as _SympyPathwayBase
 from sympy.physics.vector import dynamicsymbols
 
-from .._unbuilt import unbuilt_class
 from ..vector.point import Point
 from .loads import Force
 
@@ -90,11 +89,12 @@ class LinearPathway(PathwayBase):
 
 
 class ObstacleSetPathway(PathwayBase):
-    """Straight segments through two or more points (the ends and via-points between them)."""
+    """Straight segments through three or more points (the ends and the via-points between them)."""
 
     def __init__(self, *attachments):
-        if len(attachments) < 2:
-            raise ValueError(f"an ObstacleSetPathway has at least two attachments, not {len(attachments)}")
+        if len(attachments) < 3:
+            raise ValueError(f"an ObstacleSetPathway has its two ends and at least one obstacle between them, "
+                             f"not {len(attachments)} attachments (two are a LinearPathway)")
         super().__init__(*attachments)
 
     def _segments(self):
@@ -118,4 +118,44 @@ class ObstacleSetPathway(PathwayBase):
         return out
 
 
-WrappingPathway = unbuilt_class("WrappingPathway", "symdyn.mechanics.pathway", PathwayBase)
+class WrappingPathway(PathwayBase):
+    """The geodesic between two points over a wrapping surface (a ``WrappingSphere`` or
+    ``WrappingCylinder``). A force along it acts at each end along the geodesic's tangent there, and
+    the surface takes the reaction at its point."""
+
+    def __init__(self, attachment_1, attachment_2, geometry):
+        from .wrapping_geometry import WrappingGeometryBase
+
+        super().__init__(attachment_1, attachment_2)
+        if not isinstance(geometry, WrappingGeometryBase):
+            raise TypeError(f"a WrappingPathway wraps over a WrappingGeometryBase, not {type(geometry).__name__}")
+        self._geometry = geometry
+
+    @property
+    def geometry(self):
+        """The surface the pathway wraps over."""
+        return self._geometry
+
+    @geometry.setter
+    def geometry(self, _):
+        raise AttributeError("the geometry of a WrappingPathway is fixed when it is made")
+
+    @property
+    def length(self):
+        """The geodesic's length."""
+        return self.geometry.geodesic_length(*self.attachments)
+
+    @property
+    def extension_velocity(self):
+        """The rate of change of ``length``."""
+        return sp.diff(self.length, dynamicsymbols._t)
+
+    def to_loads(self, force):
+        """``force`` along the tangent at each end, and the sum's reaction at the surface's point."""
+        a, b = self.attachments
+        ta, tb = self.geometry.geodesic_end_vectors(a, b)
+        fa, fb = force * ta, force * tb
+        return [Force(a, fa), Force(b, fb), Force(self.geometry.point, -(fa + fb))]
+
+    def __repr__(self):
+        return f"WrappingPathway({self.attachments[0]}, {self.attachments[1]}, geometry={self.geometry!r})"

@@ -234,6 +234,19 @@ class Dyadic:
     def __str__(self):
         return str(self.to_sympy())
 
+    # Printing is sympy's own: each printer is handed the same dyadic on sympy frames of these names.
+    def _latex(self, printer):
+        return self.to_sympy()._latex(printer)
+
+    def _pretty(self, printer):
+        return self.to_sympy()._pretty(printer)
+
+    def _sympystr(self, printer, *args, **kwargs):
+        return self.to_sympy()._sympystr(printer, *args, **kwargs)
+
+    def _repr_latex_(self):
+        return "$" + sp.latex(self.to_sympy()) + "$"
+
     __repr__ = __str__
 
 

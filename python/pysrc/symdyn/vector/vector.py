@@ -305,8 +305,15 @@ class Vector:
 
     __repr__ = __str__
 
+    # Printing is sympy's own: each printer is handed the same vector on sympy frames of these names.
     def _latex(self, printer):
-        return printer.doprint(self.to_sympy())
+        return self.to_sympy()._latex(printer)
+
+    def _pretty(self, printer):
+        return self.to_sympy()._pretty(printer)
+
+    def _sympystr(self, printer, *args, **kwargs):
+        return self.to_sympy()._sympystr(printer, *args, **kwargs)
 
     def _repr_latex_(self):
         return "$" + sp.latex(self.to_sympy()) + "$"
@@ -316,7 +323,10 @@ def _is_zero(e):
     """Zero as sympy's vector equality decides it (``expand``), or after ``trigsimp`` where symdyn's
     products left a ``sin^2 + cos^2`` that sympy's would not have made."""
     e = sp.expand(e)
-    return e == 0 or sp.expand(sp.trigsimp(e)) == 0
+    if e == 0 or e.is_zero:  # sympy's Float 0.0 is not == 0 (since 1.13), but is zero
+        return True
+    e = sp.expand(sp.trigsimp(e))
+    return e == 0 or bool(e.is_zero)
 
 
 def _zero_by_symdyn(c):
