@@ -422,9 +422,8 @@ fn to_nodes_shared<'py>(py: Python<'py>, roots: &[&Expr]) -> PyResult<(Bound<'py
                 ];
                 push(&out, PyTuple::new(py, items)?)?
             }
-            Node::Undefined(why) => {
-                return Err(to_py(symdyn::Error::Undefined { reason: why }));
-            }
+            // sympy's counterpart of an undefined value (0/0, a division by an exact zero) is `nan`.
+            Node::Undefined(why) => push(&out, PyTuple::new(py, ["undef", *why])?)?,
         };
         index.insert(node.id(), i);
     }

@@ -258,10 +258,12 @@ def test_errors():
         N.x * N.y
     with pytest.raises(ValueError):
         me.KanesMethod(N, [sp.Symbol("q")], [sp.Symbol("u")], kd_eqs=[0])
+    constrained = me.LagrangesMethod(q.diff() ** 2 - q ** 2, [q], hol_coneqs=[q - 1])
+    constrained.form_lagranges_equations()
+    with pytest.raises(NotImplementedError, match="constraints"):
+        constrained.linearize(op_point={q: 1})
     lm = me.LagrangesMethod(q.diff() ** 2, [q])
     lm.form_lagranges_equations()
-    with pytest.raises(NotImplementedError, match="linearize"):
-        lm.linearize()
     with pytest.raises(ValueError, match="no lagrange multipliers"):
         lm.solve_multipliers()
     with pytest.raises(NotImplementedError, match="variables"):

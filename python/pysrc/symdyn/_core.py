@@ -54,7 +54,9 @@ def sym(e):
         pass
     s = BRIDGE.to_sympy(e)
     _TO_SP[e] = s
-    if len(_TO_SD) < 1_000_000:
+    # The way back is remembered too, except for numbers: sympy evaluates what symdyn keeps exact
+    # (symdyn's cos(pi) is -1 to sympy), and -1 must then come back as -1, not as cos(pi).
+    if len(_TO_SD) < 1_000_000 and not s.is_Number:
         _TO_SD.setdefault(s, e)
     return s
 

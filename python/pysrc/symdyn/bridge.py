@@ -62,6 +62,17 @@ def _inverse_trig(func, x, nodes):
     return ("fun", "atan2", [x, root] if func is sp.asin else [root, x])
 
 
+def _with_pi_evaluated(e):
+    """``e`` with each function of a number (``sin(pi)``, ``cos(pi/4)``: symdyn keeps pi exact as a
+    constant of its own, and a large expression is assembled without sympy's evaluation) evaluated as
+    sympy would have, the expressions around them rebuilt."""
+    if not isinstance(e, sp.Basic):
+        return e
+    fixed = {f: f.func(*f.args) for f in e.atoms(sp.Function) if f.args and all(a.is_number for a in f.args)}
+    fixed = {k: v for k, v in fixed.items() if v != k}
+    return e.xreplace(fixed) if fixed else e
+
+
 class Bridge:
     """Converts between sympy and symdyn with one table of symbols, so that a name means the same
     symbol in every conversion."""
@@ -275,6 +286,8 @@ class Bridge:
         evaluated = {}
         for r in roots:
             out.append(self._evaluated(nodes, r, evaluated) if weight[r] <= small else built[r])
+        if any(node[0] == "sym" and node[1] == PI for node in nodes):
+            out = [_with_pi_evaluated(e) for e in out]
         return out
 
     def _leaf_to_sympy(self, node):
@@ -292,6 +305,8 @@ class Bridge:
             return sp.Rational(int(node[1], 0), int(node[2], 0))
         if tag == "float":
             return sp.Float(node[1])
+        if tag == "undef":
+            return sp.nan
         if tag in ("sym", "der"):
             name, kind = node[1], node[2]
             if kind == "time":

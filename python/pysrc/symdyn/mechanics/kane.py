@@ -577,10 +577,9 @@ class KanesMethod(_Methods):
         u = [to_sd(x) for x in self._u]
         qd = [to_sd(x.diff(t)) for x in self._q]
         ud = [to_sd(x.diff(t)) for x in self._u]
-        if self.explicit_kinematics:
-            kin = [a - realm.ex(e) for a, e in zip(qd, self._qdot_sd)]
-        else:
-            kin = [to_sd(e) for e in self._kd_given]
+        # As sympy's: the kinematic differential equations solved for q' (explicit, whichever form the
+        # full matrices show).
+        kin = [a - realm.ex(e) for a, e in zip(qd, self._qdot_sd)]
         dyn = []
         for i, row in enumerate(m_rows):
             acc = f[i]

@@ -111,6 +111,7 @@ class LagrangesMethod(_Methods):
             m_cd = [[c.diff(v) for v in qdd] for c in dcons]
             f_cd = [-(c.subs(zero_qdd)) for c in dcons]
             flat += [e for row in lam for e in row] + [e for row in m_cd for e in row] + f_cd
+        self._raw = (realm, q, qd, qdd, M, f, m)
         out = _core.sym_many(flat)
         k = n * n
         self._M = sp.Matrix(n, n, out[:k])
@@ -184,9 +185,40 @@ class LagrangesMethod(_Methods):
             self.mass_matrix.inv(method=inv_method) * self.forcing)
         return sp.Matrix(self._qdots).col_join(qdd)
 
-    def linearize(self, *args, **kwargs):
-        """Not supported yet."""
-        raise NotImplementedError("LagrangesMethod.linearize (use KanesMethod.linearize or symdyn.compile)")
+    def to_linearizer(self, q_ind=None, qd_ind=None, q_dep=None, qd_dep=None, linear_solver="LU"):
+        """A ``Linearizer`` over these equations (held as symdyn expressions), the state ``[q; q']``.
+        Systems with constraints (multipliers) are not supported yet."""
+        from sympy.core.sorting import default_sort_key
+
+        from .linearize import Linearizer
+
+        self._need()
+        realm, q, qd, qdd, M, f, m = self._raw
+        if m:
+            raise NotImplementedError("LagrangesMethod.linearize of a system with constraints (multipliers)")
+        if q_dep or qd_dep or (q_ind is not None and list(q_ind) != list(self._q)) or (
+                qd_ind is not None and list(qd_ind) != list(self._qdots)):
+            raise NotImplementedError("LagrangesMethod.to_linearizer with dependent coordinates")
+        n = len(q)
+        dyn = []
+        for i in range(n):
+            acc = -f[i]
+            for j in range(n):
+                if not M[i][j].is_zero:
+                    acc = acc + M[i][j] * qdd[j]
+            dyn.append(acc)
+        names = sorted({name for e in f for name, kind, _ in e.leaves() if kind == "input"})
+        r = sorted((_core.BRIDGE.function_named(name) for name in names), key=default_sort_key)
+        to_sd = lambda x: realm.ex(sd(x))  # noqa: E731
+        return Linearizer._from_symdyn([], dyn, q, qd, qd, qdd, [to_sd(x) for x in r], self._q, self._qdots,
+                                       r, to_sd, rates_are_speeds=True)
+
+    def linearize(self, q_ind=None, qd_ind=None, q_dep=None, qd_dep=None, linear_solver="LU", **kwargs):
+        """The equations linearized about ``op_point``: ``(M, A, B, r)`` of ``M dx' = A dx + B dr``, or
+        with ``A_and_B=True`` ``(A, B, r)`` of ``dx' = A dx + B dr`` (``x = [q; q']``). Done on symdyn's
+        expressions; see ``Linearizer``."""
+        lin = self.to_linearizer(q_ind, qd_ind, q_dep, qd_dep, linear_solver)
+        return lin.linearize(**kwargs) + (lin.r,)
 
     def solve_multipliers(self, op_point=None, sol_type="dict"):
         """The multipliers solved from ``[M, lam^T; m_cd, 0] [q''; lam] = -[f; f_cd]``, sympy's sign (at

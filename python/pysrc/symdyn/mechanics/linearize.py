@@ -73,10 +73,11 @@ class Linearizer:
         m = max(len(p) for p in dyn_parts)
         dyn = [sum((p[i] for p in dyn_parts if p), sp.S.Zero) for i in range(m)]
         self._sd = None
+        self._rates_are_speeds = False
         self._sympy_eqs = (kin, dyn)
 
     @classmethod
-    def _from_symdyn(cls, kin, dyn, q, u, qd, ud, r, sympy_q, sympy_u, sympy_r, to_sd):
+    def _from_symdyn(cls, kin, dyn, q, u, qd, ud, r, sympy_q, sympy_u, sympy_r, to_sd, rates_are_speeds=False):
         """A linearizer over equations already held as symdyn expressions (``KanesMethod``'s and
         ``LagrangesMethod``'s): ``q``, ``u``, ``qd``, ``ud``, ``r`` their variables in the same realm,
         ``to_sd`` how an operating point's sympy keys and values enter it."""
@@ -88,6 +89,8 @@ class Linearizer:
         t = _core.BRIDGE.time
         self._qd, self._ud = [x.diff(t) for x in self.q], [x.diff(t) for x in self.u]
         self._sd = (kin, dyn, q, u, qd, ud, r, to_sd)
+        # Lagrange's method: the speeds are the coordinates' rates themselves (no kinematic equations).
+        self._rates_are_speeds = rates_are_speeds
         return self
 
     def _symdyn_form(self):
@@ -117,9 +120,18 @@ class Linearizer:
         def jac(eqs, vars_):
             return [[at_op(e.diff(v)) for v in vars_] for e in eqs]
 
-        k_qd, k_q, k_u, k_r = jac(kin, qd), jac(kin, q), jac(kin, u), jac(kin, r)
-        d_qd, d_ud, d_q, d_u, d_r = jac(dyn, qd), jac(dyn, ud), jac(dyn, q), jac(dyn, u), jac(dyn, r)
-        zero = sd(0)
+        zero, one = sd(0), sd(1)
+        if self._rates_are_speeds:
+            # q' = u: the kinematic rows are the identity, and u' is q''.
+            k_qd = [[one if i == j else zero for j in range(nq)] for i in range(nq)]
+            k_q = [[zero] * nq for _ in range(nq)]
+            k_u = [[-one if i == j else zero for j in range(nu)] for i in range(nq)]
+            k_r = [[zero] * nr for _ in range(nq)]
+            d_qd = [[zero] * nq for _ in range(nu)]
+        else:
+            k_qd, k_q, k_u, k_r = jac(kin, qd), jac(kin, q), jac(kin, u), jac(kin, r)
+            d_qd = jac(dyn, qd)
+        d_ud, d_q, d_u, d_r = jac(dyn, ud), jac(dyn, q), jac(dyn, u), jac(dyn, r)
         if not A_and_B:
             rows_m = [k_qd[i] + [zero] * nu for i in range(nq)] + [d_qd[i] + d_ud[i] for i in range(nu)]
             rows_a = [[-x for x in k_q[i] + k_u[i]] for i in range(nq)] + [[-x for x in d_q[i] + d_u[i]]
@@ -164,9 +176,9 @@ class Linearizer:
         if not rows:
             return sp.zeros(0, cols or 0)
         ncols = len(rows[0]) if cols is None else cols
-        flat = sym_many([_core.tidy(e) for row in rows for e in row])
+        flat = sym_many([e for row in rows for e in row])
         # A float zero (an operating point's 0.0 times anything) reads as sympy's exact 0, as sympy's does.
-        flat = [sp.S.Zero if (x.is_Number and x == 0) else x for x in flat]
+        flat = [sp.S.Zero if (x.is_Number and x.is_zero) else x for x in flat]
         m = sp.Matrix(len(rows), ncols, flat) if ncols else sp.zeros(len(rows), 0)
         if simplify:
             m = m.applyfunc(sp.simplify)

@@ -6,7 +6,6 @@ import sympy as sp
 from sympy.physics.vector import dynamicsymbols
 
 from .._core import is_dynamicsymbol
-from .._unbuilt import unbuilt_class
 from ..vector.frame import ReferenceFrame
 from ..vector.point import Point
 from .actuator import ActuatorBase
@@ -475,4 +474,6 @@ class System:
             raise ValueError("\n".join(problems))
 
 
-SymbolicSystem = unbuilt_class("SymbolicSystem", "symdyn.mechanics.system")
+# A container of equations already formed (sympy matrices: coordinates, speeds, the right-hand side
+# or the mass matrix and forcing) is sympy's own ground: sympy's class, as it is.
+from sympy.physics.mechanics.system import SymbolicSystem  # noqa: E402,F401

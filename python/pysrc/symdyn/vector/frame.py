@@ -145,6 +145,42 @@ class ReferenceFrame:
         self._alpha = {}
         self._invalidate()
 
+    def _reroot(self):
+        """Makes this frame the root of its tree of frames, every relation kept: each orientation on
+        the way up is turned round (an axis rotation by the opposite angle, any other by its
+        transposed direction cosines), and so is an angular velocity given on it. A joint uses it to
+        orient a child's interframe that the user fixed in the child's frame."""
+        path = []
+        f = self
+        while f._parent is not None:
+            path.append(f)
+            f = f._parent
+        for child in reversed(path):  # from the top: each parent is a root when it is turned
+            parent = child._parent
+            kind, args = child._orientation
+            w = child._w_link
+            if kind == "axis":
+                axis, angle = args
+                # The axis is fixed in both frames, with the same measure numbers in each: written on
+                # the frame that becomes the parent (its measure numbers in the old one).
+                m = axis.to_matrix(parent)
+                inverse = ("axis", (m[0] * child.x + m[1] * child.y + m[2] * child.z, -angle))
+            else:
+                m = child.dcm(parent)  # child.dcm(parent): the parent's is its transpose
+                inverse = ("dcm", tuple(sd(x) for x in m.T))
+            child._parent = None
+            parent_children = parent._children
+            if child in parent_children:
+                parent_children.remove(child)
+            child._orientation = None
+            child._w_link = None
+            parent._parent = child
+            child._children.append(parent)
+            parent._orientation = inverse
+            parent._w_link = -w if w is not None else None
+            child._invalidate()
+        self._invalidate()
+
     def orient_axis(self, parent, axis, angle):
         """Rotation by ``angle`` about ``axis`` (a vector fixed in both frames)."""
         if not isinstance(axis, Vector) and isinstance(angle, Vector):
