@@ -8,7 +8,6 @@ from sympy.physics.vector import ReferenceFrame as SpFrame
 
 from .. import _core, _symdyn
 from .._core import sd, sym
-from .._unbuilt import unbuilt_class
 from .vector import Vector, _from_terms, _unit, _vec
 
 
@@ -18,11 +17,30 @@ class ReferenceFrame:
     def __init__(self, name, indices=None, latexs=None, variables=None):
         if not isinstance(name, str):
             raise TypeError("Need to supply a valid name")
+        if indices is not None:
+            indices = [str(i) for i in indices]
+            if len(indices) != 3:
+                raise ValueError("Supply 3 indices")
+        if latexs is not None:
+            latexs = [str(x) for x in latexs]
+            if len(latexs) != 3:
+                raise ValueError("Supply 3 latex vector names")
         if variables is not None:
-            raise NotImplementedError("ReferenceFrame(..., variables=...) (coordinate variables of frames)")
+            variables = [str(v) for v in variables]
+            if len(variables) != 3:
+                raise ValueError("Supply 3 variable names")
         self.name = name
-        self.indices = list(indices) if indices is not None else None
-        self.latex_vecs = list(latexs) if latexs is not None else None
+        self._indices_given = indices
+        self._latexs_given = latexs
+        self.indices = indices if indices is not None else ["x", "y", "z"]
+        if latexs is not None:
+            self.latex_vecs = latexs
+        elif indices is not None:
+            self.latex_vecs = [r"\mathbf{\hat{%s}_{%s}}" % (name.lower(), i) for i in indices]
+        else:
+            self.latex_vecs = [r"\mathbf{\hat{%s}_%s}" % (name.lower(), i) for i in self.indices]
+        names = variables if variables is not None else [f"{name}_{i}" for i in ("x", "y", "z")]
+        self.varlist = tuple(CoordinateSym(n, self, k) for k, n in enumerate(names))
         self._parent = None
         self._orientation = None  # (kind, args)
         self._w_link = None  # measure numbers of the angular velocity in the parent, given (a Vector)
@@ -49,16 +67,34 @@ class ReferenceFrame:
         return iter([self.x, self.y, self.z])
 
     def __getitem__(self, ind):
+        """A unit vector by its index name (``N["x"]``), or a coordinate variable by number (``N[0]``)."""
         if isinstance(ind, str):
-            names = self.indices or ["x", "y", "z"]
-            if ind in names:
-                return (self.x, self.y, self.z)[names.index(ind)]
+            if ind in self.indices:
+                return (self.x, self.y, self.z)[self.indices.index(ind)]
             raise ValueError("Not a defined index")
-        raise NotImplementedError("coordinate variables of frames (frame[0])")
+        return self.varlist[ind]
+
+    # The unit dyads (``N.xy = N.x | N.y``) and the unit dyadic ``N.u``.
+    xx = property(lambda self: self.x.outer(self.x), doc="``x | x``.")
+    xy = property(lambda self: self.x.outer(self.y), doc="``x | y``.")
+    xz = property(lambda self: self.x.outer(self.z), doc="``x | z``.")
+    yx = property(lambda self: self.y.outer(self.x), doc="``y | x``.")
+    yy = property(lambda self: self.y.outer(self.y), doc="``y | y``.")
+    yz = property(lambda self: self.y.outer(self.z), doc="``y | z``.")
+    zx = property(lambda self: self.z.outer(self.x), doc="``z | x``.")
+    zy = property(lambda self: self.z.outer(self.y), doc="``z | y``.")
+    zz = property(lambda self: self.z.outer(self.z), doc="``z | z``.")
+    u = property(lambda self: self.xx + self.yy + self.zz, doc="The unit dyadic ``xx + yy + zz``.")
+
+    def variable_map(self, otherframe):
+        """This frame's coordinate variables in terms of ``otherframe``'s (the origins taken as one):
+        ``{self[i]: sum_j dcm[i, j] * otherframe[j]}``."""
+        m = self.dcm(otherframe)
+        return {self.varlist[i]: sp.Add(*[m[i, j] * otherframe.varlist[j] for j in range(3)]) for i in range(3)}
 
     def _shadow(self):
         if self._shadow_frame is None:
-            self._shadow_frame = SpFrame(self.name, indices=self.indices, latexs=self.latex_vecs)
+            self._shadow_frame = SpFrame(self.name, indices=self._indices_given, latexs=self._latexs_given)
         return self._shadow_frame
 
     # --- building symdyn frames ----------------------------------------------------------------
@@ -234,8 +270,8 @@ class ReferenceFrame:
             raise NotImplementedError(f"That is not an implemented rotation: {rot_type}")
 
     def orientnew(self, newname, rot_type, amounts, rot_order="", variables=None, indices=None, latexs=None):
-        """A new frame oriented relative to this one."""
-        f = ReferenceFrame(newname, indices=indices, latexs=latexs, variables=variables)
+        """A new frame (of this frame's class) oriented relative to this one."""
+        f = self.__class__(newname, indices=indices, latexs=latexs, variables=variables)
         f.orient(self, rot_type, amounts, rot_order)
         return f
 
@@ -312,7 +348,40 @@ def _sequence(order):
 
 
 
-CoordinateSym = unbuilt_class("CoordinateSym", "symdyn.vector.frame")
+class CoordinateSym(sp.Symbol):
+    """A coordinate variable of a frame (``N[0]``, named ``N_x``): a sympy symbol that knows its frame
+    and index, equal to another only if both are."""
+
+    def __new__(cls, name, frame, index):
+        if not isinstance(frame, ReferenceFrame):
+            raise TypeError(f"a coordinate variable belongs to a ReferenceFrame, not {type(frame).__name__}")
+        if index not in (0, 1, 2):
+            raise ValueError(f"a coordinate variable's index is 0, 1 or 2, not {index}")
+        obj = sp.Symbol.__xnew__(cls, name)
+        obj._id = (frame, index)
+        return obj
+
+    def __getnewargs_ex__(self):
+        return (self.name, *self._id), {}
+
+    @property
+    def frame(self):
+        """The frame the variable belongs to."""
+        return self._id[0]
+
+    def __eq__(self, other):
+        if isinstance(other, CoordinateSym):
+            return other._id == self._id
+        return False
+
+    def __ne__(self, other):
+        return not self == other
+
+    def __hash__(self):
+        return hash((id(self._id[0]), self._id[1]))
+
+    def _hashable_content(self):
+        return (self.name, id(self._id[0]), self._id[1])
 
 
 def _check_frame(other):

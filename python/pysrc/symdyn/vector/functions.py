@@ -27,18 +27,31 @@ def outer(vec1, vec2):
     return vec1 | vec2
 
 
+def _in_variables_of(expr, frame):
+    """A scalar with every other frame's coordinate variables written in ``frame``'s (the frames'
+    origins taken as one)."""
+    from .frame import CoordinateSym
+
+    expr = sp.sympify(expr)
+    frames = {s.frame for s in expr.atoms(CoordinateSym) if s.frame is not frame}
+    for f in frames:
+        expr = expr.subs(f.variable_map(frame))
+    return expr
+
+
 def express(expr, frame, frame2=None, variables=False):
     """A vector or dyadic expressed in ``frame`` (a dyadic's right side in ``frame2``); a scalar is
-    returned as it is (coordinate variables of frames are not supported)."""
-    if variables:
-        raise NotImplementedError("express(..., variables=True) (coordinate variables of frames)")
+    returned as it is, or with ``variables`` with other frames' coordinate variables written in
+    ``frame``'s."""
     if isinstance(expr, Vector):
-        return expr.express(frame)
+        return expr.express(frame, variables=variables)
     if isinstance(expr, Dyadic):
+        if variables:
+            raise NotImplementedError("express(dyadic, ..., variables=True)")
         return expr.express(frame, frame2)
     if expr == 0:
-        return expr
-    return sp.sympify(expr)
+        return sp.sympify(expr)
+    return _in_variables_of(expr, frame) if variables else sp.sympify(expr)
 
 
 def time_derivative(expr, frame, order=1):

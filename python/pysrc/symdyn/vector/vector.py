@@ -164,11 +164,16 @@ class Vector:
         return _rs(_symdyn.vec_components, self._terms(), frame._rust())
 
     def express(self, otherframe, variables=False):
-        """The same vector with its measure numbers in ``otherframe``."""
-        if variables:
-            raise NotImplementedError("express(..., variables=True) (coordinate variables of frames)")
+        """The same vector with its measure numbers in ``otherframe``; with ``variables``, the
+        coordinate variables of other frames in them are written in ``otherframe``'s too."""
         out = Vector(0)
         out._add_term(otherframe, tuple(self._components_sd(otherframe)))
+        if variables:
+            from .functions import _in_variables_of
+
+            m = [_in_variables_of(sym(c), otherframe) for c in out._t.get(otherframe, (ZERO, ZERO, ZERO))]
+            out = Vector(0)
+            out._add_term(otherframe, tuple(sd(x) for x in m))
         return out
 
     def to_matrix(self, reference_frame):
