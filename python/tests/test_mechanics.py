@@ -267,6 +267,8 @@ def test_errors():
     with pytest.raises(ValueError, match="no lagrange multipliers"):
         lm.solve_multipliers()
     with pytest.raises(NotImplementedError, match="variables"):
+        me.express(N.x | N.x, N, variables=True)
+    with pytest.raises(ValueError, match="not connected"):
         N.x.express(B, variables=True)
     with pytest.raises(ValueError, match="not been defined"):
         me.Point("P").vel(N)
@@ -294,3 +296,19 @@ def test_sympy_suite_no_module_falls_below_its_floor(sympy_suite_table):
 def test_sympy_suite_floors_are_current(sympy_suite_table):
     above = {m: (got, FLOORS.get(m, 0)) for m, (_, got, _) in sympy_suite_table.items() if got > FLOORS.get(m, 0)}
     assert not above, f"raise these floors (passed, floor): {above}"
+
+
+def test_coordinate_variables_follow_the_frames():
+    # A point at N[0] N.x + N[1] N.y seen from B, turned by q about N.z: B's variables are the rotated
+    # ones (checked against the rotation written by hand).
+    q = sdm.dynamicsymbols("q")
+    N = sdm.ReferenceFrame("N")
+    B = N.orientnew("B", "Axis", (q, N.z))
+    bx = sdm.express(B[0], N, variables=True)
+    assert sp.simplify(bx - (sp.cos(q) * N[0] + sp.sin(q) * N[1])) == 0
+    assert N[0] != B[0] and N[0] == N.varlist[0]
+    from symdyn.vector import curl, divergence, gradient
+
+    assert divergence(N[0] * N.x + N[1] * N.y, N) == 2
+    assert curl(-N[1] * N.x + N[0] * N.y, N) == 2 * N.z
+    assert gradient(N[0] ** 2 + N[2], N) == 2 * N[0] * N.x + N.z
