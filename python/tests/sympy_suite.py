@@ -71,7 +71,9 @@ def run_side(base, side):
            "--continue-on-collection-errors",
            "--rootdir", os.path.join(base, f"side_{side}"), f"--junitxml={xml}", "-o", "junit_family=xunit1",
            os.path.join(base, f"side_{side}")]
-    subprocess.run(cmd, cwd=base, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+    # One hash seed: sympy orders some results by hash, and a run must count the same every time.
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    subprocess.run(cmd, cwd=base, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False, env=env)
     outcomes, texts = {}, {}
     if not os.path.exists(xml):
         return outcomes, texts

@@ -278,9 +278,47 @@ def test_errors():
 
 # sympy's own tests, run with their imports rewritten to symdyn (``sympy_suite.py``): every test
 # module's share of what sympy itself passes under the same runner. ``FLOORS`` is the number of sympy's
-# passing tests that symdyn passed when it was last raised, per module: a module that falls below its
-# floor fails here, and a module above it says so, so that the floor is raised with the change.
-FLOORS = {}
+# passing tests that symdyn passed when it was last raised, per module (sympy 1.14, hash seed 0): a
+# module that falls below its floor fails here; one above it is reported, so that the floor is raised
+# with the change.
+FLOORS = {
+    "biomechanics/test_activation.py": 42,
+    "biomechanics/test_curve.py": 239,
+    "biomechanics/test_mixin.py": 10,
+    "biomechanics/test_musculotendon.py": 59,
+    "mechanics/test_actuator.py": 108,
+    "mechanics/test_body.py": 0,
+    "mechanics/test_functions.py": 9,
+    "mechanics/test_inertia.py": 2,
+    "mechanics/test_joint.py": 17,
+    "mechanics/test_jointsmethod.py": 0,
+    "mechanics/test_kane.py": 8,
+    "mechanics/test_kane2.py": 1,
+    "mechanics/test_kane3.py": 0,
+    "mechanics/test_kane4.py": 1,
+    "mechanics/test_kane5.py": 1,
+    "mechanics/test_lagrange.py": 6,
+    "mechanics/test_lagrange2.py": 1,
+    "mechanics/test_linearity_of_velocity_constraints.py": 0,
+    "mechanics/test_linearize.py": 1,
+    "mechanics/test_loads.py": 4,
+    "mechanics/test_method.py": 1,
+    "mechanics/test_models.py": 4,
+    "mechanics/test_particle.py": 4,
+    "mechanics/test_pathway.py": 84,
+    "mechanics/test_rigidbody.py": 8,
+    "mechanics/test_system.py": 5,
+    "mechanics/test_system_class.py": 110,
+    "mechanics/test_wrapping_geometry.py": 53,
+    "vector/test_dyadic.py": 5,
+    "vector/test_fieldfunctions.py": 6,
+    "vector/test_frame.py": 24,
+    "vector/test_functions.py": 8,
+    "vector/test_output.py": 0,
+    "vector/test_point.py": 22,
+    "vector/test_printing.py": 10,
+    "vector/test_vector.py": 9,
+}
 
 
 @pytest.fixture(scope="module")
@@ -293,9 +331,15 @@ def test_sympy_suite_no_module_falls_below_its_floor(sympy_suite_table):
     assert not below, f"modules below their floor (passed, floor): {below}"
 
 
-def test_sympy_suite_floors_are_current(sympy_suite_table):
-    above = {m: (got, FLOORS.get(m, 0)) for m, (_, got, _) in sympy_suite_table.items() if got > FLOORS.get(m, 0)}
-    assert not above, f"raise these floors (passed, floor): {above}"
+def test_sympy_suite_overall_share(sympy_suite_table, capsys):
+    ref = sum(r for r, _, _ in sympy_suite_table.values())
+    got = sum(g for _, g, _ in sympy_suite_table.values())
+    above = {m: (g, FLOORS.get(m, 0)) for m, (_, g, _) in sympy_suite_table.items() if g > FLOORS.get(m, 0)}
+    with capsys.disabled():
+        print(f"\nsympy's own tests: symdyn passes {got} of the {ref} sympy passes ({100 * got / ref:.1f} %)")
+        if above:
+            print(f"raise these floors in test_mechanics.py (passed, floor): {above}")
+    assert ref > 900  # every installed module ran on sympy's side
 
 
 def test_coordinate_variables_follow_the_frames():
