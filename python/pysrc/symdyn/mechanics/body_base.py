@@ -7,6 +7,8 @@ from ..vector.point import Point
 
 
 class BodyBase:
+    """What a particle and a rigid body share: a name, a mass centre, a mass, a potential energy."""
+
     def __init__(self, name, masscenter, mass):
         if not isinstance(name, str):
             raise TypeError("Supply a valid name.")
@@ -14,6 +16,10 @@ class BodyBase:
         self.masscenter = masscenter if masscenter is not None else Point(f"{name}_masscenter")
         self.mass = mass if mass is not None else sp.Symbol(f"{name}_mass")
         self.potential_energy = sp.S.Zero
+
+    @property
+    def _name(self):
+        return self.name
 
     @property
     def mass(self):

@@ -193,10 +193,12 @@ class Joint(ABC):
         ``frame`` from ``parent`` and sets its angular velocity). An interframe fixed in a tree of the
         child's frames is first made that tree's root (every relation in it kept), so that the tree
         hangs from the parent's."""
-        cf = self._child_interframe
-        if cf._parent is not None:
+        cf, pf = self._child_interframe, self._parent_interframe
+        if cf._parent is not None and pf not in cf._ancestors():
             cf._reroot()
-        motion(cf, self._parent_interframe)
+        # Already below the parent's interframe (a joint made again on the same bodies): the new
+        # orientation replaces the old one, as in sympy.
+        motion(cf, pf)
 
     @property
     def _parent_frame(self):

@@ -300,7 +300,7 @@ class KanesMethod(_Methods):
         for b in bodies:
             points.add(b.masscenter)
             exprs.append(sd(b.mass))
-            if isinstance(b, RigidBody):
+            if isinstance(b, RigidBody) and getattr(b, "is_rigidbody", True):
                 d = b.central_inertia
                 for m in d._t.values():
                     exprs.extend(m)
@@ -321,7 +321,7 @@ class KanesMethod(_Methods):
             for c in vec._t.values():
                 exprs.extend(c)
         seen = set()
-        frames = [n] + [b.frame for b in bodies if isinstance(b, RigidBody)]
+        frames = [n] + [b.frame for b in bodies if isinstance(b, RigidBody) and getattr(b, "is_rigidbody", True)]
         frames += [w for w, _ in loads if isinstance(w, ReferenceFrame)]
         for vec in vectors + [d[3] for d in load_data]:
             frames.extend(vec._t)
