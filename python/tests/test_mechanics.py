@@ -278,7 +278,7 @@ def test_errors():
 
 # sympy's own tests, run with their imports rewritten to symdyn (``sympy_suite.py``): every test
 # module's share of what sympy itself passes under the same runner. ``FLOORS`` is the number of sympy's
-# passing tests that symdyn passed when it was last raised, per module (sympy 1.14, hash seed 0): a
+# passing tests that symdyn passed when it was last raised, per module (sympy 1.14, hash seed 0; 890 of 948): a
 # module that falls below its floor fails here; one above it is reported, so that the floor is raised
 # with the change.
 FLOORS = {
@@ -287,11 +287,11 @@ FLOORS = {
     "biomechanics/test_mixin.py": 10,
     "biomechanics/test_musculotendon.py": 59,
     "mechanics/test_actuator.py": 108,
-    "mechanics/test_body.py": 0,
+    "mechanics/test_body.py": 17,
     "mechanics/test_functions.py": 9,
     "mechanics/test_inertia.py": 2,
-    "mechanics/test_joint.py": 17,
-    "mechanics/test_jointsmethod.py": 0,
+    "mechanics/test_joint.py": 19,
+    "mechanics/test_jointsmethod.py": 8,
     "mechanics/test_kane.py": 8,
     "mechanics/test_kane2.py": 1,
     "mechanics/test_kane3.py": 0,
@@ -299,7 +299,7 @@ FLOORS = {
     "mechanics/test_kane5.py": 1,
     "mechanics/test_lagrange.py": 6,
     "mechanics/test_lagrange2.py": 1,
-    "mechanics/test_linearity_of_velocity_constraints.py": 0,
+    "mechanics/test_linearity_of_velocity_constraints.py": 1,
     "mechanics/test_linearize.py": 1,
     "mechanics/test_loads.py": 4,
     "mechanics/test_method.py": 1,

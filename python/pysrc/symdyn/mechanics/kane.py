@@ -177,6 +177,7 @@ class KanesMethod(_Methods):
         self._bodies = list(bodies) if bodies is not None else None
         self._forcelist = list(forcelist) if forcelist is not None else None
         self._kd_setup(kd_eqs)
+        self._check_linear_constraints()
         self._derived = None
 
     # --- kinematic differential equations ------------------------------------------------------
@@ -231,6 +232,24 @@ class KanesMethod(_Methods):
                 raise ValueError("The kinematic differential equations cannot be solved for the coordinate rates.")
             sol = Ks.LUsolve(sp.Matrix(_core.sym_many(rhs)))
             self._qdot_sd = [sd(x) for x in sol]
+
+    def _check_linear_constraints(self):
+        """The velocity constraints must be linear in the speeds (the coordinates' rates taken from the
+        kinematic differential equations): ``NonlinearError`` (a ``ValueError``) otherwise, as sympy."""
+        if not self._f_nh:
+            return
+        from sympy.solvers.solveset import NonlinearError
+
+        t = _core.BRIDGE.time
+        to_u = [(sd(q.diff(t)), e) for q, e in zip(self._q, self._qdot_sd)]
+        speeds = [sd(u) for u in self._u + self._u_aux]
+        names = {_core.BRIDGE.name_of(u) for u in self._u + self._u_aux}
+        for c in self._f_nh:
+            e = sd(c).subs(to_u)
+            for u in speeds:
+                d = e.diff(u)
+                if any(name in names and order == 0 for name, _, order in d.leaves()):
+                    raise NonlinearError(f"the velocity constraint {c} is not linear in the speeds")
 
     def _kd_sympy(self):
         """The split of the kinematic differential equations as sympy matrices, formed by sympy from
