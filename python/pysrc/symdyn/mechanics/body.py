@@ -13,7 +13,7 @@ from ..vector.dyadic import Dyadic
 from ..vector.frame import ReferenceFrame
 from ..vector.point import Point
 from ..vector.vector import Vector
-from .inertia import Inertia, inertia_of_point_mass
+from .inertia import Inertia
 from .rigidbody import RigidBody
 
 
@@ -69,27 +69,15 @@ class Body(RigidBody):
 
     @inertia.setter
     def inertia(self, value):
-        if not isinstance(value, (tuple, list)) or len(value) != 2:
-            raise TypeError("The inertia is (Dyadic, Point)")
-        value = Inertia(value[0], value[1])
-        self._inertia = value
+        RigidBody.inertia.fset(self, value)
         self._rigid = True
-        if value.point is self.masscenter:
-            self._central = value.dyadic
-        else:
-            r = value.point.pos_from(self.masscenter)
-            self._central = value.dyadic - inertia_of_point_mass(self.mass, r, self.frame)
 
     @property
     def central_inertia(self):
         """The inertia dyadic about the mass centre (zero for a particle)."""
         return self._central if self._rigid else Dyadic(0)
 
-    @central_inertia.setter
-    def central_inertia(self, d):
-        if not isinstance(d, Dyadic):
-            raise TypeError("RigidBody inertia must be a Dyadic object.")
-        self.inertia = (d, self.masscenter)
+    central_inertia = central_inertia.setter(RigidBody.central_inertia.fset)
 
     def _kinetic_sd(self, frame):
         if self._rigid:

@@ -78,9 +78,9 @@ class Joint(ABC):
     def _orient_frames(self):
         """Orients the child's interframe from the parent's."""
 
-    @abstractmethod
     def _set_angular_velocity(self):
-        """Sets the child interframe's angular velocity in the parent's."""
+        """Sets the child interframe's angular velocity in the parent's (the joints here set it
+        with the orientation)."""
 
     @abstractmethod
     def _set_linear_velocity(self):
@@ -215,6 +215,15 @@ class Joint(ABC):
         self._parent_point.set_vel(self._parent_frame, 0)
         self._child_point.set_vel(self._child_frame, 0)
 
+    def _turn_about(self, axis, q, u):
+        """Orients the child's interframe by ``q`` about ``axis``, with angular velocity ``u`` about it."""
+
+        def motion(frame, parent):
+            frame.orient_axis(parent, axis, q)
+            frame.set_ang_vel(parent, u * axis.normalize())
+
+        self._hang_child(motion)
+
     def _axis(self, axis):
         """A joint axis: given (a Vector fixed in the parent's interframe) or its x."""
         if axis is None:
@@ -277,17 +286,7 @@ class PinJoint(Joint):
 
     def _orient_frames(self):
         self._joint_axis = self._axis(self._joint_axis_given)
-        q, u = self._coordinates[0], self._speeds[0]
-        axis = self._joint_axis
-
-        def motion(frame, parent):
-            frame.orient_axis(parent, axis, q)
-            frame.set_ang_vel(parent, u * axis.normalize())
-
-        self._hang_child(motion)
-
-    def _set_angular_velocity(self):
-        pass  # set with the orientation
+        self._turn_about(self._joint_axis, self._coordinates[0], self._speeds[0])
 
     def _set_linear_velocity(self):
         self._fix_points(0)
@@ -317,9 +316,6 @@ class PrismaticJoint(Joint):
         self._joint_axis = self._axis(self._joint_axis_given)
         axis = self._joint_axis
         self._hang_child(lambda frame, parent: frame.orient_axis(parent, axis, 0))
-
-    def _set_angular_velocity(self):
-        pass
 
     def _set_linear_velocity(self):
         axis = self._joint_axis.normalize()
@@ -356,17 +352,7 @@ class CylindricalJoint(Joint):
 
     def _orient_frames(self):
         self._joint_axis = self._axis(self._joint_axis_given)
-        axis = self._joint_axis
-        q, u = self._coordinates[0], self._speeds[0]
-
-        def motion(frame, parent):
-            frame.orient_axis(parent, axis, q)
-            frame.set_ang_vel(parent, u * axis.normalize())
-
-        self._hang_child(motion)
-
-    def _set_angular_velocity(self):
-        pass
+        self._turn_about(self._joint_axis, self._coordinates[0], self._speeds[0])
 
     def _set_linear_velocity(self):
         axis = self._joint_axis.normalize()
@@ -405,17 +391,7 @@ class PlanarJoint(Joint):
         return self._fill_coordinate_list(list(speeds), 3, "u")
 
     def _orient_frames(self):
-        q, u = self._coordinates[0], self._speeds[0]
-        axis = self._parent_interframe.x
-
-        def motion(frame, parent):
-            frame.orient_axis(parent, axis, q)
-            frame.set_ang_vel(parent, u * axis)
-
-        self._hang_child(motion)
-
-    def _set_angular_velocity(self):
-        pass
+        self._turn_about(self._parent_interframe.x, self._coordinates[0], self._speeds[0])
 
     def _set_linear_velocity(self):
         pf = self._parent_interframe
@@ -460,9 +436,6 @@ class SphericalJoint(Joint):
 
         self._hang_child(motion)
 
-    def _set_angular_velocity(self):
-        pass
-
     def _set_linear_velocity(self):
         self._fix_points(0)
         self._child.masscenter.v2pt_theory(self._parent_point, self._parent_frame, self._child_frame)
@@ -484,9 +457,6 @@ class WeldJoint(Joint):
 
     def _orient_frames(self):
         self._hang_child(lambda frame, parent: frame.orient_axis(parent, parent.x, 0))
-
-    def _set_angular_velocity(self):
-        pass
 
     def _set_linear_velocity(self):
         self._fix_points(0)

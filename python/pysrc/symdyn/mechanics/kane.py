@@ -6,12 +6,11 @@ back as sympy matrices with their sharing kept."""
 import math
 
 import sympy as sp
-from sympy.core.sorting import default_sort_key
 
 from .. import _symdyn
 from ..bridge import PI
 from .. import _core
-from .linearize import Linearizer
+from .linearize import Linearizer, _inputs_in
 from .method import _Methods
 from .._core import Realm, is_dynamicsymbol, sd
 from .particle import Particle
@@ -606,8 +605,7 @@ class KanesMethod(_Methods):
                 if not m.is_zero:
                     acc = acc - m * ud[j]
             dyn.append(acc)
-        names = sorted({name for e in f for name, kind, _ in e.leaves() if kind == "input"})
-        r = sorted((_core.BRIDGE.function_named(name) for name in names), key=default_sort_key)
+        r = _inputs_in(f)
         return Linearizer._from_symdyn(kin, dyn, q, u, qd, ud, [to_sd(x) for x in r], self._q, self._u, r, to_sd)
 
     def linearize(self, *, new_method=None, linear_solver="LU", **kwargs):

@@ -188,9 +188,7 @@ class LagrangesMethod(_Methods):
     def to_linearizer(self, q_ind=None, qd_ind=None, q_dep=None, qd_dep=None, linear_solver="LU"):
         """A ``Linearizer`` over these equations (held as symdyn expressions), the state ``[q; q']``.
         Systems with constraints (multipliers) are not supported yet."""
-        from sympy.core.sorting import default_sort_key
-
-        from .linearize import Linearizer
+        from .linearize import Linearizer, _inputs_in
 
         self._need()
         realm, q, qd, qdd, M, f, m = self._raw
@@ -207,8 +205,7 @@ class LagrangesMethod(_Methods):
                 if not M[i][j].is_zero:
                     acc = acc + M[i][j] * qdd[j]
             dyn.append(acc)
-        names = sorted({name for e in f for name, kind, _ in e.leaves() if kind == "input"})
-        r = sorted((_core.BRIDGE.function_named(name) for name in names), key=default_sort_key)
+        r = _inputs_in(f)
         to_sd = lambda x: realm.ex(sd(x))  # noqa: E731
         return Linearizer._from_symdyn([], dyn, q, qd, qd, qdd, [to_sd(x) for x in r], self._q, self._qdots,
                                        r, to_sd, rates_are_speeds=True)

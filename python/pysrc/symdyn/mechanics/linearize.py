@@ -185,11 +185,8 @@ class Linearizer:
         return m
 
 
-def _inputs_of(exprs, known):
-    """The functions of time in ``exprs`` (sympy) other than ``known``, in sympy's canonical order."""
-    from .functions import find_dynamicsymbols
-
-    found = set()
-    for e in exprs:
-        found |= find_dynamicsymbols(e)
-    return sorted((s for s in found if s not in known and not isinstance(s, sp.Derivative)), key=default_sort_key)
+def _inputs_in(exprs):
+    """The inputs (functions of time of kind ``input``) in symdyn expressions, as sympy functions of
+    time in sympy's canonical order."""
+    names = {name for e in exprs for name, kind, _ in e.leaves() if kind == "input"}
+    return sorted((_core.BRIDGE.function_named(name) for name in names), key=default_sort_key)

@@ -250,8 +250,7 @@ class System:
                 raise ValueError(f"{what}: {len(new)} given with {len(flags)} independence flags.")
         ind = [x for x, f in zip(new, flags) if f]
         dep = [x for x, f in zip(new, flags) if not f]
-        checked = self._new_symbols(ind + dep, what)
-        del checked
+        self._new_symbols(ind + dep, what)  # checks them (raises on a bad one)
         setattr(self, ind_attr, getattr(self, ind_attr) + ind)
         setattr(self, dep_attr, getattr(self, dep_attr) + dep)
 
