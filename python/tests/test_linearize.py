@@ -96,3 +96,82 @@ def test_a_float_zero_reads_as_sympys_zero():
     km, (x, th, ux, uth, fc, *_rest) = cart_pole(sdm)
     A, B, r = km.linearize(A_and_B=True, op_point={x: 0, th: 0.3, ux: 0.0, uth: 0, fc: 0})
     assert A[2, 0] == 0 and A[2, 0] is sp.S.Zero
+
+
+def nonminimal_pendulum(me, given_acceleration):
+    """sympy's non-minimal pendulum: the mass's x and y as coordinates, its length a configuration
+    constraint and the radial velocity a velocity constraint (x and its speed dependent)."""
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    L, m, g = sp.symbols("L m g")
+    t = me.dynamicsymbols._t
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    A = N.orientnew("A", "axis", [sp.atan(q2 / q1), N.z])
+    P = O.locatenew("P", q1 * N.x + q2 * N.y)
+    P.set_vel(N, u1 * N.x + u2 * N.y)
+    f_c = sp.Matrix([sp.sqrt(q1**2 + q2**2) - L])
+    f_v = sp.Matrix([P.vel(N).express(A).dot(A.x)])
+    extra = {"acceleration_constraints": f_v.diff(t)} if given_acceleration else {}
+    km = me.KanesMethod(N, q_ind=[q2], u_ind=[u2], q_dependent=[q1], u_dependent=[u1],
+                        configuration_constraints=f_c, velocity_constraints=f_v,
+                        kd_eqs=[q1.diff(t) - u1, q2.diff(t) - u2], **extra)
+    km.kanes_equations([me.Particle("pP", P, m)], [(P, m * g * N.x)])
+    return km, (q1, q2, u1, u2, L, m, g)
+
+
+@pytest.mark.parametrize("given_acceleration", [False, True])
+def test_a_constrained_kane_system_linearizes_as_sympy_does_away_from_equilibrium(given_acceleration):
+    # A swinging state (not an equilibrium, so the rates u' stay in A): the constraint map through
+    # the dependent coordinate and speed is exercised in full.
+    results = []
+    for me in (spm, sdm):
+        km, (q1, q2, u1, u2, L, m, g) = nonminimal_pendulum(me, given_acceleration)
+        th, w, Lv = 0.4, 0.9, 1.3
+        t = me.dynamicsymbols._t
+        op = {q1: L * sp.cos(th), q2: L * sp.sin(th), u1: -L * w * sp.sin(th), u2: L * w * sp.cos(th),
+              u1.diff(t): 0.2, u2.diff(t): -0.3}
+        A, B, r = km.linearize(op_point=op, A_and_B=True)
+        M, A_, B_, _ = km.linearize(op_point=op)
+        vals = {L: Lv, m: 0.8, g: 9.81}
+        results.append((numbers(A, vals), numbers(M, vals), numbers(A_, vals), B.shape, list(r)))
+    (a0, m0, am0, b0, r0), (a1, m1, am1, b1, r1) = results
+    assert a0.shape == a1.shape == (2, 2) and m0.shape == m1.shape == (4, 4) and am0.shape == am1.shape == (4, 2)
+    assert b0 == b1 == (0, 0) and r0 == r1 == []
+    for x, y in ((a0, a1), (m0, m1), (am0, am1)):
+        assert np.abs(x - y).max() < 1e-10
+
+
+def test_a_lagrange_system_with_a_multiplier_linearizes_as_sympy_does():
+    results = []
+    for me in (spm, sdm):
+        q1, q2 = me.dynamicsymbols("q1:3")
+        t = me.dynamicsymbols._t
+        L, m, g = sp.symbols("L m g")
+        N = me.ReferenceFrame("N")
+        O = me.Point("O")
+        O.set_vel(N, 0)
+        P = O.locatenew("P", q1 * N.x + q2 * N.y)
+        P.set_vel(N, P.pos_from(O).dt(N))
+        lag = me.Lagrangian(N, me.Particle("pP", P, m))
+        lm = me.LagrangesMethod(lag, [q1, q2], hol_coneqs=[q1**2 + q2**2 - L**2], forcelist=[(P, m * g * N.x)],
+                                frame=N)
+        lm.form_lagranges_equations()
+        th = 0.5
+        op = {q1: L * sp.cos(th), q2: L * sp.sin(th), q1.diff(t): 0, q2.diff(t): 0,
+              q1.diff(t, 2): 0, q2.diff(t, 2): 0}
+        op.update(lm.solve_multipliers(op_point=op))
+        A, B, r = lm.linearize([q2], [q2.diff(t)], [q1], [q1.diff(t)], op_point=op, A_and_B=True)
+        M, A_, B_, _ = lm.linearize([q2], [q2.diff(t)], [q1], [q1.diff(t)], op_point=op)
+        vals = {L: 1.1, m: 0.7, g: 9.81}
+        results.append((numbers(A, vals), numbers(M, vals), numbers(A_, vals)))
+    for x, y in zip(*results):
+        assert x.shape == y.shape
+        assert np.abs(x - y).max() < 1e-10
+
+
+def test_a_singular_constraint_jacobian_is_refused_by_name():
+    km, (q1, q2, u1, u2, L, m, g) = nonminimal_pendulum(sdm, False)
+    # At q1 = 0 the length constraint does not fix q1 to first order: its Jacobian in q1 vanishes.
+    with pytest.raises(ValueError, match="singular"):
+        km.linearize(op_point={q1: 0, q2: L, u1: 0, u2: 0}, A_and_B=True)

@@ -260,8 +260,8 @@ def test_errors():
         me.KanesMethod(N, [sp.Symbol("q")], [sp.Symbol("u")], kd_eqs=[0])
     constrained = me.LagrangesMethod(q.diff() ** 2 - q ** 2, [q], hol_coneqs=[q - 1])
     constrained.form_lagranges_equations()
-    with pytest.raises(NotImplementedError, match="constraints"):
-        constrained.linearize(op_point={q: 1})
+    with pytest.raises(ValueError, match="dependent coordinates"):
+        constrained.linearize(op_point={q: 1})  # the dependent coordinate not named
     lm = me.LagrangesMethod(q.diff() ** 2, [q])
     lm.form_lagranges_equations()
     with pytest.raises(ValueError, match="no lagrange multipliers"):

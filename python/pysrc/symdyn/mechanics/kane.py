@@ -10,14 +10,24 @@ import sympy as sp
 from .. import _symdyn
 from ..bridge import PI
 from .. import _core
-from .linearize import Linearizer, _inputs_in
+from .linearize import Linearizer, _Form, _inputs_in, _solve
 from .method import _Methods
 from .._core import Realm, is_dynamicsymbol, sd
+from sympy.physics.mechanics import msubs
 from .particle import Particle
 from .rigidbody import RigidBody
 from ..vector.frame import ReferenceFrame
 from ..vector.point import Point
 from ..vector.vector import Vector, _vec, _zero_by_symdyn
+
+
+def _dot_sd(xs, ys):
+    """``sum x y`` of symdyn expressions, skipping structural zeros."""
+    acc = sd(0)
+    for x, y in zip(xs, ys):
+        if not x.is_zero and not y.is_zero:
+            acc = acc + x * y
+    return acc
 
 
 def _symbols_list(xs, what):
@@ -151,8 +161,6 @@ class KanesMethod(_Methods):
                  constraint_solver="LU"):
         if not isinstance(frame, ReferenceFrame):
             raise TypeError("An inertial ReferenceFrame must be supplied")
-        if acceleration_constraints is not None:
-            raise NotImplementedError("KanesMethod(acceleration_constraints=...) (symdyn differentiates the velocity constraints)")
         self._inertial = frame
         self._q_ind = _symbols_list(q_ind, "Generalized coordinates")
         self._q_dep = _symbols_list(q_dependent, "Dependent coordinates")
@@ -166,6 +174,11 @@ class KanesMethod(_Methods):
                 raise ValueError("Generalized coordinates and speeds must be unique")
         self._f_h = list(configuration_constraints or [])
         self._f_nh = list(velocity_constraints or [])
+        # Given acceleration constraints replace the velocity constraints' derivatives in the mass
+        # matrix, the forcing and the linearization, as in sympy.
+        self._f_a_given = list(acceleration_constraints) if acceleration_constraints is not None else None
+        if self._f_a_given is not None and len(self._f_a_given) != len(self._f_nh):
+            raise ValueError("There must be an equal number of acceleration and velocity constraints.")
         if len(self._f_h) != len(self._q_dep):
             raise ValueError("There must be an equal number of dependent coordinates and configuration constraints.")
         # As in sympy, the velocity constraints include the configuration constraints' time
@@ -456,6 +469,12 @@ class KanesMethod(_Methods):
         if cons is not None:
             a_rows, _, a, _ = cons
             flat += [e for row in a_rows for e in row] + list(a)
+            given = self._acceleration_rows(self._realm, [self._realm.ex(sd(x.diff(_core.BRIDGE.time)))
+                                                          for x in self._u])
+            if given is not None:
+                ud = [self._realm.ex(sd(x.diff(_core.BRIDGE.time))) for x in self._u]
+                zero = [(x, sd(0)) for x in ud]
+                flat += [e.diff(x) for e in given for x in ud] + [e.subs(zero) for e in given]
         out = _core.sym_many([_core.tidy(e) for e in flat])
         k = n * n
         self._sym["M"] = sp.Matrix(n, n, out[:k]) if n else sp.zeros(0, 0)
@@ -476,7 +495,12 @@ class KanesMethod(_Methods):
                 N[i, j] = 1
             for j, d in enumerate(dep):
                 N[d, :] = C[j, :]
-            self._sym["cons"] = (A, abias, N)
+            if len(out) > k + r * n + r:  # the acceleration constraints as given
+                k += r * n + r
+                A_acc, abias = sp.Matrix(r, n, out[k:k + r * n]), sp.Matrix(out[k + r * n:k + r * n + r])
+            else:
+                A_acc = A
+            self._sym["cons"] = (A_acc, abias, N)
         return self._sym
 
     def _need(self):
@@ -582,31 +606,73 @@ class KanesMethod(_Methods):
         return self._qdot_sol.col_join(udot)
 
     def to_linearizer(self, linear_solver="LU"):
-        """A ``Linearizer`` over these equations (held as symdyn expressions: nothing is converted to
-        sympy until a result is). Constrained systems and auxiliary speeds are not supported yet."""
+        """A ``Linearizer`` over these equations, held as symdyn expressions (nothing is converted to
+        sympy until a result is, or one of sympy's ``f_0 ... f_a`` is read). Constrained systems
+        linearize over the independent states, as sympy's do; auxiliary speeds are not supported."""
         self._need()
-        if self._raw[3] is not None or self._u_aux:
-            raise NotImplementedError("linearizing a constrained system or one with auxiliary speeds")
+        if self._u_aux:
+            raise NotImplementedError("linearizing a system with auxiliary speeds")
         realm = self._realm
         t = _core.BRIDGE.time
         to_sd = lambda x: realm.ex(sd(x))  # noqa: E731
-        m_rows, f = self._raw[0], self._raw[1]
+        m_rows, f, _, cons = self._raw
         q = [to_sd(x) for x in self._q]
         u = [to_sd(x) for x in self._u]
         qd = [to_sd(x.diff(t)) for x in self._q]
         ud = [to_sd(x.diff(t)) for x in self._u]
         # As sympy's: the kinematic differential equations solved for q' (explicit, whichever form the
         # full matrices show).
-        kin = [a - realm.ex(e) for a, e in zip(qd, self._qdot_sd)]
-        dyn = []
-        for i, row in enumerate(m_rows):
-            acc = f[i]
-            for j, m in enumerate(row):
-                if not m.is_zero:
-                    acc = acc - m * ud[j]
-            dyn.append(acc)
+        k1 = [-realm.ex(e) for e in self._qdot_sd]
+        full = [f[i] - _dot_sd(row, ud) for i, row in enumerate(m_rows)]
+        nq, nu = len(q), len(u)
+        fc, fv, fa, dyn = [], [], [], full
+        if cons is not None:
+            a_rows, b, a, dep = cons
+            ind = [i for i in range(nu) if i not in dep]
+            fv = [_dot_sd(row, u) + b[i] for i, row in enumerate(a_rows)]
+            fa = self._acceleration_rows(realm, ud) or [_dot_sd(row, ud) + a[i] for i, row in enumerate(a_rows)]
+            # The dynamics projected on the constraints' null space: N^T (f - M u'), as sympy's
+            # nonholonomic partial velocities give them.
+            adep = [[row[j] for j in dep] for row in a_rows]
+            cols = [[-row[j] for row in a_rows] for j in ind]
+            c = _solve(adep, cols, len(dep))  # c[d][i]: the dependent speed d per independent i
+            dyn = [full[i] + _dot_sd([c[d][k] for d in range(len(dep))], [full[j] for j in dep])
+                   for k, i in enumerate(ind)]
+            fc = [to_sd(x) for x in self._f_h]
         r = _inputs_in(f)
-        return Linearizer._from_symdyn(kin, dyn, q, u, qd, ud, [to_sd(x) for x in r], self._q, self._u, r, to_sd)
+        form = _Form(k0=qd, k1=k1, fa=fa, dyn=dyn, fc=fc, fv=fv, q=q, u=u, qd=qd, ud=ud, lams=[],
+                     r=[to_sd(x) for x in r], ind_q=list(range(nq - len(self._q_dep))),
+                     dep_q=list(range(nq - len(self._q_dep), nq)), ind_u=list(range(nu - len(self._u_dep))),
+                     dep_u=list(range(nu - len(self._u_dep), nu)))
+        sympy_vars = (self._q, self._u, self._q_ind, self._q_dep, self._u_ind, self._u_dep, r, [])
+        return Linearizer._from_symdyn(form, sympy_vars, self._linearizer_parts, to_sd)
+
+    def _acceleration_rows(self, realm, ud):
+        """The acceleration constraints the user gave, in the speeds (``q'`` from the kinematics), or
+        ``None``."""
+        if self._f_a_given is None:
+            return None
+        t = _core.BRIDGE.time
+        qd = [(realm.ex(sd(x.diff(t))), realm.ex(e)) for x, e in zip(self._q, self._qdot_sd)]
+        return [realm.ex(sd(e)).subs(qd) for e in self._f_a_given]
+
+    def _linearizer_parts(self):
+        """sympy's ``f_0 ... f_a`` of this system as sympy matrices (what its ``to_linearizer`` gives)."""
+        t = _core.BRIDGE.time
+        qd = sp.Matrix([x.diff(t) for x in self._q])
+        fr, frstar = self._fr_frstar()
+        u_zero = {x: 0 for x in list(qd) + self._u}
+        ud_zero = {x.diff(t): 0 for x in self._u}
+        kd = self.kindiffdict()
+        f_v = sp.Matrix(self._f_nh) if self._f_nh else sp.Matrix()
+        if self._f_a_given is not None:
+            f_a = sp.Matrix(self._f_a_given).subs(kd)
+        else:
+            f_a = f_v.diff(t).subs(kd) if self._f_nh else sp.Matrix()
+        f_2 = msubs(frstar, u_zero)
+        return {"f_0": qd, "f_1": -self._qdot_sol, "f_2": f_2, "f_3": msubs(frstar, ud_zero) + fr,
+                "f_4": sp.zeros(len(f_2), 1), "f_c": sp.Matrix(self._f_h) if self._f_h else sp.Matrix(),
+                "f_v": f_v, "f_a": f_a}
 
     def linearize(self, *, new_method=None, linear_solver="LU", **kwargs):
         """The equations linearized about ``op_point``: ``(M, A, B, r)`` of ``M dx' = A dx + B dr``,

@@ -108,10 +108,11 @@ class LagrangesMethod(_Methods):
             cons = realm.many(cons)
             lam = [[-c.diff(v) for v in qd] for c in cons]  # lam_coeffs, m x n
             dcons = [c.dt() for c in cons]
+            cons = (cons, dcons, lam)
             m_cd = [[c.diff(v) for v in qdd] for c in dcons]
             f_cd = [-(c.subs(zero_qdd)) for c in dcons]
             flat += [e for row in lam for e in row] + [e for row in m_cd for e in row] + f_cd
-        self._raw = (realm, q, qd, qdd, M, f, m)
+        self._raw = (realm, q, qd, qdd, M, f, m, cons)
         out = _core.sym_many(flat)
         k = n * n
         self._M = sp.Matrix(n, n, out[:k])
@@ -187,28 +188,59 @@ class LagrangesMethod(_Methods):
 
     def to_linearizer(self, q_ind=None, qd_ind=None, q_dep=None, qd_dep=None, linear_solver="LU"):
         """A ``Linearizer`` over these equations (held as symdyn expressions), the state ``[q; q']``.
-        Systems with constraints (multipliers) are not supported yet."""
-        from .linearize import Linearizer, _inputs_in
+        With constraints, name the independent and dependent coordinates and rates (``q_ind``,
+        ``qd_ind``, ``q_dep``, ``qd_dep``) as in sympy; the multipliers' values at the operating point
+        come from ``solve_multipliers``."""
+        from .linearize import _Form, Linearizer, _inputs_in
 
         self._need()
-        realm, q, qd, qdd, M, f, m = self._raw
-        if m:
-            raise NotImplementedError("LagrangesMethod.linearize of a system with constraints (multipliers)")
-        if q_dep or qd_dep or (q_ind is not None and list(q_ind) != list(self._q)) or (
-                qd_ind is not None and list(qd_ind) != list(self._qdots)):
-            raise NotImplementedError("LagrangesMethod.to_linearizer with dependent coordinates")
+        realm, q, qd, qdd, M, f, m, cons = self._raw
         n = len(q)
+        q_ind = list(q_ind) if q_ind is not None else (list(self._q) if not q_dep else [])
+        qd_ind = list(qd_ind) if qd_ind is not None else (list(self._qdots) if not qd_dep else [])
+        q_dep, qd_dep = list(q_dep or []), list(qd_dep or [])
+        nh = len(self._hol)
+        if len(q_dep) != nh or len(qd_dep) != m:
+            raise ValueError(f"Must supply {nh} dependent coordinates, and {m} dependent speeds")
+        if set(q_ind + q_dep) != set(self._q) or len(q_ind) + len(q_dep) != n:
+            raise ValueError("Must partition q into q_ind and q_dep, with no extra or missing symbols.")
+        if set(qd_ind + qd_dep) != set(self._qdots) or len(qd_ind) + len(qd_dep) != n:
+            raise ValueError("Must partition qd into qd_ind and qd_dep, with no extra or missing symbols.")
+        to_sd = lambda x: realm.ex(sd(x))  # noqa: E731
+        lams = [to_sd(x) for x in self.lam_vec]
         dyn = []
         for i in range(n):
             acc = -f[i]
             for j in range(n):
                 if not M[i][j].is_zero:
                     acc = acc + M[i][j] * qdd[j]
+            if m:
+                # eom = M q'' - f - lam_coeffs^T lam, with lam_coeffs = -d(constraints)/dq'.
+                for k in range(m):
+                    if not cons[2][k][i].is_zero:
+                        acc = acc - cons[2][k][i] * lams[k]
             dyn.append(acc)
+        fc, fv, fa = ([to_sd(h) for h in self._hol], list(cons[0]), list(cons[1])) if m else ([], [], [])
         r = _inputs_in(f)
-        to_sd = lambda x: realm.ex(sd(x))  # noqa: E731
-        return Linearizer._from_symdyn([], dyn, q, qd, qd, qdd, [to_sd(x) for x in r], self._q, self._qdots,
-                                       r, to_sd, rates_are_speeds=True)
+        qs, qds = list(self._q), list(self._qdots)
+        form = _Form(k0=qd, k1=[-x for x in qd], fa=fa, dyn=dyn, fc=fc, fv=fv, q=q, u=qd, qd=qd, qd_dup=[None] * n,
+                     ud=qdd, lams=lams, r=[to_sd(x) for x in r], ind_q=[qs.index(x) for x in q_ind],
+                     dep_q=[qs.index(x) for x in q_dep], ind_u=[qds.index(x) for x in qd_ind],
+                     dep_u=[qds.index(x) for x in qd_dep])
+        sympy_vars = (self._q, self._qdots, q_ind, q_dep, qd_ind, qd_dep, r, list(self.lam_vec))
+        return Linearizer._from_symdyn(form, sympy_vars, self._linearizer_parts, to_sd)
+
+    def _linearizer_parts(self):
+        """sympy's ``f_0 ... f_a`` of this system as sympy matrices."""
+        t = _core.BRIDGE.time
+        u = sp.Matrix(self._qdots)
+        m = len(self.lam_vec)
+        f_v = self.coneqs if m else sp.Matrix()
+        term = self._M * sp.Matrix(self._qdoubledots)
+        return {"f_0": u, "f_1": -u, "f_2": term, "f_3": -self._f,
+                "f_4": (-self.lam_coeffs.T * self.lam_vec) if m else sp.zeros(len(self._q), 1),
+                "f_c": sp.Matrix(self._hol) if self._hol else sp.Matrix(), "f_v": f_v,
+                "f_a": f_v.diff(t) if m else sp.Matrix()}
 
     def linearize(self, q_ind=None, qd_ind=None, q_dep=None, qd_dep=None, linear_solver="LU", **kwargs):
         """The equations linearized about ``op_point``: ``(M, A, B, r)`` of ``M dx' = A dx + B dr``, or
