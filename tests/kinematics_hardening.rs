@@ -168,3 +168,19 @@ fn the_two_point_theorem_on_random_frame_trees_answers_fast() {
     }
     assert!(t.elapsed().as_secs_f64() < 20.0, "{:?}", t.elapsed());
 }
+
+#[test]
+fn an_exact_rotation_written_with_pi_is_orthonormal() {
+    // The identity with its first entry written sin(π/2) in a constant named π (as the Python layer
+    // writes sympy's pi): orthonormal only at π = pi, so judged at any other value it was refused.
+    let n = Frame::newtonian("N");
+    let pi = Symbol::constant("π").expr();
+    let one = (&pi * Expr::rational(1, 2)).sin();
+    let z = Expr::zero;
+    let m = nalgebra::Matrix3::new(one.clone(), z(), z(), z(), Expr::one(), z(), z(), z(), Expr::one());
+    assert!(n.orient("B", Orientation::Dcm(m)).is_ok());
+    // sin(π/3) in its place is still refused.
+    let bad = (&pi * Expr::rational(1, 3)).sin();
+    let m2 = nalgebra::Matrix3::new(bad, z(), z(), z(), Expr::one(), z(), z(), z(), Expr::one());
+    assert!(matches!(n.orient("C", Orientation::Dcm(m2)), Err(Error::NotOrthonormal { .. })));
+}

@@ -499,7 +499,10 @@ fn sample_points(exprs: &[Expr]) -> Vec<crate::symbolic::Bindings> {
         .map(|k| {
             let mut b = crate::symbolic::Bindings::new();
             for (i, leaf) in leaves.iter().enumerate() {
-                let v = 0.37 + 0.71 * ((i * 7 + k * 13) % 11) as f64 / 11.0;
+                // A constant named `π` is pi (the Python layer writes sympy's pi so): given any other
+                // value, an exact rotation such as `sin(π/2)` would be judged by a wrong number.
+                let is_pi = leaf.as_symbol().is_some_and(|(s, order)| order == 0 && s.name() == "π");
+                let v = if is_pi { std::f64::consts::PI } else { 0.37 + 0.71 * ((i * 7 + k * 13) % 11) as f64 / 11.0 };
                 let _ = b.set_leaf(leaf, v);
             }
             b

@@ -10,12 +10,14 @@ from sympy.physics.mechanics import (  # noqa: F401  (scalar printing and substi
     mpprint,
     mprint,
     msprint,
-    msubs,
 )
+from sympy.physics.mechanics import msubs as _sympy_msubs
+from sympy.utilities.exceptions import sympy_deprecation_warning
 
 from .._core import sd, sym
 from ..vector.frame import ReferenceFrame
 from ..vector.point import Point
+from ..vector.dyadic import Dyadic
 from ..vector.vector import Vector
 from .particle import Particle
 from .rigidbody import RigidBody
@@ -129,3 +131,44 @@ def _parse_linear_solver(linear_solver):
     if callable(linear_solver):
         return linear_solver
     return lambda A, b: sp.Matrix(A).solve(b, method=linear_solver)
+
+
+def msubs(expr, *sub_dicts, smart=False, **kwargs):
+    """sympy's ``msubs`` (substitution that leaves derivatives alone unless named), reaching into
+    symdyn's vectors and dyadics component by component."""
+    if isinstance(expr, (Vector, Dyadic)):
+        merged = {}
+        for d in sub_dicts:
+            merged.update(d)
+        return expr.applyfunc(lambda x: _sympy_msubs(x, merged, smart=smart, **kwargs))
+    return _sympy_msubs(expr, *sub_dicts, smart=smart, **kwargs)
+
+
+def _moved(name, where):
+    sympy_deprecation_warning(
+        f"The {name} function has been moved. Import it from \"{where}\".",
+        deprecated_since_version="1.13", active_deprecations_target="moved-mechanics-functions", stacklevel=4)
+
+
+def inertia(frame, ixx, iyy, izz, ixy=0, iyz=0, izx=0):
+    """Deprecated here (sympy 1.13): ``symdyn.mechanics.inertia``."""
+    from .inertia import inertia as _inertia
+
+    _moved("inertia", "symdyn.mechanics")
+    return _inertia(frame, ixx, iyy, izz, ixy, iyz, izx)
+
+
+def inertia_of_point_mass(mass, pos_vec, frame):
+    """Deprecated here (sympy 1.13): ``symdyn.mechanics.inertia_of_point_mass``."""
+    from .inertia import inertia_of_point_mass as _inertia_of_point_mass
+
+    _moved("inertia_of_point_mass", "symdyn.mechanics")
+    return _inertia_of_point_mass(mass, pos_vec, frame)
+
+
+def gravity(acceleration, *bodies):
+    """Deprecated here (sympy 1.13): ``symdyn.mechanics.loads.gravity``."""
+    from .loads import gravity as _gravity
+
+    _moved("gravity", "symdyn.mechanics.loads")
+    return _gravity(acceleration, *bodies)

@@ -35,6 +35,16 @@ class Inertia(namedtuple("Inertia", ["dyadic", "point"])):
             raise TypeError("Inertia value should be expressed as a Dyadic")
         return super().__new__(cls, dyadic, point)
 
+    def __add__(self, other):
+        # A pair of a dyadic and a point does not add or scale as the tuple it is.
+        raise TypeError(f"unsupported operand type(s) for +: '{type(self).__name__}' and '{type(other).__name__}'")
+
+    def __mul__(self, other):
+        raise TypeError(f"unsupported operand type(s) for *: '{type(self).__name__}' and '{type(other).__name__}'")
+
+    __radd__ = __add__
+    __rmul__ = __mul__
+
     @classmethod
     def from_inertia_scalars(cls, point, frame, ixx, iyy, izz, ixy=0, iyz=0, izx=0):
         """An ``Inertia`` from its measure numbers in ``frame`` about ``point``."""

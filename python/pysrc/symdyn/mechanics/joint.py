@@ -17,6 +17,7 @@ Everything they imply runs in Rust.
 from abc import ABC, abstractmethod
 
 import sympy as sp
+from sympy.utilities.exceptions import sympy_deprecation_warning
 from sympy.core.function import AppliedUndef
 from sympy.physics.vector import dynamicsymbols
 
@@ -48,9 +49,21 @@ class Joint(ABC):
         for b in (parent, child):
             if not isinstance(b, BodyBase):
                 raise TypeError(f"a joint joins bodies (RigidBody or Particle), not {type(b).__name__}")
-        if any(x is not None for x in (parent_axis, child_axis, parent_joint_pos, child_joint_pos)):
-            raise NotImplementedError(f"{type(self).__name__}'s deprecated parent_axis, child_axis and "
-                                      "*_joint_pos (give parent_interframe, child_interframe and the points)")
+        if parent_axis is not None or child_axis is not None:
+            sympy_deprecation_warning(
+                "The parent_axis and child_axis arguments of the joints are deprecated: give "
+                "parent_interframe and child_interframe.", deprecated_since_version="1.12",
+                active_deprecations_target="deprecated-mechanics-joint-axis", stacklevel=4)
+            # An axis is an interframe aligned with it, as in sympy.
+            parent_interframe = parent_axis if parent_interframe is None else parent_interframe
+            child_interframe = child_axis if child_interframe is None else child_interframe
+        if parent_joint_pos is not None or child_joint_pos is not None:
+            sympy_deprecation_warning(
+                "The parent_joint_pos and child_joint_pos arguments of the joints are deprecated: give "
+                "parent_point and child_point.", deprecated_since_version="1.12",
+                active_deprecations_target="deprecated-mechanics-joint-pos", stacklevel=4)
+            parent_point = parent_joint_pos if parent_point is None else parent_point
+            child_point = child_joint_pos if child_point is None else child_point
         self._name = name
         self._parent, self._child = parent, child
         self._coordinates = self._generate_coordinates(coordinates)
@@ -59,6 +72,8 @@ class Joint(ABC):
         self._kdes = self._generate_kdes()
         self._parent_interframe = self._locate_joint_frame(parent, parent_interframe)
         self._child_interframe = self._locate_joint_frame(child, child_interframe)
+        self._parent_axis = self._given_axis(parent_axis, parent, self._parent_interframe)
+        self._child_axis = self._given_axis(child_axis, child, self._child_interframe)
         self._parent_point = self._locate_joint_pos(parent, parent_point, self._parent_interframe)
         self._child_point = self._locate_joint_pos(child, child_point, self._child_interframe)
         self._orient_frames()
@@ -163,29 +178,37 @@ class Joint(ABC):
     @staticmethod
     def _create_aligned_interframe(frame, align_axis, frame_axis=None, frame_name=None):
         """A frame fixed in ``frame`` (a frame or a rigid body's) turned so that its ``frame_axis``
-        (default: its x) points along ``align_axis``: a rotation about ``frame_axis x align_axis`` (by pi
-        about an axis perpendicular to them when they are opposite)."""
+        (default: its x) points along ``align_axis``: a rotation about ``frame_axis x align_axis``, or
+        ``frame`` itself when they already agree. When they are opposite the turn is by pi about an
+        axis perpendicular to ``align_axis`` chosen from its measure numbers in ``frame``, as sympy
+        chooses it (``align x frame.x`` with all three nonzero; else the unit vector of a zero one,
+        preferring z, then y, then x)."""
         if isinstance(frame, BodyBase):
             frame = frame.frame
         if frame_axis is None:
             frame_axis = frame.x
         if frame_name is None:
-            frame_name = f"int_frame_{frame.name}"
+            base = frame.name[:-6] if frame.name.endswith("_frame") else frame.name
+            frame_name = f"{base}_int_frame"
         a, b = frame_axis.normalize(), align_axis.normalize()
-        out = ReferenceFrame(frame_name)
         axis = a.cross(b)
         c = sp.simplify(a.dot(b))
         if axis == 0 and c == 1:
-            out.orient_axis(frame, frame.x, 0)
-        elif axis == 0:
-            # Opposite: by pi about the frame's first unit vector that is not along frame_axis.
-            for unit in (frame.z, frame.x, frame.y):
-                perp = unit - unit.dot(a) * a
-                if perp != 0:
-                    out.orient_axis(frame, perp.normalize(), sp.pi)
-                    break
+            return frame
+        if axis == 0:
+            x, y, z = (sp.simplify(v) != 0 for v in align_axis.to_matrix(frame))
+            if x and y and z:
+                axis = align_axis.cross(frame.x)
+            elif x:
+                axis = frame.y if z else frame.z
+            else:
+                axis = frame.x if y else frame.y
+            angle = sp.pi
         else:
-            out.orient_axis(frame, axis, sp.acos(c))
+            angle = sp.acos(c)
+        out = ReferenceFrame(frame_name)
+        out.orient_axis(frame, axis, angle)
+        out.set_ang_vel(frame, 0 * axis)
         return out
 
     def _hang_child(self, motion):
@@ -223,6 +246,25 @@ class Joint(ABC):
             frame.set_ang_vel(parent, u * axis.normalize())
 
         self._hang_child(motion)
+
+    @staticmethod
+    def _given_axis(axis, body, interframe):
+        """The deprecated ``parent_axis``/``child_axis``: as given, or the body's frame's x."""
+        if axis is None:
+            return getattr(body, "frame", None).x if hasattr(body, "frame") else interframe.x
+        if not isinstance(axis, Vector):
+            raise TypeError("Axis must be a Vector.")
+        return axis
+
+    @property
+    def parent_axis(self):
+        """The axis of the parent's frame (deprecated with ``parent_axis``, as in sympy)."""
+        return self._parent_axis
+
+    @property
+    def child_axis(self):
+        """The axis of the child's frame (deprecated with ``child_axis``, as in sympy)."""
+        return self._child_axis
 
     def _axis(self, axis):
         """A joint axis: given (a Vector fixed in the parent's interframe) or its x."""
@@ -408,8 +450,8 @@ class SphericalJoint(Joint):
 
     def __init__(self, name, parent, child, coordinates=None, speeds=None, parent_point=None, child_point=None,
                  parent_interframe=None, child_interframe=None, rot_type="BODY", amounts=None, rot_order=123):
-        if amounts is not None:
-            raise NotImplementedError("SphericalJoint(amounts=...): the angles are its coordinates")
+        # The angles of the rotation, if not the coordinates themselves (sympy's ``amounts``).
+        self._amounts = amounts
         self._rot_type = str(rot_type).upper()
         if self._rot_type not in ("BODY", "SPACE"):
             raise NotImplementedError(f"SphericalJoint(rot_type={rot_type!r}): BODY or SPACE")
@@ -429,8 +471,10 @@ class SphericalJoint(Joint):
         t = dynamicsymbols._t
         to_speeds = {qi.diff(t): ui for qi, ui in zip(q, self._speeds)}
 
+        amounts = q if self._amounts is None else list(self._amounts)
+
         def motion(frame, parent):
-            frame.orient(parent, rot_type, q, rot_order)
+            frame.orient(parent, rot_type, amounts, rot_order)
             w = frame.ang_vel_in(parent)
             frame.set_ang_vel(parent, w.xreplace(to_speeds))
 

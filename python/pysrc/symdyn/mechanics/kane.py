@@ -458,6 +458,20 @@ class KanesMethod(_Methods):
         self._derived = True
         return _Equations(self)
 
+    def _form_fr(self, fl):
+        """The generalized active forces of the loads ``fl`` (sympy's private step, kept for scripts
+        that call it): the equations are formed with the bodies already given, and ``fr`` returned.
+        Loads that are not (where, vector) pairs are a ``ValueError``, as in sympy."""
+        if isinstance(fl, (str, bytes)) or not hasattr(fl, "__iter__"):
+            if not isinstance(fl, (str, bytes)):
+                raise TypeError("Force pairs must be supplied in an iterable.")
+        try:
+            _loads(list(fl))
+        except TypeError as e:
+            raise ValueError(str(e)) from None
+        self.kanes_equations(self._bodies or [], list(fl))
+        return self.fr
+
     def _converted(self):
         """M, f, the auxiliary equations and the constraints' matrices as sympy objects (converted
         together on first use, so shared parts are built once)."""

@@ -14,6 +14,7 @@ from sympy.core.sorting import default_sort_key
 
 from .. import _core
 from .._core import sd, sym_many
+from ..bridge import PI
 
 
 def _flat(m):
@@ -37,16 +38,17 @@ def _sample_values(exprs):
                 x = _core.BRIDGE.table.build([("sym", name, kind)])
                 for _ in range(order):
                     x = x.dt()
-                # Deterministic, irrational-looking and away from 0, 1 and multiples of pi/2.
+                # Deterministic, irrational-looking and away from 0, 1 and multiples of pi/2; pi is pi.
                 h = sum((i + 1) * ord(ch) for i, ch in enumerate(f"{name}/{kind}/{order}"))
-                leaves[leaf] = (x, sd(0.37 + (h * 0.6180339887) % 1.0))
+                value = math.pi if (name == PI and order == 0) else 0.37 + (h * 0.6180339887) % 1.0
+                leaves[leaf] = (x, sd(value))
     pairs = list(leaves.values())
     out = []
     for e in exprs:
         v = e.subs(pairs) if pairs else e
         nodes = v.to_nodes()
         val = nodes[0][1] if len(nodes) == 1 and nodes[0][0] == "float" else None
-        if val is None and len(nodes) == 1 and nodes[0][0] in ("int", "rational"):
+        if val is None and len(nodes) == 1 and nodes[0][0] in ("int", "rat"):
             val = float(sym_many([v])[0])
         out.append(val if val is not None and math.isfinite(val) else None)
     return out

@@ -2,6 +2,8 @@
 place, their coordinates, speeds, kinematic differential equations and constraints collected and
 checked, and the equations of motion formed by ``KanesMethod`` or ``LagrangesMethod`` on symdyn."""
 
+import functools
+
 import sympy as sp
 from sympy.physics.vector import dynamicsymbols
 
@@ -16,6 +18,18 @@ from .kane import KanesMethod
 from .lagrange import LagrangesMethod
 from .loads import _parse_load
 from .particle import Particle
+
+
+def _resets_eom_method(method):
+    """A change to the system forgets the equations formed from it (``eom_method`` is ``None`` again),
+    as in sympy."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        self._eom_method = None
+        return method(self, *args, **kwargs)
+
+    return wrapper
 
 
 def _as_list(objects):
@@ -95,6 +109,7 @@ class System:
         return tuple(self._bodies)
 
     @bodies.setter
+    @_resets_eom_method
     def bodies(self, bodies):
         self._bodies = self._checked_objects(_as_list(bodies), [], BodyBase, "bodies")
 
@@ -104,6 +119,7 @@ class System:
         return tuple(self._joints)
 
     @joints.setter
+    @_resets_eom_method
     def joints(self, joints):
         joints = self._checked_objects(_as_list(joints), [], Joint, "joints")
         self._joints = []
@@ -115,8 +131,11 @@ class System:
         return tuple(self._loads)
 
     @loads.setter
+    @_resets_eom_method
     def loads(self, loads):
-        self._loads = [_parse_load(x) for x in _as_list(loads)]
+        # One level only: a load is itself a pair, so the list is not flattened.
+        items = list(loads) if isinstance(loads, (list, tuple, sp.MatrixBase)) else [loads]
+        self._loads = [_parse_load(x) for x in items]
 
     @property
     def actuators(self):
@@ -124,6 +143,7 @@ class System:
         return tuple(self._actuators)
 
     @actuators.setter
+    @_resets_eom_method
     def actuators(self, actuators):
         self._actuators = self._checked_objects(_as_list(actuators), [], ActuatorBase, "actuators")
 
@@ -134,22 +154,27 @@ class System:
     u_aux = property(lambda self: _im(self._u_aux), doc="The auxiliary speeds.")
 
     @q_ind.setter
+    @_resets_eom_method
     def q_ind(self, value):
         self._q_ind = self._new_symbols(_as_list(value), "coordinates", replacing="_q_ind")
 
     @q_dep.setter
+    @_resets_eom_method
     def q_dep(self, value):
         self._q_dep = self._new_symbols(_as_list(value), "coordinates", replacing="_q_dep")
 
     @u_ind.setter
+    @_resets_eom_method
     def u_ind(self, value):
         self._u_ind = self._new_symbols(_as_list(value), "speeds", replacing="_u_ind")
 
     @u_dep.setter
+    @_resets_eom_method
     def u_dep(self, value):
         self._u_dep = self._new_symbols(_as_list(value), "speeds", replacing="_u_dep")
 
     @u_aux.setter
+    @_resets_eom_method
     def u_aux(self, value):
         self._u_aux = self._new_symbols(_as_list(value), "auxiliary speeds", replacing="_u_aux")
 
@@ -169,6 +194,7 @@ class System:
         return _im(self._kdes)
 
     @kdes.setter
+    @_resets_eom_method
     def kdes(self, value):
         self._kdes = self._new_expressions(_as_list(value), [], "kinematic differential equations")
 
@@ -178,6 +204,7 @@ class System:
         return _im(self._hol)
 
     @holonomic_constraints.setter
+    @_resets_eom_method
     def holonomic_constraints(self, value):
         self._hol = self._new_expressions(_as_list(value), [], "holonomic constraints")
 
@@ -187,6 +214,7 @@ class System:
         return _im(self._nonhol)
 
     @nonholonomic_constraints.setter
+    @_resets_eom_method
     def nonholonomic_constraints(self, value):
         self._nonhol = self._new_expressions(_as_list(value), [], "nonholonomic constraints")
 
@@ -200,6 +228,7 @@ class System:
         return _im([h.diff(t) for h in self._hol] + list(self._nonhol))
 
     @velocity_constraints.setter
+    @_resets_eom_method
     def velocity_constraints(self, value):
         if value is None:
             self._vel_override = None
@@ -270,38 +299,47 @@ class System:
         return out
 
     # --- adding ----------------------------------------------------------------------------------
+    @_resets_eom_method
     def add_coordinates(self, *coordinates, independent=True):
         """Adds coordinates, independent (``independent=True``), dependent, or as a list of flags."""
         self._add_symbols(_as_list(coordinates), independent, "_q_ind", "_q_dep", "coordinates")
 
+    @_resets_eom_method
     def add_speeds(self, *speeds, independent=True):
         """Adds speeds, independent (``independent=True``), dependent, or as a list of flags."""
         self._add_symbols(_as_list(speeds), independent, "_u_ind", "_u_dep", "speeds")
 
+    @_resets_eom_method
     def add_auxiliary_speeds(self, *speeds):
         """Adds auxiliary speeds."""
         self._u_aux = self._u_aux + self._new_symbols(_as_list(speeds), "auxiliary speeds")
 
+    @_resets_eom_method
     def add_kdes(self, *kdes):
         """Adds kinematic differential equations."""
         self._kdes = self._new_expressions(_as_list(kdes), self._kdes, "kinematic differential equations")
 
+    @_resets_eom_method
     def add_holonomic_constraints(self, *constraints):
         """Adds configuration constraints (their time derivatives join the velocity constraints)."""
         self._hol = self._new_expressions(_as_list(constraints), self._hol, "holonomic constraints")
 
+    @_resets_eom_method
     def add_nonholonomic_constraints(self, *constraints):
         """Adds velocity constraints."""
         self._nonhol = self._new_expressions(_as_list(constraints), self._nonhol, "nonholonomic constraints")
 
+    @_resets_eom_method
     def add_bodies(self, *bodies):
         """Adds bodies (particles or rigid bodies)."""
         self._bodies = self._checked_objects(_as_list(bodies), self._bodies, BodyBase, "bodies")
 
+    @_resets_eom_method
     def add_loads(self, *loads):
         """Adds loads: ``Force``, ``Torque``, ``(Point, Vector)`` or ``(ReferenceFrame, Vector)``."""
         self._loads = self._loads + [_parse_load(x) for x in loads]
 
+    @_resets_eom_method
     def apply_uniform_gravity(self, acceleration):
         """Adds the force ``mass * acceleration`` at the mass centre of every body but the Newtonian one."""
         for b in self._bodies:
@@ -309,10 +347,12 @@ class System:
                 continue
             self._loads.append(_parse_load((b.masscenter, acceleration * b.mass)))
 
+    @_resets_eom_method
     def add_actuators(self, *actuators):
         """Adds actuators (their loads are applied when the equations are formed)."""
         self._actuators = self._checked_objects(_as_list(actuators), self._actuators, ActuatorBase, "actuators")
 
+    @_resets_eom_method
     def add_joints(self, *joints):
         """Adds joints, with the bodies, coordinates, speeds and kinematic differential equations of
         theirs that the system does not have yet."""

@@ -6,7 +6,7 @@ from sympy.physics.vector import Dyadic as SpDyadic
 
 from .._core import sd, sym
 from . import vector as _vector_module
-from .vector import Vector, _basis, _is_zero, _vec
+from .vector import Vector, _basis, _is_zero, _operand, _vec
 
 
 class Dyadic:
@@ -98,7 +98,7 @@ class Dyadic:
                         row = row + _basis(fb, j) * m[3 * i + j]
                     out = out + Dyadic._outer(_basis(fa, i), row._left_dot_dyadic(other))
             return out
-        v = _vec(other, "a Vector or Dyadic")
+        v = _operand(other, "a Vector or Dyadic")
         out = Vector(0)
         for (fa, fb), m in self._t.items():
             w = v._components_sd(fb)
@@ -115,11 +115,11 @@ class Dyadic:
         return out
 
     def __rand__(self, other):
-        return self._left_dot(_vec(other))
+        return self._left_dot(_operand(other))
 
     def cross(self, other):
         """``D x v``: each right-hand unit vector crossed with ``v``."""
-        v = _vec(other, "a Vector")
+        v = _operand(other, "a Vector")
         out = Dyadic(0)
         for (fa, fb), m in self._t.items():
             for j in range(3):
@@ -132,7 +132,7 @@ class Dyadic:
     __xor__ = cross
 
     def __rxor__(self, other):
-        return _vec(other).cross(self)
+        return _operand(other).cross(self)
 
     def to_matrix(self, reference_frame, second_reference_frame=None):
         """The 3x3 sympy Matrix of ``n_i . D . m_j`` (``m`` the second frame, else the first)."""
@@ -207,7 +207,8 @@ class Dyadic:
         if other == 0 if not isinstance(other, (Vector, Dyadic)) else False:
             other = Dyadic(0)
         if not isinstance(other, Dyadic):
-            return False
+            # As sympy's: a dyadic compared with anything but a dyadic or 0 is a mistake.
+            raise TypeError(f"A Dyadic must be supplied, not {type(other).__name__}")
         d = self - other
         if not d._t:
             return True

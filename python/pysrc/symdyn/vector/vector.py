@@ -29,6 +29,14 @@ def _from_terms(terms):
     return v
 
 
+def _operand(x, what="a Vector"):
+    """The other side of a product (dot, cross, outer): a Vector, not even the scalar 0 (a TypeError,
+    as in sympy: ``v & 0`` is a mistake, not a zero)."""
+    if isinstance(x, Vector):
+        return x
+    raise TypeError(f"{what} must be supplied, not {type(x).__name__}")
+
+
 def _vec(x, what="a vector"):
     if isinstance(x, Vector):
         return x
@@ -125,7 +133,7 @@ class Vector:
         """The dot product: a sympy scalar with a vector, a vector with a dyadic (``v . D``)."""
         if isinstance(other, Dyadic):
             return other._left_dot(self)
-        other = _vec(other, "a Vector or Dyadic")
+        other = _operand(other, "a Vector or Dyadic")
         if not self._t or not other._t:
             return sp.S.Zero
         return sym(_rs(_symdyn.vec_dot, self._terms(), other._terms()))
@@ -148,14 +156,14 @@ class Vector:
                         if not m[3 * i + j].is_zero:
                             out = out + Dyadic._outer(left * m[3 * i + j], _basis(fb, j))
             return out
-        other = _vec(other, "a Vector or Dyadic")
+        other = _operand(other, "a Vector or Dyadic")
         if not self._t or not other._t:
             return Vector(0)
         return _from_terms(_rs(_symdyn.vec_cross, self._terms(), other._terms()))
 
     def outer(self, other):
         """The outer (dyadic) product."""
-        return Dyadic._outer(self, _vec(other, "a Vector"))
+        return Dyadic._outer(self, _operand(other, "a Vector"))
 
     # --- frames --------------------------------------------------------------------------------
     def _components_sd(self, frame):
@@ -204,6 +212,9 @@ class Vector:
         """The partial derivative with respect to ``var`` (a symbol, a function of time or its
         derivative), taken in ``frame``; with respect to time it is the time derivative in ``frame``,
         as in sympy."""
+        from .frame import _check_frame
+
+        _check_frame(frame)  # before ``var`` is read: diff(N, u) with the two swapped says so
         if var == _core.BRIDGE.time:
             return self.dt(frame)
         if not var_in_dcm:
