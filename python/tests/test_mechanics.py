@@ -356,3 +356,20 @@ def test_coordinate_variables_follow_the_frames():
     assert divergence(N[0] * N.x + N[1] * N.y, N) == 2
     assert curl(-N[1] * N.x + N[0] * N.y, N) == 2 * N.z
     assert gradient(N[0] ** 2 + N[2], N) == 2 * N[0] * N.x + N.z
+
+
+def test_auxiliary_equations_have_sympys_sign():
+    # A particle sliding on the ground, its normal force N brought into evidence by an auxiliary
+    # speed ua along y: by hand, F_r + F_r* for ua is N - m g (no acceleration along y).
+    me = sdm
+    t = me.dynamicsymbols._t
+    g, m = sp.symbols("g m")
+    q, u, ua, N = me.dynamicsymbols("q u ua N")
+    F = me.ReferenceFrame("F")
+    O = me.Point("O")
+    O.set_vel(F, 0)
+    P = O.locatenew("P", q * F.x)
+    P.set_vel(F, u * F.x + ua * F.y)
+    km = me.KanesMethod(F, [q], [u], kd_eqs=[q.diff(t) - u], u_auxiliary=[ua])
+    km.kanes_equations([me.Particle("p", P, m)], [(P, (N - m * g) * F.y)])
+    assert sp.simplify(km.auxiliary_eqs - sp.Matrix([N - m * g])) == sp.zeros(1, 1)

@@ -517,6 +517,18 @@ class KanesMethod(_Methods):
             self._sym["cons"] = (A_acc, abias, N)
         return self._sym
 
+    @property
+    def _Ars(self):
+        """sympy's ``A_rs``: the dependent speeds per independent speed, ``u_dep = A_rs u_ind`` (from
+        the velocity constraints ``A u + b = 0`` with ``b = 0``); the empty matrix without them."""
+        self._need()
+        s = self._converted()
+        if s["cons"] is None:
+            return sp.Matrix()
+        N = s["cons"][2]
+        n_ind = len(self._u) - len(self._u_dep)
+        return N[n_ind:, :]
+
     def _need(self):
         if self._derived is None:
             raise AttributeError("Need to compute the equations of motion first (kanes_equations)")
@@ -604,11 +616,12 @@ class KanesMethod(_Methods):
 
     @property
     def auxiliary_eqs(self):
-        """The equations the auxiliary speeds bring (their non-contributing forces)."""
+        """The equations the auxiliary speeds bring (their non-contributing forces), in sympy's sign:
+        ``F_r + F_r* = 0`` for each auxiliary speed (the crate writes them ``-F_r - F_r*``)."""
         self._need()
         if not self._u_aux:
             raise ValueError("No auxiliary speeds have been defined.")
-        return self._converted()["aux"]
+        return -self._converted()["aux"]
 
     def rhs(self, inv_method=None):
         """``[q'; u']`` solved symbolically (by sympy's LU solve, as sympy does)."""

@@ -17,18 +17,9 @@ class ReferenceFrame:
     def __init__(self, name, indices=None, latexs=None, variables=None):
         if not isinstance(name, str):
             raise TypeError("Need to supply a valid name")
-        if indices is not None:
-            indices = [str(i) for i in indices]
-            if len(indices) != 3:
-                raise ValueError("Supply 3 indices")
-        if latexs is not None:
-            latexs = [str(x) for x in latexs]
-            if len(latexs) != 3:
-                raise ValueError("Supply 3 latex vector names")
-        if variables is not None:
-            variables = [str(v) for v in variables]
-            if len(variables) != 3:
-                raise ValueError("Supply 3 variable names")
+        indices = _three_names(indices, "indices")
+        latexs = _three_names(latexs, "latex vector names")
+        variables = _three_names(variables, "variable names")
         self.name = name
         self._indices_given = indices
         self._latexs_given = latexs
@@ -72,6 +63,8 @@ class ReferenceFrame:
             if ind in self.indices:
                 return (self.x, self.y, self.z)[self.indices.index(ind)]
             raise ValueError("Not a defined index")
+        if ind not in (0, 1, 2):
+            raise ValueError(f"a frame's coordinate variables are numbered 0, 1 and 2, not {ind!r}")
         return self.varlist[ind]
 
     # The unit dyads (``N.xy = N.x | N.y``) and the unit dyadic ``N.u``.
@@ -162,6 +155,20 @@ class ReferenceFrame:
             f = f._parent
         return out
 
+    def _dict_list(self, other, num):
+        """The frames from this one to ``other`` along their relations, both ends included (sympy's
+        ``_dict_list``; ``num`` names its graph, 0 orientation, 1 angular velocity, 2 angular
+        acceleration, which are one tree in symdyn). No path is a ``ValueError``."""
+        if num not in (0, 1, 2):
+            raise ValueError("Valid values for num are 0, 1, or 2.")
+        up = [self] + self._ancestors()
+        theirs = [other] + other._ancestors()
+        common = next((f for f in up if f in theirs), None)
+        if common is None:
+            raise ValueError(f"No connecting path found between {self} and {other}.")
+        down = theirs[:theirs.index(common)]
+        return up[:up.index(common) + 1] + list(reversed(down))
+
     # --- orientation ---------------------------------------------------------------------------
     def _set_orientation(self, parent, kind, args):
         if not isinstance(parent, ReferenceFrame):
@@ -239,23 +246,25 @@ class ReferenceFrame:
 
     def orient_body_fixed(self, parent, angles, rotation_order):
         """Three successive rotations about this frame's axes (``'123'``, ``'zxz'``, ...)."""
-        self._set_orientation(parent, "body", (tuple(sd(a) for a in angles), _sequence(rotation_order)))
+        self._set_orientation(parent, "body", (_three_angles(angles), _sequence(rotation_order)))
 
     def orient_space_fixed(self, parent, angles, rotation_order):
         """Three successive rotations about the parent's axes."""
-        self._set_orientation(parent, "space", (tuple(sd(a) for a in angles), _sequence(rotation_order)))
+        self._set_orientation(parent, "space", (_three_angles(angles), _sequence(rotation_order)))
 
     def orient_quaternion(self, parent, numbers):
         """Orientation by Euler parameters ``(q0, q1, q2, q3)``, scalar first."""
-        if len(numbers) != 4:
+        if not isinstance(numbers, (list, tuple, sp.MatrixBase)) or len(numbers) != 4:
             raise TypeError("Amounts are a list or tuple of length 4")
         self._set_orientation(parent, "quaternion", tuple(sd(a) for a in numbers))
 
     def orient(self, parent, rot_type, amounts, rot_order=""):
         """sympy's ``orient``: ``'Axis'``, ``'Body'``, ``'Space'``, ``'Quaternion'`` or ``'DCM'``."""
         t = rot_type.upper()
+        if t in ("AXIS", "QUATERNION", "DCM") and rot_order not in ("", None):
+            raise TypeError(f"{rot_type} orientation takes no rotation order")
         if t == "AXIS":
-            if len(amounts) != 2:
+            if not isinstance(amounts, (list, tuple)):
                 raise TypeError("Amounts are a list or tuple of length 2")
             self.orient_axis(parent, amounts[1], amounts[0])
         elif t == "DCM":
@@ -339,11 +348,33 @@ class ReferenceFrame:
         return out[0] if len(out) == 1 else out
 
 
+def _three_names(names, what):
+    """Three strings (a frame's indices, latex names or variable names), or ``None``: anything but a
+    list or tuple of strings is a ``TypeError``, another count a ``ValueError``, as in sympy."""
+    if names is None:
+        return None
+    if not isinstance(names, (list, tuple)):
+        raise TypeError(f"Supply the {what} as a list")
+    if len(names) != 3:
+        raise ValueError(f"Supply 3 {what}")
+    if not all(isinstance(n, str) for n in names):
+        raise TypeError(f"The {what} must be strings")
+    return list(names)
+
+
 def _sequence(order):
+    """A rotation order as digits (``'xyz'`` is ``'123'``): one of the twelve sequences that never turn
+    about one axis twice in a row (``'222'`` is a ``TypeError``)."""
     s = str(order).upper().replace("X", "1").replace("Y", "2").replace("Z", "3")
-    if len(s) != 3 or any(c not in "123" for c in s):
+    if len(s) != 3 or any(c not in "123" for c in s) or s[0] == s[1] or s[1] == s[2]:
         raise TypeError(f"the rotation order {order!r} is not valid")
     return s
+
+
+def _three_angles(angles):
+    if not isinstance(angles, (list, tuple, sp.MatrixBase)) or len(angles) != 3:
+        raise TypeError("Amounts are a list or tuple of length 3")
+    return tuple(sd(a) for a in angles)
 
 
 

@@ -55,8 +55,11 @@ def express(expr, frame, frame2=None, variables=False):
 
 
 def time_derivative(expr, frame, order=1):
-    """The ``order``-th time derivative of a vector, dyadic or scalar in ``frame``."""
-    for _ in range(order):
+    """The ``order``-th time derivative of a vector, dyadic or scalar in ``frame`` (``order`` a whole
+    number, not negative: anything else is a ``ValueError``)."""
+    if order % 1 != 0 or order < 0:
+        raise ValueError(f"the order of a time derivative is a whole number, not negative: {order}")
+    for _ in range(int(order)):
         if isinstance(expr, (Vector, Dyadic)):
             expr = expr.dt(frame)
         else:
