@@ -373,3 +373,33 @@ def test_auxiliary_equations_have_sympys_sign():
     km = me.KanesMethod(F, [q], [u], kd_eqs=[q.diff(t) - u], u_auxiliary=[ua])
     km.kanes_equations([me.Particle("p", P, m)], [(P, (N - m * g) * F.y)])
     assert sp.simplify(km.auxiliary_eqs - sp.Matrix([N - m * g])) == sp.zeros(1, 1)
+
+
+def test_auxiliary_speeds_in_velocity_constraints_project_as_in_sympy():
+    # A particle whose y speed is dependent (u2 = u1 + sqrt(2) ua through the constraint) with an
+    # auxiliary speed ua along (x - y)/sqrt(2) that the constraint names: the auxiliary equation takes
+    # the dependent speed's row through C_a = sqrt(2), checked against sympy's own KanesMethod.
+    out = []
+    for me in (spm, sdm):
+        t = me.dynamicsymbols._t
+        g, m = sp.symbols("g m")
+        q1, q2, u1, u2, ua, R = me.dynamicsymbols("q1 q2 u1 u2 ua R")
+        F = me.ReferenceFrame("F")
+        O = me.Point("O")
+        O.set_vel(F, 0)
+        n = (F.x - F.y) / sp.sqrt(2)
+        P = O.locatenew("P", q1 * F.x + q2 * F.y)
+        P.set_vel(F, u1 * F.x + u2 * F.y + ua * n)
+        v = P.vel(F)
+        km = me.KanesMethod(F, [q1, q2], [u1], kd_eqs=[q1.diff(t) - u1, q2.diff(t) - u2], u_dependent=[u2],
+                            velocity_constraints=[v.dot(F.y) - v.dot(F.x)], u_auxiliary=[ua])
+        fr, frstar = km.kanes_equations([me.Particle("p", P, m)], [(P, -m * g * F.y + R * n)])
+        out.append((sp.Matrix(fr), sp.Matrix(frstar), km.auxiliary_eqs))
+    for a, b in zip(*out):
+        assert sp.simplify(a - b) == sp.zeros(*a.shape)
+    # By hand: the auxiliary direction with the dependent speed's share is (x + y)/sqrt(2), so the
+    # auxiliary equation is (R n - m g y - m a) . (x + y)/sqrt(2) = -m g/sqrt(2) - m (u1' + u2')/sqrt(2).
+    u1, u2 = sdm.dynamicsymbols("u1 u2")
+    g, m = sp.symbols("g m")
+    hand = -(m * g + m * (u1.diff() + u2.diff())) / sp.sqrt(2)
+    assert sp.simplify(out[1][2][0] - hand) == 0

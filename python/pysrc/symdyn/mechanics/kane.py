@@ -207,9 +207,8 @@ class KanesMethod(_Methods):
         kd = [sd(e) for e in kd]
         aux_names = {_core.BRIDGE.name_of(u) for u in self._u_aux}
         if any(name in aux_names for e in kd for name, _, _ in e.leaves()):
-            # Their partial velocities would then reach through q' into every body: symdyn's model
-            # takes auxiliary speeds in velocities only, and zeroing them here would change the
-            # auxiliary equations quietly.
+            # sympy's partial velocities then see them through q' (its q' map keeps them) while the
+            # motion has them zero: symdyn's model takes auxiliary speeds in velocities only.
             raise NotImplementedError("auxiliary speeds in the kinematic differential equations")
         qd = [sd(x) for x in self._qdot]
         us = [sd(x) for x in self._u]
@@ -362,11 +361,17 @@ class KanesMethod(_Methods):
         for f in frames:
             _frame_exprs(f, seen, exprs)
         cons = [sd(c) for c in self._f_nh]
-        aux_names = {_core.BRIDGE.name_of(u) for u in self._u_aux}
-        if any(name in aux_names for e in cons for name, _, _ in e.leaves()):
-            # The dependent speeds would depend on them, and with them every partial velocity: not
-            # modelled by symdyn (zeroing them would change the auxiliary equations quietly).
-            raise NotImplementedError("auxiliary speeds in the velocity constraints")
+        # Auxiliary speeds in the velocity constraints: the motion has them zero (so the model gets
+        # the constraints without them), and their coefficients there project the dependent speeds'
+        # rows onto the auxiliary equations (``_aux_projection``).
+        self._cons_aux = None
+        if self._u_aux and cons:
+            aux = [sd(u) for u in self._u_aux]
+            coeffs = [[c.diff(a) for a in aux] for c in cons]
+            if any(not x.is_zero for row in coeffs for x in row):
+                self._cons_aux = coeffs
+                exprs.extend(x for row in coeffs for x in row)
+            cons = [c.subs([(a, sd(0)) for a in aux]) for c in cons]
         exprs.extend(cons)
         kinds = {}
         for name in _function_names(exprs):
@@ -515,7 +520,25 @@ class KanesMethod(_Methods):
             else:
                 A_acc = A
             self._sym["cons"] = (A_acc, abias, N)
+            self._sym["cons_dep"] = list(dep)
+            self._sym["cons_A_dep"] = A.extract(list(range(r)), list(dep))
         return self._sym
+
+    def _aux_projection(self):
+        """``C_a``: the dependent speeds per auxiliary speed through the velocity constraints,
+        ``-(A_dep)^-1 A_aux`` (``None`` when the constraints do not name the auxiliary speeds)."""
+        if getattr(self, "_cons_aux", None) is None:
+            return None
+        s = self._converted()
+        if "C_aux" not in s:
+            rows = self._cons_aux
+            t = _core.BRIDGE.time
+            # The coordinates' rates in the coefficients are the kinematic equations' (in the speeds).
+            qd = [(self._realm.ex(sd(x.diff(t))), self._realm.ex(e)) for x, e in zip(self._q, self._qdot_sd)]
+            flat = _core.sym_many([_core.tidy(self._realm.ex(x).subs(qd)) for row in rows for x in row])
+            a_aux = sp.Matrix(len(rows), len(self._u_aux), flat)
+            s["C_aux"] = -s["cons_A_dep"].LUsolve(a_aux)
+        return s["C_aux"]
 
     @property
     def _Ars(self):
@@ -545,13 +568,22 @@ class KanesMethod(_Methods):
                 zero = [(self._realm.ex(sd(x)), sd(0)) for u in self._u_aux for x in (u, u.diff(t))]
                 both = [e.subs(zero) for e in both]
             conv = _core.sym_many([_core.tidy(e) for e in both])
-            fr, frstar = sp.Matrix(conv[:n]), -sp.Matrix(conv[k:k + n])
+            fr_all, frstar_all = sp.Matrix(conv[:n]), -sp.Matrix(conv[k:k + n])
+            fr, frstar = fr_all, frstar_all
             if s["cons"] is not None:
                 N = s["cons"][2]
                 fr, frstar = N.T * fr, N.T * frstar
             if k > n:  # the auxiliary speeds' rows follow
-                fr = fr.col_join(sp.Matrix(conv[n:k]))
-                frstar = frstar.col_join(-sp.Matrix(conv[k + n:]))
+                fr_aux, frstar_aux = sp.Matrix(conv[n:k]), -sp.Matrix(conv[k + n:])
+                ca = self._aux_projection()
+                if ca is not None:
+                    # The dependent speeds move with the auxiliary ones through the constraints:
+                    # their rows join the auxiliary rows, F_aux + C_a^T F_dep (sympy's second Kane).
+                    dep = s["cons_dep"]
+                    fr_aux = fr_aux + ca.T * fr_all.extract(dep, [0])
+                    frstar_aux = frstar_aux + ca.T * frstar_all.extract(dep, [0])
+                fr = fr.col_join(fr_aux)
+                frstar = frstar.col_join(frstar_aux)
             s["fr"], s["frstar"] = fr, frstar
         return s["fr"], s["frstar"]
 
@@ -621,6 +653,10 @@ class KanesMethod(_Methods):
         self._need()
         if not self._u_aux:
             raise ValueError("No auxiliary speeds have been defined.")
+        if self._aux_projection() is not None:
+            fr, frstar = self._fr_frstar()
+            k = len(self._u) - len(self._u_dep)
+            return fr[k:, :] + frstar[k:, :]
         return -self._converted()["aux"]
 
     def rhs(self, inv_method=None):
