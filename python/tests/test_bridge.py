@@ -96,3 +96,17 @@ def test_inverse_trigonometric_functions_cross_as_atan2():
         for _ in range(20):
             v = rng.uniform(-0.99, 0.99)
             assert abs(float(back.subs(x, v)) - float(f.subs(x, v))) < 1e-13
+
+
+def test_inverse_trig_functions_come_back_as_themselves():
+    # asin and acos cross as atan2 forms (exact identities) and are read back as the functions.
+    from symdyn import _core
+
+    x, y = sp.symbols("x y")
+    for e in (sp.asin(x), sp.acos(x), sp.atan(x), sp.asin(x * y) + sp.acos(y)):
+        back = _core.sym(_core.sd(e))
+        assert back.atoms(sp.asin, sp.acos, sp.atan, sp.atan2) == e.atoms(sp.asin, sp.acos, sp.atan, sp.atan2)
+        assert sp.simplify(back - e) == 0
+    # A different root is a different function: atan2 stays.
+    e = sp.atan2(x, sp.sqrt(2 - x**2))
+    assert _core.sym(_core.sd(e)) == e

@@ -38,9 +38,17 @@ def _digits(n):
 
 
 def _function(name, args, evaluate):
-    """sympy's function ``name`` of ``args``; ``atan2(y, 1)`` is ``atan(y)``."""
-    if name == "atan2" and args[1] == 1:
-        return sp.atan(args[0], evaluate=evaluate)
+    """sympy's function ``name`` of ``args``; ``atan2(y, 1)`` is ``atan(y)``, and the forms
+    ``_inverse_trig`` writes come back as the functions they stand for: ``atan2(y, sqrt(1 - y^2))`` is
+    ``asin(y)`` and ``atan2(sqrt(1 - x^2), x)`` is ``acos(x)`` (exact identities)."""
+    if name == "atan2":
+        y, x = args
+        if x == 1:
+            return sp.atan(y, evaluate=evaluate)
+        if isinstance(x, sp.Pow) and x.exp == sp.S.Half and sp.expand(x.base - (1 - y**2)) == 0:
+            return sp.asin(y, evaluate=evaluate)
+        if isinstance(y, sp.Pow) and y.exp == sp.S.Half and sp.expand(y.base - (1 - x**2)) == 0:
+            return sp.acos(x, evaluate=evaluate)
     return _FROM_NAME[name](*args, evaluate=evaluate)
 
 
