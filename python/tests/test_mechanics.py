@@ -288,19 +288,19 @@ FLOORS = {
     "biomechanics/test_musculotendon.py": 59,
     "mechanics/test_actuator.py": 108,
     "mechanics/test_body.py": 17,
-    "mechanics/test_functions.py": 9,
-    "mechanics/test_inertia.py": 2,
-    "mechanics/test_joint.py": 19,
+    "mechanics/test_functions.py": 11,
+    "mechanics/test_inertia.py": 3,
+    "mechanics/test_joint.py": 25,
     "mechanics/test_jointsmethod.py": 8,
-    "mechanics/test_kane.py": 8,
-    "mechanics/test_kane2.py": 1,
+    "mechanics/test_kane.py": 9,
+    "mechanics/test_kane2.py": 2,
     "mechanics/test_kane3.py": 0,
     "mechanics/test_kane4.py": 1,
-    "mechanics/test_kane5.py": 1,
+    "mechanics/test_kane5.py": 2,
     "mechanics/test_lagrange.py": 6,
     "mechanics/test_lagrange2.py": 1,
     "mechanics/test_linearity_of_velocity_constraints.py": 1,
-    "mechanics/test_linearize.py": 1,
+    "mechanics/test_linearize.py": 6,
     "mechanics/test_loads.py": 4,
     "mechanics/test_method.py": 1,
     "mechanics/test_models.py": 4,
@@ -308,16 +308,16 @@ FLOORS = {
     "mechanics/test_pathway.py": 84,
     "mechanics/test_rigidbody.py": 8,
     "mechanics/test_system.py": 5,
-    "mechanics/test_system_class.py": 110,
+    "mechanics/test_system_class.py": 114,
     "mechanics/test_wrapping_geometry.py": 53,
     "vector/test_dyadic.py": 5,
     "vector/test_fieldfunctions.py": 6,
-    "vector/test_frame.py": 24,
-    "vector/test_functions.py": 8,
-    "vector/test_output.py": 0,
+    "vector/test_frame.py": 28,
+    "vector/test_functions.py": 10,
+    "vector/test_output.py": 1,
     "vector/test_point.py": 22,
-    "vector/test_printing.py": 10,
-    "vector/test_vector.py": 9,
+    "vector/test_printing.py": 12,
+    "vector/test_vector.py": 10,
 }
 
 
@@ -340,6 +340,7 @@ def test_sympy_suite_overall_share(sympy_suite_table, capsys):
         if above:
             print(f"raise these floors in test_mechanics.py (passed, floor): {above}")
     assert ref > 900  # every installed module ran on sympy's side
+    assert got >= 0.95 * ref, f"symdyn passes {got} of {ref}: under the 95 % the issue asks for"
 
 
 def test_coordinate_variables_follow_the_frames():
