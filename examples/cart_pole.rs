@@ -3,7 +3,9 @@
 //! compiled and simulated for 10 s by RK4 at h = 1 ms from theta = 0.1 rad (F_c = 0), written as CSV and
 //! plotted (SVG and PNG with the `plot` feature).
 //!
-//! `cargo run --release --features plot --example cart_pole [-- --out DIR]` (default `target/cart_pole/`)
+//! `cargo run --release --features plot,viz --example cart_pole [-- --out DIR]` (default
+//! `target/cart_pole/`); with `viz` it also writes `cart_pole.html`, the run animated, and prints
+//! `animation: <path>`.
 
 use symdyn::dynamics::{Gravity, generalized_active_forces, generalized_effective_forces, kane, lagrange};
 use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
@@ -125,6 +127,31 @@ fn main() -> Result<(), symdyn::Error> {
     }
     #[cfg(not(feature = "plot"))]
     println!("plots: run with --features plot to write cart_pole.svg and cart_pole.png into {}", out.display());
+    #[cfg(feature = "viz")]
+    {
+        use symdyn::viz::{Color, Geometry, Scene, Shape};
+        // The model's own drawing (the pole as a link from the cart through its mass centre), with a
+        // box for the cart, which the model knows only as a particle.
+        let mut scene = Scene::from_model(&cp.model)?;
+        scene.add(
+            Shape::new("cart", &cp.a, &cp.n, Geometry::Box { size: [0.4, 0.16, 0.2] }).color(Color(0.5, 0.5, 0.55)),
+        );
+        scene.add_trail("pole tip", &cp.bcm.locate("tip", cp.b.y() * cp.l.expr()), Color(0.86, 0.22, 0.27));
+        let path = out.join("cart_pole.html");
+        let t = std::time::Instant::now();
+        let page = symdyn::viz::Page { title: "cart-pole, RK4 h = 1 ms".into(), ..Default::default() };
+        let written = symdyn::viz::write_html(&path, &k, &scene, &traj, &p, &|_, _| vec![0.0], &page)?;
+        println!(
+            "animation written in {:.1} ms: {} of {} samples, {} kB",
+            t.elapsed().as_secs_f64() * 1e3,
+            written.samples.len(),
+            traj.len(),
+            written.html.len() / 1000
+        );
+        println!("animation: {}", path.display());
+    }
+    #[cfg(not(feature = "viz"))]
+    println!("no animation: run with --features viz to write cart_pole.html into {}", out.display());
     Ok(())
 }
 

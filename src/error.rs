@@ -312,6 +312,12 @@ pub enum Error {
         /// The limit.
         steps: usize,
     },
+    /// A scene could not be drawn: a shape, mesh or trajectory that does not fit the model.
+    #[error("scene: {problem}")]
+    Scene {
+        /// What is wrong, naming the shape or file.
+        problem: String,
+    },
     /// Reading or writing failed.
     #[error("i/o error: {reason}")]
     Io {

@@ -106,6 +106,8 @@ pub mod plot;
 pub mod symbolic;
 pub mod system;
 pub mod urdf;
+#[cfg(feature = "viz")]
+pub mod viz;
 
 /// The README's code, run as doctests so that what a newcomer reads first stays true.
 #[cfg(doctest)]
