@@ -436,6 +436,8 @@ body{{margin:0;font:13px sans-serif;background:#fafafa;color:#222}}\
 #symdyn-view{{width:100%;height:62vh;display:block;background:#f7f7f9;cursor:grab}}\
 #symdyn-bar{{display:flex;gap:8px;align-items:center;padding:6px 10px;border-top:1px solid #ddd;border-bottom:1px solid #ddd}}\
 #symdyn-slider{{flex:1}}#symdyn-plots{{width:100%;height:{plot_height}px;display:block}}h1{{font-size:14px;margin:6px 10px}}\
+body.symdyn-view-only{{overflow:hidden}}body.symdyn-view-only h1,body.symdyn-view-only #symdyn-bar,body.symdyn-view-only #symdyn-plots{{display:none}}\
+body.symdyn-view-only #symdyn-view{{position:fixed;left:0;top:0;width:100vw;height:100vh}}\
 </style></head>\n<body><h1>{title}</h1><canvas id=\"symdyn-view\"></canvas>\
 <div id=\"symdyn-bar\"><button id=\"symdyn-play\">play</button><input id=\"symdyn-slider\" type=\"range\">\
 <span id=\"symdyn-time\"></span><label>speed <select id=\"symdyn-speed\"><option>0.25</option><option>0.5</option>\

@@ -383,9 +383,19 @@
     seek, time: () => T[index], playing: () => playing, play: () => setPlaying(true), pause: () => setPlaying(false),
     frameTime(frames) { const t0 = performance.now(); for (let i = 0; i < frames; i++) { index = i % n; render(); } gl.finish(); return (performance.now() - t0) / frames; },
   };
-  // `page.html#t=<seconds>` shows that instant, paused; otherwise the run plays from the start.
-  const m = /[#&]t=([-+0-9.eE]+)/.exec(window.location.hash);
-  if (m) { seek(Number(m[1])); document.body.dataset.ready = "1"; }
-  else { seek(T[0]); document.body.dataset.ready = "1"; setPlaying(true); }
+  // `page.html#t=<seconds>` shows that instant, paused; `#slide=<seconds>` moves the slider there as a
+  // hand would (its input event); `&view` shows the scene alone, filling the window (for screenshots
+  // that the writer's camera can be checked against). Otherwise the run plays from the start.
+  const hash = window.location.hash;
+  if (/[#&]view\b/.test(hash)) {
+    document.body.classList.add("symdyn-view-only");
+  }
+  const m = /[#&]t=([-+0-9.eE]+)/.exec(hash);
+  const sl = /[#&]slide=([-+0-9.eE]+)/.exec(hash);
+  if (m) { seek(Number(m[1])); }
+  else if (sl) { seek(T[0]); slider.value = sl[1]; slider.dispatchEvent(new Event("input")); }
+  else { seek(T[0]); setPlaying(true); }
+  render();
+  document.body.dataset.ready = "1";
   window.addEventListener("hashchange", () => { const h = /[#&]t=([-+0-9.eE]+)/.exec(window.location.hash); if (h) { setPlaying(false); seek(Number(h[1])); } });
 })();
