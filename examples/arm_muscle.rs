@@ -29,7 +29,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     sys.add(&biceps)?;
     activation.add_to(&mut sys)?;
     sys.gravity(-(sys.newtonian().y() * &g));
-    let rhs = StateDerivative::new(&kane(&sys.build()?)?)?;
+    let model = sys.build()?;
+    let eom = kane(&model)?;
+    let rhs = StateDerivative::new(&eom)?;
     println!("derived and compiled in {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
     println!("states: {:?}, inputs: {:?}", rhs.layout().state_names(), rhs.layout().input_names());
     let p = rhs
@@ -58,6 +60,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (q, a) = (traj.column(&q_name)?, traj.column("a_biceps")?);
     for (i, t) in traj.times().iter().enumerate() {
         println!("t={t:.1} s elbow={:+.4} rad activation={:.4}", q[i], a[i]);
+    }
+    #[cfg(feature = "viz")]
+    {
+        // The forearm as a link from the elbow, and the muscle as a line from its origin to its
+        // insertion; the run again, sampled every millisecond for the page.
+        let out = std::path::Path::new("target/arm_muscle");
+        std::fs::create_dir_all(out)?;
+        let path = out.join("arm_muscle.html");
+        let mut scene = symdyn::viz::Scene::from_model(&model)?;
+        scene.add_line("biceps", &origin, &insertion, None);
+        let excitation = |t: f64| if t >= 0.1 { 1.0 } else { 0.0 };
+        let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(move |t, _x, r| r[0] = excitation(t));
+        let fine = ExplicitRk::rk4().integrate(
+            &mut sim,
+            0.0,
+            &[0.0, 0.0, 0.0],
+            FixedSteps::new(1e-4, 10_000),
+            &Output::every(10),
+            &mut [],
+        )?;
+        let page = symdyn::viz::Page { title: "forearm lifted by a Hill-type biceps".into(), ..Default::default() };
+        symdyn::viz::write_html(&path, &eom, &scene, &fine, &p, &|t, _| vec![excitation(t)], &page)?;
+        println!("animation: {}", path.display());
     }
     Ok(())
 }

@@ -72,5 +72,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let worst =
         traj.times().iter().zip(&hinge_angle).filter(|(t, _)| **t >= 9.0).map(|(_, v)| v.abs()).fold(0.0, f64::max);
     println!("balanced from 0.2 rad: max |q_hinge| over the last second {worst:.3e} rad");
+    #[cfg(feature = "viz")]
+    {
+        // The model's own drawing: the arm and the pendulum as links between their joint points.
+        let out = std::path::Path::new("target/furuta_pendulum");
+        std::fs::create_dir_all(out)?;
+        let path = out.join("furuta_pendulum.html");
+        let page = symdyn::viz::Page { title: "Furuta pendulum balanced by LQR".into(), ..Default::default() };
+        let scene = symdyn::viz::Scene::from_model(&model)?;
+        let feedback = |_t: f64, x: &[f64]| vec![-(0..4).map(|i| gain[i] * x[i]).sum::<f64>()];
+        symdyn::viz::write_html(&path, &eom, &scene, &traj, &p, &feedback, &page)?;
+        println!("animation: {}", path.display());
+    }
     Ok(())
 }

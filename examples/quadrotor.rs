@@ -29,7 +29,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     sys.gravity(-(sys.newtonian().z() * &g));
     sys.inputs(&thrust);
-    let rhs = StateDerivative::new(&kane(&sys.build()?)?)?;
+    let model = sys.build()?;
+    let eom = kane(&model)?;
+    let rhs = StateDerivative::new(&eom)?;
     println!("derived and compiled in {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
     println!("states: {:?}", rhs.layout().state_names());
     let (mass, gravity) = (1.2, 9.81);
@@ -68,6 +70,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             *rj = mass * gravity / 4.0 - (0..12).map(|i| k[(j, i)] * dx[i]).sum::<f64>();
         }
     };
+    #[cfg(feature = "viz")]
+    let control_for_page = control.clone();
     let (half, tilt): (f64, [f64; 3]) = (0.25, [1.0, 1.0, 0.0]);
     let n = (tilt[0] * tilt[0] + tilt[1] * tilt[1]).sqrt();
     let mut x0 = vec![1.0, -0.5, 0.5, half.cos(), half.sin() * tilt[0] / n, half.sin() * tilt[1] / n, 0.0];
@@ -83,5 +87,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         2.0 * (last[4].hypot(last[5]).hypot(last[6])).asin(),
         norm - 1.0
     );
+    #[cfg(feature = "viz")]
+    {
+        use symdyn::viz::{Color, Geometry, Scene, Shape};
+        // The body as its ellipsoid of inertia and axes, with the four rotors as discs and the path of
+        // its centre.
+        let out = std::path::Path::new("target/quadrotor");
+        std::fs::create_dir_all(out)?;
+        let path = out.join("quadrotor.html");
+        let mut scene = Scene::from_model(&model)?;
+        let centre = model.body("quad").map(|b| match b {
+            symdyn::dynamics::Body::Rigid(rb) => rb.mass_center.clone(),
+            symdyn::dynamics::Body::Particle(pa) => pa.point.clone(),
+        });
+        if let Some(c) = &centre {
+            for (k, at) in [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [-0.25, 0.0, 0.0], [0.0, -0.25, 0.0]].iter().enumerate() {
+                let rotor = Shape::new(format!("rotor {}", k + 1), c, &frame, Geometry::Cylinder { radius: 0.1, length: 0.01 });
+                scene.add(rotor.offset(*at).color(Color(0.2, 0.2, 0.25)).opacity(0.8));
+            }
+            scene.add_trail("centre", c, Color(0.86, 0.22, 0.27));
+        }
+        let page = symdyn::viz::Page { title: "quadrotor returning to hover under LQR".into(), ..Default::default() };
+        let inputs = move |_t: f64, x: &[f64]| {
+            let mut r = vec![0.0; 4];
+            control_for_page(x, &mut r);
+            r
+        };
+        symdyn::viz::write_html(&path, &eom, &scene, &traj, &p, &inputs, &page)?;
+        println!("animation: {}", path.display());
+    }
     Ok(())
 }

@@ -421,8 +421,8 @@ pub fn page(
         num(fov_deg),
         nums(&forward_hint),
         num(0.12 * diag),
-        num(0.015 * diag),
-        num(0.008 * diag),
+        num(0.02 * diag),
+        num(0.01 * diag),
         num(if tension_scale > 0.0 { tension_scale } else { 1.0 }),
         plots.join(",")
     );

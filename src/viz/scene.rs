@@ -211,22 +211,34 @@ impl Scene {
         for (i, b) in model.bodies().iter().enumerate() {
             let color = Color::PALETTE[i % Color::PALETTE.len()];
             let mc = &centres[i];
+            // The joint to the parent: the point the mass centre is located from (the origin too, for
+            // a body pinned there).
             let mut joints: Vec<Point> = Vec::new();
-            if let Some((p, _)) = mc.parent()
-                && Some(p) != model.origin()
-            {
+            if let Some((p, _)) = mc.parent() {
                 joints.push(p.clone());
             }
+            // The joints of the bodies hung from this one: the point another body's mass centre is
+            // located from, itself located from this mass centre directly or through one point (a
+            // slider's moving point on the parent's joint point).
             for (j, other) in centres.iter().enumerate() {
                 if j == i {
                     continue;
                 }
-                if let Some((p, _)) = other.parent()
-                    && let Some((pp, _)) = p.parent()
-                    && pp == mc
-                    && !joints.contains(p)
+                let Some((p, _)) = other.parent() else { continue };
+                let up1 = p.parent().map(|(q, _)| q);
+                let up2 = up1.and_then(|q| q.parent()).map(|(q, _)| q);
+                let hung = if up1 == Some(mc) {
+                    Some(p)
+                } else if up2 == Some(mc) {
+                    up1
+                } else {
+                    None
+                };
+                if let Some(h) = hung
+                    && h != mc
+                    && !joints.contains(h)
                 {
-                    joints.push(p.clone());
+                    joints.push(h.clone());
                 }
             }
             let name = body_name(b);

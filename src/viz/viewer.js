@@ -266,16 +266,15 @@
       axes.push(pts);
     }
     axes.forEach((pts, k) => drawLines(pts, axisColors[k]));
-    for (const [i, s] of S.shapes.entries()) {
+    // Opaque shapes first; translucent ones (and the ellipsoids of inertia) last, without writing
+    // depth, so that what is inside them still shows.
+    const shapeDraw = (i, s) => {
       const m = mat.mul(mat.pose(rot(r, s.slot + 3), vec3(r, s.slot)), locals[i]);
       const geo = s.kind === "capsule" ? capsGeo[s.name] : s.kind === "mesh" ? meshGeo[s.mesh] :
         s.kind === "box" ? G.box : s.kind === "cylinder" ? G.cylinder : G.sphere;
       draw(geo, m, [...s.color, s.opacity], true);
-    }
-    for (const [i, e] of S.ellipsoids.entries()) {
-      const m = mat.mul(mat.pose(rot(r, e.slot + 3), vec3(r, e.slot)), ellLocal[i]);
-      draw(G.sphere, m, [...e.color, 0.22], true);
-    }
+    };
+    for (const [i, s] of S.shapes.entries()) if (s.opacity >= 1) shapeDraw(i, s);
     for (const l of S.lines) {
       const a = vec3(r, l.from), b = vec3(r, l.to);
       const color = l.tension !== null ? tensionColor(r[l.tension]) : l.color;
@@ -291,6 +290,13 @@
       for (let i = 1; i <= index; i++) pts.push(...vec3(row(i - 1), tr.slot), ...vec3(row(i), tr.slot));
       drawLines(pts, tr.color);
     }
+    gl.depthMask(false);
+    for (const [i, s] of S.shapes.entries()) if (s.opacity < 1) shapeDraw(i, s);
+    for (const [i, e] of S.ellipsoids.entries()) {
+      const m = mat.mul(mat.pose(rot(r, e.slot + 3), vec3(r, e.slot)), ellLocal[i]);
+      draw(G.sphere, m, [...e.color, 0.22], true);
+    }
+    gl.depthMask(true);
     plots();
     label.textContent = `t = ${T[index].toFixed(3)} s`;
     slider.value = String(T[index]);
@@ -299,11 +305,11 @@
   // ---- time plots linked to the playhead ----------------------------------------------------------
   const plotCanvas = document.getElementById("symdyn-plots");
   const pctx = plotCanvas.getContext("2d");
-  function ticks(lo, hi, count) { // round steps (at least three ticks), as many digits as the step needs
+  function ticks(lo, hi, count) { // round steps (at least two ticks), as many digits as the step needs
     const span = hi - lo || Math.abs(hi) || 1;
     const raw = span / count, mag = Math.pow(10, Math.floor(Math.log10(raw)));
     let step = [1, 2, 5, 10].map((k) => k * mag).find((s) => s >= raw);
-    while (Math.floor(hi / step) - Math.ceil(lo / step) < 2) step /= 2;
+    while (Math.floor(hi / step) - Math.ceil(lo / step) < 1) step /= 2;
     const digits = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
     const out = [];
     for (let v = Math.ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) out.push([v, (Math.abs(v) < step * 1e-6 ? 0 : v).toFixed(digits)]);
@@ -325,7 +331,7 @@
       if (!(hi > lo)) { const m = Math.abs(lo) || 1; lo -= m * 0.5; hi += m * 0.5; }
       const Y = (v) => bottom - (bottom - top) * (v - lo) / (hi - lo);
       pctx.strokeStyle = "#ccc"; pctx.fillStyle = "#555";
-      for (const [v, s] of ticks(lo, hi, 4)) { pctx.beginPath(); pctx.moveTo(left, Y(v)); pctx.lineTo(w - right, Y(v)); pctx.stroke(); pctx.fillText(s, 4, Y(v) + 4); }
+      for (const [v, s] of ticks(lo, hi, strip < 90 ? 2 : 4)) { pctx.beginPath(); pctx.moveTo(left, Y(v)); pctx.lineTo(w - right, Y(v)); pctx.stroke(); pctx.fillText(s, 4, Y(v) + 4); }
       pctx.fillStyle = "#222"; pctx.fillText(c.label, left + 4, top + 10);
       pctx.strokeStyle = "#2a62d8"; pctx.beginPath();
       c.values.forEach((v, i) => { const x = X(T[i]), y = Y(v); if (i) pctx.lineTo(x, y); else pctx.moveTo(x, y); });
@@ -396,6 +402,10 @@
   else if (sl) { seek(T[0]); slider.value = sl[1]; slider.dispatchEvent(new Event("input")); }
   else { seek(T[0]); setPlaying(true); }
   render();
+  // `&frames=<n>`: draws n successive samples and records the mean time per drawn frame (ms), for a
+  // report of what the page costs in a given browser.
+  const fb = /[#&]frames=([0-9]+)/.exec(hash);
+  if (fb) document.body.dataset.frameMs = window.symdyn.frameTime(Number(fb[1])).toFixed(3);
   document.body.dataset.ready = "1";
   window.addEventListener("hashchange", () => { const h = /[#&]t=([-+0-9.eE]+)/.exec(window.location.hash); if (h) { setPlaying(false); seek(Number(h[1])); } });
 })();
