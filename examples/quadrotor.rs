@@ -101,8 +101,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             symdyn::dynamics::Body::Particle(pa) => pa.point.clone(),
         });
         if let Some(c) = &centre {
-            for (k, at) in [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [-0.25, 0.0, 0.0], [0.0, -0.25, 0.0]].iter().enumerate() {
-                let rotor = Shape::new(format!("rotor {}", k + 1), c, &frame, Geometry::Cylinder { radius: 0.1, length: 0.01 });
+            for (k, at) in [[0.25, 0.0, 0.0], [0.0, 0.25, 0.0], [-0.25, 0.0, 0.0], [0.0, -0.25, 0.0]].iter().enumerate()
+            {
+                let rotor =
+                    Shape::new(format!("rotor {}", k + 1), c, &frame, Geometry::Cylinder { radius: 0.1, length: 0.01 });
                 scene.add(rotor.offset(*at).color(Color(0.2, 0.2, 0.25)).opacity(0.8));
             }
             scene.add_trail("centre", c, Color(0.86, 0.22, 0.27));
