@@ -205,7 +205,9 @@ pub struct PyStateDerivative {
     bicycle: Option<symdyn::models::Bicycle>,
     /// The equations compiled, kept so that the object pickles (as their text) and rebuilds in
     /// another process.
-    eom: Arc<Eom>,
+    pub(crate) eom: Arc<Eom>,
+    /// The model compiled, for drawing it (`symdyn.animate`); not carried through pickling.
+    pub(crate) model: Option<Arc<symdyn::dynamics::Model>>,
 }
 
 /// Derives `model`'s equations of motion (`method`: `"kane"`, `"kane_by_bodies"` or `"lagrange"`) and
@@ -237,6 +239,7 @@ pub fn compile(py: Python<'_>, model: &Model, method: &str) -> PyResult<PyStateD
         batch: Pool::new(),
         bicycle: model.bicycle.clone(),
         eom: Arc::new(eom),
+        model: Some(Arc::new(model.model.clone())),
     })
 }
 
@@ -284,10 +287,16 @@ pub fn _rebuild_state_derivative(
         batch: Pool::new(),
         bicycle: None,
         eom: Arc::new(eom),
+        model: None,
     })
 }
 
 impl PyStateDerivative {
+    /// The state names and the number of inputs.
+    pub(crate) fn eom_layout(&self) -> (Vec<String>, usize) {
+        (self.rhs.layout().state_names(), self.rhs.layout().n_inputs())
+    }
+
     /// The inputs: `r` as given (of the layout's length), zeros for `None`.
     fn read_inputs(&self, r: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
         let nr = self.rhs.layout().n_inputs();
@@ -300,7 +309,7 @@ impl PyStateDerivative {
         read_vector(x, what, Some(self.rhs.layout().n_states()))
     }
     /// The parameters in force.
-    fn current(&self) -> Arc<Parameters> {
+    pub(crate) fn current(&self) -> Arc<Parameters> {
         self.params.lock().unwrap_or_else(|e| e.into_inner()).clone()
     }
     /// The parameters in force with `p` applied (a dict by name, or an array of every value in order),
@@ -810,5 +819,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compile, m)?)?;
     m.add_function(wrap_pyfunction!(_rebuild_state_derivative, m)?)?;
     m.add_function(wrap_pyfunction!(lqr, m)?)?;
+    m.add_function(wrap_pyfunction!(crate::animate::animate, m)?)?;
     Ok(())
 }

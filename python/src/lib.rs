@@ -2,6 +2,7 @@
 //! derivatives on numpy arrays, simulation, linearization, LQR and code generation, and its errors as
 //! Python exceptions. The Python side (`pysrc/symdyn`) re-exports it.
 
+mod animate;
 mod compiled;
 mod errors;
 mod expr;

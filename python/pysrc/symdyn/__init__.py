@@ -10,6 +10,7 @@ Errors are ``symdyn.SymdynError`` and its subclasses, with the Rust error's mess
 """
 
 from . import models
+from .animation import Animation, animate
 from ._symdyn import (
     ConvergenceError,
     LengthError,
@@ -57,6 +58,8 @@ def compile(model, method="kane", parameters=None):
 
 
 __all__ = [
+    "Animation",
+    "animate",
     "ConvergenceError",
     "LengthError",
     "NonFiniteError",
