@@ -53,35 +53,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         0.0,
         &[0.0, 0.0, 0.0],
         FixedSteps::new(1e-4, 10_000),
-        &Output::every(1000),
+        &Output::every(10),
         &mut [],
     )?;
     let q_name = sys.coordinates(elbow)?[0].name().to_string();
     let (q, a) = (traj.column(&q_name)?, traj.column("a_biceps")?);
-    for (i, t) in traj.times().iter().enumerate() {
+    // Every millisecond is kept (for the animation); every 0.1 s is printed.
+    for (i, t) in traj.times().iter().enumerate().step_by(100) {
         println!("t={t:.1} s elbow={:+.4} rad activation={:.4}", q[i], a[i]);
     }
     #[cfg(feature = "viz")]
     {
         // The forearm as a link from the elbow, and the muscle as a line from its origin to its
-        // insertion; the run again, sampled every millisecond for the page.
+        // insertion.
         let out = std::path::Path::new("target/arm_muscle");
         std::fs::create_dir_all(out)?;
         let path = out.join("arm_muscle.html");
         let mut scene = symdyn::viz::Scene::from_model(&model)?;
         scene.add_line("biceps", &origin, &insertion, None);
         let excitation = |t: f64| if t >= 0.1 { 1.0 } else { 0.0 };
-        let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(move |t, _x, r| r[0] = excitation(t));
-        let fine = ExplicitRk::rk4().integrate(
-            &mut sim,
-            0.0,
-            &[0.0, 0.0, 0.0],
-            FixedSteps::new(1e-4, 10_000),
-            &Output::every(10),
-            &mut [],
-        )?;
         let page = symdyn::viz::Page { title: "forearm lifted by a Hill-type biceps".into(), ..Default::default() };
-        symdyn::viz::write_html(&path, &eom, &scene, &fine, &p, &|t, _| vec![excitation(t)], &page)?;
+        symdyn::viz::write_html(&path, &eom, &scene, &traj, &p, &|t, _| vec![excitation(t)], &page)?;
         println!("animation: {}", path.display());
     }
     Ok(())

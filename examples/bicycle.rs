@@ -4,7 +4,8 @@
 //! running, the benchmark's M, C1, K0 and K2 read off and compared with the published values, then the
 //! eigenvalues for v = 0..10 m/s and the weave and capsize speeds by bisection on them.
 //!
-//! `cargo run --release --example bicycle`
+//! `cargo run --release --example bicycle` (with `--features viz` it also simulates 5 s and writes the
+//! run's animation, printing `animation: <path>`)
 
 use nalgebra::Matrix2;
 use symdyn::dynamics::kane;
@@ -49,5 +50,35 @@ fn main() -> Result<(), symdyn::Error> {
     }
     println!("weave speed: {:.12} m/s", bm.weave_speed(g, 3.0, 5.0)?);
     println!("capsize speed: {:.12} m/s", bm.capsize_speed(g, 5.0, 8.0)?);
+    #[cfg(feature = "viz")]
+    {
+        use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
+        use symdyn::numeric::MechanicalSystem;
+        // A run to watch: 5 s at 5 m/s (inside the stable speed range) from upright with a roll rate of
+        // 0.5 rad/s, the dependent speeds made consistent, RK4 at 1 ms with projection.
+        let mut x0 = bike.upright(5.0, &p)?;
+        x0[8 + 3] = 0.5;
+        let x0 = rhs.make_consistent(0.0, &x0, &p)?;
+        let traj = ExplicitRk::rk4()
+            .integrate(
+                &mut MechanicalSystem::new(&rhs, &p),
+                0.0,
+                &x0,
+                FixedSteps::new(1e-3, 5_000),
+                &Output::every(10),
+                &mut [],
+            )
+            .map_err(|f| f.error)?;
+        let out = std::path::Path::new("target/bicycle");
+        std::fs::create_dir_all(out).map_err(|e| symdyn::Error::Io { reason: format!("{}: {e}", out.display()) })?;
+        let path = out.join("bicycle.html");
+        let scene = symdyn::viz::Scene::from_model(&bike.model)?;
+        let page =
+            symdyn::viz::Page { title: "Whipple bicycle at 5 m/s, perturbed in roll".into(), ..Default::default() };
+        symdyn::viz::write_html(&path, &eom, &scene, &traj, &p, &|_, _| vec![0.0; 2], &page)?;
+        println!("animation: {}", path.display());
+    }
+    #[cfg(not(feature = "viz"))]
+    println!("no animation: run with --features viz to write target/bicycle/bicycle.html");
     Ok(())
 }
