@@ -101,6 +101,7 @@ fn main() -> Result<(), symdyn::Error> {
     println!("simulated in {sim_ms:.2} ms ({} samples)", traj.len());
     let mut traj = traj;
     traj.add_column("energy", energy)?;
+    traj.set_unit("energy", "J")?;
     std::fs::create_dir_all(&out).map_err(|e| symdyn::Error::Io { reason: format!("{}: {e}", out.display()) })?;
     let csv = out.join("cart_pole.csv");
     let mut file = std::io::BufWriter::new(
@@ -113,14 +114,31 @@ fn main() -> Result<(), symdyn::Error> {
         // The energy's change is what is worth seeing: it is 1e-11 of a 4.9 J total.
         let e = traj.column("energy")?;
         let mut shown = traj.clone();
-        shown.add_column("E - E(0) [J]", e.iter().map(|v| v - e[0]).collect())?;
+        shown.add_column("E - E(0)", e.iter().map(|v| v - e[0]).collect())?;
+        shown.set_unit("E - E(0)", "J")?;
+        // The pole's tip in the plane of motion, for its path.
+        let tip = cp.bcm.pos_from(&cp.no)? + cp.b.y() * cp.l.expr();
+        let tip = symdyn::numeric::Outputs::new(&k, &[("tip x", tip.dot(&cp.n.x())?), ("tip y", tip.dot(&cp.n.y())?)])?
+            .along(&traj, &p)?;
+        for (name, values) in ["tip x", "tip y"].iter().zip(tip) {
+            shown.add_column(name, values)?;
+            shown.set_unit(name, "m")?;
+        }
         for ext in ["svg", "png"] {
             let path = out.join(format!("cart_pole.{ext}"));
             symdyn::plot::plot_columns(
                 &shown,
-                &["x", "theta", "x'", "theta'", "E - E(0) [J]"],
+                &["x", "theta", "x'", "theta'", "F_c", "E - E(0)"],
                 &path,
                 "cart-pole, RK4 h = 1 ms",
+            )?;
+            println!("wrote {}", path.display());
+            let path = out.join(format!("cart_pole_xy.{ext}"));
+            symdyn::plot::plot_xy(
+                &shown,
+                &[("tip x", "tip y"), ("theta", "theta'")],
+                &path,
+                "cart-pole: the pole tip's path, and theta's phase portrait",
             )?;
             println!("wrote {}", path.display());
         }
@@ -139,7 +157,11 @@ fn main() -> Result<(), symdyn::Error> {
         scene.add_trail("pole tip", &cp.bcm.locate("tip", cp.b.y() * cp.l.expr()), Color(0.86, 0.22, 0.27));
         let path = out.join("cart_pole.html");
         let t = std::time::Instant::now();
-        let page = symdyn::viz::Page { title: "cart-pole, RK4 h = 1 ms".into(), ..Default::default() };
+        let page = symdyn::viz::Page {
+            title: "cart-pole, RK4 h = 1 ms".into(),
+            xy_plots: vec![("theta".into(), "theta'".into())],
+            ..Default::default()
+        };
         let written = symdyn::viz::write_html(&path, &k, &scene, &traj, &p, &|_, _| vec![0.0], &page)?;
         println!(
             "animation written in {:.1} ms: {} of {} samples, {} kB",

@@ -56,9 +56,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let gain = k.clone();
     let control = move |x: &[f64]| -(0..4).map(|i| gain[i] * x[i]).sum::<f64>();
-    let c2 = control.clone();
-    let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(move |_t, x, r| r[0] = c2(x));
-    let mut traj = ExplicitRk::rk4().integrate(
+    let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(move |_t, x, r| r[0] = control(x));
+    let traj = ExplicitRk::rk4().integrate(
         &mut sys,
         0.0,
         &[0.0, 0.3, 0.0, 0.0],
@@ -69,8 +68,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let theta = traj.column("theta")?;
     let worst = traj.times().iter().zip(&theta).filter(|(t, _)| **t >= 9.0).map(|(_, v)| v.abs()).fold(0.0, f64::max);
     println!("max |theta| over the last second: {}", c_exp3(worst));
-    let force: Vec<f64> = (0..traj.len()).map(|i| control(traj.state(i).unwrap())).collect();
-    traj.add_column("F_c", force)?;
+    // The run recorded the input beside the state: F_c [N] is a column of the CSV already.
     let out = std::path::Path::new("target/cart_pole_lqr");
     std::fs::create_dir_all(out)?;
     traj.write_csv(&mut std::io::BufWriter::new(std::fs::File::create(out.join("cart_pole_lqr.csv"))?))?;

@@ -49,7 +49,7 @@ pub fn animate(
     }
     let params = compiled.current();
     let eom = compiled.eom.clone();
-    let options = Page { title: title.to_string(), max_frames, plots: None };
+    let options = Page { title: title.to_string(), max_frames, ..Page::default() };
     py.detach(|| {
         let scene = Scene::from_model(&model)?;
         // The inputs at a sample, by its time (samples are in time order).

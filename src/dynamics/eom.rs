@@ -32,6 +32,8 @@ pub struct Eom {
     constraints: Option<Constraints>,
     auxiliary: Vec<Expr>,
     unit_quaternions: Vec<[usize; 4]>,
+    /// The model's declared units (labels for plots and tables).
+    units: Vec<(Symbol, String)>,
     /// The model as a tree for a recursive program, where it is one (Kane's method sets it).
     tree: Option<std::sync::Arc<super::tree_form::TreeForm>>,
 }
@@ -80,8 +82,19 @@ impl Eom {
             constraints: None,
             auxiliary: Vec::new(),
             unit_quaternions: Vec::new(),
+            units: Vec::new(),
             tree: None,
         }
+    }
+
+    /// Takes the model's declared units.
+    pub(crate) fn set_units(&mut self, units: &[(Symbol, String)]) {
+        self.units = units.to_vec();
+    }
+
+    /// The units declared for the model's symbols ([`crate::dynamics::ModelBuilder::units`]).
+    pub fn units(&self) -> &[(Symbol, String)] {
+        &self.units
     }
 
     /// Marks groups of four coordinates (by index) as unit quaternions.
@@ -167,6 +180,7 @@ impl Eom {
         );
         out.set_constraints(constraints, auxiliary);
         out.unit_quaternions = self.unit_quaternions.clone();
+        out.units = self.units.clone();
         // The tree form follows a substitution of constants; one of the state leaves it behind.
         let of_constants =
             pairs.iter().all(|(k, _)| k.as_symbol().is_some_and(|(s, _)| s.kind() == SymbolKind::Constant));

@@ -110,6 +110,7 @@ pub(crate) fn assemble(
         model.declared_inputs(),
     );
     eom.add_constants(model.constants());
+    eom.set_units(model.units());
     eom.set_unit_quaternions(model.unit_quaternions().to_vec());
     Ok(eom)
 }

@@ -52,6 +52,7 @@ pub struct ModelBuilder {
     velocity_constraints: Vec<Expr>,
     dependent_speeds: Vec<Expr>,
     auxiliary: Vec<Symbol>,
+    units: Vec<(Symbol, String)>,
 }
 
 /// What Kane's method (and Newton-Euler) derives of one body, in terms of the speeds: computed once, the
@@ -120,6 +121,8 @@ pub struct Model {
     /// Every constant the model mentions (declared ones first, then the others canonically).
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
+    /// Units declared for coordinates, speeds, inputs and constants (for plots and tables only).
+    units: Vec<(Symbol, String)>,
     auxiliary: Vec<Expr>,
     constraints: ConstraintSpec,
     in_speeds: OnceLock<Arc<SpeedKinematics>>,
@@ -148,6 +151,7 @@ impl ModelBuilder {
             velocity_constraints: Vec::new(),
             dependent_speeds: Vec::new(),
             auxiliary: Vec::new(),
+            units: Vec::new(),
         }
     }
     /// A point fixed in N from which potential energy is measured.
@@ -231,6 +235,24 @@ impl ModelBuilder {
         self.inputs.extend_from_slice(r);
         self
     }
+    /// Declares the units of coordinates, speeds, inputs or constants (`"m"`, `"rad"`, `"N"`): they
+    /// label plots and tables and play no part in the equations. A speed that is a coordinate's rate
+    /// takes that coordinate's unit per second unless it is given its own.
+    ///
+    /// ```
+    /// use symdyn::symbolic::Symbol;
+    /// let cp = symdyn::models::cart_pole();
+    /// assert_eq!(cp.model.unit_of(&cp.x), Some("m"));
+    /// assert_eq!(cp.model.unit_of(&cp.f_c), Some("N"));
+    /// assert_eq!(cp.model.unit_of(&Symbol::constant("unrelated")), None);
+    /// ```
+    ///
+    /// A unit may be declared once per symbol: the build refuses a second with
+    /// [`Error::DefinedTwice`], and an empty or multi-line unit with [`Error::InvalidOption`].
+    pub fn units(mut self, units: &[(&Symbol, &str)]) -> ModelBuilder {
+        self.units.extend(units.iter().map(|(s, u)| ((*s).clone(), u.to_string())));
+        self
+    }
 
     /// Configuration (holonomic) constraints `h(q, t) = 0`, one expression each, in the coordinates,
     /// constants and time; [`ModelBuilder::dependent_coordinates`] names as many coordinates to solve
@@ -292,6 +314,15 @@ impl ModelBuilder {
             }
         }
         check_declarations(&self.constants, &self.inputs)?;
+        let mut with_unit = HashSet::new();
+        for (sym, unit) in &self.units {
+            if !with_unit.insert(sym.id()) {
+                return Err(Error::DefinedTwice { what: "unit", name: sym.name().into() });
+            }
+            if unit.trim().is_empty() || unit.contains(['\n', '\r']) {
+                return Err(Error::InvalidOption { what: format!("unit {unit:?} of {}", sym.name()) });
+            }
+        }
         let mut names = HashSet::new();
         for b in &self.bodies {
             if !names.insert(b.name().to_string()) {
@@ -457,6 +488,7 @@ impl ModelBuilder {
             declared_constants: self.constants,
             constants: mentioned,
             inputs: self.inputs,
+            units: self.units,
             auxiliary: aux,
             constraints,
             in_speeds: OnceLock::new(),
@@ -993,6 +1025,14 @@ impl Model {
     /// The declared order of inputs.
     pub fn declared_inputs(&self) -> &[Symbol] {
         &self.inputs
+    }
+    /// The unit declared for `s` by [`ModelBuilder::units`], if any.
+    pub fn unit_of(&self, s: &Symbol) -> Option<&str> {
+        self.units.iter().find(|(t, _)| t == s).map(|(_, u)| u.as_str())
+    }
+    /// Every declared unit, in declaration order.
+    pub fn units(&self) -> &[(Symbol, String)] {
+        &self.units
     }
     /// The body named `name`.
     pub fn body(&self, name: &str) -> Option<&Body> {

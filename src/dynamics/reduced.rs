@@ -141,6 +141,7 @@ pub fn kane_reduced(model: &Model) -> Result<Eom, Error> {
         model.declared_inputs(),
     );
     eom.add_constants(model.constants());
+    eom.set_units(model.units());
     Ok(eom)
 }
 

@@ -214,8 +214,21 @@ impl DormandPrince {
         output: &Output,
         events: &mut [Event<'_>],
     ) -> Result<Trajectory, Box<SimulationFailure>> {
+        let run = self.integrate_states(sys, t0, x0, t1, output, events);
+        super::finish_run(sys, run)
+    }
+
+    fn integrate_states<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        x0: &[f64],
+        t1: f64,
+        output: &Output,
+        events: &mut [Event<'_>],
+    ) -> Result<Trajectory, Box<SimulationFailure>> {
         let n = sys.dim();
-        let mut traj = Trajectory::new(sys.state_names());
+        let mut traj = super::start_trajectory(sys);
         let pre = check_initial(n, t0, x0)
             .and_then(|_| self.rtol.check(n, "rtol"))
             .and_then(|_| self.atol.check(n, "atol"))

@@ -38,6 +38,35 @@ pub use trajectory::Trajectory;
 
 use crate::Error;
 
+/// A run's empty trajectory: the system's state names and units.
+fn start_trajectory<S: OdeSystem + ?Sized>(sys: &S) -> Trajectory {
+    let mut traj = Trajectory::new(sys.state_names());
+    traj.set_state_units(sys.state_units());
+    traj
+}
+
+/// Lets the system add its columns to a run's trajectory, finished or failed; a failure to add them
+/// fails a finished run (with the trajectory as it was).
+fn finish_run<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    run: Result<Trajectory, Box<SimulationFailure>>,
+) -> Result<Trajectory, Box<SimulationFailure>> {
+    match run {
+        Ok(mut traj) => match sys.record_columns(&mut traj) {
+            Ok(()) => Ok(traj),
+            Err(error) => {
+                let (t, state) = traj.last().map_or((f64::NAN, Vec::new()), |(t, x)| (t, x.to_vec()));
+                Err(Box::new(SimulationFailure { error, t, state, trajectory: traj }))
+            }
+        },
+        Err(mut failure) => {
+            // The failure is what is reported; columns that cannot be added are left out.
+            let _ = sys.record_columns(&mut failure.trajectory);
+            Err(failure)
+        }
+    }
+}
+
 /// A system of ordinary differential equations `x' = f(t, x)` of fixed dimension.
 pub trait OdeSystem {
     /// The dimension of `x`.
@@ -50,6 +79,20 @@ pub trait OdeSystem {
     /// Names of the state's components, for trajectories (`x0, x1, ...` unless the system knows better).
     fn state_names(&self) -> Vec<String> {
         (0..self.dim()).map(|i| format!("x{i}")).collect()
+    }
+    /// The units of the state's components, where known (they label the trajectory's columns; `None`
+    /// by default).
+    fn state_units(&self) -> Vec<Option<String>> {
+        vec![None; self.dim()]
+    }
+    /// Called once on a finished run's trajectory (and on a failed run's, up to the failure), to add
+    /// the columns the system knows beside its state: a mechanical system's inputs. The default adds
+    /// none.
+    ///
+    /// # Errors
+    /// Whatever keeps the system from evaluating them.
+    fn record_columns(&mut self, _traj: &mut Trajectory) -> Result<(), Error> {
+        Ok(())
     }
     /// Called with each accepted step's new state: a system with invariants (constraints) may move `x`
     /// back onto them, returning whether it changed it. The default does nothing.

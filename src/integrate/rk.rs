@@ -404,9 +404,21 @@ impl ExplicitRk {
         output: &Output,
         events: &mut [Event<'_>],
     ) -> Result<Trajectory, Box<SimulationFailure>> {
+        let run = self.integrate_states(sys, t0, x0, steps, output, events);
+        super::finish_run(sys, run)
+    }
+
+    fn integrate_states<S: OdeSystem + ?Sized>(
+        &self,
+        sys: &mut S,
+        t0: f64,
+        x0: &[f64],
+        steps: FixedSteps,
+        output: &Output,
+        events: &mut [Event<'_>],
+    ) -> Result<Trajectory, Box<SimulationFailure>> {
         let FixedSteps { h, n: steps } = steps;
-        let names = sys.state_names();
-        let mut traj = Trajectory::new(names);
+        let mut traj = super::start_trajectory(sys);
         let n = sys.dim();
         let pre = check_initial(n, t0, x0)
             .and_then(|_| {

@@ -11,6 +11,8 @@ pub struct Trajectory {
     t: Vec<f64>,
     x: Vec<f64>,
     extra: Vec<(String, Vec<f64>)>,
+    /// Units of columns, by name (labels only).
+    units: Vec<(String, String)>,
     events: Vec<(usize, f64)>,
     stop: Option<Stop>,
     stats: (usize, usize, usize),
@@ -48,6 +50,7 @@ impl Trajectory {
             t: Vec::new(),
             x: Vec::new(),
             extra: Vec::new(),
+            units: Vec::new(),
             events: Vec::new(),
             stop: None,
             stats: (0, 0, 0),
@@ -127,6 +130,56 @@ impl Trajectory {
         }
         self.extra.push((name.to_string(), values));
         Ok(())
+    }
+    /// Sets the unit of the column `name` (`"m"`, `"rad/s"`): plots label their axes with it. Time is
+    /// in seconds whenever any column has a unit.
+    ///
+    /// ```
+    /// let mut tr = symdyn::integrate::Trajectory::new(vec!["x".into()]);
+    /// tr.set_unit("x", "m")?;
+    /// assert_eq!(tr.unit("x"), Some("m"));
+    /// assert_eq!(tr.label("x"), "x [m]");
+    /// assert_eq!(tr.label("t"), "t [s]");
+    /// assert!(tr.set_unit("y", "m").is_err());
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] for a column the trajectory does not have, [`Error::InvalidOption`] for
+    /// an empty unit or one with a line break.
+    pub fn set_unit(&mut self, name: &str, unit: &str) -> Result<(), Error> {
+        let names = self.column_names();
+        if !names.iter().any(|n| n == name) {
+            return Err(Error::UnknownName { what: "column", name: name.to_string(), known: names.join(", ") });
+        }
+        if unit.trim().is_empty() || unit.contains(['\n', '\r']) {
+            return Err(Error::InvalidOption { what: format!("unit {unit:?} of column {name}") });
+        }
+        self.units.retain(|(n, _)| n != name);
+        self.units.push((name.to_string(), unit.to_string()));
+        Ok(())
+    }
+    /// Sets the states' units from a list in state order (`None` leaves one without).
+    pub(crate) fn set_state_units(&mut self, units: Vec<Option<String>>) {
+        for (name, unit) in self.names.iter().zip(units) {
+            if let Some(u) = unit.filter(|u| !u.trim().is_empty() && !u.contains(['\n', '\r'])) {
+                self.units.push((name.clone(), u));
+            }
+        }
+    }
+    /// The unit of column `name`, if one was set (`t` is in seconds once any column has a unit).
+    pub fn unit(&self, name: &str) -> Option<&str> {
+        if name == "t" && !self.units.is_empty() && !self.units.iter().any(|(n, _)| n == "t") {
+            return Some("s");
+        }
+        self.units.iter().find(|(n, _)| n == name).map(|(_, u)| u.as_str())
+    }
+    /// The column's name with its unit, as an axis is labelled: `x [m]`, or `x` without a unit.
+    pub fn label(&self, name: &str) -> String {
+        match self.unit(name) {
+            Some(u) => format!("{name} [{u}]"),
+            None => name.to_string(),
+        }
     }
     /// Every column's name: `t`, the states, the extra columns.
     pub fn column_names(&self) -> Vec<String> {

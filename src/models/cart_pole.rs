@@ -81,6 +81,16 @@ pub fn cart_pole() -> CartPole {
         .gravity(n.y() * -g.expr())
         .constants(&[m_a.clone(), m_b.clone(), l.clone(), i_zz.clone(), g.clone()])
         .inputs(std::slice::from_ref(&f_c))
+        .units(&[
+            (&x, "m"),
+            (&theta, "rad"),
+            (&f_c, "N"),
+            (&m_a, "kg"),
+            (&m_b, "kg"),
+            (&l, "m"),
+            (&i_zz, "kg m^2"),
+            (&g, "m/s^2"),
+        ])
         .build()
         .expect("the cart-pole is a well-formed model");
     CartPole {

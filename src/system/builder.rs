@@ -49,6 +49,7 @@ pub struct System {
     gravity: Option<Vector>,
     constants: Vec<Symbol>,
     inputs: Vec<Symbol>,
+    units: Vec<(Symbol, String)>,
     configuration: Vec<Expr>,
     /// How many of `configuration` the user gave (the rest are loop-closing joints').
     user_configuration: usize,
@@ -92,6 +93,7 @@ impl System {
             gravity: None,
             constants: Vec::new(),
             inputs: Vec::new(),
+            units: Vec::new(),
             configuration: Vec::new(),
             user_configuration: 0,
             velocity: Vec::new(),
@@ -314,6 +316,12 @@ impl System {
         self.inputs.extend_from_slice(r);
         self
     }
+    /// Declares units of coordinates, speeds, inputs or constants, as
+    /// [`crate::dynamics::ModelBuilder::units`] does: labels for plots and tables.
+    pub fn units(&mut self, units: &[(&Symbol, &str)]) -> &mut System {
+        self.units.extend(units.iter().map(|(s, u)| ((*s).clone(), u.to_string())));
+        self
+    }
     /// Configuration constraints of the user's own, beside the loops'.
     pub fn configuration_constraints(&mut self, h: &[Expr]) -> &mut System {
         self.configuration.extend_from_slice(h);
@@ -393,7 +401,8 @@ impl System {
                 mb = mb.unit_quaternion(e.clone());
             }
         }
-        let mut mb = mb.bodies(bodies).constants(&self.constants).inputs(&self.inputs);
+        let units: Vec<(&Symbol, &str)> = self.units.iter().map(|(s, u)| (s, u.as_str())).collect();
+        let mut mb = mb.bodies(bodies).constants(&self.constants).inputs(&self.inputs).units(&units);
         for l in &self.loads {
             mb = mb.load(l.clone());
         }

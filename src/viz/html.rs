@@ -21,13 +21,18 @@ pub struct Page {
     /// At most this many samples are posed and drawn (evenly spaced, the ends kept); the CSV keeps
     /// every sample.
     pub max_frames: usize,
-    /// The columns plotted under the scene (states and added columns by name); all when `None`.
+    /// The columns plotted against time under the scene (states and added columns by name); all
+    /// when `None`. Axes carry the columns' units ([`Trajectory::label`]).
     pub plots: Option<Vec<String>>,
+    /// Columns plotted against one another, `(x, y)` each, beside the time plots: a point's path
+    /// (drawn with equal scales when both columns have the same unit) or a phase portrait. A dot
+    /// follows the playhead along each.
+    pub xy_plots: Vec<(String, String)>,
 }
 
 impl Default for Page {
     fn default() -> Page {
-        Page { title: "symdyn".into(), max_frames: 1_001, plots: None }
+        Page { title: "symdyn".into(), max_frames: 1_001, plots: None, xy_plots: Vec::new() }
     }
 }
 
@@ -403,7 +408,20 @@ pub fn page(
     for name in &wanted {
         let col = traj.column(name)?;
         let vals: Vec<f64> = samples.iter().map(|&i| col[i]).collect();
-        plots.push(format!("{{\"label\":{},\"values\":{}}}", js_str(name), nums(&vals)));
+        plots.push(format!("{{\"label\":{},\"values\":{}}}", js_str(&traj.label(name)), nums(&vals)));
+    }
+    let mut xy = Vec::new();
+    for (xn, yn) in &options.xy_plots {
+        let (xc, yc) = (traj.column(xn)?, traj.column(yn)?);
+        let pick = |c: &[f64]| samples.iter().map(|&i| c[i]).collect::<Vec<f64>>();
+        let equal = traj.unit(xn).is_some() && traj.unit(xn) == traj.unit(yn);
+        xy.push(format!(
+            "{{\"x_label\":{},\"y_label\":{},\"x\":{},\"y\":{},\"equal\":{equal}}}",
+            js_str(&traj.label(xn)),
+            js_str(&traj.label(yn)),
+            nums(&pick(&xc)),
+            nums(&pick(&yc))
+        ));
     }
     let times: Vec<f64> = samples.iter().map(|&i| traj.times()[i]).collect();
 
@@ -411,7 +429,7 @@ pub fn page(
         "{{\"title\":{},\"width\":{width},\"times\":{},\"shapes\":{shapes},\"meshes\":{mesh_json},\"ellipsoids\":{ellipsoids},\
 \"lines\":{lines},\"trails\":{trails},\"frames\":{frames},\"markers\":{markers},\"grid\":{},\
 \"camera\":{{\"eye\":{},\"target\":{},\"up\":{},\"fov_deg\":{},\"forward_hint\":{}}},\
-\"axis_length\":{},\"marker_radius\":{},\"link_radius\":{},\"tension_scale\":{},\"plots\":[{}]}}",
+\"axis_length\":{},\"marker_radius\":{},\"link_radius\":{},\"tension_scale\":{},\"plots\":[{}],\"xy\":[{}]}}",
         js_str(&options.title),
         nums(&times),
         if scene.grid { nums(&grid) } else { "null".into() },
@@ -424,25 +442,28 @@ pub fn page(
         num(0.02 * diag),
         num(0.01 * diag),
         num(if tension_scale > 0.0 { tension_scale } else { 1.0 }),
-        plots.join(",")
+        plots.join(","),
+        xy.join(",")
     );
     let floats: Vec<u8> = data.iter().flat_map(|v| (*v as f32).to_le_bytes()).collect();
     let b64 = base64::engine::general_purpose::STANDARD.encode(&floats);
     let title = options.title.replace('&', "&amp;").replace('<', "&lt;");
     let plot_height = 70 * plots.len().clamp(1, 8);
+    let xy_height = if xy.is_empty() { 0 } else { 280 };
     let html = format!(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{title}</title>\n<style>\
 body{{margin:0;font:13px sans-serif;background:#fafafa;color:#222}}\
 #symdyn-view{{width:100%;height:62vh;display:block;background:#f7f7f9;cursor:grab}}\
 #symdyn-bar{{display:flex;gap:8px;align-items:center;padding:6px 10px;border-top:1px solid #ddd;border-bottom:1px solid #ddd}}\
-#symdyn-slider{{flex:1}}#symdyn-plots{{width:100%;height:{plot_height}px;display:block}}h1{{font-size:14px;margin:6px 10px}}\
-body.symdyn-view-only{{overflow:hidden}}body.symdyn-view-only h1,body.symdyn-view-only #symdyn-bar,body.symdyn-view-only #symdyn-plots{{display:none}}\
+#symdyn-slider{{flex:1}}#symdyn-plots{{width:100%;height:{plot_height}px;display:block}}\
+#symdyn-xy{{width:100%;height:{xy_height}px;display:block}}h1{{font-size:14px;margin:6px 10px}}\
+body.symdyn-view-only{{overflow:hidden}}body.symdyn-view-only h1,body.symdyn-view-only #symdyn-bar,body.symdyn-view-only #symdyn-plots,body.symdyn-view-only #symdyn-xy{{display:none}}\
 body.symdyn-view-only #symdyn-view{{position:fixed;left:0;top:0;width:100vw;height:100vh}}\
 </style></head>\n<body><h1>{title}</h1><canvas id=\"symdyn-view\"></canvas>\
 <div id=\"symdyn-bar\"><button id=\"symdyn-play\">play</button><input id=\"symdyn-slider\" type=\"range\">\
 <span id=\"symdyn-time\"></span><label>speed <select id=\"symdyn-speed\"><option>0.25</option><option>0.5</option>\
 <option selected>1</option><option>2</option><option>4</option></select></label><span id=\"symdyn-status\"></span></div>\
-<canvas id=\"symdyn-plots\"></canvas>\n<script type=\"application/json\" id=\"symdyn-scene\">{header}</script>\n\
+<canvas id=\"symdyn-plots\"></canvas><canvas id=\"symdyn-xy\"></canvas>\n<script type=\"application/json\" id=\"symdyn-scene\">{header}</script>\n\
 <script type=\"text/plain\" id=\"symdyn-data\">{b64}</script>\n<script>{VIEWER}</script>\n</body></html>\n"
     );
     Ok(Written { html, camera, samples })

@@ -298,6 +298,7 @@
     }
     gl.depthMask(true);
     plots();
+    xyPlots();
     label.textContent = `t = ${T[index].toFixed(3)} s`;
     slider.value = String(T[index]);
   }
@@ -341,6 +342,39 @@
     for (const [v, s] of ticks(t0, t1, 8)) pctx.fillText(s, X(v) - 8, h - 2);
     pctx.strokeStyle = "#d33"; pctx.beginPath(); pctx.moveTo(X(T[index]), 0); pctx.lineTo(X(T[index]), h - 12); pctx.stroke();
     plotCanvas.onclick = (ev) => { const b = plotCanvas.getBoundingClientRect(); seek(t0 + (ev.clientX - b.left - left) / (w - left - right) * (t1 - t0)); };
+  }
+
+  // ---- x-y plots (paths, phase portraits), a dot at the playhead ----------------------------------
+  const xyCanvas = document.getElementById("symdyn-xy");
+  const xctx = xyCanvas.getContext("2d");
+  function range(v) { let lo = Math.min(...v), hi = Math.max(...v); if (!(hi > lo)) { const m = Math.abs(lo) || 1; lo -= m * 0.5; hi += m * 0.5; } const pad = 0.05 * (hi - lo); return [lo - pad, hi + pad]; }
+  function xyPlots() {
+    const ps = S.xy;
+    if (!ps.length) return;
+    const w = xyCanvas.clientWidth, h = xyCanvas.clientHeight;
+    if (xyCanvas.width !== w || xyCanvas.height !== h) { xyCanvas.width = w; xyCanvas.height = h; }
+    xctx.clearRect(0, 0, w, h);
+    xctx.font = "11px sans-serif";
+    const cell = Math.min(w / ps.length, 1.4 * h), left = 60, bottom = 30, top = 8, right = 12;
+    ps.forEach((p, k) => {
+      const x0 = k * cell + left, x1 = (k + 1) * cell - right, y0 = h - bottom, y1 = top;
+      let [ax, bx] = range(p.x), [ay, by] = range(p.y);
+      if (p.equal) { // one unit as long on both axes: the shorter range widened about its centre
+        const sx = (bx - ax) / (x1 - x0), sy = (by - ay) / (y0 - y1);
+        if (sx < sy) { const c = 0.5 * (ax + bx), r = 0.5 * sy * (x1 - x0); ax = c - r; bx = c + r; }
+        else { const c = 0.5 * (ay + by), r = 0.5 * sx * (y0 - y1); ay = c - r; by = c + r; }
+      }
+      const X = (v) => x0 + (x1 - x0) * (v - ax) / (bx - ax), Y = (v) => y0 - (y0 - y1) * (v - ay) / (by - ay);
+      xctx.strokeStyle = "#ccc"; xctx.fillStyle = "#555";
+      for (const [v, s] of ticks(ax, bx, 4)) { xctx.beginPath(); xctx.moveTo(X(v), y0); xctx.lineTo(X(v), y1); xctx.stroke(); xctx.fillText(s, X(v) - 8, y0 + 12); }
+      for (const [v, s] of ticks(ay, by, 4)) { xctx.beginPath(); xctx.moveTo(x0, Y(v)); xctx.lineTo(x1, Y(v)); xctx.stroke(); xctx.fillText(s, x0 - 44, Y(v) + 4); }
+      xctx.fillStyle = "#222"; xctx.fillText(p.x_label, 0.5 * (x0 + x1) - 20, h - 4);
+      xctx.save(); xctx.translate(k * cell + 10, 0.5 * (y0 + y1) + 20); xctx.rotate(-Math.PI / 2); xctx.fillText(p.y_label, 0, 0); xctx.restore();
+      xctx.strokeStyle = "#2a62d8"; xctx.beginPath();
+      p.x.forEach((v, i) => { const px = X(v), py = Y(p.y[i]); if (i) xctx.lineTo(px, py); else xctx.moveTo(px, py); });
+      xctx.stroke();
+      xctx.fillStyle = "#d33"; xctx.beginPath(); xctx.arc(X(p.x[index]), Y(p.y[index]), 4, 0, 2 * Math.PI); xctx.fill();
+    });
   }
 
   // ---- playing, seeking, the camera's mouse -------------------------------------------------------

@@ -34,6 +34,22 @@ pub struct Layout {
     /// Parameters the equations never read (declared constants that cancelled out): binding them is
     /// optional.
     unused: Vec<Symbol>,
+    /// The model's declared units.
+    units: Vec<(Symbol, String)>,
+}
+
+/// The unit of a state entry: a symbol's declared unit; a rate `q^(k)` of a coordinate with a unit
+/// takes that unit per second (`m/s`, `rad/s^2`).
+fn unit_of_entry(e: &Expr, units: &[(Symbol, String)]) -> Option<String> {
+    let (s, order) = e.as_symbol()?;
+    let declared = |s: &Symbol| units.iter().find(|(t, _)| t == s).map(|(_, u)| u.clone());
+    if order == 0 {
+        return declared(s);
+    }
+    let base = declared(s)?;
+    // A compound unit is bracketed before it is divided: `(kg m)/s`, not `kg m/s`.
+    let base = if base.contains([' ', '/', '*']) { format!("({base})") } else { base };
+    Some(if order == 1 { format!("{base}/s") } else { format!("{base}/s^{order}") })
 }
 
 impl Layout {
@@ -57,6 +73,7 @@ impl Layout {
             inputs: eom.inputs().to_vec(),
             parameters: eom.constants().to_vec(),
             unused,
+            units: eom.units().to_vec(),
         }
     }
 
@@ -140,6 +157,25 @@ impl Layout {
     /// The state's names, as printed (`x`, `theta`, `x'`, `theta'` for the cart-pole by Lagrange).
     pub fn state_names(&self) -> Vec<String> {
         self.coordinates.iter().chain(&self.speeds).map(Expr::to_string).collect()
+    }
+    /// The state's units, where the model declares them ([`crate::dynamics::ModelBuilder::units`]); a
+    /// speed that is a coordinate's rate has that coordinate's unit per second.
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// let cp = symdyn::models::cart_pole();
+    /// let layout = symdyn::numeric::Layout::of(&kane(&cp.model)?);
+    /// let units: Vec<Option<String>> = layout.state_units();
+    /// assert_eq!(units, [Some("m".into()), Some("rad".into()), Some("m/s".into()), Some("rad/s".into())]);
+    /// assert_eq!(layout.input_units(), [Some("N".to_string())]);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    pub fn state_units(&self) -> Vec<Option<String>> {
+        self.coordinates.iter().chain(&self.speeds).map(|e| unit_of_entry(e, &self.units)).collect()
+    }
+    /// The inputs' units, where declared.
+    pub fn input_units(&self) -> Vec<Option<String>> {
+        self.inputs.iter().map(|s| unit_of_entry(&s.expr(), &self.units)).collect()
     }
     /// The inputs' names.
     pub fn input_names(&self) -> Vec<String> {

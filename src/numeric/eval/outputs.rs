@@ -273,6 +273,56 @@ impl Outputs {
         self.tape.eval(&mut ws.tape, &ws.input, out)
     }
 
+    /// The outputs at every sample of a run, one `Vec` per output: the inputs are read from the
+    /// trajectory's columns of the same names (a [`crate::numeric::MechanicalSystem`] run records
+    /// them).
+    ///
+    /// ```
+    /// use symdyn::dynamics::kane;
+    /// use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
+    /// use symdyn::numeric::{MechanicalSystem, Outputs, StateDerivative};
+    /// let cp = symdyn::models::cart_pole();
+    /// let eom = kane(&cp.model)?;
+    /// let rhs = StateDerivative::new(&eom)?;
+    /// let p = rhs.layout().parameters_from(&cp.parameters())?;
+    /// let traj = ExplicitRk::rk4()
+    ///     .integrate(&mut MechanicalSystem::new(&rhs, &p), 0.0, &[0.0, 0.1, 0.0, 0.0], FixedSteps::new(1e-3, 100), &Output::every(10), &mut [])
+    ///     .unwrap();
+    /// // The pole's mass centre in the plane, in N.
+    /// let r = cp.bcm.pos_from(&cp.no)?;
+    /// let out = Outputs::new(&eom, &[("B_cm x", r.dot(&cp.n.x())?), ("B_cm y", r.dot(&cp.n.y())?)])?;
+    /// let path = out.along(&traj, &p)?;
+    /// assert_eq!((path.len(), path[0].len()), (2, traj.len()));
+    /// assert!((path[1][0] - 0.5 * 0.1f64.cos()).abs() < 1e-15);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] for an input the trajectory has no column of; [`Error::InvalidOption`]
+    /// for outputs that read speed derivatives (inverse dynamics); the errors of [`Outputs::eval`].
+    pub fn along(&self, traj: &crate::integrate::Trajectory, p: &Parameters) -> Result<Vec<Vec<f64>>, Error> {
+        if self.accelerations > 0 {
+            return Err(Error::InvalidOption {
+                what: "outputs that read speed derivatives cannot be evaluated along a trajectory of states".into(),
+            });
+        }
+        let inputs: Vec<Vec<f64>> =
+            self.layout.input_names().iter().map(|n| traj.column(n)).collect::<Result<_, _>>()?;
+        let mut ws = self.workspace();
+        let (mut r, mut y) = (vec![0.0; inputs.len()], vec![0.0; self.names.len()]);
+        let mut out = vec![Vec::with_capacity(traj.len()); self.names.len()];
+        for (i, (t, x)) in traj.samples().enumerate() {
+            for (rk, col) in r.iter_mut().zip(&inputs) {
+                *rk = col[i];
+            }
+            self.eval(&mut ws, t, x, &r, p, &[], &mut y)?;
+            for (o, v) in out.iter_mut().zip(&y) {
+                o.push(*v);
+            }
+        }
+        Ok(out)
+    }
+
     /// Checks the arguments of an evaluation and writes the tape's input vector `[x; r; p; t; a]`.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn fill_input(

@@ -124,6 +124,40 @@ impl OdeSystem for MechanicalSystem<'_> {
     fn state_names(&self) -> Vec<String> {
         self.rhs.layout().state_names()
     }
+    fn state_units(&self) -> Vec<Option<String>> {
+        self.rhs.layout().state_units()
+    }
+    /// The inputs, one column each under its name and unit, evaluated again at every recorded sample
+    /// (so an input function that keeps its own state sees those calls too). A column whose name is
+    /// taken already is left out.
+    fn record_columns(&mut self, traj: &mut Trajectory) -> Result<(), Error> {
+        let layout = self.rhs.layout();
+        let (names, units) = (layout.input_names(), layout.input_units());
+        if names.is_empty() {
+            return Ok(());
+        }
+        let mut columns = vec![Vec::with_capacity(traj.len()); names.len()];
+        let mut r = vec![0.0; names.len()];
+        for (t, x) in traj.samples() {
+            if let Some(f) = &mut self.inputs {
+                f(t, x, &mut r);
+            }
+            for (c, v) in columns.iter_mut().zip(&r) {
+                c.push(*v);
+            }
+        }
+        let taken = traj.column_names();
+        for ((name, unit), values) in names.iter().zip(units).zip(columns) {
+            if taken.contains(name) {
+                continue;
+            }
+            traj.add_column(name, values)?;
+            if let Some(u) = unit {
+                traj.set_unit(name, &u)?;
+            }
+        }
+        Ok(())
+    }
     fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, Error> {
         let constrained = self.rhs.is_constrained();
         match self.drift {
