@@ -64,13 +64,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     #[cfg(feature = "viz")]
     {
-        // The forearm as a link from the elbow, and the muscle as a line from its origin to its
-        // insertion.
+        // The forearm as a link from the elbow, and the muscle along its pathway, coloured by its
+        // tension (the System knows both).
         let out = std::path::Path::new("target/arm_muscle");
         std::fs::create_dir_all(out)?;
         let path = out.join("arm_muscle.html");
         let mut scene = symdyn::viz::Scene::from_model(&model)?;
-        scene.add_line("biceps", &origin, &insertion, None);
+        scene.add_pathways(&sys)?;
         let excitation = |t: f64| if t >= 0.1 { 1.0 } else { 0.0 };
         let page = symdyn::viz::Page { title: "forearm lifted by a Hill-type biceps".into(), ..Default::default() };
         symdyn::viz::write_html(&path, &eom, &scene, &traj, &p, &|t, _| vec![excitation(t)], &page)?;

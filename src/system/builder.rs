@@ -4,6 +4,7 @@
 use super::body::{BodyDef, BodyId, BodyKind, Inertia};
 use super::elements::ForceElement;
 use super::joints::{DofAxis, Joint, JointId, Motion, joint_motion, loop_residuals};
+use super::pathways::Pathway;
 use crate::Error;
 use crate::dynamics::{Body, Load, Model, ModelBuilder};
 use crate::kinematics::{Frame, Point, Vector};
@@ -45,6 +46,7 @@ pub struct System {
     bodies: Vec<BodyDef>,
     joints: Vec<JointRecord>,
     loads: Vec<Load>,
+    pathways: Vec<(String, Pathway, Expr)>,
     conservative: Vec<(Expr, Vec<Load>)>,
     gravity: Option<Vector>,
     constants: Vec<Symbol>,
@@ -89,6 +91,7 @@ impl System {
             bodies: vec![ground],
             joints: Vec::new(),
             loads: Vec::new(),
+            pathways: Vec::new(),
             conservative: Vec::new(),
             gravity: None,
             constants: Vec::new(),
@@ -290,11 +293,25 @@ impl System {
     /// Whatever the element reports.
     pub fn add(&mut self, element: &dyn ForceElement) -> Result<&mut System, Error> {
         let applied = element.apply(self)?;
+        for (name, path, tension) in applied.pathways {
+            // Numbered by kind so that two springs can be told apart on a page.
+            let same = self
+                .pathways
+                .iter()
+                .filter(|(n, _, _)| n.rsplit_once(' ').map_or(n.as_str(), |(h, _)| h) == name)
+                .count();
+            self.pathways.push((format!("{name} {}", same + 1), path, tension));
+        }
         match applied.potential {
             Some(v) => self.conservative.push((v, applied.loads)),
             None => self.loads.extend(applied.loads),
         }
         Ok(self)
+    }
+    /// The pathways of the force elements added so far, to be drawn: each element's name (`linear
+    /// spring 1`, `musculotendon 1`), its pathway and its tension (positive pulling the ends together).
+    pub fn pathways(&self) -> &[(String, Pathway, Expr)] {
+        &self.pathways
     }
     /// Adds a load.
     pub fn load(&mut self, l: Load) -> &mut System {

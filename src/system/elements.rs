@@ -21,6 +21,9 @@ pub struct Applied {
     pub loads: Vec<Load>,
     /// For a conservative element, the potential energy `V(q)` whose negative gradient the loads are.
     pub potential: Option<Expr>,
+    /// The pathways the element acts along, to be drawn: each with a name and its tension (the force
+    /// pulling the ends together; negative when it pushes them apart).
+    pub pathways: Vec<(String, Pathway, Expr)>,
 }
 
 /// Anything that applies loads to a [`System`]: the elements of this module, or a user's own.
@@ -84,6 +87,15 @@ impl Site {
 
     /// The loads of an effort `f` (a force along a pathway, a generalized force on a coordinate).
     /// `measured` is the length already found by [`Site::measure`], if it was.
+    /// The pathway to draw for an element named `what` pushing its ends apart with `f`: its tension
+    /// is `-f` (none for a joint site).
+    fn drawn(&self, what: &str, f: &Expr) -> Vec<(String, Pathway, Expr)> {
+        match self {
+            Site::Path(p) => vec![(what.to_string(), p.clone(), -f)],
+            Site::Joint(..) => Vec::new(),
+        }
+    }
+
     fn loads(&self, sys: &System, f: &Expr, measured: Option<&Expr>) -> Result<Vec<Load>, Error> {
         match self {
             Site::Path(p) => p.loads_with(f, measured),
@@ -165,6 +177,7 @@ impl ForceElement for LinearSpring {
         Ok(Applied {
             loads: self.site.loads(sys, &f, measured)?,
             potential: Some(&self.stiffness * stretch.powi(2) / 2),
+            pathways: self.site.drawn("linear spring", &f),
         })
     }
 }
@@ -199,7 +212,11 @@ impl ForceElement for DuffingSpring {
         let d = &x - &self.free_length;
         let f = -(&self.linear * &d + &self.cubic * d.powi(3));
         let v = &self.linear * d.powi(2) / 2 + &self.cubic * d.powi(4) / 4;
-        Ok(Applied { loads: self.site.loads(sys, &f, measured)?, potential: Some(v) })
+        Ok(Applied {
+            loads: self.site.loads(sys, &f, measured)?,
+            potential: Some(v),
+            pathways: self.site.drawn("Duffing spring", &f),
+        })
     }
 }
 
@@ -222,7 +239,12 @@ impl ForceElement for LinearDamper {
         not_negative("linear damper", "the damping must not be negative", &self.damping)?;
         let (length, v) = self.site.measure(sys)?;
         let measured = Some(&length);
-        Ok(Applied { loads: self.site.loads(sys, &-(&self.damping * v), measured)?, potential: None })
+        let f = -(&self.damping * v);
+        Ok(Applied {
+            loads: self.site.loads(sys, &f, measured)?,
+            potential: None,
+            pathways: self.site.drawn("linear damper", &f),
+        })
     }
 }
 
@@ -244,7 +266,11 @@ impl Actuator {
 
 impl ForceElement for Actuator {
     fn apply(&self, sys: &System) -> Result<Applied, Error> {
-        Ok(Applied { loads: self.site.loads(sys, &self.effort, None)?, potential: None })
+        Ok(Applied {
+            loads: self.site.loads(sys, &self.effort, None)?,
+            potential: None,
+            pathways: self.site.drawn("actuator", &self.effort),
+        })
     }
 }
 
@@ -284,7 +310,7 @@ impl ForceElement for TorqueActuator {
         if let Some(r) = &self.reaction {
             loads.push(Load::torque(r, -t));
         }
-        Ok(Applied { loads, potential: None })
+        Ok(Applied { loads, potential: None, pathways: Vec::new() })
     }
 }
 
@@ -376,6 +402,10 @@ impl ForceElement for CoulombFriction {
             not_negative(el, "the viscous coefficient must not be negative", sigma)?;
             f -= sigma * &v;
         }
-        Ok(Applied { loads: self.site.loads(sys, &f, measured)?, potential: None })
+        Ok(Applied {
+            loads: self.site.loads(sys, &f, measured)?,
+            potential: None,
+            pathways: self.site.drawn("Coulomb friction", &f),
+        })
     }
 }

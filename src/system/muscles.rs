@@ -213,6 +213,11 @@ impl ForceElement for Musculotendon {
             });
         }
         // Tension pulls the ends together: a negative force along the pathway.
-        Ok(Applied { loads: self.pathway.loads(&-self.tendon_force()?)?, potential: None })
+        let tension = self.tendon_force()?;
+        Ok(Applied {
+            loads: self.pathway.loads(&-&tension)?,
+            potential: None,
+            pathways: vec![("musculotendon".to_string(), self.pathway.clone(), tension)],
+        })
     }
 }

@@ -188,6 +188,72 @@ impl Pathway {
         }
     }
 
+    /// Points along the pathway, end to end, for drawing it as a polyline: its own points for straight
+    /// segments; `segments` pieces over a wrapping surface (the great circle over a sphere, taken
+    /// through normalized chords; the helix over a cylinder, exactly).
+    ///
+    /// ```
+    /// use symdyn::kinematics::{Frame, Point};
+    /// use symdyn::symbolic::Expr;
+    /// use symdyn::system::Pathway;
+    /// let n = Frame::newtonian("N");
+    /// let c = Point::fixed_in("C", &n);
+    /// let two = Expr::float(2.0);
+    /// let (a, b) = (c.locate("A", n.x() * two.clone()), c.locate("B", n.y() * two.clone()));
+    /// let points = Pathway::sphere(&a, &b, &c, two)?.polyline(4)?;
+    /// assert_eq!(points.len(), 5);
+    /// // Every point is on the sphere, the middle one half way round.
+    /// for p in &points {
+    ///     let r = p.pos_from(&c)?.magnitude()?.eval(&Default::default())?;
+    ///     assert!((r - 2.0).abs() < 1e-12);
+    /// }
+    /// let mid = points[2].pos_from(&c)?;
+    /// let x = mid.dot(&n.x())?.eval(&Default::default())?;
+    /// assert!((x - 2f64.sqrt()).abs() < 1e-12);
+    /// # Ok::<(), symdyn::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::PointsNotConnected`] for points with no chain of positions between them;
+    /// [`Error::InvalidOption`] for no segments.
+    pub fn polyline(&self, segments: usize) -> Result<Vec<Point>, Error> {
+        if segments == 0 {
+            return Err(Error::InvalidOption { what: "a pathway drawn in 0 segments".into() });
+        }
+        let fraction = |k: usize| Expr::float(k as f64 / segments as f64);
+        match self {
+            Pathway::Linear { a, b } => Ok(vec![a.clone(), b.clone()]),
+            Pathway::ObstacleSet { points } => Ok(points.clone()),
+            Pathway::Sphere { a, b, center, radius } => {
+                let (r1, r2) = (a.pos_from(center)?, b.pos_from(center)?);
+                let mut out = vec![a.clone()];
+                for k in 1..segments {
+                    let s = fraction(k);
+                    let chord = &r1.scale(&(Expr::one() - &s)) + &r2.scale(&s);
+                    let to = chord.scale(&(radius / chord.magnitude()?));
+                    out.push(center.locate(format!("{}~{}({k})", a.name(), b.name()), to));
+                }
+                out.push(b.clone());
+                Ok(out)
+            }
+            Pathway::Cylinder { a, b, center, axis, radius: _ } => {
+                let h = cylinder_geometry(a, b, center, axis)?;
+                let h1 = a.pos_from(center)?.dot(axis)?;
+                let across = axis.cross(&h.p1)?;
+                let mut out = vec![a.clone()];
+                for k in 1..segments {
+                    let s = fraction(k);
+                    let phi = &h.angle * &s;
+                    let to =
+                        &(&h.p1.scale(&phi.cos()) + &across.scale(&phi.sin())) + &axis.scale(&(&h1 + &h.rise * &s));
+                    out.push(center.locate(format!("{}~{}({k})", a.name(), b.name()), to));
+                }
+                out.push(b.clone());
+                Ok(out)
+            }
+        }
+    }
+
     /// The rate of change of the length, `L'` (in the coordinates and their rates; a model rewrites the
     /// rates in its speeds).
     ///

@@ -301,6 +301,23 @@ impl Scene {
         self
     }
 
+    /// Adds the pathways of a [`crate::system::System`]'s force elements (springs, dampers,
+    /// actuators, musculotendons along a pathway), each drawn along its path (over a wrapping surface
+    /// in 16 pieces) and coloured by its tension: blue slack, turning red as it pulls (green as it
+    /// pushes) towards the run's largest tension.
+    ///
+    /// # Errors
+    /// [`crate::Error::PointsNotConnected`] for a pathway whose points have no chain of positions between
+    /// them.
+    pub fn add_pathways(&mut self, sys: &crate::system::System) -> Result<&mut Scene, crate::Error> {
+        for (name, path, tension) in sys.pathways() {
+            for w in path.polyline(16)?.windows(2) {
+                self.add_line(name.clone(), &w[0], &w[1], Some(tension.clone()));
+            }
+        }
+        Ok(self)
+    }
+
     /// Adds the trail of a point.
     pub fn add_trail(&mut self, name: impl Into<String>, point: &Point, color: Color) -> &mut Scene {
         self.trails.push(Trail { name: name.into(), point: point.clone(), color });

@@ -221,9 +221,10 @@
   }
   const locals = S.shapes.map(localModel);
   const ellLocal = S.ellipsoids.map((e) => mat.mul(mat.pose(e.rotation, [0, 0, 0]), mat.scale(e.semi_axes)));
-  function tensionColor(t) { // blue slack or pushing, red pulling, by the run's largest tension
-    const k = Math.max(-1, Math.min(1, t / (S.tension_scale || 1)));
-    return k >= 0 ? [0.4 + 0.6 * k, 0.4 - 0.3 * k, 0.4 - 0.3 * k] : [0.4 + 0.3 * k, 0.4 + 0.3 * k, 0.4 - 0.6 * k];
+  function tensionColor(t) { // blue slack, to red pulling or green pushing at the run's largest tension
+    const k = Math.max(-1, Math.min(1, t / (S.tension_scale || 1))), slack = [0.3, 0.45, 0.85];
+    const to = k >= 0 ? [0.9, 0.12, 0.12] : [0.1, 0.7, 0.2], a = Math.abs(k);
+    return slack.map((c, i) => c + (to[i] - c) * a);
   }
   function linkModel(a, b, radius) {
     const d = sub(b, a);
@@ -278,8 +279,12 @@
     for (const l of S.lines) {
       const a = vec3(r, l.from), b = vec3(r, l.to);
       const color = l.tension !== null ? tensionColor(r[l.tension]) : l.color;
-      if (l.link) { const m = linkModel(a, b, S.link_radius); if (m) draw(G.cylinder, m, color, true); }
-      else drawLines([...a, ...b], color);
+      // Links and pathways with a tension are drawn solid (a muscle's colour must be seen); other
+      // lines as lines.
+      if (l.link || l.tension !== null) {
+        const m = linkModel(a, b, l.link ? S.link_radius : 0.6 * S.link_radius);
+        if (m) draw(G.cylinder, m, color, true);
+      } else drawLines([...a, ...b], color);
     }
     for (const mk of S.markers) {
       const p = vec3(r, mk.slot);
