@@ -20,6 +20,13 @@
 //!   emitted Rust built by cargo in `<dir>` (with `--emit-rust`; its build time is printed as a
 //!   comment line first). `--emit-c <dir>` writes `<dir>/robot.{h,c}` (x', M and f, A and B) and
 //!   `<dir>/robot_id.{h,c}` (inverse dynamics) for a C toolchain.
+//!
+//! With `--features viz`, `--animate <dir>` also simulates the robot for 2 s under gravity, from every
+//! joint at 0.3 rad (a floating base upright at rest), each actuated joint pulled back to 0 by a PD
+//! law (`tau = -40 q - 4 q'`: a joint without limits would otherwise fall for ever), and writes
+//! `<dir>/<name>.html` drawn from the file's visuals (meshes found beside the file and under each
+//! `--mesh-root <dir>`), printing `animation: <path>` and a `# missing mesh <name>` line for each
+//! mesh not found.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -67,10 +74,20 @@ fn median_ns(mut f: impl FnMut(usize)) -> f64 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let Some(path) =
-        args.iter().find(|a| !a.starts_with("--") && !args.windows(2).any(|w| w[0] == "--emit-rust" && &w[1] == *a))
+    // The file is the one argument that is neither a flag nor a flag's value.
+    let valued = ["--emit-rust", "--emit-c", "--animate", "--mesh-root"];
+    let Some(path) = args
+        .iter()
+        .enumerate()
+        .find(|(i, a)| {
+            let is_value = *i > 0 && valued.contains(&args[i - 1].as_str());
+            !a.starts_with("--") && !is_value
+        })
+        .map(|(_, a)| a)
     else {
-        eprintln!("usage: robot <file.urdf> [--floating] [--emit-rust <dir>]");
+        eprintln!(
+            "usage: robot <file.urdf> [--floating] [--emit-rust <dir>] [--emit-c <dir>] [--animate <dir> [--mesh-root <dir>]...]"
+        );
         std::process::exit(2);
     };
     let floating = args.iter().any(|a| a == "--floating");
@@ -158,7 +175,90 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         backends.join(",")
     );
     println!("{robotics}");
+    let animate = args.windows(2).find(|w| w[0] == "--animate").map(|w| w[1].clone());
+    #[cfg(feature = "viz")]
+    if let Some(dir) = animate {
+        let roots: Vec<std::path::PathBuf> =
+            std::iter::once(std::path::Path::new(path).parent().unwrap_or(std::path::Path::new(".")).to_path_buf())
+                .chain(args.windows(2).filter(|w| w[0] == "--mesh-root").map(|w| std::path::PathBuf::from(&w[1])))
+                .collect();
+        let out = animate_robot(&robot, &eom, &rhs, &p, std::path::Path::new(&dir), &roots)?;
+        println!("animation: {}", out.display());
+    }
+    #[cfg(not(feature = "viz"))]
+    if animate.is_some() {
+        println!("no animation: run with --features viz to write one");
+    }
     Ok(())
+}
+
+/// Two seconds of the robot under gravity and a PD law on every actuated joint, written as its
+/// animation.
+#[cfg(feature = "viz")]
+fn animate_robot(
+    robot: &urdf::Robot,
+    eom: &symdyn::dynamics::Eom,
+    rhs: &StateDerivative,
+    p: &symdyn::numeric::Parameters,
+    dir: &std::path::Path,
+    roots: &[std::path::PathBuf],
+) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
+    use symdyn::integrate::{DormandPrince, Output};
+    let layout = rhs.layout();
+    let mut x0 = vec![0.0; layout.n_states()];
+    x0[..layout.dof()].iter_mut().for_each(|q| *q = 0.3);
+    for g in eom.unit_quaternions() {
+        // A floating base upright and at rest: the quaternion (1, 0, 0, 0), its position at 0.
+        g.iter().for_each(|&i| x0[i] = 0.0);
+        x0[g[0]] = 1.0;
+        x0[..3].iter_mut().for_each(|v| *v = 0.0);
+    }
+    // tau_<joint> acts on q_<joint>, u_<joint>.
+    let names = layout.state_names();
+    let gains: Vec<Option<(usize, usize)>> = layout
+        .input_names()
+        .iter()
+        .map(|tau| {
+            let joint = tau.strip_prefix("tau_")?;
+            let q = names.iter().position(|n| *n == format!("q_{joint}"))?;
+            let u = names.iter().position(|n| *n == format!("u_{joint}"))?;
+            Some((q, u))
+        })
+        .collect();
+    let pd = move |_t: f64, x: &[f64], r: &mut [f64]| {
+        for (r, g) in r.iter_mut().zip(&gains) {
+            *r = g.map_or(0.0, |(q, u)| -40.0 * x[q] - 4.0 * x[u]);
+        }
+    };
+    let traj = DormandPrince::new(1e-8, 1e-10)
+        .integrate(
+            &mut symdyn::numeric::MechanicalSystem::new(rhs, p).with_inputs(pd),
+            0.0,
+            &x0,
+            2.0,
+            &Output::at(&(0..=400).map(|k| k as f64 * 0.005).collect::<Vec<_>>()),
+            &mut [],
+        )
+        .map_err(|f| f.error)?;
+    let model = robot.model()?;
+    let roots: Vec<&std::path::Path> = roots.iter().map(|r| r.as_path()).collect();
+    let drawn = symdyn::viz::Scene::from_robot(robot, &model, &roots)?;
+    for m in &drawn.missing_meshes {
+        println!("# missing mesh {m}");
+    }
+    std::fs::create_dir_all(dir)?;
+    let path = dir.join(format!("{}.html", robot.name));
+    let page =
+        symdyn::viz::Page { title: format!("{}, under gravity and a PD hold", robot.name), ..Default::default() };
+    // The inputs as the run recorded them, sample by sample.
+    let inputs: Vec<Vec<f64>> = layout.input_names().iter().map(|n| traj.column(n)).collect::<Result<_, _>>()?;
+    let times = traj.times().to_vec();
+    let at = move |t: f64, _x: &[f64]| {
+        let i = times.partition_point(|s| *s < t).min(times.len() - 1);
+        inputs.iter().map(|c| c[i]).collect::<Vec<f64>>()
+    };
+    symdyn::viz::write_html(&path, eom, &drawn.scene, &traj, p, &at, &page)?;
+    Ok(path)
 }
 
 /// Inverse dynamics and the mass matrix compiled as outputs and timed like x'.

@@ -172,6 +172,16 @@ impl Robot {
         }
     }
 
+    /// The name of the model's body that carries `link` (fixed joints merge links into one body);
+    /// `None` for a link fixed to the ground.
+    ///
+    /// # Errors
+    /// [`Error::Urdf`] for an unknown link.
+    pub fn body_of_link(&self, link: &str) -> Result<Option<String>, Error> {
+        let place = *self.place(link)?;
+        Ok(place.body.map(|b| build::ident(&self.bodies[b].0)))
+    }
+
     /// The origin of `link`'s frame.
     ///
     /// # Errors

@@ -32,8 +32,10 @@
 mod html;
 mod mesh;
 mod poses;
+mod robot;
 mod scene;
 
 pub use html::{Camera, Page, Written, page, write_html};
 pub use mesh::Mesh;
+pub use robot::{RobotScene, resolve_mesh};
 pub use scene::{Color, Geometry, Line, Scene, Shape, Trail};

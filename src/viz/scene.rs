@@ -281,6 +281,11 @@ impl Scene {
         self
     }
 
+    /// The shapes added so far (a robot's visuals among them).
+    pub fn shapes(&self) -> &[Shape] {
+        &self.shapes
+    }
+
     /// Adds a line between two points (a spring, a cable, a muscle's path), coloured by `tension` if
     /// one is given.
     pub fn add_line(
