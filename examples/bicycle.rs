@@ -72,9 +72,25 @@ fn main() -> Result<(), symdyn::Error> {
         let out = std::path::Path::new("target/bicycle");
         std::fs::create_dir_all(out).map_err(|e| symdyn::Error::Io { reason: format!("{}: {e}", out.display()) })?;
         let path = out.join("bicycle.html");
-        let scene = symdyn::viz::Scene::from_model(&bike.model)?;
-        let page =
-            symdyn::viz::Page { title: "Whipple bicycle at 5 m/s, perturbed in roll".into(), ..Default::default() };
+        let mut scene = symdyn::viz::Scene::from_model(&bike.model)?;
+        // The wheels as discs about their axles (each wheel's frame's y), of the benchmark's radii.
+        for (name, radius) in [("R", p.get("r_R")?), ("F", p.get("r_F")?)] {
+            if let Some(symdyn::dynamics::Body::Rigid(wheel)) = bike.model.body(name) {
+                let disc = symdyn::viz::Geometry::Cylinder { radius, length: 0.04 };
+                scene.add(
+                    symdyn::viz::Shape::new(format!("wheel {name}"), &wheel.mass_center, &wheel.frame, disc)
+                        .along([0.0, 1.0, 0.0])
+                        .color(symdyn::viz::Color(0.25, 0.25, 0.28))
+                        .opacity(0.85),
+                );
+            }
+        }
+        // The camera rides along with the rear frame: the run covers 25 m.
+        let page = symdyn::viz::Page {
+            title: "Whipple bicycle at 5 m/s, perturbed in roll".into(),
+            follow: Some("B".into()),
+            ..Default::default()
+        };
         symdyn::viz::write_html(&path, &eom, &scene, &traj, &p, &|_, _| vec![0.0; 2], &page)?;
         println!("animation: {}", path.display());
     }

@@ -90,6 +90,10 @@ struct Run {
 /// The cart-pole swinging for 2 s, drawn as a box for the cart and a magenta ball at the pole's mass
 /// centre (nothing else moves: no trails, no default shapes).
 fn run(dir: &Path) -> Run {
+    run_with(dir, &Page::default(), "cart_pole.html")
+}
+
+fn run_with(dir: &Path, options: &Page, file: &str) -> Run {
     let cp = cart_pole();
     let eom = kane(&cp.model).unwrap();
     let sd = StateDerivative::new(&eom).unwrap();
@@ -108,8 +112,8 @@ fn run(dir: &Path) -> Run {
     let mut scene = Scene::empty(&cp.model).unwrap();
     scene.add(Shape::new("cart", &cp.a, &cp.n, Geometry::Box { size: [0.3, 0.12, 0.12] }).color(Color(0.5, 0.5, 0.55)));
     scene.add(Shape::new("marker", &cp.bcm, &cp.b, Geometry::Sphere { radius: 0.04 }).color(Color(1.0, 0.0, 1.0)));
-    let page = dir.join("cart_pole.html");
-    let written = write_html(&page, &eom, &scene, &traj, &p, &|_, _| vec![0.0], &Page::default()).unwrap();
+    let page = dir.join(file);
+    let written = write_html(&page, &eom, &scene, &traj, &p, &|_, _| vec![0.0], options).unwrap();
     // The positions the page poses, by hand from the trajectory: the cart at (x, 0, 0), the pole's mass
     // centre at L (sin theta, cos theta) from it (the chapter's B turns by theta about -n_z, so
     // b_y = sin theta n_x + cos theta n_y), L = 0.5.
@@ -117,6 +121,23 @@ fn run(dir: &Path) -> Run {
     let cart = traj.samples().map(|(_, x)| [x[0], 0.0, 0.0]).collect();
     let marker = traj.samples().map(|(_, x)| [x[0] + l * x[1].sin(), l * x[1].cos(), 0.0]).collect();
     Run { page, written, traj, cart, marker }
+}
+
+/// The centroid of the magenta marker's pixels.
+fn magenta_centre(img: &[[u8; 3]]) -> [f64; 2] {
+    let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+    for y in 0..H {
+        for x in 0..W {
+            let [r_, g, b_] = img[(y * W + x) as usize];
+            if r_ > 60 && g < 40 && (r_ as i32 - b_ as i32).abs() < 40 {
+                sx += x as f64;
+                sy += y as f64;
+                n += 1.0;
+            }
+        }
+    }
+    assert!(n > 10.0, "the marker is not on the screenshot ({n} pixels)");
+    [sx / n, sy / n]
 }
 
 fn index_at(traj: &Trajectory, t: f64) -> usize {
@@ -183,20 +204,8 @@ fn the_animation_page_draws_in_headless_chromium_as_the_writer_projects_it() {
 
     // The magenta marker's centre on screen against the Rust projection of its position.
     for (img, i) in [(&a, i1), (&b, i2)] {
-        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
-        for y in 0..H {
-            for x in 0..W {
-                let [r_, g, b_] = img[(y * W + x) as usize];
-                if r_ > 60 && g < 40 && (r_ as i32 - b_ as i32).abs() < 40 {
-                    sx += x as f64;
-                    sy += y as f64;
-                    n += 1.0;
-                }
-            }
-        }
-        assert!(n > 10.0, "the marker is not on the screenshot ({n} pixels)");
+        let got = magenta_centre(img);
         let want = cam.project(r.marker[i], W as f64, H as f64).unwrap();
-        let got = [sx / n, sy / n];
         let off = (got[0] - want[0]).hypot(got[1] - want[1]);
         assert!(off < 4.0, "marker at {got:?} on screen, projected at {want:?} ({off:.1} px off)");
     }
@@ -205,5 +214,36 @@ fn the_animation_page_draws_in_headless_chromium_as_the_writer_projects_it() {
     let c = screenshot(&exe, &r.page, &format!("slide={t2}&view"), &dir.join("c.png"));
     let differ = b.iter().zip(&c).filter(|(p, q)| p != q).count();
     assert!(differ < (W * H / 1000) as usize, "the slider at {t2} s shows another instant ({differ} pixels differ)");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_camera_that_follows_the_cart_keeps_it_in_place_and_projects_as_the_writer_says() {
+    let exe = chromium();
+    let dir = std::env::temp_dir().join(format!("symdyn-viz-follow-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let options = Page { follow: Some("cart".into()), ..Page::default() };
+    let r = run_with(&dir, &options, "cart_pole_follow.html");
+    // The writer's shift at each posed sample is the cart's travel, by hand from the trajectory.
+    for (k, &i) in r.written.samples.iter().enumerate() {
+        let d = r.written.camera_shift[k];
+        let want = [r.cart[i][0] - r.cart[0][0], 0.0, 0.0];
+        assert!((0..3).all(|c| (d[c] - want[c]).abs() < 1e-6), "sample {k}: shift {d:?}, cart moved {want:?}");
+    }
+    for t in [0.5, 1.5] {
+        let img = screenshot(&exe, &r.page, &format!("t={t}&view"), &dir.join(format!("f{t}.png")));
+        let i = index_at(&r.traj, t);
+        let k = r.written.samples.iter().position(|&s| s == i).expect("a posed sample");
+        let cam = r.written.camera_at(k);
+        // The cart stays where it opened on screen.
+        let here = cam.project(r.cart[i], W as f64, H as f64).unwrap();
+        let opened = r.written.camera.project(r.cart[0], W as f64, H as f64).unwrap();
+        assert!((here[0] - opened[0]).hypot(here[1] - opened[1]) < 1e-6);
+        // And the marker is where the moved camera projects it.
+        let got = magenta_centre(&img);
+        let want = cam.project(r.marker[i], W as f64, H as f64).unwrap();
+        let off = (got[0] - want[0]).hypot(got[1] - want[1]);
+        assert!(off < 4.0, "t = {t}: marker at {got:?} on screen, projected at {want:?} ({off:.1} px off)");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -79,6 +79,12 @@ fn a_spring_is_drawn_with_its_tension() {
     let scale: f64 = written.html[at..].split([',', '}']).next().unwrap().parse().unwrap();
     assert!((scale - largest).abs() < 1e-5 * largest, "{scale} against {largest}");
     assert!(written.html.contains("\"name\":\"linear spring 1\""));
+    // A camera asked to follow what the scene does not have is refused by name.
+    let lost = symdyn::viz::Page { follow: Some("nobody".into()), ..Default::default() };
+    let refused = symdyn::viz::page(&eom, &scene, &traj, &p, &|_, _| Vec::new(), &lost);
+    assert!(
+        matches!(refused, Err(symdyn::Error::Scene { problem }) if problem.contains("nobody") && problem.contains("A"))
+    );
 }
 
 #[test]

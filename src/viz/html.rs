@@ -28,11 +28,16 @@ pub struct Page {
     /// (drawn with equal scales when both columns have the same unit) or a phase portrait. A dot
     /// follows the playhead along each.
     pub xy_plots: Vec<(String, String)>,
+    /// A camera that follows: the name of a body (its mass centre), a shape or a trail, which the
+    /// camera's target moves with (orbit, pan and zoom stay the user's). The view is framed on the
+    /// mechanism about that point instead of on the whole run, so a vehicle that travels far stays
+    /// large on screen. `None`: the camera stays put, framing the whole run.
+    pub follow: Option<String>,
 }
 
 impl Default for Page {
     fn default() -> Page {
-        Page { title: "symdyn".into(), max_frames: 1_001, plots: None, xy_plots: Vec::new() }
+        Page { title: "symdyn".into(), max_frames: 1_001, plots: None, xy_plots: Vec::new(), follow: None }
     }
 }
 
@@ -78,6 +83,19 @@ pub struct Written {
     pub camera: Camera,
     /// The samples of the trajectory posed (indices into it).
     pub samples: Vec<usize>,
+    /// How far a following camera ([`Page::follow`]) has moved at each posed sample (zero without
+    /// one).
+    pub camera_shift: Vec<[f64; 3]>,
+}
+
+impl Written {
+    /// The camera as the page shows posed sample `k` (of [`Written::samples`]) before the user moves
+    /// it: the opening camera, moved with the followed point.
+    pub fn camera_at(&self, k: usize) -> Camera {
+        let d = self.camera_shift.get(k).copied().unwrap_or([0.0; 3]);
+        let add = |a: [f64; 3]| [a[0] + d[0], a[1] + d[1], a[2] + d[2]];
+        Camera { eye: add(self.camera.eye), target: add(self.camera.target), ..self.camera }
+    }
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -184,29 +202,79 @@ pub fn page(
     let row = |i: usize| &data[i * width..(i + 1) * width];
     let first = row(0);
 
-    // The extent of what moves, for the camera, the grid and the sizes of marks.
+    // The followed point's slot, if any.
+    let follow: Option<usize> = match &options.follow {
+        None => None,
+        Some(name) => {
+            let found = scene
+                .markers
+                .iter()
+                .zip(&tape.markers)
+                .map(|((n, _, _), s)| (n.as_str(), s.start))
+                .chain(scene.shapes.iter().zip(&tape.shapes).map(|(sh, s)| (sh.name.as_str(), s.start)))
+                .chain(scene.trails.iter().zip(&tape.trails).map(|(tr, s)| (tr.name.as_str(), s.start)))
+                .find(|(n, _)| n == name);
+            match found {
+                Some((_, slot)) => Some(slot),
+                None => {
+                    let mut known: Vec<&str> = scene.markers.iter().map(|m| m.0.as_str()).collect();
+                    known.extend(scene.shapes.iter().map(|s| s.name.as_str()));
+                    known.extend(scene.trails.iter().map(|t| t.name.as_str()));
+                    return Err(Error::Scene {
+                        problem: format!(
+                            "the camera cannot follow `{name}`: no body, shape or trail has that name (known: {})",
+                            known.join(", ")
+                        ),
+                    });
+                }
+            }
+        }
+    };
+    let at = |i: usize, slot: usize| -> [f64; 3] { [row(i)[slot], row(i)[slot + 1], row(i)[slot + 2]] };
+    let camera_shift: Vec<[f64; 3]> =
+        (0..samples.len()).map(|i| follow.map_or([0.0; 3], |f| sub(at(i, f), at(0, f)))).collect();
+
+    // The extent of what moves, for the camera, the grid and the sizes of marks: about the followed
+    // point when there is one (so the mechanism fills the view), else in the ground; and the extent
+    // of the whole run, for the grid.
+    // Following, what stays put (the ground's axes, fixed points) is left out of the framing: it
+    // would stretch the view over the whole run again.
+    let moves = |slot: usize| {
+        follow.is_none() || (1..samples.len()).any(|i| (0..3).any(|k| row(i)[slot + k] != row(0)[slot + k]))
+    };
+    let mut moving = vec![false; width];
+    {
+        let slots = tape.shapes.iter().chain(&tape.frames).chain(&tape.markers).chain(&tape.trails);
+        let ends = tape.lines.iter().flat_map(|(a, b, _)| [a, b]);
+        for s in slots.chain(ends).chain(tape.ellipsoids.iter().map(|(s, _, _)| s)) {
+            moving[s.start] = moves(s.start);
+        }
+    }
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    let mut grow = |p: &[f64]| {
+    let (mut run_lo, mut run_hi) = (lo, hi);
+    let mut grow = |p: &[f64], shift: [f64; 3]| {
         for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+            lo[k] = lo[k].min(p[k] - shift[k]);
+            hi[k] = hi[k].max(p[k] - shift[k]);
+            run_lo[k] = run_lo[k].min(p[k]);
+            run_hi[k] = run_hi[k].max(p[k]);
         }
     };
     for i in 0..samples.len() {
-        let r = row(i);
-        for s in tape.shapes.iter().chain(&tape.frames).chain(&tape.markers).chain(&tape.trails) {
-            grow(&r[s.start..s.start + 3]);
-        }
-        for (a, b, _) in &tape.lines {
-            grow(&r[a.start..a.start + 3]);
-            grow(&r[b.start..b.start + 3]);
-        }
-        for (s, _, _) in &tape.ellipsoids {
-            grow(&r[s.start..s.start + 3]);
+        let (r, d) = (row(i), camera_shift[i]);
+        // A trail counts by its head, where its point is at each sample.
+        let slots = tape.shapes.iter().chain(&tape.frames).chain(&tape.markers).chain(&tape.trails);
+        let ends = tape.lines.iter().flat_map(|(a, b, _)| [a, b]);
+        for s in slots.chain(ends).chain(tape.ellipsoids.iter().map(|(s, _, _)| s)) {
+            if moving[s.start] {
+                grow(&r[s.start..s.start + 3], d);
+            }
         }
     }
-    grow(&[0.0, 0.0, 0.0]);
+    if follow.is_none() {
+        grow(&[0.0, 0.0, 0.0], [0.0; 3]);
+    }
     let diag = dot(sub(hi, lo), sub(hi, lo)).sqrt().max(0.1);
     let centre = [(lo[0] + hi[0]) / 2.0, (lo[1] + hi[1]) / 2.0, (lo[2] + hi[2]) / 2.0];
 
@@ -246,16 +314,26 @@ pub fn page(
         let e1 = unit(sub(view, [up[0] * dot(view, up), up[1] * dot(view, up), up[2] * dot(view, up)]));
         let e2 = cross(up, e1);
         let step = nice_step(diag, 8.0);
-        let reach = (diag * 0.75 / step).ceil() * step;
-        let c1 = (dot(centre, e1) / step).round() * step;
-        let c2 = (dot(centre, e2) / step).round() * step;
+        // About the whole run's centre, reaching past the mechanism wherever it went (at most 400
+        // lines a side).
+        let run_centre = [(run_lo[0] + run_hi[0]) / 2.0, (run_lo[1] + run_hi[1]) / 2.0, (run_lo[2] + run_hi[2]) / 2.0];
+        let run_diag = dot(sub(run_hi, run_lo), sub(run_hi, run_lo)).sqrt().max(diag);
+        let step = step.max(nice_step(run_diag, 400.0));
+        let reach = ((0.5 * run_diag + 0.25 * diag) / step).ceil() * step;
+        let c1 = (dot(run_centre, e1) / step).round() * step;
+        let c2 = (dot(run_centre, e2) / step).round() * step;
         let k = (reach / step) as i64;
         for i in -k..=k {
             let a = c1 + i as f64 * step;
             let b = c2 + i as f64 * step;
+            // Each line in 16 pieces: a long line that passes behind the eye (a camera riding
+            // along) was dropped whole by the software renderer's clipping.
             for (p, q) in [([a, c2 - reach], [a, c2 + reach]), ([c1 - reach, b], [c1 + reach, b])] {
-                for [u, v] in [p, q] {
-                    grid.extend_from_slice(&[e1[0] * u + e2[0] * v, e1[1] * u + e2[1] * v, e1[2] * u + e2[2] * v]);
+                for j in 0..16 {
+                    for f in [j as f64 / 16.0, (j + 1) as f64 / 16.0] {
+                        let (u, v) = (p[0] + (q[0] - p[0]) * f, p[1] + (q[1] - p[1]) * f);
+                        grid.extend_from_slice(&[e1[0] * u + e2[0] * v, e1[1] * u + e2[1] * v, e1[2] * u + e2[2] * v]);
+                    }
                 }
             }
         }
@@ -429,7 +507,7 @@ pub fn page(
         "{{\"title\":{},\"width\":{width},\"times\":{},\"shapes\":{shapes},\"meshes\":{mesh_json},\"ellipsoids\":{ellipsoids},\
 \"lines\":{lines},\"trails\":{trails},\"frames\":{frames},\"markers\":{markers},\"grid\":{},\
 \"camera\":{{\"eye\":{},\"target\":{},\"up\":{},\"fov_deg\":{},\"forward_hint\":{}}},\
-\"axis_length\":{},\"marker_radius\":{},\"link_radius\":{},\"tension_scale\":{},\"plots\":[{}],\"xy\":[{}]}}",
+\"axis_length\":{},\"marker_radius\":{},\"link_radius\":{},\"tension_scale\":{},\"plots\":[{}],\"xy\":[{}],\"follow\":{}}}",
         js_str(&options.title),
         nums(&times),
         if scene.grid { nums(&grid) } else { "null".into() },
@@ -443,7 +521,8 @@ pub fn page(
         num(0.01 * diag),
         num(if tension_scale > 0.0 { tension_scale } else { 1.0 }),
         plots.join(","),
-        xy.join(",")
+        xy.join(","),
+        follow.map_or("null".to_string(), |f| f.to_string())
     );
     let floats: Vec<u8> = data.iter().flat_map(|v| (*v as f32).to_le_bytes()).collect();
     let b64 = base64::engine::general_purpose::STANDARD.encode(&floats);
@@ -466,7 +545,7 @@ body.symdyn-view-only #symdyn-view{{position:fixed;left:0;top:0;width:100vw;heig
 <canvas id=\"symdyn-plots\"></canvas><canvas id=\"symdyn-xy\"></canvas>\n<script type=\"application/json\" id=\"symdyn-scene\">{header}</script>\n\
 <script type=\"text/plain\" id=\"symdyn-data\">{b64}</script>\n<script>{VIEWER}</script>\n</body></html>\n"
     );
-    Ok(Written { html, camera, samples })
+    Ok(Written { html, camera, samples, camera_shift })
 }
 
 /// Writes [`page`] to `path` and returns what was written.

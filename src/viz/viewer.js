@@ -62,15 +62,19 @@
     cam.pitch = Math.asin(Math.max(-1, Math.min(1, dot(ed, up))));
     cam.yaw = Math.atan2(dot(ed, right), -dot(ed, fwd));
   }
+  // A following camera's target moves with the followed point (S.follow, its slot), from where it
+  // was at the first sample; the user's pan moves cam.target itself.
+  cam.shift = [0, 0, 0];
+  function target() { return add(cam.target, cam.shift); }
   function eye() {
     const [right, fwd, up] = cam.basis;
     const cp = Math.cos(cam.pitch), sp = Math.sin(cam.pitch);
     const d = add(add(mulv(right, cp * Math.sin(cam.yaw)), mulv(fwd, -cp * Math.cos(cam.yaw))), mulv(up, sp));
-    return add(cam.target, mulv(d, cam.dist));
+    return add(target(), mulv(d, cam.dist));
   }
   function viewProj(aspect) {
     const e = eye();
-    const f = norm(sub(cam.target, e));
+    const f = norm(sub(target(), e));
     const s = norm(cross(f, cam.up));
     const u = cross(s, f);
     const view = new Float32Array([s[0], u[0], -f[0], 0, s[1], u[1], -f[1], 0, s[2], u[2], -f[2], 0,
@@ -250,8 +254,9 @@
     gl.enable(gl.DEPTH_TEST);
     gl.enable(gl.BLEND);
     gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
+    if (S.follow !== null) cam.shift = sub(vec3(row(index), S.follow), vec3(row(0), S.follow));
     gl.uniformMatrix4fv(loc.vp, false, viewProj(canvas.width / canvas.height));
-    const f = norm(sub(cam.target, eye()));
+    const f = norm(sub(target(), eye()));
     gl.uniform3f(loc.light, -f[0], -f[1], -f[2]);
     const r = row(index);
     if (S.grid) drawLines(S.grid, [0.78, 0.78, 0.8]);
@@ -411,7 +416,7 @@
     const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
     drag.x = e.clientX; drag.y = e.clientY;
     if (drag.pan) {
-      const f = norm(sub(cam.target, eye())), s = norm(cross(f, cam.up)), u = cross(s, f);
+      const f = norm(sub(target(), eye())), s = norm(cross(f, cam.up)), u = cross(s, f);
       const k = cam.dist * Math.tan(cam.fov / 2) * 2 / canvas.clientHeight;
       cam.target = add(cam.target, add(mulv(s, -dx * k), mulv(u, dy * k)));
     } else {
