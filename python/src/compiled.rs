@@ -296,6 +296,15 @@ impl PyStateDerivative {
     pub(crate) fn eom_layout(&self) -> (Vec<String>, usize) {
         (self.rhs.layout().state_names(), self.rhs.layout().n_inputs())
     }
+    pub(crate) fn input_names(&self) -> Vec<String> {
+        self.rhs.layout().input_names()
+    }
+    pub(crate) fn state_units(&self) -> Vec<Option<String>> {
+        self.rhs.layout().state_units()
+    }
+    pub(crate) fn input_units(&self) -> Vec<Option<String>> {
+        self.rhs.layout().input_units()
+    }
 
     /// The inputs: `r` as given (of the layout's length), zeros for `None`.
     fn read_inputs(&self, r: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
