@@ -48,7 +48,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .set("v_M_max", 1.0)
         .finish()?;
     let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(|t, _x, r| r[0] = if t >= 0.1 { 1.0 } else { 0.0 });
-    let traj = ExplicitRk::rk4().integrate(
+    let mut traj = ExplicitRk::rk4().integrate(
         &mut sim,
         0.0,
         &[0.0, 0.0, 0.0],
@@ -62,6 +62,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (i, t) in traj.times().iter().enumerate().step_by(100) {
         println!("t={t:.1} s elbow={:+.4} rad activation={:.4}", q[i], a[i]);
     }
+    // The biceps' tendon force along the run, the tension the page colours it by.
+    let tension = sys.pathways()[0].2.clone();
+    let force = symdyn::numeric::Outputs::new(&eom, &[("biceps tension", tension)])?.along(&traj, &p)?;
+    traj.add_column("biceps tension", force[0].clone())?;
+    traj.set_unit("biceps tension", "N")?;
     #[cfg(feature = "viz")]
     {
         // The forearm as a link from the elbow, and the muscle along its pathway, coloured by its

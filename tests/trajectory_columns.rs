@@ -89,3 +89,23 @@ fn units_are_optional_and_checked() {
     tr.set_unit("q", "mm").unwrap();
     assert_eq!(tr.label("q"), "q [mm]");
 }
+
+#[test]
+fn a_systems_angles_are_in_radians_unless_declared_otherwise() {
+    use symdyn::system::{Inertia, Joint, System, xyz};
+    let mut sys = System::new();
+    let m = Symbol::constant("m");
+    let cart = sys.rigid_body("cart", &m, Inertia::principal(1, 1, 1)).unwrap();
+    let arm = sys.rigid_body("arm", &m, Inertia::principal(1, 1, 1)).unwrap();
+    let slide = sys.join(Joint::prismatic("slide", sys.ground(), cart).axis(xyz(1, 0, 0))).unwrap();
+    let hinge = sys.join(Joint::pin("hinge", cart, arm).axis(xyz(0, 0, 1)).child_point(xyz(0, 1, 0))).unwrap();
+    let x = sys.coordinates(slide).unwrap()[0].clone();
+    let model = sys.build().unwrap();
+    let layout = symdyn::numeric::Layout::of(&kane(&model).unwrap());
+    // The slide's length has no unit the system could know; the hinge's angle is in radians.
+    assert_eq!(layout.state_units(), [None, Some("rad".into()), None, Some("rad/s".into())]);
+    let q = sys.coordinates(hinge).unwrap()[0].clone();
+    sys.units(&[(&x, "m"), (&q, "deg")]);
+    let layout = symdyn::numeric::Layout::of(&kane(&sys.build().unwrap()).unwrap());
+    assert_eq!(layout.state_units(), [Some("m".into()), Some("deg".into()), Some("m/s".into()), Some("deg/s".into())]);
+}

@@ -418,7 +418,33 @@ impl System {
                 mb = mb.unit_quaternion(e.clone());
             }
         }
-        let units: Vec<(&Symbol, &str)> = self.units.iter().map(|(s, u)| (s, u.as_str())).collect();
+        // Angles are radians whatever else the units are: a rotational coordinate whose speed is its
+        // rate gets rad and rad/s unless the user declared them.
+        // (A speed that is a declared coordinate's rate takes that unit per second.)
+        let mut units: Vec<(Symbol, String)> = self.units.clone();
+        for m in self.motions() {
+            for (i, axis) in m.axes.iter().enumerate() {
+                let Some(q) = m.coordinates.get(i) else { continue };
+                let rotation = matches!(axis, Some(DofAxis::Rotation { .. }));
+                let declared = units.iter().find(|(s, _)| s == q).map(|(_, u)| u.clone());
+                let unit = match (declared, rotation) {
+                    (Some(u), _) => u,
+                    (None, true) => {
+                        units.push((q.clone(), "rad".into()));
+                        "rad".into()
+                    }
+                    (None, false) => continue,
+                };
+                let is_rate = m.speed_definitions.get(i).is_some_and(|d| *d == q.dt_n(1));
+                if let (Some(u), true) = (m.speeds.get(i), is_rate)
+                    && !units.iter().any(|(s, _)| s == u)
+                {
+                    let base = if unit.contains([' ', '/', '*']) { format!("({unit})") } else { unit };
+                    units.push((u.clone(), format!("{base}/s")));
+                }
+            }
+        }
+        let units: Vec<(&Symbol, &str)> = units.iter().map(|(s, u)| (s, u.as_str())).collect();
         let mut mb = mb.bodies(bodies).constants(&self.constants).inputs(&self.inputs).units(&units);
         for l in &self.loads {
             mb = mb.load(l.clone());

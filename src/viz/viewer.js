@@ -300,12 +300,16 @@
       for (let i = 1; i <= index; i++) pts.push(...vec3(row(i - 1), tr.slot), ...vec3(row(i), tr.slot));
       drawLines(pts, tr.color);
     }
+    // Translucent things: one face each (seen through, the front and back halves look alike, and
+    // a software renderer pays for every layer: the bicycle seen close went from 11 to ... ms).
     gl.depthMask(false);
+    gl.enable(gl.CULL_FACE);
     for (const [i, s] of S.shapes.entries()) if (s.opacity < 1) shapeDraw(i, s);
     for (const [i, e] of S.ellipsoids.entries()) {
       const m = mat.mul(mat.pose(rot(r, e.slot + 3), vec3(r, e.slot)), ellLocal[i]);
       draw(G.sphere, m, [...e.color, 0.22], true);
     }
+    gl.disable(gl.CULL_FACE);
     gl.depthMask(true);
     plots();
     xyPlots();
@@ -431,7 +435,14 @@
   // For tests and reports: the instant shown, seeking, and the frame time of a run of draws.
   window.symdyn = {
     seek, time: () => T[index], playing: () => playing, play: () => setPlaying(true), pause: () => setPlaying(false),
-    frameTime(frames) { const t0 = performance.now(); for (let i = 0; i < frames; i++) { index = i % n; render(); } gl.finish(); return (performance.now() - t0) / frames; },
+    // Each frame drawn to completion (gl.finish) and timed alone: the median and the slowest tenth
+    // (a mean over queued frames hid stalls in some frames and counted others' work twice).
+    frameTime(frames) {
+      const dt = [];
+      for (let i = 0; i < frames; i++) { const t0 = performance.now(); index = i % n; render(); gl.finish(); dt.push(performance.now() - t0); }
+      dt.sort((a, b) => a - b);
+      return { median: dt[Math.floor(dt.length / 2)], p90: dt[Math.floor(dt.length * 0.9)] };
+    },
   };
   // `page.html#t=<seconds>` shows that instant, paused; `#slide=<seconds>` moves the slider there as a
   // hand would (its input event); `&view` shows the scene alone, filling the window (for screenshots
@@ -446,10 +457,10 @@
   else if (sl) { seek(T[0]); slider.value = sl[1]; slider.dispatchEvent(new Event("input")); }
   else { seek(T[0]); setPlaying(true); }
   render();
-  // `&frames=<n>`: draws n successive samples and records the mean time per drawn frame (ms), for a
-  // report of what the page costs in a given browser.
+  // `&frames=<n>`: draws n successive samples and records the median time per frame and the 90th
+  // percentile (ms), for a report of what the page costs in a given browser.
   const fb = /[#&]frames=([0-9]+)/.exec(hash);
-  if (fb) document.body.dataset.frameMs = window.symdyn.frameTime(Number(fb[1])).toFixed(3);
+  if (fb) { const ft = window.symdyn.frameTime(Number(fb[1])); document.body.dataset.frameMs = ft.median.toFixed(3); document.body.dataset.frameMsP90 = ft.p90.toFixed(3); }
   document.body.dataset.ready = "1";
   window.addEventListener("hashchange", () => { const h = /[#&]t=([-+0-9.eE]+)/.exec(window.location.hash); if (h) { setPlaying(false); seek(Number(h[1])); } });
 })();
