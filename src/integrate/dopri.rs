@@ -41,13 +41,13 @@ pub enum Tolerance {
 }
 
 impl Tolerance {
-    fn get(&self, i: usize) -> f64 {
+    pub(crate) fn get(&self, i: usize) -> f64 {
         match self {
             Tolerance::All(v) => *v,
             Tolerance::Each(v) => v[i],
         }
     }
-    fn check(&self, n: usize, what: &str) -> Result<(), Error> {
+    pub(crate) fn check(&self, n: usize, what: &str) -> Result<(), Error> {
         let ok = |v: f64| v.is_finite() && v >= 0.0;
         match self {
             Tolerance::All(v) if ok(*v) => Ok(()),

@@ -28,11 +28,13 @@
 
 mod dopri;
 mod observe;
+mod radau;
 mod rk;
 mod trajectory;
 
 pub use dopri::{DormandPrince, Tolerance};
 pub use observe::{Direction, Event, EventFn, Output, SimulationFailure, Stop};
+pub use radau::{ImplicitStats, Radau5};
 pub use rk::{ExplicitRk, FixedSteps};
 pub use trajectory::Trajectory;
 
@@ -80,6 +82,15 @@ pub trait OdeSystem {
     fn state_names(&self) -> Vec<String> {
         (0..self.dim()).map(|i| format!("x{i}")).collect()
     }
+    /// The Jacobian `df/dx` at `(t, x)` into `jac` (row-major, `dim` x `dim`), for the implicit
+    /// integrators; returns whether it wrote one. The default writes none, and the integrator takes
+    /// forward differences of [`OdeSystem::rhs`] instead.
+    ///
+    /// # Errors
+    /// Whatever keeps the system from evaluating it.
+    fn jacobian(&mut self, _t: f64, _x: &[f64], _jac: &mut [f64]) -> Result<bool, Error> {
+        Ok(false)
+    }
     /// The units of the state's components, where known (they label the trajectory's columns; `None`
     /// by default).
     fn state_units(&self) -> Vec<Option<String>> {
@@ -105,17 +116,39 @@ pub trait OdeSystem {
     }
 }
 
-/// An [`OdeSystem`] from a closure.
+/// A Jacobian `df/dx` as a closure: `jac(t, x, J)` writes `J` row-major.
+pub type JacobianFn = Box<dyn FnMut(f64, &[f64], &mut [f64]) -> Result<(), Error>>;
+
+/// An [`OdeSystem`] from a closure, with its Jacobian if one is given.
 pub struct FnSystem<F> {
     dim: usize,
     f: F,
     names: Option<Vec<String>>,
+    jac: Option<JacobianFn>,
 }
 
 impl<F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), Error>> FnSystem<F> {
     /// The system `x' = f(t, x)` of dimension `dim`.
     pub fn new(dim: usize, f: F) -> FnSystem<F> {
-        FnSystem { dim, f, names: None }
+        FnSystem { dim, f, names: None, jac: None }
+    }
+    /// The same with its Jacobian `df/dx` (`jac(t, x, J)` writes `J` row-major, `dim` x `dim`), for
+    /// the implicit integrators, which otherwise take forward differences.
+    ///
+    /// ```
+    /// use symdyn::integrate::{FnSystem, Output, Radau5};
+    /// let mut sys = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| { dy[0] = -50.0 * y[0] * y[0]; Ok(()) })
+    ///     .with_jacobian(|_t, y: &[f64], j: &mut [f64]| { j[0] = -100.0 * y[0]; Ok(()) });
+    /// let traj = Radau5::new(1e-9, 1e-12).integrate(&mut sys, 0.0, &[1.0], 1.0, &Output::at(&[1.0]), &mut [])?;
+    /// assert!((traj.state(0).unwrap()[0] - 1.0 / 51.0).abs() < 1e-8);
+    /// # Ok::<(), Box<symdyn::integrate::SimulationFailure>>(())
+    /// ```
+    pub fn with_jacobian(
+        mut self,
+        jac: impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), Error> + 'static,
+    ) -> FnSystem<F> {
+        self.jac = Some(Box::new(jac));
+        self
     }
     /// The same with names for the state's components.
     pub fn with_names(mut self, names: &[&str]) -> FnSystem<F> {
@@ -136,6 +169,12 @@ impl<F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), Error>> OdeSystem for FnSys
         match &self.names {
             Some(n) if n.len() == self.dim => n.clone(),
             _ => (0..self.dim).map(|i| format!("x{i}")).collect(),
+        }
+    }
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) -> Result<bool, Error> {
+        match &mut self.jac {
+            Some(j) => j(t, x, jac).map(|_| true),
+            None => Ok(false),
         }
     }
 }

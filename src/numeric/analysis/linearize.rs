@@ -149,6 +149,45 @@ impl<'a> Linearizer<'a> {
         Ok(Linearization { a, b, states, names, x0: x, r0: r0.to_vec(), xdot0 })
     }
 
+    /// `dx'/dx` (row-major, states x states) into `jx` and `dx'/dr` (states x inputs) into `jr` at
+    /// `(t, x, r)`, without allocating: the implicit integrators' Jacobian. An unconstrained system
+    /// only (a constrained one's state is not free: see [`Linearizer::linearize`]).
+    ///
+    /// # Errors
+    /// As for [`Linearizer::linearize`]; [`Error::InvalidOption`] for a constrained system or buffers
+    /// of the wrong length.
+    pub fn jacobians_into(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        r: &[f64],
+        p: &Parameters,
+        jx: &mut [f64],
+        jr: &mut [f64],
+    ) -> Result<(), Error> {
+        let l = self.rhs.layout();
+        let (ns, nr) = (l.n_states(), l.n_inputs());
+        if self.rhs.is_constrained() || jx.len() != ns * ns || jr.len() != ns * nr {
+            return Err(Error::InvalidOption {
+                what: "state Jacobians of an unconstrained system into buffers of states x states and states x inputs"
+                    .into(),
+            });
+        }
+        self.set_point(t, x, r, p)?;
+        for j in 0..ns + nr {
+            self.tangent(j, x)?;
+            for i in 0..ns {
+                let d = self.out[i].du;
+                if j < ns {
+                    jx[i * ns + j] = d;
+                } else {
+                    jr[i * nr + (j - ns)] = d;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The operating point as constant dual numbers in `input`.
     fn set_point(&mut self, t: f64, x: &[f64], r: &[f64], p: &Parameters) -> Result<(), Error> {
         let pv = self.rhs.check_call(t, x, r, p, x.len())?;

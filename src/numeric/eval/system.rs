@@ -62,6 +62,16 @@ pub struct MechanicalSystem<'a> {
     inputs: Option<InputFn<'a>>,
     drift: DriftControl,
     projections: usize,
+    /// For the implicit integrators' Jacobians, made on first use.
+    jacobians: Option<JacobianScratch<'a>>,
+}
+
+struct JacobianScratch<'a> {
+    lin: crate::numeric::Linearizer<'a>,
+    jr: Vec<f64>,
+    r0: Vec<f64>,
+    r1: Vec<f64>,
+    x1: Vec<f64>,
 }
 
 impl<'a> MechanicalSystem<'a> {
@@ -75,6 +85,7 @@ impl<'a> MechanicalSystem<'a> {
             inputs: None,
             drift: DriftControl::Projection { tol: 1e-12 },
             projections: 0,
+            jacobians: None,
         }
     }
     /// The same with inputs `r = f(t, x)` (in the layout's input order).
@@ -126,6 +137,47 @@ impl OdeSystem for MechanicalSystem<'_> {
     }
     fn state_units(&self) -> Vec<Option<String>> {
         self.rhs.layout().state_units()
+    }
+    /// Exact `dx'/dx` from the compiled tape (dual numbers), for an unconstrained system; with an
+    /// input function of the state, `dx'/dr dr/dx` is added, `dr/dx` by forward differences of that
+    /// function (what it is, symdyn cannot see). A constrained system writes none (the integrator
+    /// takes differences).
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) -> Result<bool, Error> {
+        if self.rhs.is_constrained() {
+            return Ok(false);
+        }
+        let (ns, nr) = (self.rhs.layout().n_states(), self.rhs.layout().n_inputs());
+        let rhs = self.rhs;
+        let scratch = self.jacobians.get_or_insert_with(|| JacobianScratch {
+            lin: crate::numeric::Linearizer::new(rhs),
+            jr: vec![0.0; ns * nr],
+            r0: vec![0.0; nr],
+            r1: vec![0.0; nr],
+            x1: vec![0.0; ns],
+        });
+        scratch.r0.iter_mut().for_each(|v| *v = 0.0);
+        if let Some(f) = &mut self.inputs {
+            f(t, x, &mut scratch.r0);
+        }
+        scratch.lin.jacobians_into(t, x, &scratch.r0, self.params, jac, &mut scratch.jr)?;
+        if let (Some(f), true) = (&mut self.inputs, nr > 0) {
+            scratch.x1.copy_from_slice(x);
+            for j in 0..ns {
+                let d = (f64::EPSILON.sqrt() * x[j].abs().max(1.0)).max(1e-10);
+                scratch.x1[j] = x[j] + d;
+                f(t, &scratch.x1, &mut scratch.r1);
+                scratch.x1[j] = x[j];
+                for k in 0..nr {
+                    let drdx = (scratch.r1[k] - scratch.r0[k]) / d;
+                    if drdx != 0.0 {
+                        for i in 0..ns {
+                            jac[i * ns + j] += scratch.jr[i * nr + k] * drdx;
+                        }
+                    }
+                }
+            }
+        }
+        Ok(true)
     }
     /// The inputs, one column each under its name and unit, evaluated again at every recorded sample
     /// (so an input function that keeps its own state sees those calls too). A column whose name is

@@ -1,0 +1,47 @@
+"""Reference solutions for `examples/stiff.rs`, from scipy's Radau, LSODA and BDF at rtol = 1e-12 (three
+independent codes; the example keeps the digits on which they agree), with their analytic Jacobians.
+
+    python compare/stiff_references.py            # prints each method's final state and evaluations
+    python compare/stiff_references.py --time      # also scipy's Radau at rtol = 1e-6, timed (best of 3)
+"""
+import sys
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+MU = 1000.0
+
+
+def vdp(t, y):
+    return [y[1], MU * (1 - y[0] ** 2) * y[1] - y[0]]
+
+
+def vdp_jac(t, y):
+    return [[0.0, 1.0], [-2 * MU * y[0] * y[1] - 1.0, MU * (1 - y[0] ** 2)]]
+
+
+def robertson(t, y):
+    return [-0.04 * y[0] + 1e4 * y[1] * y[2], 0.04 * y[0] - 1e4 * y[1] * y[2] - 3e7 * y[1] ** 2, 3e7 * y[1] ** 2]
+
+
+def robertson_jac(t, y):
+    return [[-0.04, 1e4 * y[2], 1e4 * y[1]], [0.04, -1e4 * y[2] - 6e7 * y[1], -1e4 * y[1]], [0.0, 6e7 * y[1], 0.0]]
+
+
+PROBLEMS = {
+    "vdp1000": (vdp, vdp_jac, (0.0, 3000.0), [2.0, 0.0], 1e-14),
+    "robertson": (robertson, robertson_jac, (0.0, 1e11), [1.0, 0.0, 0.0], [1e-20, 1e-24, 1e-20]),
+}
+
+for name, (f, jac, span, y0, atol) in PROBLEMS.items():
+    for method in ["Radau", "LSODA", "BDF"]:
+        s = solve_ivp(f, span, y0, method=method, rtol=1e-12, atol=atol, jac=jac)
+        print(name, method, [repr(v) for v in s.y[:, -1]], "nfev", s.nfev, flush=True)
+    if "--time" in sys.argv:
+        best = np.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            s = solve_ivp(f, span, y0, method="Radau", rtol=1e-6, atol=1e-6 if name == "vdp1000" else [1e-12, 1e-16, 1e-12], jac=jac)
+            best = min(best, time.perf_counter() - t0)
+        print(f"scipy_radau problem={name} rtol=1e-6 steps={s.t.size - 1} ms={best * 1e3:.3f}", flush=True)

@@ -1,0 +1,192 @@
+//! Radau IIA (order 5) against closed-form solutions: a stiff problem tracking a known curve, the
+//! order of accuracy as the tolerance tightens, dense output and events on a falling body, the exact
+//! Jacobian of a compiled model against differences, constraints kept by projection, Robertson's
+//! kinetics against the published reference, and every bad setting or failing system as a typed error.
+
+use symdyn::Error;
+use symdyn::dynamics::kane;
+use symdyn::integrate::{DormandPrince, Event, FnSystem, OdeSystem, Output, Radau5};
+use symdyn::numeric::{MechanicalSystem, StateDerivative};
+
+/// `y' = lambda (y - cos t) - sin t`, `y(0) = 1`: the solution is `cos t` for every lambda.
+fn prothero_robinson(lambda: f64) -> impl OdeSystem {
+    FnSystem::new(1, move |t, y: &[f64], dy: &mut [f64]| {
+        dy[0] = lambda * (y[0] - t.cos()) - t.sin();
+        Ok(())
+    })
+}
+
+#[test]
+fn a_very_stiff_problem_is_solved_in_few_steps_to_its_tolerance() {
+    for lambda in [-1e3, -1e6, -1e9] {
+        let traj = Radau5::new(1e-8, 1e-10)
+            .integrate(&mut prothero_robinson(lambda), 0.0, &[1.0], 10.0, &Output::every(1), &mut [])
+            .unwrap();
+        let worst = traj.samples().map(|(t, y)| (y[0] - t.cos()).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-7, "lambda {lambda}: {worst:e}");
+        // The step is set by the smooth solution, not by lambda.
+        assert!(traj.step_stats().0 < 200, "lambda {lambda}: {:?}", traj.step_stats());
+    }
+    // Dormand-Prince on the same problem is held to |h lambda| < 3.3.
+    let dp = DormandPrince::new(1e-8, 1e-10)
+        .integrate(&mut prothero_robinson(-1e6), 0.0, &[1.0], 0.1, &Output::every(1), &mut [])
+        .unwrap();
+    assert!(dp.step_stats().0 > 20_000, "{:?}", dp.step_stats());
+}
+
+#[test]
+fn the_error_falls_with_the_tolerance_at_the_methods_order() {
+    // A non-stiff oscillator, x = cos t: the global error follows the tolerance down.
+    let mut errors = Vec::new();
+    for rtol in [1e-4, 1e-6, 1e-8, 1e-10] {
+        let mut sys = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| {
+            dx[0] = x[1];
+            dx[1] = -x[0];
+            Ok(())
+        });
+        let traj =
+            Radau5::new(rtol, rtol).integrate(&mut sys, 0.0, &[1.0, 0.0], 10.0, &Output::at(&[10.0]), &mut []).unwrap();
+        let y = traj.state(0).unwrap();
+        errors.push(((y[0] - 10f64.cos()).abs().max((y[1] + 10f64.sin()).abs()), traj.step_stats().0));
+    }
+    for w in errors.windows(2) {
+        assert!(w[1].0 < w[0].0 / 10.0, "{errors:?}");
+        // Order 5: a hundred times tighter costs about 100^(1/5) = 2.5 times the steps, not 100.
+        assert!((w[1].1 as f64) < 4.0 * w[0].1 as f64, "{errors:?}");
+    }
+    assert!(errors[3].0 < 1e-8, "{errors:?}");
+}
+
+#[test]
+fn dense_output_and_events_land_on_the_closed_form() {
+    // A body falling from 10 m: x = 10 - g t^2 / 2, ground at t = sqrt(20 / g).
+    let g = 9.81;
+    let fall = || {
+        FnSystem::new(2, move |_t, x: &[f64], dx: &mut [f64]| {
+            dx[0] = x[1];
+            dx[1] = -g;
+            Ok(())
+        })
+    };
+    let times: Vec<f64> = (0..=10).map(|k| 0.1 * k as f64).collect();
+    let traj =
+        Radau5::new(1e-9, 1e-12).integrate(&mut fall(), 0.0, &[10.0, 0.0], 1.0, &Output::at(&times), &mut []).unwrap();
+    assert_eq!(traj.len(), times.len());
+    for (t, x) in traj.samples() {
+        assert!((x[0] - (10.0 - 0.5 * g * t * t)).abs() < 1e-10, "t = {t}: {x:?}");
+    }
+    let mut ground = [Event::stop_when(|_t, x: &[f64]| x[0])];
+    let traj = Radau5::new(1e-9, 1e-12)
+        .integrate(&mut fall(), 0.0, &[10.0, 0.0], 5.0, &Output::every(1), &mut ground)
+        .unwrap();
+    let (t_hit, x) = traj.last().unwrap();
+    assert!((t_hit - (20.0 / g).sqrt()).abs() < 1e-9, "{t_hit}");
+    assert!(x[0].abs() < 1e-8);
+}
+
+#[test]
+fn a_compiled_models_jacobian_is_exact_and_agrees_with_differences() {
+    let cp = symdyn::models::cart_pole();
+    let rhs = StateDerivative::new(&kane(&cp.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
+    // With a feedback law, the inputs' dependence on the state joins the Jacobian.
+    let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(|_t, x, r| r[0] = -3.0 * x[0] + 40.0 * x[1] - x[3]);
+    for x in [[0.0, 0.1, 0.0, 0.0], [0.3, -1.2, 0.5, 2.0], [-1.0, 2.5, -0.7, 0.4]] {
+        let mut jac = vec![0.0; 16];
+        assert!(sys.jacobian(0.0, &x, &mut jac).unwrap());
+        let (mut f0, mut f1) = ([0.0; 4], [0.0; 4]);
+        sys.rhs(0.0, &x, &mut f0).unwrap();
+        for j in 0..4 {
+            let d = 1e-7;
+            let mut xp = x;
+            xp[j] += d;
+            let mut xm = x;
+            xm[j] -= d;
+            sys.rhs(0.0, &xp, &mut f1).unwrap();
+            let mut fm = [0.0; 4];
+            sys.rhs(0.0, &xm, &mut fm).unwrap();
+            for i in 0..4 {
+                let fd = (f1[i] - fm[i]) / (2.0 * d);
+                assert!(
+                    (jac[i * 4 + j] - fd).abs() < 1e-5 * fd.abs().max(1.0),
+                    "J[{i}][{j}] {} against {fd}",
+                    jac[i * 4 + j]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_closed_loop_stays_on_its_constraints() {
+    let fb = symdyn::models::four_bar();
+    let rhs = StateDerivative::new(&kane(&fb.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
+    let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
+    let mut sys = MechanicalSystem::new(&rhs, &p);
+    let traj = Radau5::new(1e-8, 1e-10).integrate(&mut sys, 0.0, &x0, 2.0, &Output::every(1), &mut []).unwrap();
+    let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
+    assert!(worst < 1e-11, "{worst:e}");
+    // The same with Dormand-Prince at a tight tolerance: the two agree on the final state.
+    let dp = DormandPrince::new(1e-11, 1e-13).integrate(&mut sys, 0.0, &x0, 2.0, &Output::at(&[2.0]), &mut []).unwrap();
+    let (a, b) = (traj.last().unwrap().1, dp.last().unwrap().1);
+    assert!(a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-6), "{a:?} against {b:?}");
+}
+
+#[test]
+fn robertson_reaches_1e11_within_1e_6_of_the_reference() {
+    // Hairer and Wanner's test-set value at t = 1e11.
+    let reference = [2.083340149701255e-08, 8.333360770334713e-14, 0.999999979166505];
+    let mut sys = FnSystem::new(3, |_t, y: &[f64], dy: &mut [f64]| {
+        dy[0] = -0.04 * y[0] + 1e4 * y[1] * y[2];
+        dy[1] = 0.04 * y[0] - 1e4 * y[1] * y[2] - 3e7 * y[1] * y[1];
+        dy[2] = 3e7 * y[1] * y[1];
+        Ok(())
+    });
+    let atol = symdyn::integrate::Tolerance::Each(vec![1e-12, 1e-16, 1e-12]);
+    let traj = Radau5::new(1e-6, 0.0)
+        .with_tolerances(symdyn::integrate::Tolerance::All(1e-6), atol)
+        .integrate(&mut sys, 0.0, &[1.0, 0.0, 0.0], 1e11, &Output::at(&[1e11]), &mut [])
+        .unwrap();
+    let y = traj.state(0).unwrap();
+    for i in 0..3 {
+        let rel = (y[i] - reference[i]).abs() / reference[i];
+        assert!(rel < 1e-6, "y{} = {:e} against {:e}: {rel:e}", i + 1, y[i], reference[i]);
+    }
+    // Mass is conserved to rounding.
+    assert!((y.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn bad_settings_and_failing_systems_are_typed_errors() {
+    let mut sys = prothero_robinson(-10.0);
+    let err = |r: Radau5, sys: &mut dyn OdeSystem, x0: &[f64], t1: f64| {
+        r.integrate(sys, 0.0, x0, t1, &Output::every(1), &mut []).unwrap_err().error
+    };
+    assert!(matches!(err(Radau5::new(-1.0, 1e-6), &mut sys, &[1.0], 1.0), Error::InvalidOption { .. }));
+    assert!(matches!(err(Radau5::new(0.0, 0.0), &mut sys, &[1.0], 1.0), Error::InvalidOption { .. }));
+    assert!(matches!(err(Radau5::default(), &mut sys, &[1.0], 0.0), Error::InvalidOption { .. }));
+    assert!(matches!(err(Radau5::default(), &mut sys, &[f64::NAN], 1.0), Error::NonFiniteValue { .. }));
+    assert!(matches!(err(Radau5::default(), &mut sys, &[1.0, 2.0], 1.0), Error::LengthMismatch { .. }));
+    let mut few = Radau5::default().with_max_steps(3);
+    few.h0 = Some(1e-6);
+    assert!(matches!(err(few, &mut sys, &[1.0], 1.0), Error::TooManySteps { .. }));
+    // A system that fails partway: its error, with the trajectory up to there.
+    let mut failing = FnSystem::new(1, |t, y: &[f64], dy: &mut [f64]| {
+        if t > 0.5 {
+            return Err(Error::InvalidOption { what: "stop here".into() });
+        }
+        dy[0] = -y[0];
+        Ok(())
+    });
+    let f = Radau5::default().integrate(&mut failing, 0.0, &[1.0], 1.0, &Output::every(1), &mut []).unwrap_err();
+    assert!(matches!(f.error, Error::InvalidOption { ref what } if what == "stop here"), "{}", f.error);
+    assert!(f.t <= 0.5 && f.trajectory.len() > 1);
+    // A blow-up (y' = y^2 from 1 reaches infinity at t = 1): no panic, a typed error before t = 1.
+    let mut blow = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| {
+        dy[0] = y[0] * y[0];
+        Ok(())
+    });
+    let f = Radau5::default().integrate(&mut blow, 0.0, &[1.0], 2.0, &Output::every(1), &mut []).unwrap_err();
+    assert!(f.t < 1.0 + 1e-6, "{}", f.error);
+}
