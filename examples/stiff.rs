@@ -179,7 +179,12 @@ fn solve<S: OdeSystem>(
     let run = match method {
         "radau" => {
             let (r, a) = tol(rtol);
-            Radau5::new(rtol, 0.0).with_tolerances(r, a).integrate(sys, 0.0, x0, t1, &out, &mut [])
+            let run =
+                Radau5::new(rtol, 0.0).with_tolerances(r, a).integrate_with_stats(sys, 0.0, x0, t1, &out, &mut []);
+            if let (Ok((_, st)), true) = (&run, std::env::var_os("STIFF_STATS").is_some()) {
+                eprintln!("# {st:?}");
+            }
+            run.map(|(t, _)| t)
         }
         _ => {
             let (r, a) = tol(rtol);

@@ -180,6 +180,9 @@ impl<S: OdeSystem> OdeSystem for Interruptible<'_, S> {
     fn project(&mut self, t: f64, x: &mut [f64]) -> Result<bool, symdyn::Error> {
         self.inner.project(t, x)
     }
+    fn jacobian(&mut self, t: f64, x: &[f64], jac: &mut [f64]) -> Result<bool, symdyn::Error> {
+        self.inner.jacobian(t, x, jac)
+    }
 }
 
 /// `(M, f)`, `(A, B)`: two arrays.
@@ -622,8 +625,9 @@ impl PyStateDerivative {
         Ok(PyArray1::from_vec(py, y))
     }
 
-    /// Simulates from `x0` to `t_end`: `method="rk4"` (fixed step `h`) or `"dopri"` (Dormand-Prince,
-    /// tolerances `rtol`, `atol`), recording every `every`-th step, or exactly at the times `t_eval`
+    /// Simulates from `x0` to `t_end`: `method="rk4"` (fixed step `h`), `"dopri"` (Dormand-Prince,
+    /// tolerances `rtol`, `atol`) or `"radau"` (Radau IIA of order 5 for stiff models, the same
+    /// tolerances, its Jacobian exact from the compiled tape), recording every `every`-th step, or exactly at the times `t_eval`
     /// (dense output).
     ///
     /// The inputs `r` are constants (an array), a callable `r(t, x)` returning them, or samples on a
@@ -672,8 +676,10 @@ impl PyStateDerivative {
             Some(p) => Arc::new(self.with_parameters(p)?),
             None => self.current(),
         };
-        if !matches!(method, "rk4" | "dopri") {
-            return Err(to_py(symdyn::Error::InvalidOption { what: format!("method `{method}` (rk4 or dopri)") }));
+        if !matches!(method, "rk4" | "dopri" | "radau") {
+            return Err(to_py(symdyn::Error::InvalidOption {
+                what: format!("method `{method}` (rk4, dopri or radau)"),
+            }));
         }
         if method == "rk4" && !(h.is_finite() && h > 0.0 && t_end.is_finite() && t_end > 0.0) {
             return Err(to_py(symdyn::Error::InvalidOption { what: format!("rk4 with h = {h} to t_end = {t_end}") }));
@@ -715,6 +721,8 @@ impl PyStateDerivative {
             if method == "rk4" {
                 let steps = (t_end / h).round() as usize;
                 ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, FixedSteps::new(h, steps), &output, &mut evs)
+            } else if method == "radau" {
+                symdyn::integrate::Radau5::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut evs)
             } else {
                 DormandPrince::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut evs)
             }

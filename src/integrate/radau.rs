@@ -17,11 +17,22 @@ use std::sync::OnceLock;
 /// The method's tableau and the constants of its error estimate.
 struct Tableau {
     c: [f64; 3],
+    /// The Butcher matrix (the Newton iteration works with its inverse; the order-condition test reads it).
+    #[cfg_attr(not(test), allow(dead_code))]
     a: [[f64; 3]; 3],
     /// The real eigenvalue of `A` (the embedded method's weight on `f(x0)`).
     gamma0: f64,
     /// `(b_hat - b)^T A^-1`: the difference of the two solutions in terms of the stage increments.
     e: [f64; 3],
+    /// `A^-1`.
+    inv: [[f64; 3]; 3],
+    /// `T` and `T^-1` with `T^-1 A^-1 T = [[gamma, 0, 0], [0, alpha, -beta], [0, beta, alpha]]`: the
+    /// Newton system splits into one real and one complex system of the state's size.
+    t: [[f64; 3]; 3],
+    ti: [[f64; 3]; 3],
+    gamma: f64,
+    alpha: f64,
+    beta: f64,
 }
 
 fn tableau() -> &'static Tableau {
@@ -49,7 +60,39 @@ fn tableau() -> &'static Tableau {
         let b_hat = m.lu().solve(&rhs).expect("the nodes are distinct");
         let inv = am.clone().try_inverse().expect("A is invertible");
         let e: Vec<f64> = (0..3).map(|j| (0..3).map(|i| (b_hat[i] - a[2][i]) * inv[(i, j)]).sum()).collect();
-        Tableau { c, a, gamma0, e: [e[0], e[1], e[2]] }
+        // Eigenvectors of A^-1: the real one for 1/gamma0, and p + iq for the complex pair; each the
+        // cross product of two rows of A^-1 - lambda I (a rank-two 3 x 3 matrix).
+        use nalgebra::Complex;
+        let gamma = 1.0 / gamma0;
+        let mu = inv.complex_eigenvalues().iter().copied().find(|z| z.im > 1e-12).expect("A^-1 has a complex pair");
+        let row = |l: Complex<f64>, i: usize| -> [Complex<f64>; 3] {
+            std::array::from_fn(|j| Complex::new(inv[(i, j)], 0.0) - if i == j { l } else { Complex::new(0.0, 0.0) })
+        };
+        let cross = |u: [Complex<f64>; 3], v: [Complex<f64>; 3]| {
+            [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+        };
+        let vr = cross(row(Complex::new(gamma, 0.0), 0), row(Complex::new(gamma, 0.0), 1));
+        let vc = cross(row(mu, 0), row(mu, 1));
+        let tm = DMatrix::from_fn(3, 3, |i, j| match j {
+            0 => vr[i].re,
+            1 => vc[i].re,
+            _ => vc[i].im,
+        });
+        let tim = tm.clone().try_inverse().expect("the eigenvectors are independent");
+        let lam = &tim * &inv * &tm;
+        let m3 = |m: &DMatrix<f64>| -> [[f64; 3]; 3] { std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])) };
+        Tableau {
+            c,
+            a,
+            gamma0,
+            e: [e[0], e[1], e[2]],
+            inv: m3(&inv),
+            t: m3(&tm),
+            ti: m3(&tim),
+            gamma: lam[(0, 0)],
+            alpha: lam[(1, 1)],
+            beta: lam[(2, 1)],
+        }
     })
 }
 
@@ -287,7 +330,8 @@ impl Radau5 {
             return Err(fail(e, t, &x, traj));
         }
         let mut jac_fresh = true;
-        let mut lu: Option<(f64, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)> = None;
+        type Lu<T> = nalgebra::LU<T, nalgebra::Dyn, nalgebra::Dyn>;
+        let mut lu: Option<(f64, Lu<f64>, Lu<nalgebra::Complex<f64>>)> = None;
         let mut z = vec![0.0; 3 * n];
         let mut zold: Option<(f64, Vec<f64>)> = None;
         let mut fz = vec![0.0; 3 * n];
@@ -309,15 +353,16 @@ impl Radau5 {
             if last {
                 h = t1 - t;
             }
-            // The Newton matrix I - h A (x) J, factored when h or J changed.
-            if lu.as_ref().is_none_or(|(hl, _)| *hl != h) {
-                let m = DMatrix::from_fn(3 * n, 3 * n, |r, c| {
-                    let (bi, i, bj, j) = (r / n, r % n, c / n, c % n);
-                    let id = if r == c { 1.0 } else { 0.0 };
-                    id - h * tab.a[bi][bj] * jac[i * n + j]
+            // The Newton matrices gamma/h I - J and (alpha + i beta)/h I - J, factored when h or J
+            // changed (the real one also filters the error estimate).
+            if lu.as_ref().is_none_or(|(hl, _, _)| *hl != h) {
+                let real = DMatrix::from_fn(n, n, |i, j| (if i == j { tab.gamma / h } else { 0.0 }) - jac[i * n + j]);
+                let shift = nalgebra::Complex::new(tab.alpha / h, tab.beta / h);
+                let complex = DMatrix::from_fn(n, n, |i, j| {
+                    (if i == j { shift } else { nalgebra::Complex::new(0.0, 0.0) }) - jac[i * n + j]
                 });
-                stats.factorizations += 1;
-                lu = Some((h, m.lu()));
+                stats.factorizations += 2;
+                lu = Some((h, real.lu(), complex.lu()));
             }
             // The starting guess: the last step's collocation polynomial, extrapolated.
             match &zold {
@@ -353,16 +398,28 @@ impl Radau5 {
                 if newton_error.is_some() {
                     break;
                 }
-                let mut rhs = DVector::zeros(3 * n);
-                for s in 0..3 {
-                    for i in 0..n {
-                        let hf: f64 = (0..3).map(|j| tab.a[s][j] * fz[j * n + i]).sum::<f64>() * h;
-                        rhs[s * n + i] = hf - z[s * n + i];
+                // The residual F - (A^-1 (x) I) Z / h, transformed by T^-1, solved block by block, and
+                // transformed back.
+                let (_, real, complex) = lu.as_ref().expect("factored above");
+                let mut r1 = DVector::zeros(n);
+                let mut rc = DVector::from_element(n, nalgebra::Complex::new(0.0, 0.0));
+                for i in 0..n {
+                    let res: [f64; 3] = std::array::from_fn(|s| {
+                        fz[s * n + i] - (0..3).map(|j| tab.inv[s][j] * z[j * n + i]).sum::<f64>() / h
+                    });
+                    let w: [f64; 3] = std::array::from_fn(|s| (0..3).map(|j| tab.ti[s][j] * res[j]).sum());
+                    r1[i] = w[0];
+                    rc[i] = nalgebra::Complex::new(w[1], w[2]);
+                }
+                // A singular Newton matrix (at this h): a smaller step.
+                let (Some(w1), Some(wc)) = (real.solve(&r1), complex.solve(&rc)) else { break };
+                let mut dz = vec![0.0; 3 * n];
+                for i in 0..n {
+                    let w = [w1[i], wc[i].re, wc[i].im];
+                    for s in 0..3 {
+                        dz[s * n + i] = (0..3).map(|j| tab.t[s][j] * w[j]).sum();
                     }
                 }
-                let (_, factors) = lu.as_ref().expect("factored above");
-                // A singular Newton matrix (at this h): a smaller step.
-                let Some(dz) = factors.solve(&rhs) else { break };
                 let mut sq = 0.0;
                 for s in 0..3 {
                     for i in 0..n {
@@ -422,10 +479,10 @@ impl Radau5 {
             for i in 0..n {
                 raw[i] = tab.gamma0 * h * f0[i] + (0..3).map(|j| tab.e[j] * z[j * n + i]).sum::<f64>();
             }
-            let filter =
-                DMatrix::from_fn(n, n, |i, j| (if i == j { 1.0 } else { 0.0 }) - h * tab.gamma0 * jac[i * n + j]).lu();
-            stats.factorizations += 1;
-            let mut err = filter.solve(&raw).unwrap_or_else(|| DVector::from_element(n, f64::INFINITY));
+            // (I - h gamma0 J)^-1 = (gamma / h) (gamma/h I - J)^-1: the real Newton matrix's factors.
+            let (_, real, _) = lu.as_ref().expect("factored above");
+            let filter = |v: &DVector<f64>| real.solve(v).map(|w| w * (tab.gamma / h));
+            let mut err = filter(&raw).unwrap_or_else(|| DVector::from_element(n, f64::INFINITY));
             let xn: Vec<f64> = (0..n).map(|i| x[i] + z[2 * n + i]).collect();
             let mut e = self.norm(err.as_slice(), &x, &xn);
             if e > 1.0 && (first || retrying) {
@@ -438,7 +495,7 @@ impl Radau5 {
                 let mut fe = vec![0.0; n];
                 if eval(sys, t, &y, &mut fe, stats).is_ok() {
                     let raw2 = DVector::from_fn(n, |i, _| tab.gamma0 * h * fe[i] + (raw[i] - tab.gamma0 * h * f0[i]));
-                    if let Some(e2) = filter.solve(&raw2) {
+                    if let Some(e2) = filter(&raw2) {
                         err = e2;
                         e = self.norm(err.as_slice(), &x, &xn);
                     }
@@ -600,6 +657,17 @@ mod tests {
         // The real eigenvalue of A: det(A - gamma0 I) = 0.
         let m = DMatrix::from_fn(3, 3, |i, j| t.a[i][j] - if i == j { t.gamma0 } else { 0.0 });
         assert!(m.determinant().abs() < 1e-15 && t.gamma0 > 0.0);
+    }
+
+    #[test]
+    fn the_transformation_splits_a_inverse_into_a_real_and_a_complex_block() {
+        let t = tableau();
+        let m = |a: &[[f64; 3]; 3]| DMatrix::from_fn(3, 3, |i, j| a[i][j]);
+        let lam = m(&t.ti) * m(&t.inv) * m(&t.t);
+        let want = DMatrix::from_row_slice(3, 3, &[t.gamma, 0.0, 0.0, 0.0, t.alpha, -t.beta, 0.0, t.beta, t.alpha]);
+        assert!((lam - want).abs().max() < 1e-12);
+        assert!((t.gamma * t.gamma0 - 1.0).abs() < 1e-14 && t.beta != 0.0);
+        assert!((m(&t.t) * m(&t.ti) - DMatrix::identity(3, 3)).abs().max() < 1e-13);
     }
 
     #[test]
