@@ -190,3 +190,49 @@ fn bad_settings_and_failing_systems_are_typed_errors() {
     let f = Radau5::default().integrate(&mut blow, 0.0, &[1.0], 2.0, &Output::every(1), &mut []).unwrap_err();
     assert!(f.t < 1.0 + 1e-6, "{}", f.error);
 }
+
+mod linear {
+    use proptest::prelude::*;
+    use symdyn::integrate::{FnSystem, Output, Radau5};
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+        /// A random linear system `x' = A x` whose eigenvalues spread over `10^spread` (A = V D V^-1,
+        /// D negative, V well conditioned): Radau with the exact Jacobian against nalgebra's matrix
+        /// exponential, to ten times the tolerance.
+        #[test]
+        fn radau_matches_the_matrix_exponential(
+            v in proptest::collection::vec(-1.0f64..1.0, 9),
+            d in proptest::collection::vec(0.0f64..1.0, 3),
+            spread in 0.0f64..6.0,
+            x0 in proptest::collection::vec(-1.0f64..1.0, 3),
+        ) {
+            let v = nalgebra::Matrix3::from_row_slice(&v) + nalgebra::Matrix3::identity() * 2.5;
+            let vi = v.try_inverse().expect("diagonally dominant");
+            let rates: Vec<f64> = d.iter().map(|u| -(10f64.powf(spread * u))).collect();
+            let a = v * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::from_column_slice(&rates)) * vi;
+            let (a1, a2) = (a, a);
+            let mut sys = FnSystem::new(3, move |_t, x: &[f64], dx: &mut [f64]| {
+                let y = a1 * nalgebra::Vector3::from_column_slice(x);
+                dx.copy_from_slice(y.as_slice());
+                Ok(())
+            })
+            .with_jacobian(move |_t, _x: &[f64], j: &mut [f64]| {
+                for r in 0..3 {
+                    for c in 0..3 {
+                        j[r * 3 + c] = a2[(r, c)];
+                    }
+                }
+                Ok(())
+            });
+            let t1 = 2.0;
+            let traj = Radau5::new(1e-8, 1e-10).integrate(&mut sys, 0.0, &x0, t1, &Output::at(&[0.5, t1]), &mut []).unwrap();
+            for (t, x) in traj.samples() {
+                let want = (a * t).exp() * nalgebra::Vector3::from_column_slice(&x0);
+                for i in 0..3 {
+                    prop_assert!((x[i] - want[i]).abs() < 1e-7 * (1.0 + want[i].abs()), "t = {}: {:?} against {:?}", t, x, want);
+                }
+            }
+        }
+    }
+}
