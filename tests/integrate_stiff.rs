@@ -236,3 +236,27 @@ mod linear {
         }
     }
 }
+
+#[test]
+fn a_terminal_event_stops_the_run_even_after_a_recorded_one_in_the_same_step() {
+    // x' = 1: both integrators take steps far longer than 0.1, so x = 0.5 (recorded) and x = 0.6
+    // (terminal) are crossed in one step; the run must stop at 0.6.
+    let line = || {
+        FnSystem::new(1, |_t, _x: &[f64], dx: &mut [f64]| {
+            dx[0] = 1.0;
+            Ok(())
+        })
+    };
+    let events = || [Event::record_when(|_t, x: &[f64]| x[0] - 0.5), Event::stop_when(|_t, x: &[f64]| x[0] - 0.6)];
+    let mut ev = events();
+    let dp =
+        DormandPrince::new(1e-8, 1e-10).integrate(&mut line(), 0.0, &[0.0], 10.0, &Output::every(1), &mut ev).unwrap();
+    let mut ev = events();
+    let ra = Radau5::new(1e-8, 1e-10).integrate(&mut line(), 0.0, &[0.0], 10.0, &Output::every(1), &mut ev).unwrap();
+    for traj in [dp, ra] {
+        let (t, _) = traj.last().unwrap();
+        assert!((t - 0.6).abs() < 1e-9, "stopped at {t}");
+        assert_eq!(traj.events().len(), 2, "{:?}", traj.events());
+        assert!((traj.events()[0].1 - 0.5).abs() < 1e-9);
+    }
+}

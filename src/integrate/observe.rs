@@ -206,6 +206,70 @@ pub(crate) fn bisect(
     Ok(hi)
 }
 
+/// What an adaptive step from `t` to `t + h` (new state `xn`) owes its observers, from its dense output
+/// `interp(theta, out)` (`theta` in `[0, 1]`): each event that crossed is located on it and recorded;
+/// the requested output times up to the earliest terminal crossing are recorded; and at that crossing,
+/// if there is one, the run stops: its state recorded last, later events dropped, the stop set. Returns
+/// the terminal event's index and time when the run stops there.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn serve_step(
+    traj: &mut Trajectory,
+    events: &mut [Event<'_>],
+    g_prev: &mut [f64],
+    times: &[f64],
+    next_time: &mut usize,
+    (t, h): (f64, f64),
+    xn: &[f64],
+    dense: &mut [f64],
+    interp: &dyn Fn(f64, &mut [f64]),
+) -> Option<(usize, f64)> {
+    let tn = t + h;
+    let mut stop_at: Option<(usize, f64)> = None;
+    for (ke, ev) in events.iter_mut().enumerate() {
+        let g1 = (ev.g)(tn, xn);
+        if ev.crossed(g_prev[ke], g1) {
+            let g0 = g_prev[ke];
+            let tol = ev.tolerance.max(f64::EPSILON * tn.abs());
+            let hi = bisect(
+                0.0,
+                1.0,
+                |lo, hi| (hi - lo) * h > tol,
+                |mid| {
+                    interp(mid, dense);
+                    let gm = (ev.g)(t + mid * h, dense);
+                    Ok(ev.crossed(g0, gm))
+                },
+            )
+            .unwrap_or(1.0);
+            let te = t + hi * h;
+            traj.record_event(ke, te);
+            // The earliest terminal crossing stops the run (a non-terminal one before it does not).
+            if ev.terminal && stop_at.is_none_or(|(_, s)| te < s) {
+                stop_at = Some((ke, te));
+            }
+        }
+        g_prev[ke] = g1;
+    }
+    let horizon = stop_at.map(|(_, te)| te).unwrap_or(tn);
+    while *next_time < times.len() && times[*next_time] <= horizon {
+        let tt = times[*next_time];
+        if tt == tn {
+            traj.record(tn, xn);
+        } else {
+            interp((tt - t) / h, dense);
+            traj.record(tt, dense);
+        }
+        *next_time += 1;
+    }
+    if let Some((ke, te)) = stop_at {
+        interp((te - t) / h, dense);
+        traj.retain_events_before(te);
+        traj.record(te, dense);
+        traj.set_stop(Stop::Event { index: ke, t: te });
+    }
+    stop_at
+}
+
 /// A step that left the finite numbers: the error naming the first such component.
 pub(crate) fn non_finite(names: &[String], xn: &[f64]) -> Option<Error> {
     let i = xn.iter().position(|v| !v.is_finite())?;

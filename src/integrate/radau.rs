@@ -7,7 +7,7 @@
 //! Wanner, Solving ODEs II, IV.8).
 
 use super::dopri::Tolerance;
-use super::observe::{Event, Output, Stop, bisect, check_events, fail, refuse};
+use super::observe::{Event, Output, Stop, check_events, fail, refuse, serve_step};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -533,48 +533,18 @@ impl Radau5 {
                         out[i] = x[i] + w[0] * z[i] + w[1] * z[n + i] + w[2] * z[2 * n + i];
                     }
                 };
-                let mut hit: Option<(usize, f64)> = None;
-                for (ke, ev) in events.iter_mut().enumerate() {
-                    let g1 = (ev.g)(tn, &xn);
-                    if ev.crossed(g_prev[ke], g1) {
-                        let g0 = g_prev[ke];
-                        let tol = ev.tolerance.max(f64::EPSILON * tn.abs());
-                        let hi = bisect(
-                            0.0,
-                            1.0,
-                            |lo, hi| (hi - lo) * h > tol,
-                            |mid| {
-                                interp(mid, &mut dense, &z);
-                                let gm = (ev.g)(t + mid * h, &dense);
-                                Ok(ev.crossed(g0, gm))
-                            },
-                        )
-                        .unwrap_or(1.0);
-                        let te = t + hi * h;
-                        traj.record_event(ke, te);
-                        if hit.is_none_or(|(_, s)| te < s) {
-                            hit = Some((ke, te));
-                        }
-                    }
-                    g_prev[ke] = g1;
-                }
-                let stop_at = hit.filter(|(ke, _)| events[*ke].terminal);
-                let horizon = stop_at.map(|(_, te)| te).unwrap_or(tn);
-                while next_time < times.len() && times[next_time] <= horizon {
-                    let tt = times[next_time];
-                    if tt == tn {
-                        traj.record(tn, &xn);
-                    } else {
-                        interp((tt - t) / h, &mut dense, &z);
-                        traj.record(tt, &dense);
-                    }
-                    next_time += 1;
-                }
-                if let Some((ke, te)) = stop_at {
-                    interp((te - t) / h, &mut dense, &z);
-                    traj.retain_events_before(te);
-                    traj.record(te, &dense);
-                    traj.set_stop(Stop::Event { index: ke, t: te });
+                let stopped = serve_step(
+                    &mut traj,
+                    events,
+                    &mut g_prev,
+                    times,
+                    &mut next_time,
+                    (t, h),
+                    &xn,
+                    &mut dense,
+                    &|s, out| interp(s, out, &z),
+                );
+                if stopped.is_some() {
                     traj.set_stats(stats.accepted, stats.rejected, stats.evaluations);
                     return Ok(traj);
                 }
