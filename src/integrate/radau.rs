@@ -333,7 +333,14 @@ impl Radau5 {
         type Lu<T> = nalgebra::LU<T, nalgebra::Dyn, nalgebra::Dyn>;
         let mut lu: Option<(f64, Lu<f64>, Lu<nalgebra::Complex<f64>>)> = None;
         let mut z = vec![0.0; 3 * n];
-        let mut zold: Option<(f64, Vec<f64>)> = None;
+        // The last accepted step's size and stage increments, for the next starting guess.
+        let mut zold: Option<f64> = None;
+        let mut zo = vec![0.0; 3 * n];
+        // The Newton iteration's buffers: the transformed residual's real and complex parts, and the
+        // increment of Z.
+        let mut r1 = DVector::zeros(n);
+        let mut rc = DVector::from_element(n, nalgebra::Complex::new(0.0, 0.0));
+        let mut dz = vec![0.0; 3 * n];
         let mut fz = vec![0.0; 3 * n];
         let mut y = vec![0.0; n];
         let mut dense = vec![0.0; n];
@@ -365,8 +372,8 @@ impl Radau5 {
                 lu = Some((h, real.lu(), complex.lu()));
             }
             // The starting guess: the last step's collocation polynomial, extrapolated.
-            match &zold {
-                Some((hold, zo)) => {
+            match zold {
+                Some(hold) => {
                     for k in 0..3 {
                         let s = 1.0 + tab.c[k] * h / hold;
                         let w = lagrange(&tab.c, s);
@@ -401,8 +408,6 @@ impl Radau5 {
                 // The residual F - (A^-1 (x) I) Z / h, transformed by T^-1, solved block by block, and
                 // transformed back.
                 let (_, real, complex) = lu.as_ref().expect("factored above");
-                let mut r1 = DVector::zeros(n);
-                let mut rc = DVector::from_element(n, nalgebra::Complex::new(0.0, 0.0));
                 for i in 0..n {
                     let res: [f64; 3] = std::array::from_fn(|s| {
                         fz[s * n + i] - (0..3).map(|j| tab.inv[s][j] * z[j * n + i]).sum::<f64>() / h
@@ -412,10 +417,11 @@ impl Radau5 {
                     rc[i] = nalgebra::Complex::new(w[1], w[2]);
                 }
                 // A singular Newton matrix (at this h): a smaller step.
-                let (Some(w1), Some(wc)) = (real.solve(&r1), complex.solve(&rc)) else { break };
-                let mut dz = vec![0.0; 3 * n];
+                if !(real.solve_mut(&mut r1) && complex.solve_mut(&mut rc)) {
+                    break;
+                }
                 for i in 0..n {
-                    let w = [w1[i], wc[i].re, wc[i].im];
+                    let w = [r1[i], rc[i].re, rc[i].im];
                     for s in 0..3 {
                         dz[s * n + i] = (0..3).map(|j| tab.t[s][j] * w[j]).sum();
                     }
@@ -548,7 +554,8 @@ impl Radau5 {
                     traj.set_stats(stats.accepted, stats.rejected, stats.evaluations);
                     return Ok(traj);
                 }
-                zold = if projected { None } else { Some((h, z.clone())) };
+                zold = if projected { None } else { Some(h) };
+                zo.copy_from_slice(&z);
                 t = if last { t1 } else { tn };
                 x = xn;
                 if every > 0 && (stats.accepted.is_multiple_of(every) || last) {

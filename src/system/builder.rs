@@ -439,8 +439,7 @@ impl System {
                 if let (Some(u), true) = (m.speeds.get(i), is_rate)
                     && !units.iter().any(|(s, _)| s == u)
                 {
-                    let base = if unit.contains([' ', '/', '*']) { format!("({unit})") } else { unit };
-                    units.push((u.clone(), format!("{base}/s")));
+                    units.push((u.clone(), crate::numeric::eval::layout::per_second(&unit, 1)));
                 }
             }
         }

@@ -46,10 +46,14 @@ fn unit_of_entry(e: &Expr, units: &[(Symbol, String)]) -> Option<String> {
     if order == 0 {
         return declared(s);
     }
-    let base = declared(s)?;
-    // A compound unit is bracketed before it is divided: `(kg m)/s`, not `kg m/s`.
-    let base = if base.contains([' ', '/', '*']) { format!("({base})") } else { base };
-    Some(if order == 1 { format!("{base}/s") } else { format!("{base}/s^{order}") })
+    declared(s).map(|u| per_second(&u, order))
+}
+
+/// `unit` per second to the power `order` (`m/s`, `rad/s^2`); a compound unit is bracketed before it
+/// is divided: `(kg m)/s`, not `kg m/s`.
+pub(crate) fn per_second(unit: &str, order: u32) -> String {
+    let base = if unit.contains([' ', '/', '*']) { format!("({unit})") } else { unit.to_string() };
+    if order == 1 { format!("{base}/s") } else { format!("{base}/s^{order}") }
 }
 
 impl Layout {
