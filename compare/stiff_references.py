@@ -2,7 +2,7 @@
 independent codes; the example keeps the digits on which they agree), with their analytic Jacobians.
 
     python compare/stiff_references.py            # prints each method's final state and evaluations
-    python compare/stiff_references.py --time      # also scipy's Radau at rtol = 1e-6, timed (best of 3)
+    python compare/stiff_references.py --time      # also scipy's Radau and BDF at rtol = 1e-6, timed (best of 3)
 """
 import sys
 import time
@@ -39,12 +39,13 @@ for name, (f, jac, span, y0, atol) in ([] if "--chain" in sys.argv else PROBLEMS
         s = solve_ivp(f, span, y0, method=method, rtol=1e-12, atol=atol, jac=jac)
         print(name, method, [repr(v) for v in s.y[:, -1]], "nfev", s.nfev, flush=True)
     if "--time" in sys.argv:
-        best = np.inf
-        for _ in range(3):
-            t0 = time.perf_counter()
-            s = solve_ivp(f, span, y0, method="Radau", rtol=1e-6, atol=1e-6 if name == "vdp1000" else [1e-12, 1e-16, 1e-12], jac=jac)
-            best = min(best, time.perf_counter() - t0)
-        print(f"scipy_radau problem={name} rtol=1e-6 steps={s.t.size - 1} ms={best * 1e3:.3f}", flush=True)
+        for method in ["Radau", "BDF"]:
+            best = np.inf
+            for _ in range(3):
+                t0 = time.perf_counter()
+                s = solve_ivp(f, span, y0, method=method, rtol=1e-6, atol=1e-6 if name == "vdp1000" else [1e-12, 1e-16, 1e-12], jac=jac)
+                best = min(best, time.perf_counter() - t0)
+            print(f"scipy_{method.lower()} problem={name} rtol=1e-6 steps={s.t.size - 1} ms={best * 1e3:.3f} y={s.y[:, -1]}", flush=True)
 
 # The stiff chain of examples/stiff.rs: twenty unit masses from a wall, springs 10^(6 i / 19) N/m, each
 # critically damped; x' = A x with A written out here, its Jacobian A. scipy's Radau at rtol = 1e-6
@@ -66,9 +67,10 @@ if "--time" in sys.argv:
                 a[n + i, other] += kk
                 a[n + i, n + other] += cc
     x0 = np.concatenate([0.1 * np.arange(1, n + 1), np.zeros(n)])
-    best = np.inf
-    for _ in range(3):
-        t0 = time.perf_counter()
-        s = solve_ivp(lambda t, x: a @ x, (0.0, 10.0), x0, method="Radau", rtol=1e-6, atol=1e-8, jac=lambda t, x: a)
-        best = min(best, time.perf_counter() - t0)
-    print(f"scipy_radau problem=chain20 rtol=1e-6 steps={s.t.size - 1} ms={best * 1e3:.3f}", flush=True)
+    for method in ["Radau", "BDF"]:
+        best = np.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            s = solve_ivp(lambda t, x: a @ x, (0.0, 10.0), x0, method=method, rtol=1e-6, atol=1e-8, jac=lambda t, x: a)
+            best = min(best, time.perf_counter() - t0)
+        print(f"scipy_{method.lower()} problem=chain20 rtol=1e-6 steps={s.t.size - 1} ms={best * 1e3:.3f}", flush=True)

@@ -1,7 +1,7 @@
-//! Stiff problems against their references, by the implicit Radau IIA (order 5) and the explicit
-//! Dormand-Prince 5(4), printing one line per problem and method:
+//! Stiff problems against their references, by the implicit Radau IIA (order 5) and variable-order
+//! BDF (orders 1 to 5) and the explicit Dormand-Prince 5(4), printing one line per problem and method:
 //!
-//! `stiff problem=<vdp1000|chain20|robertson> method=<radau|dopri> rtol=<> steps=<> ms=<> err=<>`
+//! `stiff problem=<vdp1000|chain20|robertson> method=<radau|bdf|dopri|diffsol_bdf> rtol=<> steps=<> ms=<> err=<>`
 //!
 //! - `vdp1000`: van der Pol, `y'' = 1000 (1 - y^2) y' - y`, from `(2, 0)` over `[0, 3000]` (about
 //!   two relaxation periods of 1,614 s);
@@ -21,7 +21,7 @@
 
 use std::time::Instant;
 use symdyn::dynamics::{Body, Load, ModelBuilder, kane};
-use symdyn::integrate::{DormandPrince, FnSystem, OdeSystem, Output, Radau5, Tolerance, Trajectory};
+use symdyn::integrate::{Bdf, DormandPrince, FnSystem, ImplicitStats, OdeSystem, Output, Radau5, Tolerance};
 use symdyn::kinematics::{Frame, Point};
 use symdyn::numeric::{MechanicalSystem, StateDerivative};
 use symdyn::symbolic::{Expr, Symbol};
@@ -143,18 +143,17 @@ struct Outcome {
     last: Vec<f64>,
 }
 
-fn best_of_3(mut run: impl FnMut() -> Result<Trajectory, symdyn::Error>) -> Result<Outcome, symdyn::Error> {
+fn best_of_3(mut run: impl FnMut() -> Result<(usize, Vec<f64>), symdyn::Error>) -> Result<Outcome, symdyn::Error> {
     let mut best = f64::INFINITY;
     let mut out = None;
     for _ in 0..3 {
         let t0 = Instant::now();
-        let traj = run()?;
+        let o = run()?;
         best = best.min(t0.elapsed().as_secs_f64() * 1e3);
-        out = Some(traj);
+        out = Some(o);
     }
-    let traj = out.expect("three runs");
-    let (_, last) = traj.last().expect("a finished run has samples");
-    Ok(Outcome { steps: traj.step_stats().0, ms: best, last: last.to_vec() })
+    let (steps, last) = out.expect("three runs");
+    Ok(Outcome { steps, ms: best, last })
 }
 
 fn line(problem: &str, method: &str, rtol: f64, o: &Outcome, reference: &[f64], atol: &[f64]) {
@@ -173,32 +172,107 @@ fn solve<S: OdeSystem>(
     t1: f64,
     rtol: f64,
     atol: &[f64],
-) -> Result<Trajectory, symdyn::Error> {
-    let tol = |r: f64| (Tolerance::All(r), Tolerance::Each(atol.to_vec()));
+) -> Result<(usize, Vec<f64>), symdyn::Error> {
+    if method == "diffsol_bdf" {
+        return diffsol_bdf(sys, x0, t1, rtol, atol);
+    }
+    let (r, a) = (Tolerance::All(rtol), Tolerance::Each(atol.to_vec()));
     let out = Output::at(&[t1]);
-    let run = match method {
-        "radau" => {
-            let (r, a) = tol(rtol);
-            let run =
-                Radau5::new(rtol, 0.0).with_tolerances(r, a).integrate_with_stats(sys, 0.0, x0, t1, &out, &mut []);
-            if let (Ok((_, st)), true) = (&run, std::env::var_os("STIFF_STATS").is_some()) {
-                eprintln!("# {st:?}");
-            }
-            run.map(|(t, _)| t)
-        }
-        _ => {
-            let (r, a) = tol(rtol);
-            DormandPrince::new(rtol, 0.0).with_tolerances(r, a).with_max_steps(20_000_000).integrate(
-                sys,
-                0.0,
-                x0,
-                t1,
-                &out,
-                &mut [],
-            )
+    let stats = |st: &ImplicitStats| {
+        if std::env::var_os("STIFF_STATS").is_some() {
+            eprintln!("# {method} {st:?}");
         }
     };
-    run.map_err(|f| f.error)
+    let run = match method {
+        "radau" => Radau5::new(rtol, 0.0).with_tolerances(r, a).integrate_with_stats(sys, 0.0, x0, t1, &out, &mut []),
+        "bdf" => Bdf::new(rtol, 0.0).with_tolerances(r, a).integrate_with_stats(sys, 0.0, x0, t1, &out, &mut []),
+        _ => DormandPrince::new(rtol, 0.0)
+            .with_tolerances(r, a)
+            .with_max_steps(20_000_000)
+            .integrate(sys, 0.0, x0, t1, &out, &mut [])
+            .map(|t| (t, ImplicitStats::default())),
+    };
+    let (traj, st) = run.map_err(|f| f.error)?;
+    stats(&st);
+    let (_, last) = traj.last().expect("a finished run has samples");
+    Ok((traj.step_stats().0, last.to_vec()))
+}
+
+/// The same system through diffsol's BDF (dense nalgebra LU), with the same right-hand side and the
+/// same Jacobian: diffsol asks for Jacobian-vector products and builds the matrix from `n` of them
+/// at one state, so the system's Jacobian is computed once per state and the products read from it.
+fn diffsol_bdf<S: OdeSystem>(
+    sys: &mut S,
+    x0: &[f64],
+    t1: f64,
+    rtol: f64,
+    atol: &[f64],
+) -> Result<(usize, Vec<f64>), symdyn::Error> {
+    use diffsol::{NalgebraLU, NalgebraMat, OdeBuilder, OdeSolverMethod, OdeSolverStopReason, Vector};
+    use std::cell::RefCell;
+    let n = x0.len();
+    let sys = RefCell::new(sys);
+    let error: RefCell<Option<symdyn::Error>> = RefCell::new(None);
+    // The Jacobian held, and the state and time it is for.
+    let held = RefCell::new((f64::NAN, vec![f64::NAN; n], vec![0.0; n * n]));
+    let keep = |r: Result<(), symdyn::Error>| {
+        if let Err(e) = r {
+            error.borrow_mut().get_or_insert(e);
+        }
+    };
+    let problem = OdeBuilder::<NalgebraMat<f64>>::new()
+        .rtol(rtol)
+        .atol(atol.iter().copied())
+        .rhs_implicit(
+            |x: &[f64], _p: &[f64], t: f64, dx: &mut [f64]| keep(sys.borrow_mut().rhs(t, x, dx)),
+            |x: &[f64], _p: &[f64], t: f64, v: &[f64], out: &mut [f64]| {
+                let mut h = held.borrow_mut();
+                if h.0 != t || h.1 != x {
+                    let mut s = sys.borrow_mut();
+                    let exact = s.jacobian(t, x, &mut h.2);
+                    if !matches!(exact, Ok(true)) {
+                        // No exact Jacobian: central differences, as diffsol would take them itself.
+                        let mut xp = x.to_vec();
+                        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+                        for j in 0..n {
+                            let d = f64::EPSILON.cbrt() * x[j].abs().max(1e-8);
+                            xp[j] = x[j] + d;
+                            keep(s.rhs(t, &xp, &mut fp));
+                            xp[j] = x[j] - d;
+                            keep(s.rhs(t, &xp, &mut fm));
+                            xp[j] = x[j];
+                            for i in 0..n {
+                                h.2[i * n + j] = (fp[i] - fm[i]) / (2.0 * d);
+                            }
+                        }
+                    }
+                    h.0 = t;
+                    h.1.copy_from_slice(x);
+                }
+                for i in 0..n {
+                    out[i] = (0..n).map(|j| h.2[i * n + j] * v[j]).sum();
+                }
+            },
+        )
+        .init(|_p: &[f64], _t: f64, y: &mut [f64]| y.copy_from_slice(x0), n)
+        .build()
+        .map_err(|e| symdyn::Error::InvalidOption { what: format!("diffsol: {e}") })?;
+    let mut solver =
+        problem.bdf::<NalgebraLU<f64>>().map_err(|e| symdyn::Error::InvalidOption { what: format!("diffsol: {e}") })?;
+    solver.set_stop_time(t1).map_err(|e| symdyn::Error::InvalidOption { what: format!("diffsol: {e}") })?;
+    loop {
+        match solver.step() {
+            Ok(OdeSolverStopReason::TstopReached) => break,
+            Ok(_) => {}
+            Err(e) => return Err(symdyn::Error::InvalidOption { what: format!("diffsol: {e}") }),
+        }
+        if let Some(e) = error.borrow_mut().take() {
+            return Err(e);
+        }
+    }
+    let steps = solver.get_statistics().number_of_steps;
+    let last = solver.state().y.clone_as_vec();
+    Ok((steps, last))
 }
 
 fn main() -> Result<(), symdyn::Error> {
@@ -206,7 +280,7 @@ fn main() -> Result<(), symdyn::Error> {
     let rtol = args.windows(2).find(|w| w[0] == "--rtol").and_then(|w| w[1].parse::<f64>().ok()).unwrap_or(1e-6);
 
     let vdp_atol = [rtol, rtol];
-    for method in ["radau", "dopri"] {
+    for method in ["radau", "bdf", "diffsol_bdf", "dopri"] {
         let o = best_of_3(|| solve(method, &mut vdp(), &[2.0, 0.0], 3000.0, rtol, &vdp_atol))?;
         line("vdp1000", method, rtol, &o, &VDP_REF, &vdp_atol);
     }
@@ -217,13 +291,15 @@ fn main() -> Result<(), symdyn::Error> {
     let x0: Vec<f64> = (0..2 * CHAIN).map(|i| if i < CHAIN { 0.1 * (i + 1) as f64 } else { 0.0 }).collect();
     let reference = chain_reference(&x0, 10.0);
     let chain_atol = vec![rtol * 1e-2; 2 * CHAIN];
-    for method in ["radau", "dopri"] {
+    for method in ["radau", "bdf", "diffsol_bdf", "dopri"] {
         let o = best_of_3(|| solve(method, &mut MechanicalSystem::new(&rhs, &p), &x0, 10.0, rtol, &chain_atol))?;
         line("chain20", method, rtol, &o, &reference, &chain_atol);
     }
 
     let rob_atol = [1e-6 * rtol, 1e-10 * rtol, 1e-6 * rtol];
-    let o = best_of_3(|| solve("radau", &mut robertson(), &[1.0, 0.0, 0.0], 1e11, rtol, &rob_atol))?;
-    line("robertson", "radau", rtol, &o, &ROB_REF, &rob_atol);
+    for method in ["radau", "bdf", "diffsol_bdf"] {
+        let o = best_of_3(|| solve(method, &mut robertson(), &[1.0, 0.0, 0.0], 1e11, rtol, &rob_atol))?;
+        line("robertson", method, rtol, &o, &ROB_REF, &rob_atol);
+    }
     Ok(())
 }

@@ -1,12 +1,76 @@
-//! Radau IIA (order 5) against closed-form solutions: a stiff problem tracking a known curve, the
-//! order of accuracy as the tolerance tightens, dense output and events on a falling body, the exact
-//! Jacobian of a compiled model against differences, constraints kept by projection, Robertson's
-//! kinetics against the published reference, and every bad setting or failing system as a typed error.
+//! The implicit integrators, Radau IIA (order 5) and variable-order BDF, against closed-form
+//! solutions: a stiff problem tracking a known curve, the order of accuracy as the tolerance tightens,
+//! dense output and events on a falling body, the exact Jacobian of a compiled model against
+//! differences, constraints kept by projection, Robertson's kinetics against the published reference,
+//! and every bad setting or failing system as a typed error.
 
 use symdyn::Error;
 use symdyn::dynamics::kane;
-use symdyn::integrate::{DormandPrince, Event, FnSystem, OdeSystem, Output, Radau5};
+use symdyn::integrate::{
+    Bdf, DormandPrince, Event, FnSystem, OdeSystem, Output, Radau5, SimulationFailure, Tolerance, Trajectory,
+};
 use symdyn::numeric::{MechanicalSystem, StateDerivative};
+
+/// Either implicit method with the same settings.
+#[derive(Clone, Copy, Debug)]
+enum Method {
+    Radau,
+    Bdf,
+}
+
+const METHODS: [Method; 2] = [Method::Radau, Method::Bdf];
+
+/// Settings beyond the tolerances.
+#[derive(Clone, Debug, Default)]
+struct Extra {
+    atol: Option<Tolerance>,
+    max_steps: Option<usize>,
+    h0: Option<f64>,
+}
+
+impl Method {
+    #[allow(clippy::too_many_arguments)]
+    fn run_with(
+        self,
+        rtol: f64,
+        atol: f64,
+        extra: Extra,
+        sys: &mut dyn OdeSystem,
+        x0: &[f64],
+        t1: f64,
+        out: &Output,
+        events: &mut [Event<'_>],
+    ) -> Result<Trajectory, Box<SimulationFailure>> {
+        let atol = extra.atol.unwrap_or(Tolerance::All(atol));
+        match self {
+            Method::Radau => {
+                let mut m = Radau5::new(rtol, 0.0).with_tolerances(Tolerance::All(rtol), atol);
+                m.max_steps = extra.max_steps.unwrap_or(m.max_steps);
+                m.h0 = extra.h0;
+                m.integrate(sys, 0.0, x0, t1, out, events)
+            }
+            Method::Bdf => {
+                let mut m = Bdf::new(rtol, 0.0).with_tolerances(Tolerance::All(rtol), atol);
+                m.max_steps = extra.max_steps.unwrap_or(m.max_steps);
+                m.h0 = extra.h0;
+                m.integrate(sys, 0.0, x0, t1, out, events)
+            }
+        }
+    }
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        self,
+        rtol: f64,
+        atol: f64,
+        sys: &mut dyn OdeSystem,
+        x0: &[f64],
+        t1: f64,
+        out: &Output,
+        events: &mut [Event<'_>],
+    ) -> Result<Trajectory, Box<SimulationFailure>> {
+        self.run_with(rtol, atol, Extra::default(), sys, x0, t1, out, events)
+    }
+}
 
 /// `y' = lambda (y - cos t) - sin t`, `y(0) = 1`: the solution is `cos t` for every lambda.
 fn prothero_robinson(lambda: f64) -> impl OdeSystem {
@@ -18,14 +82,16 @@ fn prothero_robinson(lambda: f64) -> impl OdeSystem {
 
 #[test]
 fn a_very_stiff_problem_is_solved_in_few_steps_to_its_tolerance() {
-    for lambda in [-1e3, -1e6, -1e9] {
-        let traj = Radau5::new(1e-8, 1e-10)
-            .integrate(&mut prothero_robinson(lambda), 0.0, &[1.0], 10.0, &Output::every(1), &mut [])
-            .unwrap();
-        let worst = traj.samples().map(|(t, y)| (y[0] - t.cos()).abs()).fold(0.0, f64::max);
-        assert!(worst < 1e-7, "lambda {lambda}: {worst:e}");
-        // The step is set by the smooth solution, not by lambda.
-        assert!(traj.step_stats().0 < 200, "lambda {lambda}: {:?}", traj.step_stats());
+    for (method, most_steps) in METHODS.into_iter().zip([200, 1500]) {
+        for lambda in [-1e3, -1e6, -1e9] {
+            let traj = method
+                .run(1e-8, 1e-10, &mut prothero_robinson(lambda), &[1.0], 10.0, &Output::every(1), &mut [])
+                .unwrap();
+            let worst = traj.samples().map(|(t, y)| (y[0] - t.cos()).abs()).fold(0.0, f64::max);
+            assert!(worst < 1e-7, "{method:?} lambda {lambda}: {worst:e}");
+            // The step is set by the smooth solution, not by lambda.
+            assert!(traj.step_stats().0 < most_steps, "{method:?} lambda {lambda}: {:?}", traj.step_stats());
+        }
     }
     // Dormand-Prince on the same problem is held to |h lambda| < 3.3.
     let dp = DormandPrince::new(1e-8, 1e-10)
@@ -36,25 +102,27 @@ fn a_very_stiff_problem_is_solved_in_few_steps_to_its_tolerance() {
 
 #[test]
 fn the_error_falls_with_the_tolerance_at_the_methods_order() {
-    // A non-stiff oscillator, x = cos t: the global error follows the tolerance down.
-    let mut errors = Vec::new();
-    for rtol in [1e-4, 1e-6, 1e-8, 1e-10] {
-        let mut sys = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| {
-            dx[0] = x[1];
-            dx[1] = -x[0];
-            Ok(())
-        });
-        let traj =
-            Radau5::new(rtol, rtol).integrate(&mut sys, 0.0, &[1.0, 0.0], 10.0, &Output::at(&[10.0]), &mut []).unwrap();
-        let y = traj.state(0).unwrap();
-        errors.push(((y[0] - 10f64.cos()).abs().max((y[1] + 10f64.sin()).abs()), traj.step_stats().0));
+    // A non-stiff oscillator, x = cos t: the global error follows the tolerance down. Order 5 (Radau,
+    // and BDF at its highest order): a hundred times tighter costs about 100^(1/5) = 2.5 times the
+    // steps, not 100. BDF's global error stays within a few times its tolerance.
+    for (method, last) in METHODS.into_iter().zip([1e-8, 1e-7]) {
+        let mut errors = Vec::new();
+        for rtol in [1e-4, 1e-6, 1e-8, 1e-10] {
+            let mut sys = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| {
+                dx[0] = x[1];
+                dx[1] = -x[0];
+                Ok(())
+            });
+            let traj = method.run(rtol, rtol, &mut sys, &[1.0, 0.0], 10.0, &Output::at(&[10.0]), &mut []).unwrap();
+            let y = traj.state(0).unwrap();
+            errors.push(((y[0] - 10f64.cos()).abs().max((y[1] + 10f64.sin()).abs()), traj.step_stats().0));
+        }
+        for w in errors.windows(2) {
+            assert!(w[1].0 < w[0].0 / 10.0, "{method:?} {errors:?}");
+            assert!((w[1].1 as f64) < 4.0 * w[0].1 as f64, "{method:?} {errors:?}");
+        }
+        assert!(errors[3].0 < last, "{method:?} {errors:?}");
     }
-    for w in errors.windows(2) {
-        assert!(w[1].0 < w[0].0 / 10.0, "{errors:?}");
-        // Order 5: a hundred times tighter costs about 100^(1/5) = 2.5 times the steps, not 100.
-        assert!((w[1].1 as f64) < 4.0 * w[0].1 as f64, "{errors:?}");
-    }
-    assert!(errors[3].0 < 1e-8, "{errors:?}");
 }
 
 #[test]
@@ -69,19 +137,20 @@ fn dense_output_and_events_land_on_the_closed_form() {
         })
     };
     let times: Vec<f64> = (0..=10).map(|k| 0.1 * k as f64).collect();
-    let traj =
-        Radau5::new(1e-9, 1e-12).integrate(&mut fall(), 0.0, &[10.0, 0.0], 1.0, &Output::at(&times), &mut []).unwrap();
-    assert_eq!(traj.len(), times.len());
-    for (t, x) in traj.samples() {
-        assert!((x[0] - (10.0 - 0.5 * g * t * t)).abs() < 1e-10, "t = {t}: {x:?}");
+    // BDF starts at order 1, whose first steps' errors carry to the end: held to the tolerance,
+    // rtol |x| = 1e-8.
+    for (method, within) in METHODS.into_iter().zip([1e-10, 1e-8]) {
+        let traj = method.run(1e-9, 1e-12, &mut fall(), &[10.0, 0.0], 1.0, &Output::at(&times), &mut []).unwrap();
+        assert_eq!(traj.len(), times.len());
+        for (t, x) in traj.samples() {
+            assert!((x[0] - (10.0 - 0.5 * g * t * t)).abs() < within, "{method:?} t = {t}: {x:?}");
+        }
+        let mut ground = [Event::stop_when(|_t, x: &[f64]| x[0])];
+        let traj = method.run(1e-9, 1e-12, &mut fall(), &[10.0, 0.0], 5.0, &Output::every(1), &mut ground).unwrap();
+        let (t_hit, x) = traj.last().unwrap();
+        assert!((t_hit - (20.0 / g).sqrt()).abs() < 1e-9, "{method:?} {t_hit}");
+        assert!(x[0].abs() < 1e-8, "{method:?}");
     }
-    let mut ground = [Event::stop_when(|_t, x: &[f64]| x[0])];
-    let traj = Radau5::new(1e-9, 1e-12)
-        .integrate(&mut fall(), 0.0, &[10.0, 0.0], 5.0, &Output::every(1), &mut ground)
-        .unwrap();
-    let (t_hit, x) = traj.last().unwrap();
-    assert!((t_hit - (20.0 / g).sqrt()).abs() < 1e-9, "{t_hit}");
-    assert!(x[0].abs() < 1e-8);
 }
 
 #[test]
@@ -124,13 +193,15 @@ fn a_closed_loop_stays_on_its_constraints() {
     let p = rhs.layout().parameters_from(&fb.parameters()).unwrap();
     let x0 = rhs.make_consistent(0.0, &fb.initial_guess(), &p).unwrap();
     let mut sys = MechanicalSystem::new(&rhs, &p);
-    let traj = Radau5::new(1e-8, 1e-10).integrate(&mut sys, 0.0, &x0, 2.0, &Output::every(1), &mut []).unwrap();
-    let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
-    assert!(worst < 1e-11, "{worst:e}");
-    // The same with Dormand-Prince at a tight tolerance: the two agree on the final state.
+    // Dormand-Prince at a tight tolerance: each implicit method agrees with it on the final state.
     let dp = DormandPrince::new(1e-11, 1e-13).integrate(&mut sys, 0.0, &x0, 2.0, &Output::at(&[2.0]), &mut []).unwrap();
-    let (a, b) = (traj.last().unwrap().1, dp.last().unwrap().1);
-    assert!(a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-6), "{a:?} against {b:?}");
+    for (method, within) in METHODS.into_iter().zip([1e-6, 1e-5]) {
+        let traj = method.run(1e-8, 1e-10, &mut sys, &x0, 2.0, &Output::every(1), &mut []).unwrap();
+        let worst = sys.residuals_along(&traj).unwrap().iter().map(|r| r.max()).fold(0.0, f64::max);
+        assert!(worst < 1e-11, "{method:?} {worst:e}");
+        let (a, b) = (traj.last().unwrap().1, dp.last().unwrap().1);
+        assert!(a.iter().zip(b).all(|(u, v)| (u - v).abs() < within), "{method:?} {a:?} against {b:?}");
+    }
 }
 
 #[test]
@@ -143,65 +214,81 @@ fn robertson_reaches_1e11_within_1e_6_of_the_reference() {
         dy[2] = 3e7 * y[1] * y[1];
         Ok(())
     });
-    let atol = symdyn::integrate::Tolerance::Each(vec![1e-12, 1e-16, 1e-12]);
-    let traj = Radau5::new(1e-6, 0.0)
-        .with_tolerances(symdyn::integrate::Tolerance::All(1e-6), atol)
-        .integrate(&mut sys, 0.0, &[1.0, 0.0, 0.0], 1e11, &Output::at(&[1e11]), &mut [])
-        .unwrap();
-    let y = traj.state(0).unwrap();
-    for i in 0..3 {
-        let rel = (y[i] - reference[i]).abs() / reference[i];
-        assert!(rel < 1e-6, "y{} = {:e} against {:e}: {rel:e}", i + 1, y[i], reference[i]);
+    // Radau at rtol 1e-6; BDF, whose global error runs further above its local tolerance, at 1e-9.
+    for (method, rtol) in METHODS.into_iter().zip([1e-6, 1e-9]) {
+        let extra =
+            Extra { atol: Some(Tolerance::Each(vec![1e-6 * rtol, 1e-10 * rtol, 1e-6 * rtol])), ..Extra::default() };
+        let traj =
+            method.run_with(rtol, 0.0, extra, &mut sys, &[1.0, 0.0, 0.0], 1e11, &Output::at(&[1e11]), &mut []).unwrap();
+        let y = traj.state(0).unwrap();
+        for i in 0..3 {
+            let rel = (y[i] - reference[i]).abs() / reference[i];
+            assert!(rel < 1e-6, "{method:?} y{} = {:e} against {:e}: {rel:e}", i + 1, y[i], reference[i]);
+        }
+        // Mass is conserved to rounding.
+        assert!((y.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{method:?}");
     }
-    // Mass is conserved to rounding.
-    assert!((y.iter().sum::<f64>() - 1.0).abs() < 1e-12);
 }
 
 #[test]
 fn bad_settings_and_failing_systems_are_typed_errors() {
-    let mut sys = prothero_robinson(-10.0);
-    let err = |r: Radau5, sys: &mut dyn OdeSystem, x0: &[f64], t1: f64| {
-        r.integrate(sys, 0.0, x0, t1, &Output::every(1), &mut []).unwrap_err().error
-    };
-    assert!(matches!(err(Radau5::new(-1.0, 1e-6), &mut sys, &[1.0], 1.0), Error::InvalidOption { .. }));
-    assert!(matches!(err(Radau5::new(0.0, 0.0), &mut sys, &[1.0], 1.0), Error::InvalidOption { .. }));
-    assert!(matches!(err(Radau5::default(), &mut sys, &[1.0], 0.0), Error::InvalidOption { .. }));
-    assert!(matches!(err(Radau5::default(), &mut sys, &[f64::NAN], 1.0), Error::NonFiniteValue { .. }));
-    assert!(matches!(err(Radau5::default(), &mut sys, &[1.0, 2.0], 1.0), Error::LengthMismatch { .. }));
-    let mut few = Radau5::default().with_max_steps(3);
-    few.h0 = Some(1e-6);
-    assert!(matches!(err(few, &mut sys, &[1.0], 1.0), Error::TooManySteps { .. }));
-    // A system that fails partway: its error, with the trajectory up to there.
-    let mut failing = FnSystem::new(1, |t, y: &[f64], dy: &mut [f64]| {
-        if t > 0.5 {
-            return Err(Error::InvalidOption { what: "stop here".into() });
-        }
-        dy[0] = -y[0];
-        Ok(())
-    });
-    let f = Radau5::default().integrate(&mut failing, 0.0, &[1.0], 1.0, &Output::every(1), &mut []).unwrap_err();
-    assert!(matches!(f.error, Error::InvalidOption { ref what } if what == "stop here"), "{}", f.error);
-    assert!(f.t <= 0.5 && f.trajectory.len() > 1);
-    // A blow-up (y' = y^2 from 1 reaches infinity at t = 1): no panic, a typed error before t = 1.
-    let mut blow = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| {
-        dy[0] = y[0] * y[0];
-        Ok(())
-    });
-    let f = Radau5::default().integrate(&mut blow, 0.0, &[1.0], 2.0, &Output::every(1), &mut []).unwrap_err();
-    assert!(f.t < 1.0 + 1e-6, "{}", f.error);
+    for method in METHODS {
+        let mut sys = prothero_robinson(-10.0);
+        let err = |rtol: f64, atol: f64, extra: Extra, sys: &mut dyn OdeSystem, x0: &[f64], t1: f64| {
+            method.run_with(rtol, atol, extra, sys, x0, t1, &Output::every(1), &mut []).unwrap_err().error
+        };
+        let none = Extra::default;
+        assert!(matches!(err(-1.0, 1e-6, none(), &mut sys, &[1.0], 1.0), Error::InvalidOption { .. }));
+        assert!(matches!(err(0.0, 0.0, none(), &mut sys, &[1.0], 1.0), Error::InvalidOption { .. }));
+        assert!(matches!(err(1e-6, 1e-9, none(), &mut sys, &[1.0], 0.0), Error::InvalidOption { .. }));
+        assert!(matches!(err(1e-6, 1e-9, none(), &mut sys, &[f64::NAN], 1.0), Error::NonFiniteValue { .. }));
+        assert!(matches!(err(1e-6, 1e-9, none(), &mut sys, &[1.0, 2.0], 1.0), Error::LengthMismatch { .. }));
+        let few = Extra { max_steps: Some(3), h0: Some(1e-6), ..Extra::default() };
+        assert!(matches!(err(1e-6, 1e-9, few, &mut sys, &[1.0], 1.0), Error::TooManySteps { .. }), "{method:?}");
+        // A system that fails partway: its error, with the trajectory up to there.
+        let mut failing = FnSystem::new(1, |t, y: &[f64], dy: &mut [f64]| {
+            if t > 0.5 {
+                return Err(Error::InvalidOption { what: "stop here".into() });
+            }
+            dy[0] = -y[0];
+            Ok(())
+        });
+        let f = method.run(1e-6, 1e-9, &mut failing, &[1.0], 1.0, &Output::every(1), &mut []).unwrap_err();
+        assert!(matches!(f.error, Error::InvalidOption { ref what } if what == "stop here"), "{}", f.error);
+        assert!(f.t <= 0.5 && f.trajectory.len() > 1, "{method:?}");
+        // A blow-up (y' = y^2 from 1 reaches infinity at t = 1): no panic, a typed error before t = 1.
+        let mut blow = FnSystem::new(1, |_t, y: &[f64], dy: &mut [f64]| {
+            dy[0] = y[0] * y[0];
+            Ok(())
+        });
+        let f = method.run(1e-6, 1e-9, &mut blow, &[1.0], 2.0, &Output::every(1), &mut []).unwrap_err();
+        assert!(f.t < 1.0 + 1e-6, "{method:?} {}", f.error);
+    }
+    // BDF's own setting: an order outside 1 to 5.
+    let f = Bdf::default().with_max_order(6).integrate(
+        &mut prothero_robinson(-10.0),
+        0.0,
+        &[1.0],
+        1.0,
+        &Output::every(1),
+        &mut [],
+    );
+    assert!(matches!(f.unwrap_err().error, Error::InvalidOption { .. }));
 }
 
 mod linear {
+    use super::{METHODS, Method};
     use proptest::prelude::*;
-    use symdyn::integrate::{FnSystem, Output, Radau5};
+    use symdyn::integrate::{FnSystem, Output};
 
     proptest! {
         #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
         /// A random linear system `x' = A x` whose eigenvalues spread over `10^spread` (A = V D V^-1,
-        /// D negative, V well conditioned): Radau with the exact Jacobian against nalgebra's matrix
-        /// exponential, to ten times the tolerance.
+        /// D negative, V well conditioned): each implicit method, with the exact Jacobian, against
+        /// nalgebra's matrix exponential, to ten times the tolerance (Radau) or a hundred (BDF, whose
+        /// global error runs further above its local tolerance).
         #[test]
-        fn radau_matches_the_matrix_exponential(
+        fn the_implicit_methods_match_the_matrix_exponential(
             v in proptest::collection::vec(-1.0f64..1.0, 9),
             d in proptest::collection::vec(0.0f64..1.0, 3),
             spread in 0.0f64..6.0,
@@ -226,11 +313,14 @@ mod linear {
                 Ok(())
             });
             let t1 = 2.0;
-            let traj = Radau5::new(1e-8, 1e-10).integrate(&mut sys, 0.0, &x0, t1, &Output::at(&[0.5, t1]), &mut []).unwrap();
-            for (t, x) in traj.samples() {
-                let want = (a * t).exp() * nalgebra::Vector3::from_column_slice(&x0);
-                for i in 0..3 {
-                    prop_assert!((x[i] - want[i]).abs() < 1e-7 * (1.0 + want[i].abs()), "t = {}: {:?} against {:?}", t, x, want);
+            for method in METHODS {
+                let traj = method.run(1e-8, 1e-10, &mut sys, &x0, t1, &Output::at(&[0.5, t1]), &mut []).unwrap();
+                let within = if matches!(method, Method::Radau) { 1e-7 } else { 1e-6 };
+                for (t, x) in traj.samples() {
+                    let want = (a * t).exp() * nalgebra::Vector3::from_column_slice(&x0);
+                    for i in 0..3 {
+                        prop_assert!((x[i] - want[i]).abs() < within * (1.0 + want[i].abs()), "{:?} t = {}: {:?} against {:?}", method, t, x, want);
+                    }
                 }
             }
         }
@@ -251,9 +341,12 @@ fn a_terminal_event_stops_the_run_even_after_a_recorded_one_in_the_same_step() {
     let mut ev = events();
     let dp =
         DormandPrince::new(1e-8, 1e-10).integrate(&mut line(), 0.0, &[0.0], 10.0, &Output::every(1), &mut ev).unwrap();
-    let mut ev = events();
-    let ra = Radau5::new(1e-8, 1e-10).integrate(&mut line(), 0.0, &[0.0], 10.0, &Output::every(1), &mut ev).unwrap();
-    for traj in [dp, ra] {
+    let mut runs = vec![dp];
+    for method in METHODS {
+        let mut ev = events();
+        runs.push(method.run(1e-8, 1e-10, &mut line(), &[0.0], 10.0, &Output::every(1), &mut ev).unwrap());
+    }
+    for traj in runs {
         let (t, _) = traj.last().unwrap();
         assert!((t - 0.6).abs() < 1e-9, "stopped at {t}");
         assert_eq!(traj.events().len(), 2, "{:?}", traj.events());

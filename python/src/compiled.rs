@@ -626,8 +626,9 @@ impl PyStateDerivative {
     }
 
     /// Simulates from `x0` to `t_end`: `method="rk4"` (fixed step `h`), `"dopri"` (Dormand-Prince,
-    /// tolerances `rtol`, `atol`) or `"radau"` (Radau IIA of order 5 for stiff models, the same
-    /// tolerances, its Jacobian exact from the compiled tape), recording every `every`-th step, or exactly at the times `t_eval`
+    /// tolerances `rtol`, `atol`), `"radau"` (Radau IIA of order 5 for stiff models, the same
+    /// tolerances, its Jacobian exact from the compiled tape) or `"bdf"` (variable-order BDF, for
+    /// large stiff models at modest tolerances, the same Jacobian), recording every `every`-th step, or exactly at the times `t_eval`
     /// (dense output).
     ///
     /// The inputs `r` are constants (an array), a callable `r(t, x)` returning them, or samples on a
@@ -676,9 +677,9 @@ impl PyStateDerivative {
             Some(p) => Arc::new(self.with_parameters(p)?),
             None => self.current(),
         };
-        if !matches!(method, "rk4" | "dopri" | "radau") {
+        if !matches!(method, "rk4" | "dopri" | "radau" | "bdf") {
             return Err(to_py(symdyn::Error::InvalidOption {
-                what: format!("method `{method}` (rk4, dopri or radau)"),
+                what: format!("method `{method}` (rk4, dopri, radau or bdf)"),
             }));
         }
         if method == "rk4" && !(h.is_finite() && h > 0.0 && t_end.is_finite() && t_end > 0.0) {
@@ -723,6 +724,8 @@ impl PyStateDerivative {
                 ExplicitRk::rk4().integrate(&mut sys, 0.0, &x0, FixedSteps::new(h, steps), &output, &mut evs)
             } else if method == "radau" {
                 symdyn::integrate::Radau5::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut evs)
+            } else if method == "bdf" {
+                symdyn::integrate::Bdf::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut evs)
             } else {
                 DormandPrince::new(rtol, atol).integrate(&mut sys, 0.0, &x0, t_end, &output, &mut evs)
             }

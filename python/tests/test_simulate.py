@@ -66,13 +66,14 @@ def test_dense_output_gives_the_times_asked_for(cp):
     assert np.abs(dense.x - fine.x[idx]).max() < 1e-8
 
 
-def test_radau_agrees_with_dormand_prince_and_takes_its_jacobian_from_the_tape(cp):
+def test_the_implicit_methods_agree_with_dormand_prince_and_take_the_tapes_jacobian(cp):
     times = np.linspace(0.0, 2.0, 9)
-    radau = cp.simulate([0.0, 0.1, 0.0, 0.0], 2.0, method="radau", t_eval=times, rtol=1e-10, atol=1e-10)
     dopri = cp.simulate([0.0, 0.1, 0.0, 0.0], 2.0, method="dopri", t_eval=times, rtol=1e-11, atol=1e-11)
-    assert np.array_equal(radau.t, times)
-    assert np.abs(radau.x - dopri.x).max() < 1e-7
-    with pytest.raises(symdyn.SymdynError, match="radau"):
+    for method, within in (("radau", 1e-7), ("bdf", 1e-6)):
+        run = cp.simulate([0.0, 0.1, 0.0, 0.0], 2.0, method=method, t_eval=times, rtol=1e-10, atol=1e-10)
+        assert np.array_equal(run.t, times)
+        assert np.abs(run.x - dopri.x).max() < within, method
+    with pytest.raises(symdyn.SymdynError, match="radau or bdf"):
         cp.simulate([0.0, 0.1, 0.0, 0.0], 1.0, method="euler")
 
 

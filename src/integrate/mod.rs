@@ -26,15 +26,19 @@
 //! # Ok::<(), Box<symdyn::integrate::SimulationFailure>>(())
 //! ```
 
+mod bdf;
 mod dopri;
+mod implicit;
 mod observe;
 mod radau;
 mod rk;
 mod trajectory;
 
+pub use bdf::Bdf;
 pub use dopri::{DormandPrince, Tolerance};
+pub use implicit::ImplicitStats;
 pub use observe::{Direction, Event, EventFn, Output, SimulationFailure, Stop};
-pub use radau::{ImplicitStats, Radau5};
+pub use radau::Radau5;
 pub use rk::{ExplicitRk, FixedSteps};
 pub use trajectory::Trajectory;
 

@@ -7,6 +7,7 @@
 //! Wanner, Solving ODEs II, IV.8).
 
 use super::dopri::Tolerance;
+use super::implicit::{ImplicitStats, check_tolerances, evaluate, first_step, jacobian, newton_tolerance};
 use super::observe::{Event, Output, Stop, check_events, fail, refuse, serve_step};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
@@ -134,21 +135,6 @@ impl Default for Radau5 {
     }
 }
 
-/// How far a run got, for its statistics.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ImplicitStats {
-    /// Accepted steps.
-    pub accepted: usize,
-    /// Steps rejected by the error estimate or by Newton's failure to converge.
-    pub rejected: usize,
-    /// Evaluations of the right-hand side (finite-difference Jacobians included).
-    pub evaluations: usize,
-    /// Jacobians computed.
-    pub jacobians: usize,
-    /// LU factorizations of the Newton matrix.
-    pub factorizations: usize,
-}
-
 impl Radau5 {
     /// Relative and absolute tolerances for every component; the other settings Hairer's.
     pub fn new(rtol: f64, atol: f64) -> Radau5 {
@@ -242,8 +228,7 @@ impl Radau5 {
         let n = sys.dim();
         let mut traj = super::start_trajectory(sys);
         let pre = check_initial(n, t0, x0)
-            .and_then(|_| self.rtol.check(n, "rtol"))
-            .and_then(|_| self.atol.check(n, "atol"))
+            .and_then(|_| check_tolerances(&self.rtol, &self.atol, n))
             .and_then(|_| {
                 if t1.is_finite() && t1 > t0 {
                     Ok(())
@@ -258,14 +243,6 @@ impl Radau5 {
                     Err(Error::InvalidOption { what: format!("Radau settings {self:?}") })
                 }
             })
-            .and_then(|_| {
-                let positive = (0..n).all(|i| self.atol.get(i) + self.rtol.get(i) > 0.0);
-                if positive {
-                    Ok(())
-                } else {
-                    Err(Error::InvalidOption { what: "rtol and atol both 0 for a component".into() })
-                }
-            })
             .and_then(|_| output.check(t0, t1))
             .and_then(|_| check_events(events));
         if let Err(e) = pre {
@@ -278,55 +255,23 @@ impl Radau5 {
         let mut x = x0.to_vec();
         let mut f0 = vec![0.0; n];
         let names = traj.state_names().to_vec();
-        let eval = |sys: &mut S, t: f64, x: &[f64], out: &mut [f64], stats: &mut ImplicitStats| -> Result<(), Error> {
-            stats.evaluations += 1;
-            sys.rhs(t, x, out)?;
-            match out.iter().position(|v| !v.is_finite()) {
-                Some(i) => Err(Error::NonFiniteDerivative { name: names[i].clone(), t, value: out[i] }),
-                None => Ok(()),
-            }
+        let eval = |sys: &mut S, t: f64, x: &[f64], out: &mut [f64], stats: &mut ImplicitStats| {
+            evaluate(sys, &names, t, x, out, stats)
         };
         if let Err(e) = eval(sys, t, &x, &mut f0, stats) {
             return Err(fail(e, t, &x, traj));
         }
         let mut g_prev: Vec<f64> = events.iter_mut().map(|e| (e.g)(t0, &x)).collect();
-        // The newton tolerance, relative to the error tolerance (Hairer's choice).
-        let rtol_min = (0..n).map(|i| self.rtol.get(i)).fold(f64::INFINITY, f64::min).max(1e-300);
-        let newton_tol = (10.0 * f64::EPSILON / rtol_min).max(0.03f64.min(rtol_min.sqrt()));
+        let newton_tol = newton_tolerance(&self.rtol, n);
         // A starting step from the size of f relative to the tolerances.
         let mut h = match self.h0 {
             Some(h) => h,
-            None => {
-                let d1 = self.norm(&f0, &x, &x);
-                if d1 > 1e-10 { (0.01 / d1).min(1e-2 * (t1 - t0)) } else { 1e-6 * (t1 - t0).max(1.0) }
-            }
+            None => first_step(self.norm(&f0, &x, &x), t1 - t0),
         }
         .min(self.h_max)
         .min(t1 - t0);
         let mut jac = vec![0.0; n * n];
-        let compute_jac = |sys: &mut S, t: f64, x: &[f64], f0: &[f64], jac: &mut [f64], stats: &mut ImplicitStats| {
-            stats.jacobians += 1;
-            if sys.jacobian(t, x, jac)? {
-                return Ok(());
-            }
-            // Forward differences, a column per component, each step sized to the component's own
-            // scale (its tolerance where it is near zero: Robertson's y2 lives at 1e-14).
-            let mut xp = x.to_vec();
-            let mut fp = vec![0.0; n];
-            for j in 0..n {
-                let floor = self.atol.get(j).max(f64::MIN_POSITIVE.sqrt());
-                let d = f64::EPSILON.sqrt() * x[j].abs().max(floor);
-                xp[j] = x[j] + d;
-                stats.evaluations += 1;
-                sys.rhs(t, &xp, &mut fp)?;
-                for i in 0..n {
-                    jac[i * n + j] = (fp[i] - f0[i]) / d;
-                }
-                xp[j] = x[j];
-            }
-            Ok::<(), Error>(())
-        };
-        if let Err(e) = compute_jac(sys, t, &x, &f0, &mut jac, stats) {
+        if let Err(e) = jacobian(sys, t, &x, &f0, &self.atol, &mut jac, stats) {
             return Err(fail(e, t, &x, traj));
         }
         let mut jac_fresh = true;
@@ -471,7 +416,7 @@ impl Radau5 {
                 retrying = true;
                 h *= 0.5;
                 if !jac_fresh {
-                    if let Err(e) = compute_jac(sys, t, &x, &f0, &mut jac, stats) {
+                    if let Err(e) = jacobian(sys, t, &x, &f0, &self.atol, &mut jac, stats) {
                         return Err(fail(e, t, &x, traj));
                     }
                     jac_fresh = true;
@@ -571,7 +516,7 @@ impl Radau5 {
                 // small, so that the factorization is kept too.
                 jac_fresh = false;
                 if theta > 1e-3 {
-                    if let Err(e) = compute_jac(sys, t, &x, &f0, &mut jac, stats) {
+                    if let Err(e) = jacobian(sys, t, &x, &f0, &self.atol, &mut jac, stats) {
                         return Err(fail(e, t, &x, traj));
                     }
                     jac_fresh = true;
