@@ -8,7 +8,7 @@
 
 use super::dopri::Tolerance;
 use super::implicit::{ImplicitStats, check_tolerances, evaluate, first_step, jacobian, newton_tolerance};
-use super::observe::{Event, Output, Stop, check_events, fail, refuse, serve_step};
+use super::observe::{Event, Output, Served, Stop, check_events, fail, refuse, serve_step};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -402,9 +402,33 @@ impl Bdf {
                 };
                 serve_step(&mut traj, events, &mut g_prev, times, &mut next_time, (t, h), &xn, &mut dense, &interp)
             };
-            if stopped.is_some() {
-                traj.set_stats(stats.accepted, stats.rejected, stats.evaluations);
-                return Ok(traj);
+            match stopped {
+                Served::Stopped => {
+                    traj.set_stats(stats.accepted, stats.rejected, stats.evaluations);
+                    return Ok(traj);
+                }
+                Served::Restart(te) => {
+                    // Cut at the event: start afresh there at order 1 (the state already recorded),
+                    // with a step no longer than the one that crossed.
+                    t = te;
+                    xn.copy_from_slice(&dense);
+                    if let Err(e) = sys.project(t, &mut xn).and_then(|_| eval(sys, t, &xn, &mut f, stats)) {
+                        return Err(fail(e, t, &xn, traj));
+                    }
+                    h = h.min(t1 - t);
+                    order = 1;
+                    equal_steps = 0;
+                    for row in d.iter_mut() {
+                        row.iter_mut().for_each(|v| *v = 0.0);
+                    }
+                    d[0].copy_from_slice(&xn);
+                    for i in 0..n {
+                        d[1][i] = h * f[i];
+                    }
+                    lu = None;
+                    continue;
+                }
+                Served::Through => {}
             }
             t = tn;
             if every > 0 && (stats.accepted.is_multiple_of(every) || last) {

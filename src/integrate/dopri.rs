@@ -2,7 +2,7 @@
 //! controller, first-same-as-last stages and the free fourth-order dense output (Hairer, Norsett and
 //! Wanner, Solving ODEs I, II.5 and II.6).
 
-use super::observe::{Event, Output, Stop, check_events, fail, non_finite, refuse, serve_step};
+use super::observe::{Event, Output, Served, Stop, check_events, fail, non_finite, refuse, serve_step};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -381,15 +381,29 @@ impl DormandPrince {
                     &mut dense,
                     &|s, out| interp(s, out, &rcont),
                 );
-                if stopped.is_some() {
-                    traj.set_stats(accepted, rejects, evals);
-                    return Ok(traj);
-                }
-                t = if last { t1 } else { tn };
-                std::mem::swap(&mut x, &mut xn);
-                k.swap(0, 6);
-                if every > 0 && (accepted % every == 0 || last) {
-                    traj.record(t, &x);
+                match stopped {
+                    Served::Stopped => {
+                        traj.set_stats(accepted, rejects, evals);
+                        return Ok(traj);
+                    }
+                    Served::Restart(te) => {
+                        // Cut at the event: the next step starts there, from a fresh derivative (the
+                        // state already recorded).
+                        t = te;
+                        x.copy_from_slice(&dense);
+                        if let Err(e) = sys.project(t, &mut x).and_then(|_| sys.rhs(t, &x, &mut k[0])) {
+                            return Err(fail(e, t, &x, traj));
+                        }
+                        evals += 1;
+                    }
+                    Served::Through => {
+                        t = if last { t1 } else { tn };
+                        std::mem::swap(&mut x, &mut xn);
+                        k.swap(0, 6);
+                        if every > 0 && (accepted % every == 0 || last) {
+                            traj.record(t, &x);
+                        }
+                    }
                 }
                 let fac = e.max(1e-10).powf(-alpha) * err_prev.powf(self.beta);
                 let mut h_new = h * (self.safety * fac).clamp(self.factors.0, self.factors.1);

@@ -53,7 +53,8 @@ pub enum Direction {
 pub type EventFn<'a> = Box<dyn FnMut(f64, &[f64]) -> f64 + 'a>;
 
 /// An event: a function `g(t, x)` whose zero crossing is located (to `tolerance` in time) and recorded,
-/// and, when `terminal`, stops the run there.
+/// and, when `terminal`, stops the run there; when `restart`, the adaptive methods cut their step at
+/// the crossing and start afresh from it.
 pub struct Event<'a> {
     /// The event function.
     pub g: EventFn<'a>,
@@ -61,6 +62,9 @@ pub struct Event<'a> {
     pub direction: Direction,
     /// Whether the run stops at the first crossing.
     pub terminal: bool,
+    /// Whether an adaptive method steps exactly onto each crossing and restarts there (its step
+    /// history dropped), so that no step straddles the discontinuity the crossing marks.
+    pub restart: bool,
     /// Time tolerance of the location.
     pub tolerance: f64,
 }
@@ -68,11 +72,34 @@ pub struct Event<'a> {
 impl<'a> Event<'a> {
     /// A terminal event on any crossing of `g`, located to 1e-12 s.
     pub fn stop_when(g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Event<'a> {
-        Event { g: Box::new(g), direction: Direction::Both, terminal: true, tolerance: 1e-12 }
+        Event { g: Box::new(g), direction: Direction::Both, terminal: true, restart: false, tolerance: 1e-12 }
     }
     /// A recorded, non-terminal event on any crossing of `g`.
     pub fn record_when(g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Event<'a> {
-        Event { g: Box::new(g), direction: Direction::Both, terminal: false, tolerance: 1e-12 }
+        Event { g: Box::new(g), direction: Direction::Both, terminal: false, restart: false, tolerance: 1e-12 }
+    }
+    /// A recorded event on any crossing of `g` that the adaptive methods step exactly onto, restarting
+    /// there: for the onsets and releases of contacts and joint limits ([`crate::system::System::gaps`]),
+    /// where the forces change law. A fixed-step method records it only.
+    ///
+    /// ```
+    /// use symdyn::integrate::{DormandPrince, Event, FnSystem, Output};
+    /// // A ball on a stiff floor: x'' = -g, plus 1e6 (-x) below x = 0.
+    /// let mut ball = FnSystem::new(2, |_t, x: &[f64], dx: &mut [f64]| {
+    ///     dx[0] = x[1];
+    ///     dx[1] = -9.81 + 1e6 * (-x[0]).max(0.0);
+    ///     Ok(())
+    /// });
+    /// let mut floor = [Event::step_onto(|_t, x: &[f64]| x[0])];
+    /// let traj = DormandPrince::new(1e-9, 1e-12).integrate(&mut ball, 0.0, &[1.0, 0.0], 1.0, &Output::every(1), &mut floor)?;
+    /// // It lands at t = sqrt(2 / g), and a sample sits exactly there.
+    /// let landing = traj.events()[0].1;
+    /// assert!((landing - (2.0f64 / 9.81).sqrt()).abs() < 1e-9);
+    /// assert!(traj.samples().any(|(t, _)| t == landing));
+    /// # Ok::<(), Box<symdyn::integrate::SimulationFailure>>(())
+    /// ```
+    pub fn step_onto(g: impl FnMut(f64, &[f64]) -> f64 + 'a) -> Event<'a> {
+        Event { g: Box::new(g), direction: Direction::Both, terminal: false, restart: true, tolerance: 1e-12 }
     }
     /// The same with a direction.
     pub fn direction(mut self, d: Direction) -> Event<'a> {
@@ -102,7 +129,11 @@ impl<'a> Event<'a> {
 
 impl std::fmt::Debug for Event<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Event({:?}, terminal: {}, tolerance: {})", self.direction, self.terminal, self.tolerance)
+        write!(
+            f,
+            "Event({:?}, terminal: {}, restart: {}, tolerance: {})",
+            self.direction, self.terminal, self.restart, self.tolerance
+        )
     }
 }
 
@@ -206,11 +237,22 @@ pub(crate) fn bisect(
     Ok(hi)
 }
 
+/// How an adaptive step ended for its observers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Served {
+    /// Nothing cut it.
+    Through,
+    /// A terminal event stopped the run.
+    Stopped,
+    /// A restarting event cut it at `t`; the state there is in the `dense` buffer, already recorded.
+    Restart(f64),
+}
+
 /// What an adaptive step from `t` to `t + h` (new state `xn`) owes its observers, from its dense output
 /// `interp(theta, out)` (`theta` in `[0, 1]`): each event that crossed is located on it and recorded;
-/// the requested output times up to the earliest terminal crossing are recorded; and at that crossing,
-/// if there is one, the run stops: its state recorded last, later events dropped, the stop set. Returns
-/// the terminal event's index and time when the run stops there.
+/// the requested output times up to the earliest terminal or restarting crossing are recorded; and at
+/// that crossing, if there is one, the step is cut: its state recorded, later events dropped, and
+/// either the run stopped or the event functions' last values taken there for the restart.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn serve_step(
     traj: &mut Trajectory,
@@ -222,9 +264,10 @@ pub(crate) fn serve_step(
     xn: &[f64],
     dense: &mut [f64],
     interp: &dyn Fn(f64, &mut [f64]),
-) -> Option<(usize, f64)> {
+) -> Served {
     let tn = t + h;
-    let mut stop_at: Option<(usize, f64)> = None;
+    // The earliest cutting crossing: its event, time, value before, and whether it stops the run.
+    let mut cut_at: Option<(usize, f64, f64, bool)> = None;
     for (ke, ev) in events.iter_mut().enumerate() {
         let g1 = (ev.g)(tn, xn);
         if ev.crossed(g_prev[ke], g1) {
@@ -243,14 +286,15 @@ pub(crate) fn serve_step(
             .unwrap_or(1.0);
             let te = t + hi * h;
             traj.record_event(ke, te);
-            // The earliest terminal crossing stops the run (a non-terminal one before it does not).
-            if ev.terminal && stop_at.is_none_or(|(_, s)| te < s) {
-                stop_at = Some((ke, te));
+            // The earliest terminal or restarting crossing cuts the step (a recorded one before it
+            // does not).
+            if (ev.terminal || ev.restart) && cut_at.is_none_or(|(_, s, _, _)| te < s) {
+                cut_at = Some((ke, te, g0, ev.terminal));
             }
         }
         g_prev[ke] = g1;
     }
-    let horizon = stop_at.map(|(_, te)| te).unwrap_or(tn);
+    let horizon = cut_at.map(|(_, te, _, _)| te).unwrap_or(tn);
     while *next_time < times.len() && times[*next_time] <= horizon {
         let tt = times[*next_time];
         if tt == tn {
@@ -261,13 +305,25 @@ pub(crate) fn serve_step(
         }
         *next_time += 1;
     }
-    if let Some((ke, te)) = stop_at {
-        interp((te - t) / h, dense);
-        traj.retain_events_before(te);
+    let Some((ke, te, g0, terminal)) = cut_at else { return Served::Through };
+    interp((te - t) / h, dense);
+    traj.retain_events_before(te);
+    if traj.last().map(|(tl, _)| tl) != Some(te) {
         traj.record(te, dense);
-        traj.set_stop(Stop::Event { index: ke, t: te });
     }
-    stop_at
+    if terminal {
+        traj.set_stop(Stop::Event { index: ke, t: te });
+        return Served::Stopped;
+    }
+    // The run goes on from te: each event's last value is its value there; the cutting event's, if
+    // it lands exactly on zero, is put just past it, on the side it crossed to.
+    for (k, ev) in events.iter_mut().enumerate() {
+        g_prev[k] = (ev.g)(te, dense);
+    }
+    if g_prev[ke] == 0.0 {
+        g_prev[ke] = -g0.signum() * f64::MIN_POSITIVE;
+    }
+    Served::Restart(te)
 }
 
 /// A step that left the finite numbers: the error naming the first such component.

@@ -8,7 +8,7 @@
 
 use super::dopri::Tolerance;
 use super::implicit::{ImplicitStats, check_tolerances, evaluate, first_step, jacobian, newton_tolerance};
-use super::observe::{Event, Output, Stop, check_events, fail, refuse, serve_step};
+use super::observe::{Event, Output, Served, Stop, check_events, fail, refuse, serve_step};
 use super::trajectory::Trajectory;
 use super::{OdeSystem, SimulationFailure, check_initial};
 use crate::Error;
@@ -495,16 +495,30 @@ impl Radau5 {
                     &mut dense,
                     &|s, out| interp(s, out, &z),
                 );
-                if stopped.is_some() {
-                    traj.set_stats(stats.accepted, stats.rejected, stats.evaluations);
-                    return Ok(traj);
-                }
-                zold = if projected { None } else { Some(h) };
-                zo.copy_from_slice(&z);
-                t = if last { t1 } else { tn };
-                x = xn;
-                if every > 0 && (stats.accepted.is_multiple_of(every) || last) {
-                    traj.record(t, &x);
+                match stopped {
+                    Served::Stopped => {
+                        traj.set_stats(stats.accepted, stats.rejected, stats.evaluations);
+                        return Ok(traj);
+                    }
+                    Served::Restart(te) => {
+                        // Cut at the event: the next step starts there with no starting guess from
+                        // this one (the state already recorded).
+                        zold = None;
+                        t = te;
+                        x.copy_from_slice(&dense);
+                        if let Err(e) = sys.project(t, &mut x) {
+                            return Err(fail(e, t, &x, traj));
+                        }
+                    }
+                    Served::Through => {
+                        zold = if projected { None } else { Some(h) };
+                        zo.copy_from_slice(&z);
+                        t = if last { t1 } else { tn };
+                        x = xn;
+                        if every > 0 && (stats.accepted.is_multiple_of(every) || last) {
+                            traj.record(t, &x);
+                        }
+                    }
                 }
                 if t >= t1 {
                     break;

@@ -47,6 +47,8 @@ pub struct System {
     joints: Vec<JointRecord>,
     loads: Vec<Load>,
     pathways: Vec<(String, Pathway, Expr)>,
+    gaps: Vec<(String, Expr)>,
+    elements_with_gaps: usize,
     conservative: Vec<(Expr, Vec<Load>)>,
     gravity: Option<Vector>,
     constants: Vec<Symbol>,
@@ -92,6 +94,8 @@ impl System {
             joints: Vec::new(),
             loads: Vec::new(),
             pathways: Vec::new(),
+            gaps: Vec::new(),
+            elements_with_gaps: 0,
             conservative: Vec::new(),
             gravity: None,
             constants: Vec::new(),
@@ -302,6 +306,13 @@ impl System {
                 .count();
             self.pathways.push((format!("{name} {}", same + 1), path, tension));
         }
+        let element_number = self.elements_with_gaps + 1;
+        if !applied.gaps.is_empty() {
+            self.elements_with_gaps += 1;
+        }
+        for (name, gap) in applied.gaps {
+            self.gaps.push((format!("{element_number}: {name}"), gap));
+        }
         match applied.potential {
             Some(v) => self.conservative.push((v, applied.loads)),
             None => self.loads.extend(applied.loads),
@@ -312,6 +323,12 @@ impl System {
     /// spring 1`, `musculotendon 1`), its pathway and its tension (positive pulling the ends together).
     pub fn pathways(&self) -> &[(String, Pathway, Expr)] {
         &self.pathways
+    }
+    /// The signed gaps of the contacts and joint limits added so far (positive apart, negative in
+    /// penetration), named `<element number>: <what>` (`1: sphere 0`, `2: lower limit`): the event
+    /// functions of their onsets and releases, to compile with [`crate::numeric::Outputs`].
+    pub fn gaps(&self) -> &[(String, Expr)] {
+        &self.gaps
     }
     /// Adds a load.
     pub fn load(&mut self, l: Load) -> &mut System {

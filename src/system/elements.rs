@@ -24,6 +24,9 @@ pub struct Applied {
     /// The pathways the element acts along, to be drawn: each with a name and its tension (the force
     /// pulling the ends together; negative when it pushes them apart).
     pub pathways: Vec<(String, Pathway, Expr)>,
+    /// For a contact or a limit, its signed gaps (positive apart, negative in penetration), each
+    /// named: the functions whose zero crossings are its onsets and releases.
+    pub gaps: Vec<(String, Expr)>,
 }
 
 /// Anything that applies loads to a [`System`]: the elements of this module, or a user's own.
@@ -65,7 +68,7 @@ impl From<(JointId, usize)> for Site {
 
 impl Site {
     /// The displacement the element measures (a length, or a joint coordinate) and its rate.
-    fn measure(&self, sys: &System) -> Result<(Expr, Expr), Error> {
+    pub(crate) fn measure(&self, sys: &System) -> Result<(Expr, Expr), Error> {
         match self {
             Site::Path(p) => {
                 let length = p.length()?;
@@ -96,7 +99,7 @@ impl Site {
         }
     }
 
-    fn loads(&self, sys: &System, f: &Expr, measured: Option<&Expr>) -> Result<Vec<Load>, Error> {
+    pub(crate) fn loads(&self, sys: &System, f: &Expr, measured: Option<&Expr>) -> Result<Vec<Load>, Error> {
         match self {
             Site::Path(p) => p.loads_with(f, measured),
             Site::Joint(j, i) => match sys.joint_axis(*j, *i)? {
@@ -178,6 +181,7 @@ impl ForceElement for LinearSpring {
             loads: self.site.loads(sys, &f, measured)?,
             potential: Some(&self.stiffness * stretch.powi(2) / 2),
             pathways: self.site.drawn("linear spring", &f),
+            gaps: Vec::new(),
         })
     }
 }
@@ -216,6 +220,7 @@ impl ForceElement for DuffingSpring {
             loads: self.site.loads(sys, &f, measured)?,
             potential: Some(v),
             pathways: self.site.drawn("Duffing spring", &f),
+            gaps: Vec::new(),
         })
     }
 }
@@ -244,6 +249,7 @@ impl ForceElement for LinearDamper {
             loads: self.site.loads(sys, &f, measured)?,
             potential: None,
             pathways: self.site.drawn("linear damper", &f),
+            gaps: Vec::new(),
         })
     }
 }
@@ -270,6 +276,7 @@ impl ForceElement for Actuator {
             loads: self.site.loads(sys, &self.effort, None)?,
             potential: None,
             pathways: self.site.drawn("actuator", &self.effort),
+            gaps: Vec::new(),
         })
     }
 }
@@ -310,7 +317,7 @@ impl ForceElement for TorqueActuator {
         if let Some(r) = &self.reaction {
             loads.push(Load::torque(r, -t));
         }
-        Ok(Applied { loads, potential: None, pathways: Vec::new() })
+        Ok(Applied { loads, potential: None, pathways: Vec::new(), gaps: Vec::new() })
     }
 }
 
@@ -406,6 +413,7 @@ impl ForceElement for CoulombFriction {
             loads: self.site.loads(sys, &f, measured)?,
             potential: None,
             pathways: self.site.drawn("Coulomb friction", &f),
+            gaps: Vec::new(),
         })
     }
 }

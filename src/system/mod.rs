@@ -6,7 +6,8 @@
 //! their mass and central inertia; each [`Joint`] attaches a child to its parent, creating the child's
 //! frame, mass centre, coordinates and speeds; force elements ([`LinearSpring`], [`LinearDamper`],
 //! [`DuffingSpring`], [`Actuator`], [`TorqueActuator`], [`CoulombFriction`]) act along a [`Pathway`]
-//! or on a joint coordinate; muscles ([`Musculotendon`], [`FirstOrderActivation`]) add activation
+//! or on a joint coordinate; [`Contact`] (Hunt-Crossley with friction) and [`JointLimit`] give
+//! the gaps of their onsets and releases ([`System::gaps`]); muscles ([`Musculotendon`], [`FirstOrderActivation`]) add activation
 //! states. [`System::build`] gives the model, for Kane's method, Lagrange's and
 //! Newton-Euler alike. `docs/joints.md` sets out the conventions.
 //!
@@ -28,19 +29,23 @@
 
 mod body;
 mod builder;
+mod contact;
 mod elements;
 mod joints;
+mod limits;
 mod muscles;
 mod pathways;
 mod reactions;
 
 pub use body::{BodyId, Inertia};
 pub use builder::System;
+pub use contact::{Collider, Contact, Friction, HuntCrossley, Plane};
 pub use elements::{
     Actuator, Applied, CoulombFriction, DuffingSpring, ForceElement, FrictionSign, LinearDamper, LinearSpring, Site,
     TorqueActuator,
 };
 pub use joints::{Joint, JointFrame, JointId, JointKind, JointPoint, JointSpeeds};
+pub use limits::JointLimit;
 pub use muscles::{
     FirstOrderActivation, Musculotendon, fiber_force_length_active, fiber_force_length_passive, fiber_force_velocity,
     tendon_force_length,

@@ -218,6 +218,7 @@ impl ForceElement for Musculotendon {
             loads: self.pathway.loads(&-&tension)?,
             potential: None,
             pathways: vec![("musculotendon".to_string(), self.pathway.clone(), tension)],
+            gaps: Vec::new(),
         })
     }
 }

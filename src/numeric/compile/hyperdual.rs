@@ -123,6 +123,10 @@ impl Scalar for HyperDual {
     }
     fn sqrt(self) -> HyperDual {
         let r = self.re.sqrt();
+        // At 0 the slopes are taken as 0, as for the dual numbers.
+        if r == 0.0 {
+            return self.chain(r, 0.0, 0.0);
+        }
         self.chain(r, 0.5 / r, -0.25 / (r * self.re))
     }
     fn powi(self, n: i32) -> HyperDual {

@@ -196,7 +196,10 @@ impl Scalar for Dual {
     }
     fn sqrt(self) -> Dual {
         let r = self.re.sqrt();
-        Dual { re: r, du: self.du / (2.0 * r) }
+        // At 0, where it has no derivative, the slope is taken as 0 (as |x|'s is): a contact's
+        // penetration `d^(3/2) = sqrt(d) d` is exactly 0 out of contact, and its derivative 0 there,
+        // not inf * 0.
+        Dual { re: r, du: if r == 0.0 { 0.0 } else { self.du / (2.0 * r) } }
     }
     fn powi(self, n: i32) -> Dual {
         if n == 0 {
