@@ -353,3 +353,55 @@ fn a_terminal_event_stops_the_run_even_after_a_recorded_one_in_the_same_step() {
         assert!((traj.events()[0].1 - 0.5).abs() < 1e-9);
     }
 }
+
+#[test]
+fn every_adaptive_method_steps_onto_a_stiff_floors_onset_and_release() {
+    // A ball dropped from 1 m onto a linear floor x'' = -g - w^2 x below x = 0: it lands at
+    // sqrt(2 / g) with speed v = sqrt(2 g), leaves after (pi + 2 atan(g / (w v))) / w at the same
+    // speed (the spring's half-period about its sagged rest, entered and left above that rest).
+    let (g, w) = (9.81f64, 300.0f64);
+    let floor = || {
+        FnSystem::new(2, move |_t, x: &[f64], dx: &mut [f64]| {
+            dx[0] = x[1];
+            dx[1] = -g + w * w * (-x[0]).max(0.0);
+            Ok(())
+        })
+    };
+    let (land, v) = ((2.0 / g).sqrt(), (2.0 * g).sqrt());
+    let leave = land + (std::f64::consts::PI + 2.0 * (g / (w * v)).atan()) / w;
+    let events = || {
+        [
+            Event::step_onto(|_t, x: &[f64]| x[0]).direction(symdyn::integrate::Direction::Falling),
+            Event::step_onto(|_t, x: &[f64]| x[0]).direction(symdyn::integrate::Direction::Rising),
+        ]
+    };
+    let mut runs = Vec::new();
+    let mut ev = events();
+    runs.push((
+        "dopri",
+        DormandPrince::new(1e-10, 1e-12).integrate(&mut floor(), 0.0, &[1.0, 0.0], 0.8, &Output::every(1), &mut ev),
+        1e-7,
+    ));
+    for (method, within) in METHODS.into_iter().zip([1e-7, 1e-5]) {
+        let mut ev = events();
+        runs.push((
+            if matches!(method, Method::Radau) { "radau" } else { "bdf" },
+            method.run(1e-10, 1e-12, &mut floor(), &[1.0, 0.0], 0.8, &Output::every(1), &mut ev),
+            within,
+        ));
+    }
+    for (name, run, within) in runs {
+        let traj = run.unwrap();
+        let ev = traj.events();
+        assert_eq!(ev.iter().map(|e| e.0).collect::<Vec<_>>(), [0, 1], "{name}: {ev:?}");
+        assert!((ev[0].1 - land).abs() < 1e-9, "{name}: landed at {} against {land}", ev[0].1);
+        assert!((ev[1].1 - leave).abs() < within, "{name}: left at {} against {leave}", ev[1].1);
+        // A sample at each, where the ball is at the floor: onset and release were stepped onto.
+        for (_, te) in ev {
+            let (_, x) = traj.samples().find(|(t, _)| t == te).expect("a sample at the event");
+            assert!(x[0].abs() < 1e-9, "{name}: {x:?}");
+        }
+        let (_, exit) = traj.samples().find(|(t, _)| *t == ev[1].1).unwrap();
+        assert!((exit[1] - v).abs() < 1e3 * within, "{name}: left at {} m/s against {v}", exit[1]);
+    }
+}

@@ -266,7 +266,11 @@ pub(crate) fn serve_step(
     interp: &dyn Fn(f64, &mut [f64]),
 ) -> Served {
     let tn = t + h;
-    // The earliest cutting crossing: its event, time, value before, and whether it stops the run.
+    // The event functions' values at the step's start, for a restart (no allocation without events).
+    let starts: Vec<f64> = if events.iter().any(|e| e.restart) { g_prev.to_vec() } else { Vec::new() };
+    // The earliest cutting crossing: its event, time, place in the step (the dense output is taken
+    // there again, not at (te - t) / h, which rounds to a point that may lie before the crossing),
+    // and whether it stops the run.
     let mut cut_at: Option<(usize, f64, f64, bool)> = None;
     for (ke, ev) in events.iter_mut().enumerate() {
         let g1 = (ev.g)(tn, xn);
@@ -289,7 +293,7 @@ pub(crate) fn serve_step(
             // The earliest terminal or restarting crossing cuts the step (a recorded one before it
             // does not).
             if (ev.terminal || ev.restart) && cut_at.is_none_or(|(_, s, _, _)| te < s) {
-                cut_at = Some((ke, te, g0, ev.terminal));
+                cut_at = Some((ke, te, hi, ev.terminal));
             }
         }
         g_prev[ke] = g1;
@@ -305,8 +309,8 @@ pub(crate) fn serve_step(
         }
         *next_time += 1;
     }
-    let Some((ke, te, g0, terminal)) = cut_at else { return Served::Through };
-    interp((te - t) / h, dense);
+    let Some((ke, te, theta, terminal)) = cut_at else { return Served::Through };
+    interp(theta, dense);
     traj.retain_events_before(te);
     if traj.last().map(|(tl, _)| tl) != Some(te) {
         traj.record(te, dense);
@@ -315,13 +319,13 @@ pub(crate) fn serve_step(
         traj.set_stop(Stop::Event { index: ke, t: te });
         return Served::Stopped;
     }
-    // The run goes on from te: each event's last value is its value there; the cutting event's, if
-    // it lands exactly on zero, is put just past it, on the side it crossed to.
+    // The run goes on from te: each event's last value is its value there. One that is exactly zero
+    // there (the cutting event's function, or another event on the same function, as onset and
+    // release are) is put just past zero on the side away from its value at the step's start, so
+    // that its next crossing counts.
     for (k, ev) in events.iter_mut().enumerate() {
-        g_prev[k] = (ev.g)(te, dense);
-    }
-    if g_prev[ke] == 0.0 {
-        g_prev[ke] = -g0.signum() * f64::MIN_POSITIVE;
+        let g = (ev.g)(te, dense);
+        g_prev[k] = if g == 0.0 && starts[k] != 0.0 { -starts[k].signum() * f64::MIN_POSITIVE } else { g };
     }
     Served::Restart(te)
 }
