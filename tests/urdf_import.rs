@@ -337,3 +337,30 @@ fn outputs_refuse_wrong_arguments_by_name() {
     let e = Outputs::new(&eom, &[("bad", symdyn::symbolic::Symbol::constant("zeta").expr())]).unwrap_err();
     assert!(matches!(e, Error::UnboundSymbol { ref name } if name == "zeta"), "{e:?}");
 }
+
+#[test]
+fn limits_on_request_push_a_joint_back_past_its_ends_only() {
+    // The pendulum with its hinge limited to [-0.5, 0.5]: past an end, the limit's k d acts on the
+    // joint (M = 2 * 0.5^2 + 0.1 = 0.6 about y), inside nothing; on by request only.
+    let limited = PENDULUM.replace(
+        r#"type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>"#,
+        r#"type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/><limit lower="-0.5" upper="0.5" effort="10" velocity="1"/>"#,
+    );
+    let file = urdf::parse(&limited).unwrap();
+    let u_dot = |options: &Options, q: f64| {
+        let robot = file.robot(options).unwrap();
+        let rhs = StateDerivative::new(&kane(&robot.model().unwrap()).unwrap()).unwrap();
+        let p = rhs.layout().bind().finish().unwrap();
+        let mut dx = [0.0; 2];
+        rhs.eval(&mut rhs.workspace(), 0.0, &[q, 0.0], &[0.0], &p, &mut dx).unwrap();
+        (dx[1], robot.system.gaps().len())
+    };
+    let plain = Options::default();
+    let with = Options::default().limits(Some((100.0, 0.5)));
+    assert_eq!(u_dot(&plain, 0.0).1, 0);
+    assert_eq!(u_dot(&with, 0.0).1, 2);
+    for (q, push) in [(0.6, -100.0 * 0.1), (-0.7, 100.0 * 0.2), (0.3, 0.0)] {
+        let change = u_dot(&with, q).0 - u_dot(&plain, q).0;
+        assert!((change - push / 0.6).abs() < 1e-12, "q = {q}: {change} against {}", push / 0.6);
+    }
+}

@@ -1,6 +1,7 @@
 //! The reduced tree made into a [`System`]: a body per moving link, a joint per moving URDF joint
 //! (placements as joint frames and points), a torque input per degree of freedom, the file's damping
-//! and friction as force elements, gravity, and a free joint for a floating base.
+//! and friction as force elements, its limits as joint limits when asked, gravity, and a free joint
+//! for a floating base.
 
 use super::Robot;
 use super::description::{JointType, Urdf};
@@ -8,7 +9,9 @@ use super::tree::{self, M3, Tree};
 use crate::Error;
 use crate::kinematics::Mat3;
 use crate::symbolic::{Bindings, Expr, Symbol};
-use crate::system::{Actuator, CoulombFriction, Inertia, Joint, JointFrame, LinearDamper, System};
+use crate::system::{
+    Actuator, CoulombFriction, HuntCrossley, Inertia, Joint, JointFrame, JointLimit, LinearDamper, System,
+};
 
 /// How the robot's base is held.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -47,6 +50,7 @@ pub struct Options {
     pub(crate) torques: bool,
     pub(crate) damping: bool,
     pub(crate) friction: Option<f64>,
+    pub(crate) limits: Option<(f64, f64)>,
     pub(crate) gravity: [f64; 3],
 }
 
@@ -58,6 +62,7 @@ impl Default for Options {
             torques: true,
             damping: true,
             friction: None,
+            limits: None,
             gravity: [0.0, 0.0, -9.81],
         }
     }
@@ -88,6 +93,14 @@ impl Options {
     /// this sharpness (s/rad); `None` (the default) leaves friction out, as most simulators do.
     pub fn friction(mut self, sharpness: Option<f64>) -> Options {
         self.friction = sharpness;
+        self
+    }
+    /// The `<limit lower upper>` of each revolute and prismatic joint as a [`JointLimit`] of stiffness
+    /// `k` and Hunt-Crossley dissipation `c` (a linear law: `k d (1 + c d')` past a limit, in N m/rad
+    /// or N/m, and s/rad or s/m); `None` (the default) leaves the limits as data, as inverse dynamics
+    /// and the robotics libraries do. Each limit's gaps are in [`System::gaps`] for events.
+    pub fn limits(mut self, law: Option<(f64, f64)>) -> Options {
+        self.limits = law;
         self
     }
     /// Gravity in the ground frame (default `[0, 0, -9.81]`, m/s^2).
@@ -228,6 +241,15 @@ pub(crate) fn build(urdf: &Urdf, tree: &Tree, options: &Options) -> Result<Robot
                 let tau = Symbol::input(if dof == 1 { format!("tau_{n}") } else { format!("tau{i}_{n}") });
                 sys.add(&Actuator::new(&tau, (id, i)))?;
                 torques.push(tau);
+            }
+        }
+        if let (Some((k, c)), Some(limit), JointType::Revolute | JointType::Prismatic) =
+            (options.limits, &uj.limit, &uj.kind)
+        {
+            let end = |v: f64| v.is_finite().then(|| num(v));
+            let (lower, upper) = (end(limit.lower), end(limit.upper));
+            if lower.is_some() || upper.is_some() {
+                sys.add(&JointLimit::new(id, lower, upper, HuntCrossley::new(num(k), 1, num(c))))?;
             }
         }
         if let Some(d) = uj.dynamics {
