@@ -8,45 +8,17 @@
 use symdyn::dynamics::kane;
 use symdyn::integrate::{ExplicitRk, FixedSteps, Output};
 use symdyn::numeric::{MechanicalSystem, StateDerivative};
-use symdyn::symbolic::Symbol;
-use symdyn::system::{FirstOrderActivation, Inertia, Joint, Musculotendon, Pathway, System, xyz};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t0 = std::time::Instant::now();
-    let [m, l, g, h, d] = ["m", "l", "g", "h", "d"].map(Symbol::constant);
-    let [f_max, l_opt, l_slack, v_max] = ["F_max", "l_M_opt", "l_T_slack", "v_M_max"].map(Symbol::constant);
-    let mut sys = System::new();
-    let rod = &m * &l * &l / 12;
-    let forearm = sys.rigid_body("forearm", &m, Inertia::principal(0, rod.clone(), rod))?;
-    let elbow =
-        sys.join(Joint::pin("elbow", sys.ground(), forearm).axis(xyz(0, 0, 1)).child_point(xyz(-&l / 2, 0, 0)))?;
-    let origin = sys.origin().locate("origin", sys.newtonian().y() * &h);
-    let insertion = sys.point(forearm, "insertion", xyz(&d - &l / 2, 0, 0))?;
-    let activation = FirstOrderActivation::de_groote_2016("biceps");
-    let path = Pathway::linear(&origin, &insertion)?;
-    let biceps =
-        Musculotendon::new(path, activation.activation.expr(), &f_max, &l_opt, &l_slack).max_fiber_velocity(&v_max);
-    sys.add(&biceps)?;
-    activation.add_to(&mut sys)?;
-    sys.gravity(-(sys.newtonian().y() * &g));
-    let model = sys.build()?;
-    let eom = kane(&model)?;
+    // De Groote's activation time constant (15 ms) and the default fibre damping.
+    let arm = symdyn::models::arm_muscle(0.015, 0.1)?;
+    let (sys, model, elbow) = (&arm.system, &arm.model, arm.elbow);
+    let eom = kane(model)?;
     let rhs = StateDerivative::new(&eom)?;
     println!("derived and compiled in {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
     println!("states: {:?}, inputs: {:?}", rhs.layout().state_names(), rhs.layout().input_names());
-    let p = rhs
-        .layout()
-        .bind()
-        .set("m", 1.5)
-        .set("l", 0.3)
-        .set("g", 9.81)
-        .set("h", 0.3)
-        .set("d", 0.05)
-        .set("F_max", 500.0)
-        .set("l_M_opt", 0.1)
-        .set("l_T_slack", 0.2)
-        .set("v_M_max", 1.0)
-        .finish()?;
+    let p = rhs.layout().parameters_from(&arm.parameters())?;
     let mut sim = MechanicalSystem::new(&rhs, &p).with_inputs(|t, _x, r| r[0] = if t >= 0.1 { 1.0 } else { 0.0 });
     let mut traj = ExplicitRk::rk4().integrate(
         &mut sim,

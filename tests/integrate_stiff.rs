@@ -405,3 +405,25 @@ fn every_adaptive_method_steps_onto_a_stiff_floors_onset_and_release() {
         assert!((exit[1] - v).abs() < 1e3 * within, "{name}: left at {} m/s against {v}", exit[1]);
     }
 }
+
+#[test]
+fn the_arm_muscle_with_fast_activation_agrees_across_methods() {
+    // The forearm lifted by the biceps with a 10 ms activation and fibre damping: the implicit methods
+    // at rtol 1e-8 agree with Dormand-Prince at 1e-12 over the lift, through the excitation's step.
+    // (With a rigid tendon the model is only mildly stiff, its fastest eigenvalue about -150 1/s:
+    // Dormand-Prince takes fewer steps here, as docs/simulation.md says.)
+    let arm = symdyn::models::arm_muscle(0.010, 0.1).unwrap();
+    let rhs = StateDerivative::new(&kane(&arm.model).unwrap()).unwrap();
+    let p = rhs.layout().parameters_from(&arm.parameters()).unwrap();
+    let excite = |t: f64, _x: &[f64], r: &mut [f64]| r[0] = if t >= 0.1 { 1.0 } else { 0.0 };
+    let mut sys = MechanicalSystem::new(&rhs, &p).with_inputs(excite);
+    let out = Output::at(&[0.5, 1.0]);
+    let reference = DormandPrince::new(1e-12, 1e-14).integrate(&mut sys, 0.0, &[0.0; 3], 1.0, &out, &mut []).unwrap();
+    for method in METHODS {
+        let traj = method.run(1e-8, 1e-10, &mut sys, &[0.0; 3], 1.0, &out, &mut []).unwrap();
+        for k in 0..2 {
+            let (a, b) = (traj.state(k).unwrap(), reference.state(k).unwrap());
+            assert!(a.iter().zip(b).all(|(u, v)| (u - v).abs() < 1e-5), "{method:?} {a:?} against {b:?}");
+        }
+    }
+}

@@ -1,8 +1,9 @@
 //! Models built on the layers: the chapter's cart-pole, the anchors' n-link pendulum on a cart, a double
 //! pendulum, and two 3D rigid bodies (a spinning top, and a body in free rotation with speeds that are
 //! not coordinate rates); a three-link spatial arm built from joints and force elements, and a six-axis arm in the UR5's
-//! layout with its published (decimal) values.
+//! layout with its published (decimal) values; a forearm lifted by a biceps with activation dynamics.
 
+mod arm_muscle;
 mod bicycle;
 mod cart_pole;
 mod double_pendulum;
@@ -14,6 +15,7 @@ mod six_axis_arm;
 mod spatial_arm;
 mod spinning_top;
 
+pub use arm_muscle::{ArmMuscle, arm_muscle};
 pub use bicycle::{BENCHMARK_PARAMETERS, BenchmarkMatrices, Bicycle, bicycle};
 pub use cart_pole::{CartPole, cart_pole};
 pub use double_pendulum::{DoublePendulum, double_pendulum};
