@@ -46,8 +46,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let out = std::path::Path::new("target/arm_muscle");
         std::fs::create_dir_all(out)?;
         let path = out.join("arm_muscle.html");
-        let mut scene = symdyn::viz::Scene::from_model(&model)?;
-        scene.add_pathways(&sys)?;
+        let mut scene = symdyn::viz::Scene::from_model(model)?;
+        scene.add_pathways(sys)?;
         let excitation = |t: f64| if t >= 0.1 { 1.0 } else { 0.0 };
         let page = symdyn::viz::Page { title: "forearm lifted by a Hill-type biceps".into(), ..Default::default() };
         symdyn::viz::write_html(&path, &eom, &scene, &traj, &p, &|t, _| vec![excitation(t)], &page)?;

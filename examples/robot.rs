@@ -26,7 +26,9 @@
 //! law (`tau = -40 q - 4 q'`: a joint without limits would otherwise fall for ever), and writes
 //! `<dir>/<name>.html` drawn from the file's visuals (meshes found beside the file and under each
 //! `--mesh-root <dir>`), printing `animation: <path>` and a `# missing mesh <name>` line for each
-//! mesh not found.
+//! mesh not found. `--limits` makes the file's joint limits unilateral springs (`Options::limits`,
+//! 1e4 N m/rad or N/m, dissipation 0.5 s/m) and lets the joints fall under gravity onto them, with no
+//! PD law.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -86,14 +88,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|(_, a)| a)
     else {
         eprintln!(
-            "usage: robot <file.urdf> [--floating] [--emit-rust <dir>] [--emit-c <dir>] [--animate <dir> [--mesh-root <dir>]...]"
+            "usage: robot <file.urdf> [--floating] [--limits] [--emit-rust <dir>] [--emit-c <dir>] [--animate <dir> [--mesh-root <dir>]...]"
         );
         std::process::exit(2);
     };
     let floating = args.iter().any(|a| a == "--floating");
     let emit_dir = args.windows(2).find(|w| w[0] == "--emit-rust").map(|w| w[1].clone());
     let emit_c = args.windows(2).find(|w| w[0] == "--emit-c").map(|w| w[1].clone());
-    let options = Options::default().base(if floating { Base::Floating } else { Base::Fixed });
+    let limits = args.iter().any(|a| a == "--limits");
+    let options = Options::default()
+        .base(if floating { Base::Floating } else { Base::Fixed })
+        .limits(limits.then_some((1e4, 0.5)));
     let (derive_ms, (robot, eom)) = best_of(3, || {
         let robot = urdf::read(path)?.robot(&options)?;
         let eom = kane(&robot.model()?)?;
@@ -182,7 +187,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             std::iter::once(std::path::Path::new(path).parent().unwrap_or(std::path::Path::new(".")).to_path_buf())
                 .chain(args.windows(2).filter(|w| w[0] == "--mesh-root").map(|w| std::path::PathBuf::from(&w[1])))
                 .collect();
-        let out = animate_robot(&robot, &eom, &rhs, &p, std::path::Path::new(&dir), &roots)?;
+        let out = animate_robot(&robot, &eom, &rhs, &p, std::path::Path::new(&dir), &roots, !limits)?;
         println!("animation: {}", out.display());
     }
     #[cfg(not(feature = "viz"))]
@@ -192,9 +197,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// Two seconds of the robot under gravity and a PD law on every actuated joint, written as its
-/// animation.
+/// Two seconds of the robot under gravity, with a PD law on every actuated joint when `hold` (and on
+/// its joint limits otherwise), written as its animation.
 #[cfg(feature = "viz")]
+#[allow(clippy::too_many_arguments)]
 fn animate_robot(
     robot: &urdf::Robot,
     eom: &symdyn::dynamics::Eom,
@@ -202,6 +208,7 @@ fn animate_robot(
     p: &symdyn::numeric::Parameters,
     dir: &std::path::Path,
     roots: &[std::path::PathBuf],
+    hold: bool,
 ) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
     use symdyn::integrate::{DormandPrince, Output};
     let layout = rhs.layout();
@@ -227,7 +234,7 @@ fn animate_robot(
         .collect();
     let pd = move |_t: f64, x: &[f64], r: &mut [f64]| {
         for (r, g) in r.iter_mut().zip(&gains) {
-            *r = g.map_or(0.0, |(q, u)| -40.0 * x[q] - 4.0 * x[u]);
+            *r = if hold { g.map_or(0.0, |(q, u)| -40.0 * x[q] - 4.0 * x[u]) } else { 0.0 };
         }
     };
     let traj = DormandPrince::new(1e-8, 1e-10)
@@ -248,8 +255,14 @@ fn animate_robot(
     }
     std::fs::create_dir_all(dir)?;
     let path = dir.join(format!("{}.html", robot.name));
-    let page =
-        symdyn::viz::Page { title: format!("{}, under gravity and a PD hold", robot.name), ..Default::default() };
+    let page = symdyn::viz::Page {
+        title: format!(
+            "{}, under gravity {}",
+            robot.name,
+            if hold { "and a PD hold" } else { "onto its joint limits" }
+        ),
+        ..Default::default()
+    };
     // The inputs as the run recorded them, sample by sample.
     let inputs: Vec<Vec<f64>> = layout.input_names().iter().map(|n| traj.column(n)).collect::<Result<_, _>>()?;
     let times = traj.times().to_vec();

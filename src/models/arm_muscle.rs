@@ -42,7 +42,8 @@ pub struct ArmMuscle {
 /// ```
 /// let arm = symdyn::models::arm_muscle(0.010, 0.1)?;
 /// let rhs = symdyn::numeric::StateDerivative::new(&symdyn::dynamics::kane(&arm.model)?)?;
-/// assert_eq!(rhs.layout().state_names(), ["q_elbow", "u_elbow", "a_biceps"]);
+/// // The activation is a first-order state, among the coordinates.
+/// assert_eq!(rhs.layout().state_names(), ["q_elbow", "a_biceps", "u_elbow"]);
 /// # Ok::<(), symdyn::Error>(())
 /// ```
 ///

@@ -118,7 +118,7 @@ impl Plane {
     /// The plane through `point` with `normal` (normalized here).
     ///
     /// # Errors
-    /// [`Error::InvalidModel`] when the normal is zero.
+    /// [`Error::ZeroVector`] when the normal is zero.
     pub fn new(point: &Point, normal: Vector) -> Result<Plane, Error> {
         if normal.is_zero() {
             return Err(Error::ZeroVector { what: "the normal of a contact plane".into() });

@@ -59,6 +59,8 @@ pub struct StateDerivative {
     /// The fused tape as machine code ([`StateDerivative::with_jit`]).
     #[cfg(feature = "jit")]
     jit: Option<std::sync::Arc<crate::numeric::emit::jit::JitFunction>>,
+    /// The fused tape scheduled for the interpreter, made on first use by a simulation.
+    fused: std::sync::OnceLock<Tape>,
 }
 
 /// `M` (row-major), `f` and `q'` as numbers.
@@ -168,6 +170,7 @@ impl StateDerivative {
             constraints,
             #[cfg(feature = "jit")]
             jit: None,
+            fused: std::sync::OnceLock::new(),
         })
     }
 
@@ -474,6 +477,22 @@ impl StateDerivative {
             }
         }
         b.finish(&out)
+    }
+
+    /// The fused tape for the interpreter, made once and kept: what [`crate::numeric::MechanicalSystem`]
+    /// runs (checking its pivots, and falling back to [`StateDerivative::eval`] where they fail).
+    pub(crate) fn fused_for_interpreter(&self) -> &Tape {
+        self.fused.get_or_init(|| self.fused_tape().for_interpreter())
+    }
+
+    /// Whether a simulation should run the fused tape: an unconstrained system evaluated by the
+    /// interpreter (machine code, when there is some, is the fused tape already).
+    pub(crate) fn prefers_fused(&self) -> bool {
+        #[cfg(feature = "jit")]
+        if self.jit.is_some() {
+            return false;
+        }
+        self.constraints.is_none()
     }
 
     /// How many pivots [`StateDerivative::fused_tape`] outputs after `x'`: those of the (reduced)

@@ -64,6 +64,19 @@ pub struct MechanicalSystem<'a> {
     projections: usize,
     /// For the implicit integrators' Jacobians, made on first use.
     jacobians: Option<JacobianScratch<'a>>,
+    /// Whether `x'` comes from the fused tape (an unconstrained system with parameters of its layout).
+    use_fused: bool,
+    /// The fused tape's workspace and buffers (made on first use).
+    fused: Option<FusedScratch<'a>>,
+}
+
+/// The fused tape (`x'` with `M`'s `L D Lᵀ` unrolled, then its pivots) and its buffers: a quarter of
+/// the interpreter's time on a chain of twenty masses, whose mass matrix folds away.
+struct FusedScratch<'a> {
+    tape: &'a Tape,
+    ws: Workspace<f64>,
+    input: Vec<f64>,
+    out: Vec<f64>,
 }
 
 struct JacobianScratch<'a> {
@@ -86,6 +99,8 @@ impl<'a> MechanicalSystem<'a> {
             drift: DriftControl::Projection { tol: 1e-12 },
             projections: 0,
             jacobians: None,
+            use_fused: rhs.prefers_fused() && params.check(rhs.layout()).is_ok(),
+            fused: None,
         }
     }
     /// The same with inputs `r = f(t, x)` (in the layout's input order).
@@ -129,6 +144,32 @@ impl OdeSystem for MechanicalSystem<'_> {
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Error> {
         if let Some(f) = &mut self.inputs {
             f(t, x, &mut self.r);
+        }
+        if self.use_fused && dx.len() == x.len() && x.len() == self.rhs.layout().n_states() && t.is_finite() {
+            let (rhs, params) = (self.rhs, self.params);
+            let f = self.fused.get_or_insert_with(|| {
+                let tape = rhs.fused_for_interpreter();
+                let mut input = vec![0.0; tape.n_inputs()];
+                let (ns, nr) = (rhs.layout().n_states(), rhs.layout().n_inputs());
+                let pv = params.values();
+                input[ns + nr..ns + nr + pv.len()].copy_from_slice(pv);
+                FusedScratch { tape, ws: tape.workspace(), input, out: vec![0.0; tape.n_outputs()] }
+            });
+            let ns = x.len();
+            let nr = self.r.len();
+            f.input[..ns].copy_from_slice(x);
+            f.input[ns..ns + nr].copy_from_slice(&self.r);
+            let last = f.input.len() - 1;
+            f.input[last] = t;
+            // Where the pivots or the result fail (a singular or ill-conditioned mass matrix, a
+            // non-finite state), the checked path below gives the pivoted solve or the typed error.
+            if f.tape.eval(&mut f.ws, &f.input, &mut f.out).is_ok()
+                && f.out[..ns].iter().all(|v| v.is_finite())
+                && self.rhs.check_pivots(&f.out[ns..], x).is_ok()
+            {
+                dx.copy_from_slice(&f.out[..ns]);
+                return Ok(());
+            }
         }
         self.rhs.eval(&mut self.ws, t, x, &self.r, self.params, dx)
     }
