@@ -261,3 +261,51 @@ fn bad_contacts_and_limits_are_typed_errors() {
     assert!(s.gaps().is_empty());
     let _: Option<BodyId> = None;
 }
+
+#[test]
+fn a_block_dragged_by_a_spring_sticks_and_slips_at_the_static_coefficient() {
+    // A box on the floor pulled through a spring whose far end moves at 0.1 m/s: with a Stribeck
+    // rise from mu = 0.3 to mu_s = 0.6 it sticks until the spring pulls mu_s m g, slips, sticks again.
+    let [m, h, k, mu, g] = ["m", "h", "k", "mu", "g"].map(Symbol::constant);
+    let pull = Symbol::input("F");
+    let mut sys = System::new();
+    let block = sys.rigid_body("block", &m, Inertia::principal(1, 1, 1)).unwrap();
+    let slide = sys.join(Joint::planar("p", sys.ground(), block)).unwrap();
+    let floor = Plane::new(sys.origin(), sys.newtonian().z()).unwrap();
+    let center = sys.mass_center(block).unwrap();
+    let friction = Friction::new(&mu, 1e-4).stribeck(0.6, 0.01);
+    let contact = Contact::with_ground(
+        block,
+        Collider::cuboid(&center, [h.expr(), h.expr(), h.expr()]),
+        floor,
+        HuntCrossley::new(&k, 1, 0.02),
+    )
+    .friction(friction);
+    sys.add(&contact).unwrap();
+    sys.add(&symdyn::system::Actuator::new(&pull, (slide, 1))).unwrap();
+    sys.gravity(-(sys.newtonian().z() * &g));
+    let (rhs, p) = compile(&sys, &[(&m, 1.0), (&h, 0.1), (&k, 1e7), (&mu, 0.3), (&g, 9.81)]);
+    let (k_spring, v_drive) = (100.0, 0.1);
+    let spring = move |t: f64, x: &[f64]| k_spring * (v_drive * t - x[1]);
+    let mut run = MechanicalSystem::new(&rhs, &p).with_inputs(move |t, x, r| r[0] = spring(t, x));
+    let z0 = 0.1 - 9.81 / 4e7;
+    let traj = Radau5::new(1e-8, 1e-11)
+        .integrate(&mut run, 0.0, &[0.0, 0.0, z0, 0.0, 0.0, 0.0], 3.0, &Output::every(1), &mut [])
+        .unwrap();
+    // The spring's force along the run, and where the block breaks away: its speed rising through
+    // 1 mm/s from rest (the regularization lets it creep slower than that while it sticks).
+    let force: Vec<(f64, f64, f64)> = traj.samples().map(|(t, x)| (t, spring(t, x), x[4])).collect();
+    let static_limit = 0.6 * 9.81;
+    let breaks: Vec<f64> =
+        force.windows(2).filter(|w| w[0].2.abs() < 1e-3 && w[1].2.abs() >= 1e-3).map(|w| w[1].1).collect();
+    assert!(breaks.len() >= 3, "stick-slip cycles: {breaks:?}");
+    for f in &breaks {
+        // Break-away at the static coefficient, twice the kinetic: within 1 % of mu_s m g (friction
+        // peaks at 0.595 m g near 1 mm/s, and the spring goes on stretching while the block picks up
+        // speed through it).
+        assert!((f / static_limit - 1.0).abs() < 0.01, "broke away at {f} against {static_limit}");
+    }
+    // Between slips it sticks: the block is at rest while the spring builds up again.
+    let stuck = force.iter().filter(|(t, _, v)| *t > 1.0 && v.abs() < 1e-3).count();
+    assert!(stuck > 10, "no sticking after the first slip");
+}
