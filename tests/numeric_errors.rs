@@ -320,3 +320,49 @@ fn link_lengths_that_make_the_mass_matrix_hopeless_are_flagged_by_both_methods()
         assert!(matches!(err, Error::IllConditioned { .. } | Error::SingularMassMatrix { .. }), "{err}");
     }
 }
+
+#[test]
+fn a_simulation_refuses_and_solves_what_the_state_derivative_does() {
+    // A MechanicalSystem runs the fused tape (M's L D Lᵀ unrolled); where that cannot answer it
+    // falls back to the checked evaluation, so its errors and results are the state derivative's.
+    use symdyn::integrate::OdeSystem;
+    use symdyn::numeric::MechanicalSystem;
+    let (cp, rhs) = cart_pole_rhs();
+    let p = rhs.layout().parameters_from(&cp.parameters()).unwrap();
+    let mut sys = MechanicalSystem::new(&rhs, &p);
+    let mut dx = [0.0; 4];
+    // The cart's position appears nowhere in x' (the fused tape's x' would be finite): refused.
+    let e = sys.rhs(0.0, &[f64::INFINITY, 0.1, 0.0, 0.0], &mut dx).unwrap_err();
+    assert!(matches!(e, Error::NonFiniteState { ref name, .. } if name == "x"), "{e}");
+    // A fine state: the interpreter's x' to rounding.
+    let x = [0.3, -1.1, 0.4, 2.0];
+    let mut want = [0.0; 4];
+    rhs.eval(&mut rhs.workspace(), 0.0, &x, &[1.5], &p, &mut want).unwrap();
+    let mut driven = MechanicalSystem::new(&rhs, &p).with_inputs(|_t, _x, r| r[0] = 1.5);
+    driven.rhs(0.0, &x, &mut dx).unwrap();
+    for (a, b) in dx.iter().zip(want) {
+        assert!((a - b).abs() <= 1e-14 * b.abs().max(1.0), "{dx:?} against {want:?}");
+    }
+    // A negative mass (M = [-2], indefinite): the fused tape's pivot check fails, the pivoted LU
+    // solves it.
+    let n = Frame::newtonian("N");
+    let (q, m, f) = (Symbol::coordinate("x"), Symbol::constant("m"), Symbol::input("F"));
+    let pt = Point::fixed_in("O", &n).locate("P", n.x() * q.expr());
+    let model = ModelBuilder::new(&n)
+        .coordinates(&[q])
+        .body(Body::particle("P", &pt, m.expr()))
+        .load(symdyn::dynamics::Load::force(&pt, n.x() * f.expr()))
+        .build()
+        .unwrap();
+    let rhs = StateDerivative::new(&kane(&model).unwrap()).unwrap();
+    let params = rhs.layout().bind().set("m", -2.0).finish().unwrap();
+    let mut sys = MechanicalSystem::new(&rhs, &params).with_inputs(|_t, _x, r| r[0] = 3.0);
+    let mut dx = [0.0; 2];
+    sys.rhs(0.0, &[0.0, 1.5], &mut dx).unwrap();
+    assert_eq!(dx, [1.5, -1.5]);
+    // A zero mass: the state derivative's error, naming the state.
+    let params = rhs.layout().bind().set("m", 0.0).finish().unwrap();
+    let mut sys = MechanicalSystem::new(&rhs, &params);
+    let e = sys.rhs(0.0, &[0.25, 0.0], &mut dx).unwrap_err();
+    assert_eq!(e, Error::SingularMassMatrix { state: "[x=0.25, x'=0]".into() });
+}

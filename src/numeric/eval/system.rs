@@ -163,7 +163,8 @@ impl OdeSystem for MechanicalSystem<'_> {
             f.input[last] = t;
             // Where the pivots or the result fail (a singular or ill-conditioned mass matrix, a
             // non-finite state), the checked path below gives the pivoted solve or the typed error.
-            if f.tape.eval(&mut f.ws, &f.input, &mut f.out).is_ok()
+            if x.iter().all(|v| v.is_finite())
+                && f.tape.eval(&mut f.ws, &f.input, &mut f.out).is_ok()
                 && f.out[..ns].iter().all(|v| v.is_finite())
                 && self.rhs.check_pivots(&f.out[ns..], x).is_ok()
             {
