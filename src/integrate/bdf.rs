@@ -1,6 +1,6 @@
 //! Variable-order (1 to 5), variable-step backward differentiation formulas for stiff systems:
 //! backward differences kept at the current point for the current step (rescaled exactly when the
-//! step changes), simplified Newton on one LU of `I - (h / gamma_k) J` kept until the step or the order
+//! step changes), simplified Newton on one LU of `I - (h / alpha_k) J` kept until the step or the order
 //! changes, the Jacobian from the system ([`OdeSystem::jacobian`]) refreshed only when Newton fails,
 //! the local error from the size of the corrector's correction, and the order chosen from the
 //! neighbouring orders' estimates after `k + 1` steps at one step size (the quasi-constant step
@@ -229,6 +229,7 @@ impl Bdf {
         for i in 0..n {
             d[1][i] = h * f[i];
         }
+        let gammas: [f64; MAX_ORDER + 1] = std::array::from_fn(gamma);
         let mut order = 1usize;
         // Steps taken at this step size and order: both change only after order + 1 of them.
         let mut equal_steps = 0usize;
@@ -247,7 +248,6 @@ impl Bdf {
         let mut dd = vec![0.0; n];
         let mut rhs = DVector::zeros(n);
         let mut xn = vec![0.0; n];
-        let mut pre_projection = vec![0.0; n];
         while t < t1 {
             if stats.accepted + stats.rejected >= self.max_steps {
                 return Err(fail(Error::TooManySteps { t, steps: self.max_steps }, t, &d[0], traj));
@@ -264,11 +264,11 @@ impl Bdf {
             let tn = if last { t1 } else { t + h };
             // The predictor (the polynomial through the differences, extrapolated) and the
             // corrector's constant part.
-            let alpha = (1.0 - KAPPA[order]) * gamma(order);
+            let alpha = (1.0 - KAPPA[order]) * gammas[order];
             let c = h / alpha;
             for i in 0..n {
                 pred[i] = (0..=order).map(|j| d[j][i]).sum();
-                psi[i] = (1..=order).map(|j| gamma(j) * d[j][i]).sum::<f64>() / alpha;
+                psi[i] = (1..=order).map(|j| gammas[j] * d[j][i]).sum::<f64>() / alpha;
             }
             if lu.is_none() {
                 let m = DMatrix::from_fn(n, n, |i, j| (if i == j { 1.0 } else { 0.0 }) - c * jac[i * n + j]);
@@ -338,7 +338,7 @@ impl Bdf {
                 lu = None;
                 continue;
             }
-            // The local error: the correction times the error constant 1 / (k + 1).
+            // The local error: the correction times the order's error constant.
             let safety = 0.9 * (2 * self.max_newton + 1) as f64 / (2 * self.max_newton + iters) as f64;
             let e = self.norm(&dd, &y) * error_constant(order);
             if e.is_nan() || e > 1.0 {
@@ -369,17 +369,19 @@ impl Bdf {
                 }
             }
             xn.copy_from_slice(&d[0]);
-            pre_projection.copy_from_slice(&d[0]);
             match sys.project(tn, &mut xn) {
                 Ok(true) => {
                     // The projected point replaces the step's end: every backward difference at tn
                     // moves by the same correction (each holds x_n once), so the polynomial passes
-                    // through the projected point and the past points as they were.
-                    for row in d.iter_mut().take(order + 1) {
+                    // through the projected point and the past points as they were. d[0] (still the
+                    // unprojected point) goes last.
+                    let (first, rest) = d.split_at_mut(1);
+                    for row in rest.iter_mut().take(order) {
                         for i in 0..n {
-                            row[i] += xn[i] - pre_projection[i];
+                            row[i] += xn[i] - first[0][i];
                         }
                     }
+                    first[0].copy_from_slice(&xn);
                 }
                 Ok(false) => {}
                 Err(e) => return Err(fail(e, tn, &xn, traj)),
